@@ -1,0 +1,219 @@
+//! Road categories: free-flow speed, jam speed and thickness (lanes x lane width) of an arc.
+//!
+//! Input files of the paper's kind (SSTD, DIMACS) carry no road class, so a category is chosen
+//! from the arc's length: long arcs are highways, medium ones arterials, the rest local streets.
+//! The table and the thresholds have defaults and can be overridden from TOML:
+//!
+//! ```toml
+//! [classify]
+//! highway_min_length_m = 2000.0
+//! arterial_min_length_m = 500.0
+//!
+//! [[category]]
+//! name = "highway"
+//! free_flow_kmh = 100.0
+//! jam_kmh = 10.0
+//! lanes = 2
+//! lane_width_m = 3.5
+//! ```
+
+use serde::Deserialize;
+use std::path::Path;
+
+use crate::LoadError;
+
+/// One road category. Speeds are stored in metres per second.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Category {
+    pub name: String,
+    /// Speed on an empty road (m/s).
+    pub free_flow_mps: f32,
+    /// Speed in a jam (m/s); strictly positive so every travel time stays finite.
+    pub jam_mps: f32,
+    pub lanes: u32,
+    pub lane_width_m: f32,
+}
+
+impl Category {
+    /// Thickness as the paper uses it: lanes x lane width (m).
+    pub fn thickness_m(&self) -> f32 {
+        self.lanes as f32 * self.lane_width_m
+    }
+}
+
+/// Index of the default categories in [`CategoryTable::default`].
+pub const HIGHWAY: u8 = 0;
+pub const ARTERIAL: u8 = 1;
+pub const LOCAL: u8 = 2;
+
+/// The categories of a network and the length thresholds that classify unlabelled arcs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CategoryTable {
+    pub categories: Vec<Category>,
+    /// Arcs at least this long (m) become category 0 when the input has no class.
+    pub highway_min_length_m: f32,
+    /// Arcs at least this long (m) become category 1 when the input has no class.
+    pub arterial_min_length_m: f32,
+}
+
+impl Default for CategoryTable {
+    fn default() -> Self {
+        let cat = |name: &str, vf_kmh: f32, vj_kmh: f32, lanes: u32| Category {
+            name: name.to_string(),
+            free_flow_mps: vf_kmh / 3.6,
+            jam_mps: vj_kmh / 3.6,
+            lanes,
+            lane_width_m: 3.5,
+        };
+        CategoryTable {
+            categories: vec![
+                cat("highway", 100.0, 10.0, 2),
+                cat("arterial", 60.0, 7.0, 2),
+                cat("local", 40.0, 5.0, 1),
+            ],
+            highway_min_length_m: 2000.0,
+            arterial_min_length_m: 500.0,
+        }
+    }
+}
+
+/// One `[[category]]` entry of a TOML config.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct CategoryToml {
+    pub name: String,
+    pub free_flow_kmh: f32,
+    pub jam_kmh: f32,
+    #[serde(default = "one")]
+    pub lanes: u32,
+    #[serde(default = "lane_width")]
+    pub lane_width_m: f32,
+}
+
+fn one() -> u32 {
+    1
+}
+fn lane_width() -> f32 {
+    3.5
+}
+
+/// The `[classify]` table of a TOML config.
+#[derive(Deserialize, Default, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ClassifyToml {
+    pub highway_min_length_m: Option<f32>,
+    pub arterial_min_length_m: Option<f32>,
+}
+
+/// A TOML config that holds only road settings. A component with more settings (the predictor)
+/// embeds the two fields in its own `deny_unknown_fields` struct and calls
+/// [`CategoryTable::from_parts`].
+#[derive(Deserialize, Default, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RoadConfigToml {
+    #[serde(default)]
+    pub classify: Option<ClassifyToml>,
+    #[serde(default)]
+    pub category: Option<Vec<CategoryToml>>,
+}
+
+impl CategoryTable {
+    /// Category `c` of this table. Panics only on an index the table itself never hands out.
+    pub fn get(&self, c: u8) -> &Category {
+        &self.categories[c as usize]
+    }
+
+    /// The category an unlabelled arc of `length_m` metres gets.
+    pub fn classify(&self, length_m: f32) -> u8 {
+        let last = (self.categories.len() - 1) as u8;
+        if length_m >= self.highway_min_length_m {
+            HIGHWAY
+        } else if length_m >= self.arterial_min_length_m {
+            ARTERIAL.min(last)
+        } else {
+            LOCAL.min(last)
+        }
+    }
+
+    /// Applies the road part of a parsed config on top of the defaults.
+    pub fn from_parts(
+        classify: Option<ClassifyToml>,
+        category: Option<Vec<CategoryToml>>,
+        origin: &Path,
+    ) -> Result<Self, LoadError> {
+        let mut table = CategoryTable::default();
+        if let Some(list) = category {
+            if list.is_empty() {
+                return Err(LoadError::file(
+                    origin,
+                    "[[category]] is empty: give at least one category",
+                ));
+            }
+            if list.len() > 255 {
+                return Err(LoadError::file(
+                    origin,
+                    "at most 255 categories are supported",
+                ));
+            }
+            table.categories = list
+                .into_iter()
+                .map(|c| Category {
+                    name: c.name,
+                    free_flow_mps: c.free_flow_kmh / 3.6,
+                    jam_mps: c.jam_kmh / 3.6,
+                    lanes: c.lanes,
+                    lane_width_m: c.lane_width_m,
+                })
+                .collect();
+        }
+        if let Some(cl) = classify {
+            if let Some(v) = cl.highway_min_length_m {
+                table.highway_min_length_m = v;
+            }
+            if let Some(v) = cl.arterial_min_length_m {
+                table.arterial_min_length_m = v;
+            }
+        }
+        table.validate(origin)?;
+        Ok(table)
+    }
+
+    /// Parses a whole TOML document that holds only road settings.
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, LoadError> {
+        let parsed: RoadConfigToml = toml::from_str(text)
+            .map_err(|e| LoadError::file(origin, format!("invalid road config: {e}")))?;
+        Self::from_parts(parsed.classify, parsed.category, origin)
+    }
+
+    /// Checks every speed and threshold; the error names the category and the field.
+    pub fn validate(&self, origin: &Path) -> Result<(), LoadError> {
+        for (i, c) in self.categories.iter().enumerate() {
+            let at = |field: &str, what: &str| {
+                LoadError::file(origin, format!("category {i} ({}): {field} {what}", c.name))
+            };
+            if !(c.free_flow_mps.is_finite() && c.free_flow_mps > 0.0) {
+                return Err(at("free_flow_kmh", "must be a positive number"));
+            }
+            if !(c.jam_mps.is_finite() && c.jam_mps > 0.0) {
+                return Err(at("jam_kmh", "must be a positive number"));
+            }
+            if c.jam_mps > c.free_flow_mps {
+                return Err(at("jam_kmh", "must not exceed free_flow_kmh"));
+            }
+            if c.lanes == 0 {
+                return Err(at("lanes", "must be at least 1"));
+            }
+            if !(c.lane_width_m.is_finite() && c.lane_width_m > 0.0) {
+                return Err(at("lane_width_m", "must be a positive number"));
+            }
+        }
+        let (h, a) = (self.highway_min_length_m, self.arterial_min_length_m);
+        if !(h.is_finite() && a.is_finite() && a >= 0.0 && h >= a) {
+            return Err(LoadError::file(
+                origin,
+                "[classify]: need 0 <= arterial_min_length_m <= highway_min_length_m",
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,1 @@
+//! Placeholder: the profile CSV loader lands in the loaders change.

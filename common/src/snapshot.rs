@@ -1,0 +1,466 @@
+//! The snapshot: the one contract between predictor and router (DESIGN.md section 3).
+//!
+//! A fixed-size `repr(C)` [`SnapshotHeader`] followed by the payload `f32[n_arcs * n_slots]`,
+//! arc-major: `tt[arc * n_slots + k]` is the predicted time (s) to traverse `arc` at the speed of
+//! slot `k`, which covers `[t0 + k*slot, t0 + (k+1)*slot)`; beyond the last slot the last value
+//! holds. A snapshot file is exactly the header bytes followed by the payload bytes, the same bytes
+//! as the shared-memory sample, so files, tests and the IPC path share one format. All numbers are
+//! little-endian (the only byte order the tool runs on); see docs/WIRE.md for offsets.
+
+use std::io::Write;
+use std::path::Path;
+
+/// `magic` of every snapshot.
+pub const SNAPSHOT_MAGIC: [u8; 8] = *b"TDRSNAP\0";
+/// Layout version; bumped on any change of the header or payload layout.
+pub const SNAPSHOT_VERSION: u32 = 1;
+/// `params.speed_law` of snapshots that no traffic model produced (profiles, tests, benches).
+pub const NOT_FROM_MODEL: u32 = u32::MAX;
+
+/// Parameters of the traffic model run that produced a snapshot (for provenance only).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModelParams {
+    /// Seed of the predictor run.
+    pub seed: u64,
+    pub alpha: f32,
+    pub beta: f32,
+    /// Simulation step (s).
+    pub sim_dt_s: f32,
+    /// Vehicles in the live state when the rollout started.
+    pub n_vehicles: u32,
+    /// 0 = continuous three-regime law, 1 = paper-literal; [`NOT_FROM_MODEL`] otherwise.
+    pub speed_law: u32,
+    /// Identifier of the next-arc transform (see the predictor docs).
+    pub turn_transform: u32,
+    pub reserved: [u32; 6],
+}
+
+/// The fixed-size snapshot header. 128 bytes, no implicit padding, every field naturally aligned.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SnapshotHeader {
+    /// [`SNAPSHOT_MAGIC`].
+    pub magic: [u8; 8],
+    /// [`SNAPSHOT_VERSION`].
+    pub version: u32,
+    /// `size_of::<SnapshotHeader>()` = 128.
+    pub header_size: u32,
+    /// [`crate::RoadNetwork::fingerprint`] of the network the payload is for.
+    pub fingerprint: u64,
+    /// Increases by one per published snapshot of a producer run.
+    pub sequence: u64,
+    /// CLOCK_MONOTONIC (ns) when the producer finished writing the payload.
+    pub producer_timestamp_ns: u64,
+    /// Simulation time (s) at the start of slot 0.
+    pub t0_s: f64,
+    /// Slot length (s).
+    pub slot_s: f64,
+    pub n_slots: u32,
+    pub n_arcs: u32,
+    /// CRC-32 (IEEE) of the payload bytes.
+    pub checksum: u32,
+    /// Reserved, zero.
+    pub flags: u32,
+    pub params: ModelParams,
+}
+
+const _: () = assert!(std::mem::size_of::<SnapshotHeader>() == 128);
+const _: () = assert!(std::mem::size_of::<ModelParams>() == 56);
+
+impl SnapshotHeader {
+    /// A header for `n_arcs x n_slots` values; checksum and timestamp are filled by
+    /// [`Snapshot::seal`] or [`seal_payload`].
+    pub fn new(fingerprint: u64, n_arcs: u32, n_slots: u32, t0_s: f64, slot_s: f64) -> Self {
+        SnapshotHeader {
+            magic: SNAPSHOT_MAGIC,
+            version: SNAPSHOT_VERSION,
+            header_size: std::mem::size_of::<SnapshotHeader>() as u32,
+            fingerprint,
+            sequence: 0,
+            producer_timestamp_ns: 0,
+            t0_s,
+            slot_s,
+            n_slots,
+            n_arcs,
+            checksum: 0,
+            flags: 0,
+            params: ModelParams {
+                speed_law: NOT_FROM_MODEL,
+                ..ModelParams::default()
+            },
+        }
+    }
+
+    /// Number of payload values the header announces.
+    pub fn payload_len(&self) -> usize {
+        self.n_arcs as usize * self.n_slots as usize
+    }
+
+    /// The header's bytes exactly as they are on the wire and in a file.
+    pub fn as_bytes(&self) -> &[u8] {
+        // SAFETY: repr(C), 128 bytes, no padding (checked above), every field plain data.
+        unsafe {
+            std::slice::from_raw_parts(
+                self as *const Self as *const u8,
+                std::mem::size_of::<Self>(),
+            )
+        }
+    }
+
+    /// Reads a header from the first 128 bytes; checks only the magic, version and size.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, SnapshotError> {
+        let size = std::mem::size_of::<Self>();
+        if bytes.len() < size {
+            return Err(SnapshotError::Truncated {
+                expected: size,
+                found: bytes.len(),
+            });
+        }
+        // SAFETY: every bit pattern is a valid SnapshotHeader (integers, floats, byte arrays);
+        // read_unaligned copes with any alignment of `bytes`.
+        let h: Self = unsafe { std::ptr::read_unaligned(bytes.as_ptr() as *const Self) };
+        h.check_format()?;
+        Ok(h)
+    }
+
+    fn check_format(&self) -> Result<(), SnapshotError> {
+        if self.magic != SNAPSHOT_MAGIC {
+            return Err(SnapshotError::BadMagic { found: self.magic });
+        }
+        if self.version != SNAPSHOT_VERSION {
+            return Err(SnapshotError::UnsupportedVersion {
+                found: self.version,
+            });
+        }
+        if self.header_size as usize != std::mem::size_of::<Self>() {
+            return Err(SnapshotError::BadHeaderSize {
+                found: self.header_size,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a snapshot was refused. Each failure has its own variant and [`SnapshotError::reason`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SnapshotError {
+    #[error("cannot read snapshot: {0}")]
+    Io(String),
+    #[error("not a snapshot: magic {found:?}, expected {SNAPSHOT_MAGIC:?}")]
+    BadMagic { found: [u8; 8] },
+    #[error("unsupported snapshot layout version {found}, expected {SNAPSHOT_VERSION}")]
+    UnsupportedVersion { found: u32 },
+    #[error("header_size {found}, expected 128")]
+    BadHeaderSize { found: u32 },
+    #[error("wrong size: {found} bytes where the header announces {expected}")]
+    Truncated { expected: usize, found: usize },
+    #[error(
+        "snapshot is for another network: fingerprint {found:#018x}, expected {expected:#018x}"
+    )]
+    WrongFingerprint { expected: u64, found: u64 },
+    #[error("snapshot has {found} arcs, the network has {expected}")]
+    WrongArcCount { expected: u32, found: u32 },
+    #[error("snapshot has no time slots (n_slots = 0)")]
+    ZeroSlots,
+    #[error("slot length {0} s is not a positive finite number")]
+    BadSlotLength(f64),
+    #[error("t0 {0} s is not finite")]
+    BadT0(f64),
+    #[error("payload checksum {found:#010x}, header says {expected:#010x}")]
+    ChecksumMismatch { expected: u32, found: u32 },
+    #[error("travel time of arc {arc} in slot {slot} is not finite")]
+    NonFinite { arc: u32, slot: u32 },
+    #[error("travel time of arc {arc} in slot {slot} is {value}, expected > 0")]
+    NonPositive { arc: u32, slot: u32, value: f32 },
+}
+
+impl SnapshotError {
+    /// Stable short name of the failure, used as a counter key in the router status.
+    pub fn reason(&self) -> Reason {
+        use SnapshotError::*;
+        match self {
+            Io(_) | Truncated { .. } | ZeroSlots | WrongArcCount { .. } => Reason::Size,
+            BadMagic { .. } | UnsupportedVersion { .. } | BadHeaderSize { .. } => Reason::Format,
+            WrongFingerprint { .. } => Reason::Network,
+            BadSlotLength(_) | BadT0(_) => Reason::Header,
+            ChecksumMismatch { .. } => Reason::Checksum,
+            NonFinite { .. } | NonPositive { .. } => Reason::Values,
+        }
+    }
+}
+
+/// Classes of rejection, counted separately by the router.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u32)]
+pub enum Reason {
+    Format = 0,
+    Size = 1,
+    Network = 2,
+    Header = 3,
+    Checksum = 4,
+    Values = 5,
+}
+
+impl Reason {
+    pub const ALL: [Reason; 6] = [
+        Reason::Format,
+        Reason::Size,
+        Reason::Network,
+        Reason::Header,
+        Reason::Checksum,
+        Reason::Values,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Reason::Format => "format",
+            Reason::Size => "size",
+            Reason::Network => "network",
+            Reason::Header => "header",
+            Reason::Checksum => "checksum",
+            Reason::Values => "values",
+        }
+    }
+}
+
+/// The payload bytes of `tt` (no copy).
+pub fn payload_bytes(tt: &[f32]) -> &[u8] {
+    // SAFETY: f32 has no padding and any byte view of it is valid.
+    unsafe { std::slice::from_raw_parts(tt.as_ptr() as *const u8, std::mem::size_of_val(tt)) }
+}
+
+/// CRC-32 of the payload bytes.
+pub fn checksum(tt: &[f32]) -> u32 {
+    crc32fast::hash(payload_bytes(tt))
+}
+
+/// Fills the header's sizes and checksum from `tt`, e.g. after writing into a shared-memory sample.
+pub fn seal_payload(header: &mut SnapshotHeader, tt: &[f32]) {
+    debug_assert_eq!(tt.len(), header.payload_len());
+    header.checksum = checksum(tt);
+}
+
+/// What a router expects of every snapshot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Expected {
+    pub fingerprint: u64,
+    pub n_arcs: u32,
+}
+
+impl Expected {
+    pub fn of(net: &crate::RoadNetwork) -> Self {
+        Expected {
+            fingerprint: net.fingerprint(),
+            n_arcs: net.n_arcs() as u32,
+        }
+    }
+}
+
+/// A borrowed snapshot: a header and its payload, e.g. straight out of shared memory.
+#[derive(Debug, Clone, Copy)]
+pub struct SnapshotView<'a> {
+    pub header: &'a SnapshotHeader,
+    pub tt: &'a [f32],
+}
+
+impl<'a> SnapshotView<'a> {
+    pub fn new(header: &'a SnapshotHeader, tt: &'a [f32]) -> Self {
+        SnapshotView { header, tt }
+    }
+
+    #[inline]
+    pub fn n_slots(&self) -> usize {
+        self.header.n_slots as usize
+    }
+
+    /// The travel-time profile of one arc, one value per slot.
+    #[inline]
+    pub fn profile(&self, arc: usize) -> &'a [f32] {
+        let k = self.n_slots();
+        &self.tt[arc * k..arc * k + k]
+    }
+
+    /// Slot of simulation time `t`, clamped to `[0, n_slots - 1]`.
+    #[inline]
+    pub fn slot_of(&self, t: f64) -> usize {
+        let k = ((t - self.header.t0_s) / self.header.slot_s).floor();
+        if k <= 0.0 {
+            0
+        } else {
+            (k as usize).min(self.n_slots() - 1)
+        }
+    }
+
+    /// End (s) of slot `k`.
+    #[inline]
+    pub fn slot_end(&self, k: usize) -> f64 {
+        self.header.t0_s + (k as f64 + 1.0) * self.header.slot_s
+    }
+
+    /// Every check a consumer makes before it uses a snapshot, in a fixed order: format, network,
+    /// dimensions, header numbers, checksum, then every value finite and positive.
+    pub fn validate(&self, expected: &Expected) -> Result<(), SnapshotError> {
+        let h = self.header;
+        h.check_format()?;
+        if h.fingerprint != expected.fingerprint {
+            return Err(SnapshotError::WrongFingerprint {
+                expected: expected.fingerprint,
+                found: h.fingerprint,
+            });
+        }
+        if h.n_arcs != expected.n_arcs {
+            return Err(SnapshotError::WrongArcCount {
+                expected: expected.n_arcs,
+                found: h.n_arcs,
+            });
+        }
+        self.validate_self()
+    }
+
+    /// The checks that need no network: header numbers, sizes, checksum, values.
+    pub fn validate_self(&self) -> Result<(), SnapshotError> {
+        let h = self.header;
+        h.check_format()?;
+        if h.n_slots == 0 {
+            return Err(SnapshotError::ZeroSlots);
+        }
+        if !(h.slot_s.is_finite() && h.slot_s > 0.0) {
+            return Err(SnapshotError::BadSlotLength(h.slot_s));
+        }
+        if !h.t0_s.is_finite() {
+            return Err(SnapshotError::BadT0(h.t0_s));
+        }
+        if self.tt.len() != h.payload_len() {
+            return Err(SnapshotError::Truncated {
+                expected: h.payload_len() * 4,
+                found: self.tt.len() * 4,
+            });
+        }
+        let found = checksum(self.tt);
+        if found != h.checksum {
+            return Err(SnapshotError::ChecksumMismatch {
+                expected: h.checksum,
+                found,
+            });
+        }
+        // One pass; the slow path only runs to name the offending value.
+        if !self.tt.iter().all(|&v| v.is_finite() && v > 0.0) {
+            let k = self.n_slots();
+            let i = self
+                .tt
+                .iter()
+                .position(|&v| !(v.is_finite() && v > 0.0))
+                .unwrap_or(0);
+            let (arc, slot) = ((i / k) as u32, (i % k) as u32);
+            let value = self.tt[i];
+            return Err(if value.is_finite() {
+                SnapshotError::NonPositive { arc, slot, value }
+            } else {
+                SnapshotError::NonFinite { arc, slot }
+            });
+        }
+        Ok(())
+    }
+}
+
+/// An owned snapshot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub header: SnapshotHeader,
+    pub tt: Vec<f32>,
+}
+
+impl Snapshot {
+    /// A snapshot of `n_arcs x n_slots` values, all `fill`.
+    pub fn filled(
+        fingerprint: u64,
+        n_arcs: usize,
+        n_slots: usize,
+        t0_s: f64,
+        slot_s: f64,
+        fill: f32,
+    ) -> Self {
+        let header = SnapshotHeader::new(fingerprint, n_arcs as u32, n_slots as u32, t0_s, slot_s);
+        let mut s = Snapshot {
+            header,
+            tt: vec![fill; n_arcs * n_slots],
+        };
+        s.seal();
+        s
+    }
+
+    /// A snapshot of `net` with every slot at free-flow time.
+    pub fn free_flow(net: &crate::RoadNetwork, n_slots: usize, slot_s: f64) -> Self {
+        let mut s = Self::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, slot_s, 0.0);
+        for arc in 0..net.n_arcs() {
+            let ff = net.free_flow_time_s(arc);
+            s.tt[arc * n_slots..(arc + 1) * n_slots].fill(ff);
+        }
+        s.seal();
+        s
+    }
+
+    pub fn view(&self) -> SnapshotView<'_> {
+        SnapshotView {
+            header: &self.header,
+            tt: &self.tt,
+        }
+    }
+
+    /// Recomputes the checksum after the payload changed.
+    pub fn seal(&mut self) {
+        seal_payload(&mut self.header, &self.tt);
+    }
+
+    /// The file/wire bytes: header then payload.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(128 + self.tt.len() * 4);
+        out.extend_from_slice(self.header.as_bytes());
+        out.extend_from_slice(payload_bytes(&self.tt));
+        out
+    }
+
+    /// Parses file/wire bytes. Checks the format and that the size matches the header exactly;
+    /// the content checks are [`SnapshotView::validate`].
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, SnapshotError> {
+        let header = SnapshotHeader::from_bytes(bytes)?;
+        let expected = 128 + header.payload_len() * 4;
+        if bytes.len() != expected {
+            return Err(SnapshotError::Truncated {
+                expected,
+                found: bytes.len(),
+            });
+        }
+        let tt = bytes[128..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        Ok(Snapshot { header, tt })
+    }
+
+    /// Reads a snapshot file (format and size checked, content not: see [`SnapshotView::validate`]).
+    pub fn read_file(path: &Path) -> Result<Self, SnapshotError> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| SnapshotError::Io(format!("{}: {e}", path.display())))?;
+        Self::from_bytes(&bytes)
+    }
+
+    /// Writes the snapshot to `path` atomically: a temporary file beside it, then a rename, so a
+    /// reader never sees half a snapshot and a failed write leaves nothing behind.
+    pub fn write_file(&self, path: &Path) -> std::io::Result<()> {
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(format!(".{}.tmp", std::process::id()));
+        let tmp = std::path::PathBuf::from(tmp);
+        let result = (|| {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(self.header.as_bytes())?;
+            f.write_all(payload_bytes(&self.tt))?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, path)
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result
+    }
+}

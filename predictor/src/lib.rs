@@ -1,0 +1,1 @@
+//! tdroute-predictor: the paper's traffic model and its horizon rollout into snapshots.

@@ -1,0 +1,1 @@
+//! tdroute-router: time-dependent routing on predicted travel-time snapshots.
