@@ -5,6 +5,7 @@
 //! (named by a [`spec::NetworkSpec`]) and agree on it through its fingerprint.
 
 pub mod category;
+pub mod data;
 pub mod error;
 pub mod load;
 pub mod network;
