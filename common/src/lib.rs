@@ -9,8 +9,10 @@ pub mod data;
 pub mod error;
 pub mod load;
 pub mod network;
+pub mod save;
 pub mod snapshot;
 pub mod spec;
+pub mod subset;
 
 pub use category::{Category, CategoryTable};
 pub use error::LoadError;
