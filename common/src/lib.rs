@@ -9,9 +9,11 @@ pub mod data;
 pub mod error;
 pub mod load;
 pub mod network;
+pub mod pair_csv;
 pub mod save;
 pub mod snapshot;
 pub mod spec;
+pub mod stats;
 pub mod subset;
 
 pub use category::{Category, CategoryTable};
