@@ -1,1 +1,2 @@
 //! tdroute-router: time-dependent routing on predicted travel-time snapshots.
+pub mod plot;

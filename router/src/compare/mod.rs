@@ -1,0 +1,181 @@
+//! The paper's comparison (Section IV): conventional Dijkstra against time-dependent routing over
+//! many source/destination pairs, as `tdroute-router eval` runs it.
+//!
+//! For each pair three routes are computed on the same prediction, leaving at the same time:
+//! - **static**: conventional Dijkstra on the departure slot's weights. Its *planned* time is the
+//!   sum of those weights (what the paper calls `T_i`); its *realized* time is the same path driven
+//!   under fifo evaluation of the prediction.
+//! - **paper**: Algorithm 1 as written. Its *own* time is the one the algorithm reports (step
+//!   lookups, the paper's `tau_i`); it is also driven under fifo evaluation.
+//! - **fifo**: the exact earliest-arrival route under fifo evaluation.
+//!
+//! Driving every route under the same fifo evaluation puts them on equal terms; the paper's own
+//! `lambda` compares a planned static time with Algorithm 1's own number. [`summary`] reports both.
+
+pub mod summary;
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tdroute_common::pair_csv::PairRecord;
+use tdroute_common::NodeId;
+
+use crate::drive::drive_path;
+use crate::{Mode, PreparedSnapshot, Route, RouteError, Router};
+
+/// Which pairs to evaluate and when to leave.
+#[derive(Debug, Clone)]
+pub struct EvalOptions {
+    /// Number of random reachable pairs (ignored when `fixed` is not empty).
+    pub pairs: usize,
+    pub seed: u64,
+    /// Departure time (s); `None` leaves at the snapshot's `t0`.
+    pub depart: Option<f64>,
+    /// Pairs given explicitly; evaluated in this order instead of random ones.
+    pub fixed: Vec<(NodeId, NodeId)>,
+}
+
+/// Why an evaluation stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    #[error("pair {from} -> {to}: {err}")]
+    Route {
+        from: NodeId,
+        to: NodeId,
+        err: RouteError,
+    },
+    #[error("the network has {0} nodes: a pair needs at least 2")]
+    TooFewNodes(usize),
+    #[error("found only {found} reachable pairs in {tries} random draws ({want} wanted)")]
+    TooFewReachable {
+        want: usize,
+        found: usize,
+        tries: usize,
+    },
+}
+
+/// The three routes of one pair, kept between pairs so that nothing is allocated per query.
+#[derive(Default)]
+pub struct Scratch {
+    routes: [Route; 3],
+}
+
+fn timed(
+    router: &mut Router,
+    prepared: &PreparedSnapshot,
+    q: (NodeId, NodeId, f64),
+    mode: Mode,
+    out: &mut Route,
+) -> Result<f64, RouteError> {
+    let start = Instant::now();
+    router.route(prepared, q.0, q.1, q.2, mode, out)?;
+    Ok(start.elapsed().as_secs_f64() * 1e6)
+}
+
+/// Evaluates one pair in all three modes.
+pub fn evaluate_pair(
+    router: &mut Router,
+    prepared: &PreparedSnapshot,
+    from: NodeId,
+    to: NodeId,
+    depart: f64,
+    scratch: &mut Scratch,
+) -> Result<PairRecord, RouteError> {
+    let view = prepared.view();
+    let q = (from, to, depart);
+    let [st, pa, fi] = &mut scratch.routes;
+    let static_us = timed(router, prepared, q, Mode::Static, st)?;
+    let paper_us = timed(router, prepared, q, Mode::Paper, pa)?;
+    let fifo_us = timed(router, prepared, q, Mode::Fifo, fi)?;
+    let paper_fifo = drive_path(&view, &pa.arcs, depart) - depart;
+    let static_realized = drive_path(&view, &st.arcs, depart) - depart;
+    debug_assert!(
+        (static_realized - st.travel_time).abs() <= 1e-6 * static_realized.max(1.0),
+        "static realized time {} differs from the router's {}",
+        static_realized,
+        st.travel_time
+    );
+    debug_assert!(
+        fi.travel_time <= paper_fifo + 1e-6 * paper_fifo.max(1.0)
+            && fi.travel_time <= static_realized + 1e-6 * static_realized.max(1.0),
+        "fifo route is not the earliest under fifo evaluation"
+    );
+    Ok(PairRecord {
+        pair: 0,
+        from,
+        to,
+        depart,
+        static_planned: st.planned_travel_time.unwrap_or(f64::NAN),
+        static_realized,
+        paper_own: pa.travel_time,
+        paper_fifo,
+        fifo: fi.travel_time,
+        static_us,
+        paper_us,
+        fifo_us,
+        static_arcs: st.arcs.clone(),
+        paper_arcs: pa.arcs.clone(),
+        fifo_arcs: fi.arcs.clone(),
+        static_path: st.path.clone(),
+        paper_path: pa.path.clone(),
+        fifo_path: fi.path.clone(),
+    })
+}
+
+/// Evaluates the pairs `opts` names; `tick` is called once per evaluated pair (progress bar).
+///
+/// Random pairs: `from != to` drawn uniformly from a ChaCha8 stream seeded with `opts.seed`;
+/// a pair whose target is unreachable is drawn again (at most `100 x pairs` draws). The same
+/// seed, snapshot and network give the same pairs and the same routes.
+pub fn run(
+    router: &mut Router,
+    prepared: &PreparedSnapshot,
+    opts: &EvalOptions,
+    mut tick: impl FnMut(),
+) -> Result<Vec<PairRecord>, EvalError> {
+    let view = prepared.view();
+    let depart = opts.depart.unwrap_or(view.header.t0_s);
+    let n = prepared.routing_network().network().n_nodes();
+    let mut scratch = Scratch::default();
+    let mut out = Vec::with_capacity(opts.pairs.max(opts.fixed.len()));
+    if !opts.fixed.is_empty() {
+        for &(from, to) in &opts.fixed {
+            let mut r = evaluate_pair(router, prepared, from, to, depart, &mut scratch)
+                .map_err(|err| EvalError::Route { from, to, err })?;
+            r.pair = out.len();
+            out.push(r);
+            tick();
+        }
+        return Ok(out);
+    }
+    if n < 2 {
+        return Err(EvalError::TooFewNodes(n));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let max_tries = opts.pairs.saturating_mul(100).max(100);
+    let mut tries = 0;
+    while out.len() < opts.pairs {
+        if tries == max_tries {
+            return Err(EvalError::TooFewReachable {
+                want: opts.pairs,
+                found: out.len(),
+                tries,
+            });
+        }
+        tries += 1;
+        let from = rng.gen_range(0..n as NodeId);
+        let to = rng.gen_range(0..n as NodeId - 1);
+        let to = if to >= from { to + 1 } else { to };
+        match evaluate_pair(router, prepared, from, to, depart, &mut scratch) {
+            Ok(mut r) => {
+                r.pair = out.len();
+                out.push(r);
+                tick();
+            }
+            Err(RouteError::Unreachable) => continue,
+            Err(err) => return Err(EvalError::Route { from, to, err }),
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,137 @@
+//! Distribution of the per-pair saving `static_realized - tau` (s) of the fifo route and of the
+//! paper-mode route over the static route, all driven under fifo evaluation, as a histogram.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use tdroute_common::pair_csv::PairRecord;
+use tdroute_common::stats::mean;
+
+use super::{DrawResult, Figure};
+
+#[derive(Debug, Clone)]
+pub struct Savings {
+    pub title: String,
+    pub fifo: Vec<f64>,
+    pub paper: Vec<f64>,
+    pub bins: usize,
+}
+
+impl Savings {
+    pub fn from_records(records: &[PairRecord], title: &str, bins: usize) -> Self {
+        Savings {
+            title: title.to_string(),
+            fifo: records.iter().map(|r| r.fifo_saving()).collect(),
+            paper: records.iter().map(|r| r.paper_saving()).collect(),
+            bins: bins.max(1),
+        }
+    }
+
+    /// Bin counts of `xs` over `[lo, hi)` (the last bin includes `hi`).
+    pub fn histogram(xs: &[f64], lo: f64, hi: f64, bins: usize) -> Vec<usize> {
+        let mut counts = vec![0; bins];
+        let w = (hi - lo) / bins as f64;
+        for &x in xs {
+            let i = if w > 0.0 {
+                ((x - lo) / w).floor() as isize
+            } else {
+                0
+            };
+            counts[i.clamp(0, bins as isize - 1) as usize] += 1;
+        }
+        counts
+    }
+}
+
+impl Figure for Savings {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let all = self.fifo.iter().chain(&self.paper);
+        let lo = all.clone().copied().fold(f64::INFINITY, f64::min).min(0.0);
+        let mut hi = all.copied().fold(f64::NEG_INFINITY, f64::max);
+        if hi.is_nan() || hi <= lo {
+            hi = lo + 1.0;
+        }
+        let w = (hi - lo) / self.bins as f64;
+        let hf = Self::histogram(&self.fifo, lo, hi, self.bins);
+        let hp = Self::histogram(&self.paper, lo, hi, self.bins);
+        let top = hf.iter().chain(&hp).copied().max().unwrap_or(1).max(1) as f64;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(lo..hi, 0.0..top * 1.08)?;
+        chart
+            .configure_mesh()
+            .x_desc("saving over the static route, both driven under fifo (s)")
+            .y_desc("pairs")
+            .label_style(("sans-serif", 15))
+            .draw()?;
+        let bars = |h: &[usize], shrink: f64| {
+            h.iter()
+                .enumerate()
+                .map(move |(i, &c)| {
+                    let x0 = lo + i as f64 * w;
+                    (
+                        [(x0 + shrink * w, 0.0), (x0 + (1.0 - shrink) * w, c as f64)],
+                        c,
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        let blue = RGBColor(40, 90, 180);
+        let orange = RGBColor(230, 120, 20);
+        chart
+            .draw_series(
+                bars(&hf, 0.05)
+                    .into_iter()
+                    .map(|(r, _)| Rectangle::new(r, blue.mix(0.75).filled())),
+            )?
+            .label(format!(
+                "fifo route (exact), mean = lambda = {:.2} s, n = {}",
+                mean(&self.fifo),
+                self.fifo.len()
+            ))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], blue.filled()));
+        chart
+            .draw_series(
+                bars(&hp, 0.25)
+                    .into_iter()
+                    .map(|(r, _)| Rectangle::new(r, orange.stroke_width(2))),
+            )?
+            .label(format!(
+                "paper route (Algorithm 1), mean = {:.2} s",
+                mean(&self.paper)
+            ))
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 14, y + 5)], orange.stroke_width(2))
+            });
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_counts_every_value_once() {
+        let xs = [0.0, 0.5, 1.0, 2.0, 10.0];
+        let h = Savings::histogram(&xs, 0.0, 10.0, 5);
+        assert_eq!(h, vec![3, 1, 0, 0, 1]);
+        assert_eq!(h.iter().sum::<usize>(), xs.len());
+        assert_eq!(
+            Savings::histogram(&[3.0, 3.0], 3.0, 3.0, 4),
+            vec![2, 0, 0, 0]
+        );
+    }
+}
