@@ -1,6 +1,34 @@
 //! Network loaders. Every error names the file and line and says what was expected.
+//!
+//! | spec / function | files | coordinates | arc length (m) | arcs |
+//! |---|---|---|---|---|
+//! | `builtin[:NAME]`, [`builtin::load`] | none (synthetic `city`, `small`) | planar metres | geometry | two per street |
+//! | `sstd:PREFIX`, [`sstd::load`] | `PREFIX.cnode` `NodeID X Y`, `PREFIX.cedge` `EdgeID Start End L2Distance` | lon/lat if every \|x\| <= 180 and \|y\| <= 90, else planar | great-circle between endpoints (lon/lat), else L2Distance x metres per unit ([`sstd::default_metres_per_unit`]) | two per edge (undirected) |
+//! | `dimacs:PREFIX`, [`dimacs::load`] | `PREFIX.gr[.gz]` (`p sp n m`, `a u v w`), optional `PREFIX.co[.gz]` (`v id x y`, lon/lat x 1e6) | lon/lat with `.co`, else all 0 (planar) | `-d`: w / 10 (decimetres); `-t`: w x [`dimacs::METRES_PER_TIME_UNIT`] | one per `a` line, reverse arcs become twins |
+//! | profile CSV, [`profile::load`] | `from,to,time,travel_time` | all 0 (planar) | 1 m (no geometry) | one per distinct (from, to) |
+//!
+//! Shared policies:
+//! - Lengths below [`MIN_LENGTH_M`] (zero-length edges, weight-0 arcs) are raised to it, so every
+//!   travel time is positive.
+//! - Self-loop edges/arcs (`u == v`) in SSTD and DIMACS files are dropped: they never lie on a
+//!   shortest path and a loop would only add a degenerate "road" to the traffic model.
+//! - Parallel edges are kept, each as its own arcs.
+//! - Categories come from the arc length through [`crate::CategoryTable::classify`]; profile
+//!   arcs, which have no length, are category 0.
+//!
+//! See `docs/NETWORKS.md` for the user-facing description.
 
 pub mod builtin;
 pub mod dimacs;
 pub mod profile;
 pub mod sstd;
+pub(crate) mod text;
+
+/// The smallest arc length (m) a loader produces: 0.1 m, one DIMACS distance unit (a decimetre),
+/// so a clamped zero-length arc is never longer than the shortest real arc of a DIMACS file.
+pub const MIN_LENGTH_M: f32 = 0.1;
+
+/// `length_m` raised to [`MIN_LENGTH_M`].
+pub fn clamp_length(length_m: f64) -> f32 {
+    (length_m as f32).max(MIN_LENGTH_M)
+}
