@@ -314,7 +314,7 @@ mod tests {
     #[test]
     fn gcd_of_times_is_exact_for_random_grids() {
         // Property: for any grid (slot s, t0) and any breakpoints on it, the loader recovers a slot
-        // that divides s and puts every value at the right slot.
+        // that is a multiple of s with every breakpoint on it, and every value at its slot.
         use rand::{Rng, SeedableRng};
         let mut rng = rand::rngs::StdRng::seed_from_u64(7);
         for case in 0..50 {
@@ -346,7 +346,13 @@ mod tests {
             let view = snap.view();
             assert_eq!(snap.header.t0_s, t0 as f64 / 1000.0);
             let got_slot = (snap.header.slot_s * 1000.0).round() as i64;
-            assert_eq!(slot_ms % got_slot, 0, "{csv}");
+            if expect.iter().all(|e| e.1 == t0) {
+                assert_eq!((got_slot, snap.header.n_slots), (1000, 1), "single time: 1 slot of 1 s");
+            } else {
+                // The recovered slot is slot_ms x gcd of the step counts.
+                assert_eq!(got_slot % slot_ms, 0, "{csv}");
+                assert!(expect.iter().all(|e| (e.1 - t0) % got_slot == 0), "{csv}");
+            }
             for (a, t, v) in expect {
                 let k = ((t - t0) / got_slot) as usize;
                 assert_eq!(view.profile(arc(&net, a, a + 1))[k], v, "{csv}");
