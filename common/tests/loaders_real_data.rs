@@ -16,7 +16,10 @@ fn check_lengths(net: &RoadNetwork) {
 fn check_ranges(net: &RoadNetwork, x: (f64, f64), y: (f64, f64)) {
     for u in 0..net.n_nodes() as u32 {
         let c = net.coord(u);
-        assert!(c.x >= x.0 && c.x <= x.1 && c.y >= y.0 && c.y <= y.1, "node {u}: {c:?}");
+        assert!(
+            c.x >= x.0 && c.x <= x.1 && c.y >= y.0 && c.y <= y.1,
+            "node {u}: {c:?}"
+        );
     }
 }
 
@@ -55,7 +58,11 @@ fn cal_counts_ranges_and_great_circle_lengths() {
     let mut ratios = Vec::new();
     for line in text.lines() {
         let f: Vec<&str> = line.split(' ').collect();
-        let (u, v, d): (u32, u32, f64) = (f[1].parse().unwrap(), f[2].parse().unwrap(), f[3].parse().unwrap());
+        let (u, v, d): (u32, u32, f64) = (
+            f[1].parse().unwrap(),
+            f[2].parse().unwrap(),
+            f[3].parse().unwrap(),
+        );
         if d < 0.003 {
             continue; // 6 printed decimals: too coarse for a ratio
         }
@@ -82,18 +89,29 @@ fn ol_and_tg_are_planar_with_their_default_scales() {
         assert_eq!(net.name(), stem);
         assert_eq!(net.n_nodes(), nodes);
         assert_eq!(net.n_arcs(), 2 * edges, "{stem}: parallel edges are kept");
-        assert_eq!(net.coord_system(), CoordSystem::Planar { metres_per_unit: scale });
+        assert_eq!(
+            net.coord_system(),
+            CoordSystem::Planar {
+                metres_per_unit: scale
+            }
+        );
         check_lengths(&net);
         check_twins(&net);
         check_ranges(&net, (0.0, 10_000.0), (0.0, ymax));
         // Length = L2Distance x scale, and L2Distance matches the coordinates (README).
         for a in 0..net.n_arcs() {
-            let g = net.coord_system().distance_m(net.coord(net.tail(a)), net.coord(net.head(a)));
+            let g = net
+                .coord_system()
+                .distance_m(net.coord(net.tail(a)), net.coord(net.head(a)));
             let l = net.length_m(a) as f64;
-            assert!((l - g).abs() <= 1e-3 * g.max(1.0), "{stem} arc {a}: {l} vs {g}");
+            assert!(
+                (l - g).abs() <= 1e-3 * g.max(1.0),
+                "{stem} arc {a}: {l} vs {g}"
+            );
         }
         // Explicit scale override.
-        let half = sstd::load_with_scale(&prefix, &CategoryTable::default(), Some(scale / 2.0)).unwrap();
+        let half =
+            sstd::load_with_scale(&prefix, &CategoryTable::default(), Some(scale / 2.0)).unwrap();
         for a in (0..net.n_arcs()).step_by(97) {
             let (l, h) = (net.length_m(a), half.length_m(a));
             assert!((h - l / 2.0).abs() <= 1e-4 * l || h == tdroute_common::load::MIN_LENGTH_M);
@@ -120,13 +138,18 @@ fn dimacs_de_distance_graph() {
     let mut r: Vec<f64> = (0..net.n_arcs())
         .filter(|&a| net.length_m(a) > 50.0)
         .map(|a| {
-            let g = net.coord_system().distance_m(net.coord(net.tail(a)), net.coord(net.head(a)));
+            let g = net
+                .coord_system()
+                .distance_m(net.coord(net.tail(a)), net.coord(net.head(a)));
             net.length_m(a) as f64 / g
         })
         .collect();
     r.sort_by(f64::total_cmp);
     let med = r[r.len() / 2];
-    assert!((0.99..1.01).contains(&med), "median length / great circle {med}");
+    assert!(
+        (0.99..1.01).contains(&med),
+        "median length / great circle {med}"
+    );
 }
 
 #[test]
@@ -138,11 +161,18 @@ fn dimacs_de_travel_time_graph_shares_topology_and_coordinates() {
         return;
     };
     let cats = CategoryTable::default();
-    let (d, t) = (dimacs::load(&d, &cats).unwrap(), dimacs::load(&t, &cats).unwrap());
+    let (d, t) = (
+        dimacs::load(&d, &cats).unwrap(),
+        dimacs::load(&t, &cats).unwrap(),
+    );
     assert_eq!(t.n_arcs(), d.n_arcs());
     assert_eq!(t.first_out(), d.first_out());
     assert_eq!(t.heads(), d.heads());
-    assert_eq!(t.coord_system(), CoordSystem::LonLat, "the -d sibling's .co is used");
+    assert_eq!(
+        t.coord_system(),
+        CoordSystem::LonLat,
+        "the -d sibling's .co is used"
+    );
     assert_eq!(t.coord(0), d.coord(0));
     check_lengths(&t);
 }

@@ -107,8 +107,11 @@ fn existing(prefix: &Path, ext: &str) -> Option<PathBuf> {
         .find(|p| p.exists())
 }
 
-/// Node count and the `(u, v, w)` arcs (0-based, self loops removed).
-fn read_graph(path: &Path) -> Result<(usize, Vec<(NodeId, NodeId, u64)>), LoadError> {
+/// One `a u v w` line, 0-based.
+type RawArc = (NodeId, NodeId, u64);
+
+/// Node count and the arcs (self loops removed).
+fn read_graph(path: &Path) -> Result<(usize, Vec<RawArc>), LoadError> {
     let text = read_text(path)?;
     let mut problem: Option<(usize, usize, usize)> = None; // (n, m, line)
     let mut arcs = Vec::new();

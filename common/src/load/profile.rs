@@ -347,7 +347,11 @@ mod tests {
             assert_eq!(snap.header.t0_s, t0 as f64 / 1000.0);
             let got_slot = (snap.header.slot_s * 1000.0).round() as i64;
             if expect.iter().all(|e| e.1 == t0) {
-                assert_eq!((got_slot, snap.header.n_slots), (1000, 1), "single time: 1 slot of 1 s");
+                assert_eq!(
+                    (got_slot, snap.header.n_slots),
+                    (1000, 1),
+                    "single time: 1 slot of 1 s"
+                );
             } else {
                 // The recovered slot is slot_ms x gcd of the step counts.
                 assert_eq!(got_slot % slot_ms, 0, "{csv}");
