@@ -474,5 +474,4 @@ fn profile_same_value_repeat_is_deduplicated_and_single_time_is_one_slot() {
     assert_eq!(snap.view().profile(a31), &[5.0]);
     assert_eq!(net.twin(a31) as usize, net.out_arcs(1).next().unwrap());
     assert!(snap.view().validate_self().is_ok());
-    let _ = d.dir();
 }

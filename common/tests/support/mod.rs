@@ -1,6 +1,9 @@
 //! Temporary input files for the loader tests: a unique folder under the system temp dir,
 //! removed when dropped.
 
+// Each test binary compiles this module and uses a different subset of it.
+#![allow(dead_code)]
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -32,9 +35,6 @@ impl TempDir {
     }
     pub fn path(&self, name: &str) -> PathBuf {
         self.0.join(name)
-    }
-    pub fn dir(&self) -> &Path {
-        &self.0
     }
 }
 
