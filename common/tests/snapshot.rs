@@ -1,0 +1,221 @@
+//! The snapshot contract: file <-> memory round trips are byte-identical and every validation
+//! failure is detected with its own error.
+
+use tdroute_common::load::builtin;
+use tdroute_common::snapshot::{Expected, Reason, SnapshotHeader, SNAPSHOT_VERSION};
+use tdroute_common::{CategoryTable, Snapshot, SnapshotError};
+
+fn temp_path(tag: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("tdroute-snap-{}-{tag}.snap", std::process::id()))
+}
+
+fn sample() -> (tdroute_common::RoadNetwork, Snapshot) {
+    let net = builtin::load("small", &CategoryTable::default()).unwrap();
+    let mut s = Snapshot::free_flow(&net, 7, 30.0);
+    // Distinct values so a permuted payload would not pass by accident.
+    for (i, v) in s.tt.iter_mut().enumerate() {
+        *v += (i % 13) as f32 * 0.25;
+    }
+    s.header.sequence = 42;
+    s.header.producer_timestamp_ns = 123_456_789;
+    s.header.t0_s = 3600.0;
+    s.seal();
+    (net, s)
+}
+
+#[test]
+fn file_memory_file_round_trip_is_byte_identical() {
+    let (net, s) = sample();
+    let a = temp_path("a");
+    let b = temp_path("b");
+    s.write_file(&a).unwrap();
+    let back = Snapshot::read_file(&a).unwrap();
+    assert_eq!(back, s);
+    back.view().validate(&Expected::of(&net)).unwrap();
+    back.write_file(&b).unwrap();
+    let (x, y) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert_eq!(x, y);
+    assert_eq!(x.len(), 128 + net.n_arcs() * 7 * 4);
+    assert_eq!(x, s.to_bytes());
+    // No temporary file is left beside the target.
+    let dir = std::fs::read_dir(std::env::temp_dir()).unwrap();
+    let stem = a.file_name().unwrap().to_string_lossy().to_string();
+    assert!(!dir.filter_map(|e| e.ok()).any(|e| {
+        let n = e.file_name().to_string_lossy().to_string();
+        n.starts_with(&stem) && n.ends_with(".tmp")
+    }));
+    std::fs::remove_file(a).unwrap();
+    std::fs::remove_file(b).unwrap();
+}
+
+#[test]
+fn header_layout_is_fixed() {
+    use std::mem::offset_of;
+    assert_eq!(std::mem::size_of::<SnapshotHeader>(), 128);
+    assert_eq!(offset_of!(SnapshotHeader, magic), 0);
+    assert_eq!(offset_of!(SnapshotHeader, version), 8);
+    assert_eq!(offset_of!(SnapshotHeader, header_size), 12);
+    assert_eq!(offset_of!(SnapshotHeader, fingerprint), 16);
+    assert_eq!(offset_of!(SnapshotHeader, sequence), 24);
+    assert_eq!(offset_of!(SnapshotHeader, producer_timestamp_ns), 32);
+    assert_eq!(offset_of!(SnapshotHeader, t0_s), 40);
+    assert_eq!(offset_of!(SnapshotHeader, slot_s), 48);
+    assert_eq!(offset_of!(SnapshotHeader, n_slots), 56);
+    assert_eq!(offset_of!(SnapshotHeader, n_arcs), 60);
+    assert_eq!(offset_of!(SnapshotHeader, checksum), 64);
+    assert_eq!(offset_of!(SnapshotHeader, flags), 68);
+    assert_eq!(offset_of!(SnapshotHeader, params), 72);
+}
+
+fn expect_err(s: &Snapshot, net: &tdroute_common::RoadNetwork) -> SnapshotError {
+    s.view().validate(&Expected::of(net)).unwrap_err()
+}
+
+#[test]
+fn every_validation_failure_is_detected() {
+    let (net, good) = sample();
+    let exp = Expected::of(&net);
+    good.view().validate(&exp).unwrap();
+
+    let mut s = good.clone();
+    s.header.magic[0] = b'X';
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::BadMagic { .. }
+    ));
+
+    let mut s = good.clone();
+    s.header.version = SNAPSHOT_VERSION + 1;
+    assert_eq!(
+        expect_err(&s, &net),
+        SnapshotError::UnsupportedVersion {
+            found: SNAPSHOT_VERSION + 1
+        }
+    );
+
+    let mut s = good.clone();
+    s.header.header_size = 64;
+    assert_eq!(
+        expect_err(&s, &net),
+        SnapshotError::BadHeaderSize { found: 64 }
+    );
+
+    let mut s = good.clone();
+    s.header.fingerprint ^= 1;
+    let e = expect_err(&s, &net);
+    assert!(matches!(e, SnapshotError::WrongFingerprint { .. }));
+    assert_eq!(e.reason(), Reason::Network);
+
+    let mut s = good.clone();
+    s.header.n_arcs += 1;
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::WrongArcCount { .. }
+    ));
+
+    let mut s = good.clone();
+    s.header.n_slots = 0;
+    assert_eq!(expect_err(&s, &net), SnapshotError::ZeroSlots);
+
+    let mut s = good.clone();
+    s.header.n_slots = 6; // payload no longer matches the dimensions
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::Truncated { .. }
+    ));
+
+    let mut s = good.clone();
+    s.header.slot_s = 0.0;
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::BadSlotLength(_)
+    ));
+    s.header.slot_s = f64::NAN;
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::BadSlotLength(_)
+    ));
+
+    let mut s = good.clone();
+    s.header.t0_s = f64::INFINITY;
+    assert!(matches!(expect_err(&s, &net), SnapshotError::BadT0(_)));
+
+    let mut s = good.clone();
+    s.tt[17] += 1.0; // corrupt without resealing
+    let e = expect_err(&s, &net);
+    assert!(matches!(e, SnapshotError::ChecksumMismatch { .. }));
+    assert_eq!(e.reason(), Reason::Checksum);
+
+    let mut s = good.clone();
+    s.tt[7 * 3 + 2] = f32::NAN;
+    s.seal();
+    assert_eq!(
+        expect_err(&s, &net),
+        SnapshotError::NonFinite { arc: 3, slot: 2 }
+    );
+
+    let mut s = good.clone();
+    s.tt[7 * 5 + 6] = -1.5;
+    s.seal();
+    assert_eq!(
+        expect_err(&s, &net),
+        SnapshotError::NonPositive {
+            arc: 5,
+            slot: 6,
+            value: -1.5
+        }
+    );
+
+    let mut s = good.clone();
+    s.tt[0] = 0.0;
+    s.seal();
+    assert_eq!(expect_err(&s, &net).reason(), Reason::Values);
+}
+
+#[test]
+fn bytes_of_the_wrong_size_are_refused() {
+    let (_, s) = sample();
+    let bytes = s.to_bytes();
+    assert!(matches!(
+        Snapshot::from_bytes(&bytes[..100]),
+        Err(SnapshotError::Truncated { .. })
+    ));
+    assert!(matches!(
+        Snapshot::from_bytes(&bytes[..bytes.len() - 4]),
+        Err(SnapshotError::Truncated { .. })
+    ));
+    let mut longer = bytes.clone();
+    longer.extend_from_slice(&[0; 4]);
+    assert!(matches!(
+        Snapshot::from_bytes(&longer),
+        Err(SnapshotError::Truncated { .. })
+    ));
+    let mut garbage = bytes;
+    garbage[..8].copy_from_slice(b"GARBAGE!");
+    assert!(matches!(
+        Snapshot::from_bytes(&garbage),
+        Err(SnapshotError::BadMagic { .. })
+    ));
+}
+
+#[test]
+fn missing_file_is_an_io_error_naming_the_path() {
+    let p = temp_path("missing-never-written");
+    match Snapshot::read_file(&p) {
+        Err(SnapshotError::Io(msg)) => assert!(msg.contains("missing-never-written"), "{msg}"),
+        other => panic!("expected an Io error, got {other:?}"),
+    }
+}
+
+#[test]
+fn slot_lookup_clamps_and_slot_ends_line_up() {
+    let (_, s) = sample();
+    let v = s.view();
+    assert_eq!(v.slot_of(0.0), 0);
+    assert_eq!(v.slot_of(3600.0), 0);
+    assert_eq!(v.slot_of(3629.999), 0);
+    assert_eq!(v.slot_of(3630.0), 1);
+    assert_eq!(v.slot_of(1e9), 6);
+    assert_eq!(v.slot_end(0), 3630.0);
+    assert_eq!(v.profile(2).len(), 7);
+}
