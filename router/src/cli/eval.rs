@@ -1,0 +1,261 @@
+//! `tdroute-router eval`: the paper's lambda experiment (static vs paper vs fifo routing over
+//! many pairs on one prediction). Library side: [`crate::compare`].
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+use tdroute_common::pair_csv::{self, PairRecord};
+use tdroute_common::{NodeId, RoadNetwork};
+
+use super::source::SourceArgs;
+use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
+use crate::compare::summary::Summary;
+use crate::compare::{self, EvalError, EvalOptions};
+use crate::{PreparedSnapshot, Router, RoutingNetwork};
+
+fn parse_pair(s: &str) -> Result<(NodeId, NodeId), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}': expected FROM:TO"))?;
+    let id = |x: &str| {
+        x.parse::<NodeId>()
+            .map_err(|_| format!("'{s}': '{x}' is not a node id"))
+    };
+    Ok((id(a)?, id(b)?))
+}
+
+fn parse_tag(s: &str) -> Result<(String, String), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}': expected KEY=VALUE"))?;
+    let ok = |x: &str| !x.is_empty() && !x.contains(',') && !x.contains('\n');
+    if !ok(k) || !ok(v) {
+        return Err(format!("'{s}': key and value must be non-empty, without commas"));
+    }
+    Ok((k.to_string(), v.to_string()))
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// Number of random reachable source/destination pairs.
+    #[arg(long, default_value_t = 1000)]
+    pub pairs: usize,
+    /// Seed of the pair draw (same seed, same pairs).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Departure time (s, simulation clock). Default: the snapshot's t0.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub depart: Option<f64>,
+    /// A fixed pair FROM:TO instead of random ones (repeatable).
+    #[arg(long = "pair", value_name = "FROM:TO", value_parser = parse_pair)]
+    pub fixed: Vec<(NodeId, NodeId)>,
+    /// Print the summary as one JSON object (with the per-pair records when there are <= 20).
+    #[arg(long)]
+    pub json: bool,
+    /// Write the per-pair CSV (see tdroute_common::pair_csv) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Append one summary row to FILE (header written when the file is new).
+    #[arg(long, value_name = "FILE")]
+    pub summary_csv: Option<PathBuf>,
+    /// KEY=VALUE columns put in front of the summary row (repeatable), e.g. alpha=0.3.
+    #[arg(long = "tag", value_name = "KEY=VALUE", value_parser = parse_tag)]
+    pub tags: Vec<(String, String)>,
+    /// Hide the progress bar (it is drawn on stderr only when stderr is a terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs the subcommand; returns the exit code.
+pub fn run(args: &EvalArgs) -> i32 {
+    match execute(args) {
+        Ok(()) => EXIT_OK,
+        Err((code, msg)) => {
+            eprintln!("tdroute-router eval: {msg}");
+            code
+        }
+    }
+}
+
+fn bad(msg: impl std::fmt::Display) -> (i32, String) {
+    (EXIT_BAD_INPUT, msg.to_string())
+}
+
+fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
+    let (net, snap) = args.source.load().map_err(bad)?;
+    if args.fixed.is_empty() && args.pairs == 0 {
+        return Err(bad("--pairs must be at least 1"));
+    }
+    let rn = RoutingNetwork::new(net.clone());
+    let prepared = PreparedSnapshot::new(&rn, snap.view());
+    let mut router = Router::new(&rn);
+    let opts = EvalOptions {
+        pairs: args.pairs,
+        seed: args.seed,
+        depart: args.depart,
+        fixed: args.fixed.clone(),
+    };
+    let total = if opts.fixed.is_empty() {
+        opts.pairs
+    } else {
+        opts.fixed.len()
+    };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr())
+    };
+    bar.set_style(
+        ProgressStyle::with_template("eval {bar:40} {pos}/{len} pairs {elapsed_precise} eta {eta}")
+            .expect("static template"),
+    );
+    let records = compare::run(&mut router, &prepared, &opts, || bar.inc(1));
+    bar.finish_and_clear();
+    let records = records.map_err(|e| match e {
+        EvalError::Route {
+            err: crate::RouteError::Unreachable,
+            ..
+        } => (EXIT_UNREACHABLE, e.to_string()),
+        e => bad(e),
+    })?;
+    let summary = Summary::of(&records);
+    if let Some(path) = &args.csv {
+        write_file(path, &pair_csv::to_csv(&records)).map_err(bad)?;
+    }
+    if let Some(path) = &args.summary_csv {
+        append_summary(path, args, &net, snap.header.n_slots, &summary).map_err(bad)?;
+    }
+    let depart = args.depart.unwrap_or(snap.header.t0_s);
+    let mut out = std::io::stdout().lock();
+    let printed = if args.json {
+        let mut v = json!({
+            "network": net.name(),
+            "nodes": net.n_nodes(),
+            "arcs": net.n_arcs(),
+            "slots": snap.header.n_slots,
+            "slot_s": snap.header.slot_s,
+            "seed": args.seed,
+            "depart": depart,
+            "summary": summary,
+        });
+        if records.len() <= 20 {
+            v["pairs"] = records.iter().map(record_json).collect();
+        }
+        writeln!(out, "{v}")
+    } else {
+        let mut text = format!(
+            "network {} ({} nodes, {} arcs), snapshot {} slots of {} s, depart {depart} s, seed {}\n",
+            net.name(),
+            net.n_nodes(),
+            net.n_arcs(),
+            snap.header.n_slots,
+            snap.header.slot_s,
+            args.seed
+        );
+        if records.len() <= 20 {
+            for r in &records {
+                text.push_str(&record_human(r));
+            }
+        }
+        text.push_str(&summary.human());
+        writeln!(out, "{text}")
+    };
+    printed.map_err(|e| bad(format!("stdout: {e}")))?;
+    Ok(())
+}
+
+fn joined(xs: &[u32]) -> String {
+    xs.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join("-")
+}
+
+fn record_human(r: &PairRecord) -> String {
+    format!(
+        "pair {} -> {}:\n  static  planned {:.3}  realized {:.3}  path {}\n  paper   own {:.3}  \
+         driven under fifo {:.3}  path {}\n  fifo    {:.3}  path {}\n",
+        r.from,
+        r.to,
+        r.static_planned,
+        r.static_realized,
+        joined(&r.static_path),
+        r.paper_own,
+        r.paper_fifo,
+        joined(&r.paper_path),
+        r.fifo,
+        joined(&r.fifo_path),
+    )
+}
+
+fn record_json(r: &PairRecord) -> serde_json::Value {
+    json!({
+        "from": r.from, "to": r.to, "depart": r.depart,
+        "static": {"planned_travel_time": r.static_planned, "travel_time": r.static_realized,
+                   "path": r.static_path},
+        "paper": {"own_travel_time": r.paper_own, "travel_time": r.paper_fifo,
+                  "path": r.paper_path},
+        "fifo": {"travel_time": r.fifo, "path": r.fifo_path},
+    })
+}
+
+/// Writes via a temporary file and a rename: nothing half-written on failure.
+fn write_file(path: &Path, text: &str) -> Result<(), String> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".{}.tmp", std::process::id()));
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, text)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("{}: {e}", path.display())
+        })
+}
+
+fn append_summary(
+    path: &Path,
+    args: &EvalArgs,
+    net: &RoadNetwork,
+    slots: u32,
+    s: &Summary,
+) -> Result<(), String> {
+    let mut header: Vec<String> = args.tags.iter().map(|t| t.0.clone()).collect();
+    header.extend(["network", "nodes", "arcs", "slots", "seed"].map(String::from));
+    header.extend(Summary::csv_header().iter().map(|h| h.to_string()));
+    let header = header.join(",");
+    let mut row: Vec<String> = args.tags.iter().map(|t| t.1.clone()).collect();
+    row.extend([
+        net.name().to_string(),
+        net.n_nodes().to_string(),
+        net.n_arcs().to_string(),
+        slots.to_string(),
+        args.seed.to_string(),
+    ]);
+    row.extend(s.csv_values().iter().map(|v| v.to_string()));
+    let existing = std::fs::read_to_string(path).unwrap_or_default();
+    let mut text = existing.clone();
+    match existing.lines().next() {
+        None => {
+            text = format!("{header}\n");
+        }
+        Some(h) if h == header => {
+            if !text.ends_with('\n') {
+                text.push('\n');
+            }
+        }
+        Some(h) => {
+            return Err(format!(
+                "{}: its header `{h}` differs from this run's `{header}` (other --tag keys?)",
+                path.display()
+            ))
+        }
+    }
+    text.push_str(&row.join(","));
+    text.push('\n');
+    write_file(path, &text)
+}

@@ -1,0 +1,47 @@
+//! The "what to route on" arguments shared by `eval` and `plot map`: a profile CSV, or a network
+//! spec plus a snapshot file, loaded and validated with one error message for exit code 2.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use clap::Args;
+use tdroute_common::snapshot::Expected;
+use tdroute_common::{CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+
+#[derive(Debug, Clone, Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["profile", "network"])))]
+pub struct SourceArgs {
+    /// Profile CSV (`from,to,time,travel_time`): network and snapshot in one file.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["network", "snapshot"])]
+    pub profile: Option<PathBuf>,
+    /// Network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX (needs --snapshot).
+    #[arg(long, value_name = "SPEC", requires = "snapshot")]
+    pub network: Option<NetworkSpec>,
+    /// Snapshot file for --network.
+    #[arg(long, value_name = "FILE", requires = "network")]
+    pub snapshot: Option<PathBuf>,
+}
+
+impl SourceArgs {
+    /// Loads the network and the snapshot and checks that they belong together.
+    pub fn load(&self) -> Result<(Arc<RoadNetwork>, Snapshot), String> {
+        let (net, snap, what) = if let Some(path) = &self.profile {
+            let (net, snap) =
+                tdroute_common::load::profile::load(path).map_err(|e| e.to_string())?;
+            (net, snap, path.clone())
+        } else {
+            let spec = self.network.as_ref().ok_or("give --profile or --network")?;
+            let net = spec
+                .load(&CategoryTable::default())
+                .map_err(|e| e.to_string())?;
+            let path = self.snapshot.clone().ok_or("--network needs --snapshot")?;
+            let snap =
+                Snapshot::read_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            (net, snap, path)
+        };
+        snap.view()
+            .validate(&Expected::of(&net))
+            .map_err(|e| format!("{}: invalid snapshot: {e}", what.display()))?;
+        Ok((Arc::new(net), snap))
+    }
+}

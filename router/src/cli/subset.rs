@@ -1,0 +1,99 @@
+//! `tdroute-router subset`: cut a connected piece of about N nodes out of a network (see
+//! [`tdroute_common::subset`]) and write it as `OUT.cnode` / `OUT.cedge`, so that every command
+//! loads it as `sstd:OUT`. Also writes `OUT.nodes.csv` (`subset_id,original_id`). The written
+//! pair is read back and the largest relative change of an arc length is reported.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+use tdroute_common::load::sstd;
+use tdroute_common::save::{max_rel_length_change, write_sstd};
+use tdroute_common::subset::{cut, undirected_edge_count};
+use tdroute_common::{CategoryTable, NetworkSpec};
+
+use super::{EXIT_BAD_INPUT, EXIT_OK};
+
+#[derive(Debug, Args)]
+pub struct SubsetArgs {
+    /// Network to cut from: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
+    #[arg(long, value_name = "SPEC")]
+    pub network: NetworkSpec,
+    /// Nodes in the subset.
+    #[arg(long, default_value_t = 80)]
+    pub nodes: usize,
+    /// Seed choosing the start node of the region growing.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output prefix: writes OUT.cnode, OUT.cedge and OUT.nodes.csv.
+    #[arg(long, value_name = "PREFIX")]
+    pub out: PathBuf,
+    /// Print a JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &SubsetArgs) -> i32 {
+    match execute(args) {
+        Ok(()) => EXIT_OK,
+        Err(msg) => {
+            eprintln!("tdroute-router subset: {msg}");
+            EXIT_BAD_INPUT
+        }
+    }
+}
+
+fn execute(args: &SubsetArgs) -> Result<(), String> {
+    let cats = CategoryTable::default();
+    let net = args.network.load(&cats).map_err(|e| e.to_string())?;
+    let s = cut(&net, args.nodes, args.seed).map_err(|e| format!("{}: {e}", args.network))?;
+    let written = write_sstd(&s.network, &args.out).map_err(|e| e.to_string())?;
+    let mut map = String::from("subset_id,original_id\n");
+    for (i, u) in s.original.iter().enumerate() {
+        let _ = writeln!(map, "{i},{u}");
+    }
+    let mut map_path = args.out.as_os_str().to_owned();
+    map_path.push(".nodes.csv");
+    std::fs::write(&map_path, map)
+        .map_err(|e| format!("{}: {e}", PathBuf::from(&map_path).display()))?;
+    let back = sstd::load(&args.out, &cats).map_err(|e| e.to_string())?;
+    let change = max_rel_length_change(&s.network, &back)
+        .ok_or("the written files read back as another network (a loader or writer bug)")?;
+    let edges = undirected_edge_count(&s.network);
+    if args.json {
+        println!(
+            "{}",
+            json!({
+                "source": args.network.to_string(),
+                "source_nodes": net.n_nodes(),
+                "source_edges": undirected_edge_count(&net),
+                "seed": args.seed,
+                "start_node": s.start,
+                "nodes": s.network.n_nodes(),
+                "edges": edges,
+                "arcs": s.network.n_arcs(),
+                "out": format!("sstd:{}", args.out.display()),
+                "max_rel_length_change": change,
+                "x_shift_m": written.x_shift_m,
+            })
+        );
+    } else {
+        println!(
+            "subset of {} ({} nodes, {} edges) from start node {} (seed {}): {} nodes, {} edges \
+             ({} arcs), average degree {:.2}; paper: 80 nodes, 150 edges\n\
+             written as sstd:{} (largest relative length change on reading back: {change:.2e})",
+            args.network,
+            net.n_nodes(),
+            undirected_edge_count(&net),
+            s.start,
+            args.seed,
+            s.network.n_nodes(),
+            edges,
+            s.network.n_arcs(),
+            2.0 * edges as f64 / s.network.n_nodes() as f64,
+            args.out.display(),
+        );
+    }
+    Ok(())
+}
