@@ -6,6 +6,7 @@
 
 pub mod category;
 pub mod data;
+pub mod drive;
 pub mod error;
 pub mod load;
 pub mod network;
