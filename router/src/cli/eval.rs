@@ -60,9 +60,9 @@ pub struct EvalArgs {
     /// Write the per-pair CSV (see tdroute_common::pair_csv) to FILE.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Append one summary row to FILE (header written when the file is new).
+    /// Append one summary row to FILE (header written when the file is new; repeatable).
     #[arg(long, value_name = "FILE")]
-    pub summary_csv: Option<PathBuf>,
+    pub summary_csv: Vec<PathBuf>,
     /// KEY=VALUE columns put in front of the summary row (repeatable), e.g. alpha=0.3.
     #[arg(long = "tag", value_name = "KEY=VALUE", value_parser = parse_tag)]
     pub tags: Vec<(String, String)>,
@@ -127,7 +127,7 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
     if let Some(path) = &args.csv {
         write_file(path, &pair_csv::to_csv(&records)).map_err(bad)?;
     }
-    if let Some(path) = &args.summary_csv {
+    for path in &args.summary_csv {
         append_summary(path, args, &net, snap.header.n_slots, &summary).map_err(bad)?;
     }
     let depart = args.depart.unwrap_or(snap.header.t0_s);

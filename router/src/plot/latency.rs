@@ -17,10 +17,11 @@ pub struct Latency {
 }
 
 impl Latency {
-    /// Reads columns `network`, `nodes`, `static_us_p50`, `paper_us_p50`, `fifo_us_p50`.
+    /// Reads columns `nodes`, `static_us_p50`, `paper_us_p50`, `fifo_us_p50` and the label
+    /// `run` (a tag) or else `network`.
     pub fn from_summary(path: &Path, title: &str) -> Result<Self, String> {
         let t = Table::read(path)?;
-        let names = t.text("network")?;
+        let names = t.text("run").or_else(|_| t.text("network"))?;
         let nodes = t.numbers("nodes")?;
         let s = t.numbers("static_us_p50")?;
         let p = t.numbers("paper_us_p50")?;
