@@ -1,0 +1,210 @@
+//! `tdroute-predictor probe`: drive the routes `tdroute-router eval` chose through independent
+//! runs of the traffic model that start from the state the prediction started from
+//! (see [`crate::probe`] for the probe model). Give the same `--network`, `--config`,
+//! `--vehicles`, `--slots`, `--slot-seconds`, `--warmup` and `--seed` as the `predict` run that
+//! made the snapshot; `--snapshot` checks that they really re-create it.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+use tdroute_common::pair_csv;
+use tdroute_common::snapshot::Expected;
+use tdroute_common::{NetworkSpec, Snapshot};
+
+use super::{load_config, load_network, progress_bar, CliError};
+use crate::probe::{
+    check_prediction, drive_all, realize, run_stream_seed, start_state, summarize, Estimate,
+};
+use crate::Predictor;
+
+#[derive(Args, Debug)]
+pub struct ProbeArgs {
+    /// Road network of the `predict` run: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
+    #[arg(long)]
+    pub network: NetworkSpec,
+    /// Model config (TOML) of the `predict` run.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    #[arg(long, default_value_t = 10_000)]
+    pub vehicles: usize,
+    #[arg(long, default_value_t = 60)]
+    pub slots: usize,
+    #[arg(long, default_value_t = 60.0)]
+    pub slot_seconds: f64,
+    #[arg(long, default_value_t = 0.0)]
+    pub warmup: f64,
+    /// Seed of the `predict` run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Per-pair CSV of `tdroute-router eval` on that snapshot.
+    #[arg(long, value_name = "FILE")]
+    pub pairs_csv: PathBuf,
+    /// Use only the first M pairs of the CSV.
+    #[arg(long, value_name = "M")]
+    pub max_pairs: Option<usize>,
+    /// Number of independent runs.
+    #[arg(long, default_value_t = 20)]
+    pub runs: usize,
+    /// Seed of the runs' random streams (independent of the prediction's).
+    #[arg(long, default_value_t = 1)]
+    pub probe_seed: u64,
+    /// The snapshot `eval` used: checked to be re-created exactly from these settings.
+    #[arg(long, value_name = "FILE")]
+    pub snapshot: Option<PathBuf>,
+    /// Write one row per run to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
+    if a.runs < 2 {
+        return Err(CliError(
+            "--runs must be at least 2 (a confidence interval needs two runs)".into(),
+        ));
+    }
+    if a.slots == 0 || !(a.slot_seconds.is_finite() && a.slot_seconds > 0.0) {
+        return Err(CliError(
+            "--slots must be >= 1 and --slot-seconds positive".into(),
+        ));
+    }
+    if !(a.warmup.is_finite() && a.warmup >= 0.0) {
+        return Err(CliError(format!("--warmup {}: expected seconds >= 0", a.warmup)));
+    }
+    let cfg = load_config(a.config.as_deref())?;
+    let net = load_network(&a.network, &cfg)?;
+    let mut records = pair_csv::read(&a.pairs_csv).map_err(|e| CliError(e.to_string()))?;
+    if let Some(m) = a.max_pairs {
+        records.truncate(m);
+    }
+    if records.is_empty() {
+        return Err(CliError(format!("{}: no pairs", a.pairs_csv.display())));
+    }
+    let n_arcs = net.n_arcs() as u32;
+    for r in &records {
+        if r.static_arcs
+            .iter()
+            .chain(&r.paper_arcs)
+            .chain(&r.fifo_arcs)
+            .any(|&x| x >= n_arcs)
+        {
+            return Err(CliError(format!(
+                "{}: pair {} names an arc id beyond the network's {n_arcs} arcs: \
+                 was it evaluated on another network?",
+                a.pairs_csv.display(),
+                r.pair
+            )));
+        }
+    }
+    let live = start_state(net.clone(), &cfg, a.vehicles, a.seed, a.warmup);
+    let mut predictor = Predictor::new(a.slots, a.slot_seconds);
+    let mut checked = None;
+    if let Some(path) = &a.snapshot {
+        let snap =
+            Snapshot::read_file(path).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+        snap.view()
+            .validate(&Expected::of(&net))
+            .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+        if !check_prediction(&mut predictor, &live, &snap) {
+            return Err(CliError(format!(
+                "{}: these settings do not re-create this snapshot (give the --network, \
+                 --config, --vehicles, --slots, --slot-seconds, --warmup and --seed of its \
+                 predict run)",
+                path.display()
+            )));
+        }
+        checked = Some(path.display().to_string());
+    }
+    let t0 = live.time_s();
+    if let Some(r) = records.iter().find(|r| r.depart < t0 - 1e-9) {
+        return Err(CliError(format!(
+            "pair {} departs at {} s, before the runs start at t0 = {t0} s",
+            r.pair, r.depart
+        )));
+    }
+    // The prediction itself, as the router saw it: the reference line of the report.
+    let predicted = predictor.predict(&live);
+    let on_prediction = summarize(usize::MAX, 0, &drive_all(&predicted, &records));
+    let pb = progress_bar(a.runs as u64, "probe");
+    let mut runs = Vec::with_capacity(a.runs);
+    for k in 0..a.runs {
+        let seed = run_stream_seed(a.probe_seed, k);
+        let snap = realize(&mut predictor, &live, seed);
+        runs.push(summarize(k, seed, &drive_all(&snap, &records)));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let col = |f: fn(&crate::probe::RunSummary) -> f64| runs.iter().map(f).collect::<Vec<_>>();
+    let lf = Estimate::of(&col(|r| r.lambda_fifo));
+    let lp = Estimate::of(&col(|r| r.lambda_paper));
+    let faster = Estimate::of(&col(|r| r.share_fifo_faster));
+    let slower = Estimate::of(&col(|r| r.share_fifo_slower));
+    if let Some(path) = &a.csv {
+        let mut text = String::from(
+            "run,stream_seed,lambda_fifo,lambda_paper,share_fifo_faster,share_fifo_slower,mean_static_s\n",
+        );
+        for r in &runs {
+            let _ = writeln!(
+                text,
+                "{},{},{},{},{},{},{}",
+                r.run,
+                r.stream_seed,
+                r.lambda_fifo,
+                r.lambda_paper,
+                r.share_fifo_faster,
+                r.share_fifo_slower,
+                r.mean_static_s
+            );
+        }
+        std::fs::write(path, text)
+            .map_err(|e| CliError(format!("cannot write {}: {e}", path.display())))?;
+    }
+    if a.json {
+        println!(
+            "{}",
+            json!({
+                "network": net.name(),
+                "pairs": records.len(),
+                "runs": a.runs,
+                "probe_seed": a.probe_seed,
+                "snapshot_checked": checked,
+                "on_prediction": {"lambda_fifo": on_prediction.lambda_fifo,
+                                  "lambda_paper": on_prediction.lambda_paper,
+                                  "share_fifo_faster": on_prediction.share_fifo_faster},
+                "realized": {"lambda_fifo": lf, "lambda_paper": lp,
+                             "share_fifo_faster": faster, "share_fifo_slower": slower},
+                "per_run": runs,
+            })
+        );
+    } else {
+        println!(
+            "{} pairs of {} driven through {} independent runs (probe seed {}){}\n\
+             on the prediction itself: lambda fifo {:.2} s, paper {:.2} s, fifo faster in {:.1} %\n\
+             realized, mean over runs +- 95 % CI:\n\
+             \x20 lambda fifo  {:.2} +- {:.2} s\n\
+             \x20 lambda paper {:.2} +- {:.2} s\n\
+             \x20 fifo route faster than static in {:.1} +- {:.1} % of pairs, slower in {:.1} +- {:.1} %",
+            records.len(),
+            net.name(),
+            a.runs,
+            a.probe_seed,
+            if checked.is_some() { " (snapshot re-created exactly)" } else { "" },
+            on_prediction.lambda_fifo,
+            on_prediction.lambda_paper,
+            100.0 * on_prediction.share_fifo_faster,
+            lf.mean,
+            lf.ci95,
+            lp.mean,
+            lp.ci95,
+            100.0 * faster.mean,
+            100.0 * faster.ci95,
+            100.0 * slower.mean,
+            100.0 * slower.ci95,
+        );
+    }
+    Ok(())
+}
