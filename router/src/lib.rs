@@ -1,1 +1,21 @@
 //! tdroute-router: time-dependent routing on predicted travel-time snapshots.
+//!
+//! Build a [`RoutingNetwork`] once per network, a [`PreparedSnapshot`] once per snapshot, and
+//! one [`Router`] per thread; [`Router::route`] answers a query in one of the three [`Mode`]s
+//! (DESIGN.md section 4) into a reusable [`Route`].
+
+pub mod cli;
+pub mod eval;
+pub mod heap;
+pub mod landmarks;
+mod mode;
+mod prepared;
+mod route;
+mod routing_network;
+mod search;
+
+pub use mode::Mode;
+pub use prepared::PreparedSnapshot;
+pub use route::{Route, RouteError};
+pub use routing_network::{LowerBoundSource, RoutingNetwork};
+pub use search::Router;

@@ -1,0 +1,1 @@
+//! Command-line interface of `tdroute-router`: one file per subcommand.

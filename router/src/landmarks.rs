@@ -1,0 +1,181 @@
+//! ALT lower bounds (Goldberg & Harrelson 2005): distances to and from a few landmarks under
+//! per-arc lower-bound weights give, by the triangle inequality, a lower bound on the remaining
+//! distance from any node to the target. Built once per network on free-flow times (a few
+//! Dijkstra runs, tens of ms on cal), reused for every snapshot.
+
+use tdroute_common::RoadNetwork;
+
+use crate::heap::MinHeap;
+
+/// Incoming arcs per node (reverse CSR), for backward searches.
+#[derive(Debug, Clone)]
+pub struct ReverseGraph {
+    pub first_in: Vec<u32>,
+    pub arc: Vec<u32>,
+}
+
+impl ReverseGraph {
+    pub fn of(net: &RoadNetwork) -> Self {
+        let n = net.n_nodes();
+        let mut first_in = vec![0u32; n + 1];
+        for a in 0..net.n_arcs() {
+            first_in[net.head(a) as usize + 1] += 1;
+        }
+        for u in 0..n {
+            first_in[u + 1] += first_in[u];
+        }
+        let mut next = first_in.clone();
+        let mut arc = vec![0u32; net.n_arcs()];
+        for a in 0..net.n_arcs() {
+            let h = net.head(a) as usize;
+            arc[next[h] as usize] = a as u32;
+            next[h] += 1;
+        }
+        ReverseGraph { first_in, arc }
+    }
+}
+
+/// Landmark distances, node-major: `fwd[v * k + i] = d(L_i, v)`, `bwd[v * k + i] = d(v, L_i)`.
+#[derive(Debug, Clone)]
+pub struct Landmarks {
+    pub k: usize,
+    pub nodes: Vec<u32>,
+    fwd: Vec<f64>,
+    bwd: Vec<f64>,
+}
+
+/// How many landmarks: more tighten the bound but cost per evaluated node.
+pub const DEFAULT_LANDMARKS: usize = 8;
+
+impl Landmarks {
+    /// Picks up to `k` landmarks by farthest-point selection and computes their distances under
+    /// `weight[arc]` (which must be a lower bound on every arc's travel time).
+    pub fn build(net: &RoadNetwork, rev: &ReverseGraph, weight: &[f64], k: usize) -> Self {
+        let n = net.n_nodes();
+        let k = k.min(n);
+        let mut lm = Landmarks {
+            k,
+            nodes: Vec::with_capacity(k),
+            fwd: vec![f64::INFINITY; n * k],
+            bwd: vec![f64::INFINITY; n * k],
+        };
+        if k == 0 {
+            return lm;
+        }
+        let mut heap = MinHeap::default();
+        let mut dist = vec![f64::INFINITY; n];
+        // min over chosen landmarks of the (forward + backward) distance: farthest point next.
+        let mut closeness = vec![f64::INFINITY; n];
+        // Start from the node farthest from node 0.
+        sssp(net, rev, weight, 0, true, &mut dist, &mut heap);
+        let mut next = farthest(&dist).unwrap_or(0);
+        for i in 0..k {
+            lm.nodes.push(next);
+            sssp(net, rev, weight, next, true, &mut dist, &mut heap);
+            for (v, &d) in dist.iter().enumerate() {
+                lm.fwd[v * k + i] = d;
+            }
+            sssp(net, rev, weight, next, false, &mut dist, &mut heap);
+            for (v, (&d, c)) in dist.iter().zip(closeness.iter_mut()).enumerate() {
+                lm.bwd[v * k + i] = d;
+                *c = c.min(lm.fwd[v * k + i].min(d));
+            }
+            match farthest(&closeness) {
+                Some(v) if !lm.nodes.contains(&v) => next = v,
+                _ => {
+                    lm.k = i + 1;
+                    break;
+                }
+            }
+        }
+        if lm.k < k {
+            // Compact to the landmarks actually built.
+            let (old, new) = (k, lm.k);
+            let compact = |d: &[f64]| -> Vec<f64> {
+                (0..n)
+                    .flat_map(|v| d[v * old..v * old + new].to_vec())
+                    .collect()
+            };
+            lm.fwd = compact(&lm.fwd);
+            lm.bwd = compact(&lm.bwd);
+        }
+        lm
+    }
+
+    /// Lower bound on `d(v, t)` under the build weights (0 when nothing is known), or
+    /// `INFINITY` when the landmarks prove that `v` cannot reach `t` (`t` reaches a landmark that
+    /// `v` does not, or a landmark reaches `v` but not `t`). Keeping those cases infinite, rather
+    /// than dropping the term, is what keeps the bound consistent along every arc.
+    #[inline]
+    pub fn bound(&self, v: u32, t: u32) -> f64 {
+        let k = self.k;
+        let (v, t) = (v as usize * k, t as usize * k);
+        let mut best = 0.0f64;
+        for i in 0..k {
+            let (lv, lt) = (self.fwd[v + i], self.fwd[t + i]);
+            let (vl, tl) = (self.bwd[v + i], self.bwd[t + i]);
+            if (lv.is_finite() && lt.is_infinite()) || (tl.is_finite() && vl.is_infinite()) {
+                return f64::INFINITY;
+            }
+            // d(v,t) >= d(L,t) - d(L,v)   and   d(v,t) >= d(v,L) - d(t,L)
+            let a = lt - lv;
+            let b = vl - tl;
+            if a.is_finite() && a > best {
+                best = a;
+            }
+            if b.is_finite() && b > best {
+                best = b;
+            }
+        }
+        best
+    }
+}
+
+/// Node with the largest finite value of `d` (ties: lowest id), skipping `d == 0`.
+fn farthest(d: &[f64]) -> Option<u32> {
+    let mut best: Option<(f64, u32)> = None;
+    for (v, &x) in d.iter().enumerate() {
+        if x.is_finite() && x > 0.0 && best.is_none_or(|(b, _)| x > b) {
+            best = Some((x, v as u32));
+        }
+    }
+    best.map(|(_, v)| v)
+}
+
+/// Plain Dijkstra from `s`, forward over out-arcs or backward over in-arcs.
+fn sssp(
+    net: &RoadNetwork,
+    rev: &ReverseGraph,
+    weight: &[f64],
+    s: u32,
+    forward: bool,
+    dist: &mut [f64],
+    heap: &mut MinHeap,
+) {
+    dist.fill(f64::INFINITY);
+    heap.clear();
+    dist[s as usize] = 0.0;
+    heap.push(0.0, s);
+    while let Some((d, u)) = heap.pop() {
+        if d > dist[u as usize] {
+            continue;
+        }
+        let mut relax = |a: usize, v: u32| {
+            let nd = d + weight[a];
+            if nd < dist[v as usize] {
+                dist[v as usize] = nd;
+                heap.push(nd, v);
+            }
+        };
+        if forward {
+            for a in net.out_arcs(u) {
+                relax(a, net.head(a));
+            }
+        } else {
+            let r = rev.first_in[u as usize] as usize..rev.first_in[u as usize + 1] as usize;
+            for &a in &rev.arc[r] {
+                relax(a as usize, net.tail(a as usize));
+            }
+        }
+    }
+}

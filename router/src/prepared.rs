@@ -1,0 +1,89 @@
+//! Per-snapshot preparation: make the TD-A* potential admissible for this snapshot.
+
+use tdroute_common::SnapshotView;
+
+use crate::landmarks::{Landmarks, DEFAULT_LANDMARKS};
+use crate::routing_network::LowerBoundSource;
+use crate::RoutingNetwork;
+
+/// Relative safety margin on the potential against floating-point rounding in the landmark
+/// distances and the arc evaluation; it keeps the potential strictly on the admissible side.
+const SAFETY: f64 = 1.0 - 1e-9;
+
+/// A snapshot checked against the network's lower bounds, ready for queries.
+///
+/// With free-flow landmarks the potential is `scale * ALT(v, t)` where
+/// `scale = min over arcs and slots of tt / free_flow`. Any fifo (or static) traversal of an arc
+/// takes at least its smallest slot value (it is a convex mix of them), hence at least
+/// `scale * free_flow`, so the scaled potential is a feasible (consistent) potential for this
+/// snapshot. For snapshots that respect free flow `scale >= 1`, which even tightens the bound.
+/// The pass over the payload is the only O(arcs x slots) work here (a few ms on cal).
+pub struct PreparedSnapshot<'a> {
+    pub(crate) rn: &'a RoutingNetwork,
+    pub(crate) snap: SnapshotView<'a>,
+    pub(crate) scale: f64,
+    /// Landmarks of a [`LowerBoundSource::PerSnapshot`] network, built on this snapshot.
+    own: Option<Landmarks>,
+}
+
+impl<'a> PreparedSnapshot<'a> {
+    /// `snap` must already be validated for `rn`'s network (`SnapshotView::validate`).
+    pub fn new(rn: &'a RoutingNetwork, snap: SnapshotView<'a>) -> Self {
+        let net = rn.network();
+        assert_eq!(
+            snap.header.n_arcs as usize,
+            net.n_arcs(),
+            "snapshot for another network"
+        );
+        let ns = snap.n_slots();
+        let min_of = |a: usize| {
+            snap.tt[a * ns..a * ns + ns]
+                .iter()
+                .fold(f64::INFINITY, |m, &x| m.min(x as f64))
+        };
+        match rn.source {
+            LowerBoundSource::FreeFlow => {
+                let mut scale = f64::INFINITY;
+                for a in 0..net.n_arcs() {
+                    scale = scale.min(min_of(a) / rn.lower[a]);
+                }
+                let scale = if scale.is_finite() && scale > 0.0 {
+                    scale * SAFETY
+                } else {
+                    0.0
+                };
+                PreparedSnapshot {
+                    rn,
+                    snap,
+                    scale,
+                    own: None,
+                }
+            }
+            LowerBoundSource::PerSnapshot => {
+                let lower: Vec<f64> = (0..net.n_arcs()).map(min_of).collect();
+                let lm = Landmarks::build(net, &rn.rev, &lower, DEFAULT_LANDMARKS);
+                PreparedSnapshot {
+                    rn,
+                    snap,
+                    scale: SAFETY,
+                    own: Some(lm),
+                }
+            }
+        }
+    }
+
+    pub fn view(&self) -> SnapshotView<'a> {
+        self.snap
+    }
+    pub fn routing_network(&self) -> &'a RoutingNetwork {
+        self.rn
+    }
+    /// Factor applied to the landmark bound (see the type's doc).
+    pub fn potential_scale(&self) -> f64 {
+        self.scale
+    }
+
+    pub(crate) fn landmarks(&self) -> Option<&Landmarks> {
+        self.own.as_ref().or(self.rn.landmarks.as_ref())
+    }
+}

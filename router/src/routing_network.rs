@@ -1,0 +1,80 @@
+//! Per-network routing data, built once and shared by every snapshot and thread.
+
+use std::sync::Arc;
+
+use tdroute_common::RoadNetwork;
+
+use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
+
+/// Where the per-arc lower bound for TD-A* comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LowerBoundSource {
+    /// Free-flow time (length / free-flow speed), landmarks built once here. Used when the
+    /// network has geometry: predicted times are never below free flow, and a snapshot that
+    /// goes below is handled by scaling (see [`crate::PreparedSnapshot`]).
+    FreeFlow,
+    /// The network has no geometry (e.g. loaded from a profile CSV: every node at one point), so
+    /// free-flow times mean nothing; each snapshot builds landmarks on its own per-arc minimum
+    /// over slots. Only sensible for small networks, which is what profile networks are.
+    PerSnapshot,
+}
+
+/// A road network plus the data every query on it can reuse.
+#[derive(Debug)]
+pub struct RoutingNetwork {
+    net: Arc<RoadNetwork>,
+    pub(crate) rev: ReverseGraph,
+    pub(crate) source: LowerBoundSource,
+    /// Per-arc lower bound the landmarks were built on (free-flow), empty for `PerSnapshot`.
+    pub(crate) lower: Vec<f64>,
+    pub(crate) landmarks: Option<Landmarks>,
+}
+
+impl RoutingNetwork {
+    pub fn new(net: Arc<RoadNetwork>) -> Self {
+        let n = net.n_nodes();
+        let has_geometry = n > 0 && (1..n as u32).any(|u| net.coord(u) != net.coord(0));
+        let lower: Vec<f64> = (0..net.n_arcs())
+            .map(|a| net.free_flow_time_s(a) as f64)
+            .collect();
+        let usable = lower.iter().all(|&x| x.is_finite() && x > 0.0);
+        let source = if has_geometry && usable {
+            LowerBoundSource::FreeFlow
+        } else {
+            LowerBoundSource::PerSnapshot
+        };
+        Self::with_source(net, source)
+    }
+
+    /// Like [`RoutingNetwork::new`] with the lower-bound source forced (tests, benches).
+    pub fn with_source(net: Arc<RoadNetwork>, source: LowerBoundSource) -> Self {
+        let rev = ReverseGraph::of(&net);
+        let (lower, landmarks) = match source {
+            LowerBoundSource::FreeFlow => {
+                let lower: Vec<f64> = (0..net.n_arcs())
+                    .map(|a| net.free_flow_time_s(a) as f64)
+                    .collect();
+                let lm = Landmarks::build(&net, &rev, &lower, DEFAULT_LANDMARKS);
+                (lower, Some(lm))
+            }
+            LowerBoundSource::PerSnapshot => (Vec::new(), None),
+        };
+        RoutingNetwork {
+            net,
+            rev,
+            source,
+            lower,
+            landmarks,
+        }
+    }
+
+    pub fn network(&self) -> &RoadNetwork {
+        &self.net
+    }
+    pub fn network_arc(&self) -> &Arc<RoadNetwork> {
+        &self.net
+    }
+    pub fn lower_bound_source(&self) -> LowerBoundSource {
+        self.source
+    }
+}

@@ -1,0 +1,292 @@
+//! The one Dijkstra loop shared by every mode, and the per-thread [`Router`] owning its buffers.
+//!
+//! Arc evaluation is pluggable ([`ArcCost`]); the policy is a const flag:
+//!
+//! - **literal** (`paper`): Algorithm 1 as written. No visited array, a node is pushed again
+//!   whenever its time improves, the destination is never pushed (so never expanded), and the
+//!   loop runs until the queue is empty. A popped entry whose key is above the node's current
+//!   time is skipped. That is equivalent to Algorithm 1 expanding it: such an entry is outdated
+//!   because the node's time improved after it was pushed, and the improvement pushed a fresher
+//!   entry whose key equals the current time. That entry has the smaller key, so it was popped and
+//!   expanded first, with exactly the time the outdated entry would use; the node's time has not
+//!   changed since (it would have pushed yet another entry), and times only decrease, so expanding
+//!   again computes the same `alt` values, none of which is `<` the already lowered `time[v]`:
+//!   no change at all.
+//! - **label setting** (`fifo`, `static`): each node is settled once, in key order, with key =
+//!   time + potential; the search stops when the target is settled. Exact for FIFO arcs with a
+//!   consistent potential (Dreyfus 1969; A* with a feasible potential).
+//!
+//! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
+//! not O(n), and after warm-up allocates nothing.
+
+use tdroute_common::{NodeId, RoadNetwork};
+
+use crate::eval::{fifo_arrival, ArcCost, FifoCost, PaperCost, StaticCost};
+use crate::heap::MinHeap;
+use crate::landmarks::Landmarks;
+use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
+
+const NO_PRED: u32 = u32::MAX;
+
+/// Per-thread query engine; owns every search buffer.
+#[derive(Debug)]
+pub struct Router {
+    generation: u32,
+    /// `time`/`pred` of `v` are valid iff `reached[v] == generation`.
+    reached: Vec<u32>,
+    /// `v` is settled iff `settled[v] == generation` (label setting only).
+    settled: Vec<u32>,
+    time: Vec<f64>,
+    pred: Vec<u32>,
+    /// Cached potential of `v`, valid iff `pot_at[v] == generation`.
+    pot_at: Vec<u32>,
+    pot: Vec<f64>,
+    heap: MinHeap,
+    astar: bool,
+    popped: usize,
+}
+
+/// The potential of one query: a scaled landmark bound towards the target, or none.
+#[derive(Clone, Copy)]
+struct Potential<'a> {
+    lm: Option<&'a Landmarks>,
+    scale: f64,
+    target: u32,
+}
+
+impl Router {
+    pub fn new(rn: &RoutingNetwork) -> Self {
+        let mut r = Router {
+            generation: 0,
+            reached: Vec::new(),
+            settled: Vec::new(),
+            time: Vec::new(),
+            pred: Vec::new(),
+            pot_at: Vec::new(),
+            pot: Vec::new(),
+            heap: MinHeap::default(),
+            astar: true,
+            popped: 0,
+        };
+        r.ensure(rn.network().n_nodes());
+        r
+    }
+
+    /// Whether `fifo` and `static` use the TD-A* potential (default true). Answers are identical
+    /// either way; off gives plain (TD-)Dijkstra, e.g. to compare speed.
+    pub fn set_astar(&mut self, on: bool) {
+        self.astar = on;
+    }
+
+    /// Queue entries popped by the last query (search effort).
+    pub fn last_popped(&self) -> usize {
+        self.popped
+    }
+
+    fn ensure(&mut self, n: usize) {
+        if self.reached.len() != n {
+            self.reached = vec![0; n];
+            self.settled = vec![0; n];
+            self.time = vec![f64::INFINITY; n];
+            self.pred = vec![NO_PRED; n];
+            self.pot_at = vec![0; n];
+            self.pot = vec![0.0; n];
+            self.generation = 0;
+        }
+    }
+
+    fn next_generation(&mut self) {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            // Wrapped after 4 billion queries: reset once so old stamps cannot alias.
+            self.reached.fill(0);
+            self.settled.fill(0);
+            self.pot_at.fill(0);
+            self.generation = 1;
+        }
+        self.heap.clear();
+        self.popped = 0;
+    }
+
+    #[inline]
+    fn time_of(&self, v: u32) -> f64 {
+        if self.reached[v as usize] == self.generation {
+            self.time[v as usize]
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    #[inline]
+    fn potential(&mut self, p: &Potential, v: u32) -> f64 {
+        let Some(lm) = p.lm else { return 0.0 };
+        let i = v as usize;
+        if self.pot_at[i] != self.generation {
+            self.pot_at[i] = self.generation;
+            self.pot[i] = p.scale * lm.bound(v, p.target);
+        }
+        self.pot[i]
+    }
+
+    /// The one search loop. `LITERAL` selects Algorithm 1's policy (see the module doc).
+    fn search<C: ArcCost, const LITERAL: bool>(
+        &mut self,
+        net: &RoadNetwork,
+        cost: &C,
+        pot: Potential,
+        from: u32,
+        to: u32,
+        t0: f64,
+    ) {
+        self.next_generation();
+        let g = self.generation;
+        self.reached[from as usize] = g;
+        self.time[from as usize] = t0;
+        self.pred[from as usize] = NO_PRED;
+        let k0 = t0 + self.potential(&pot, from);
+        if k0.is_finite() {
+            self.heap.push(k0, from);
+        }
+        let mut last_key = f64::NEG_INFINITY;
+        while let Some((key, u)) = self.heap.pop() {
+            self.popped += 1;
+            let ui = u as usize;
+            if LITERAL {
+                if key > self.time[ui] {
+                    continue; // outdated entry: expanding it would change nothing
+                }
+            } else {
+                if self.settled[ui] == g {
+                    continue;
+                }
+                self.settled[ui] = g;
+                debug_assert!(
+                    key >= last_key - 1e-9 * key.abs().max(1.0),
+                    "settled keys must not decrease: {key} after {last_key}"
+                );
+                last_key = key;
+                if u == to {
+                    return;
+                }
+            }
+            let tu = self.time[ui];
+            for arc in net.out_arcs(u) {
+                let v = net.head(arc);
+                let vi = v as usize;
+                if !LITERAL && self.settled[vi] == g {
+                    continue;
+                }
+                let alt = cost.arrival(arc, tu);
+                debug_assert!(alt > tu, "travel times are positive");
+                if alt < self.time_of(v) {
+                    self.reached[vi] = g;
+                    self.time[vi] = alt;
+                    self.pred[vi] = arc as u32;
+                    if LITERAL {
+                        if v != to {
+                            self.heap.push(alt, v);
+                        }
+                    } else {
+                        let k = alt + self.potential(&pot, v);
+                        if k.is_finite() {
+                            self.heap.push(k, v); // infinite: v provably cannot reach `to`
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Earliest-arrival (or paper/static) route from `from` to `to` leaving at `depart_s`.
+    pub fn route(
+        &mut self,
+        snap: &PreparedSnapshot,
+        from: NodeId,
+        to: NodeId,
+        depart_s: f64,
+        mode: Mode,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
+        let net = snap.rn.network();
+        let n = net.n_nodes();
+        for u in [from, to] {
+            if u as usize >= n {
+                return Err(RouteError::UnknownNode(u));
+            }
+        }
+        self.ensure(n);
+        let view = snap.view();
+        let pot = Potential {
+            lm: if self.astar && mode != Mode::Paper && snap.scale > 0.0 {
+                snap.landmarks()
+            } else {
+                None
+            },
+            scale: snap.scale,
+            target: to,
+        };
+        let slot = view.slot_of(depart_s);
+        match mode {
+            Mode::Fifo => self.search::<_, false>(net, &FifoCost(view), pot, from, to, depart_s),
+            Mode::Paper => self.search::<_, true>(net, &PaperCost(view), pot, from, to, depart_s),
+            Mode::Static => self.search::<_, false>(
+                net,
+                &StaticCost { snap: view, slot },
+                pot,
+                from,
+                to,
+                depart_s,
+            ),
+        }
+        let label = self.time_of(to);
+        if !label.is_finite() {
+            return Err(RouteError::Unreachable);
+        }
+        out.clear();
+        out.mode = mode;
+        out.from = from;
+        out.to = to;
+        out.depart = depart_s;
+        // Walk the predecessor arcs back from the target.
+        let mut v = to;
+        out.path.push(v);
+        while v != from {
+            let a = self.pred[v as usize];
+            debug_assert_ne!(a, NO_PRED);
+            out.arcs.push(a);
+            v = net.tail(a as usize);
+            out.path.push(v);
+        }
+        out.path.reverse();
+        out.arcs.reverse();
+        match mode {
+            Mode::Paper => {
+                // Algorithm 1's own labels: the time each path node was reached with.
+                for &u in &out.path[..out.path.len() - 1] {
+                    out.entry_times.push(self.time[u as usize]);
+                }
+                out.arrival = label;
+            }
+            Mode::Fifo | Mode::Static => {
+                // Drive the path under fifo evaluation.
+                let mut t = depart_s;
+                let mut planned = 0.0;
+                for &a in &out.arcs {
+                    out.entry_times.push(t);
+                    t = fifo_arrival(&view, a as usize, t);
+                    planned += view.profile(a as usize)[slot] as f64;
+                }
+                debug_assert!(
+                    mode != Mode::Fifo || t == label,
+                    "re-driven arrival {t} != label {label}"
+                );
+                out.arrival = t;
+                if mode == Mode::Static {
+                    out.planned_travel_time = Some(planned);
+                }
+            }
+        }
+        out.travel_time = out.arrival - depart_s;
+        Ok(())
+    }
+}

@@ -1,0 +1,71 @@
+//! Property tests of the arc evaluations (DESIGN.md section 4).
+
+use proptest::prelude::*;
+use tdroute_common::Snapshot;
+use tdroute_router::eval::{fifo_arrival, paper_arrival};
+
+fn snapshot(t0: f64, slot_s: f64, tt: &[f32]) -> Snapshot {
+    let mut s = Snapshot::filled(0, 1, tt.len(), t0, slot_s, 1.0);
+    s.tt.copy_from_slice(tt);
+    s.seal();
+    s
+}
+
+/// Float rounding in the slot-by-slot integration is the only slack allowed.
+fn slack(x: f64) -> f64 {
+    1e-9 * x.abs().max(1.0)
+}
+
+proptest! {
+    #[test]
+    fn fifo_arrival_is_monotone(
+        tt in prop::collection::vec(0.05f32..200.0, 1..12),
+        t0 in -100.0f64..100.0,
+        slot_s in 0.5f64..100.0,
+        t1 in -200.0f64..1500.0,
+        dt in 0.0f64..300.0,
+    ) {
+        let s = snapshot(t0, slot_s, &tt);
+        let v = s.view();
+        let (a1, a2) = (fifo_arrival(&v, 0, t1), fifo_arrival(&v, 0, t1 + dt));
+        prop_assert!(a2 >= a1 - slack(a2), "arrival({}) = {a2} < arrival({t1}) = {a1}", t1 + dt);
+    }
+
+    #[test]
+    fn arrival_lies_between_depart_plus_min_and_max_travel_time(
+        tt in prop::collection::vec(0.05f32..200.0, 1..12),
+        t0 in -100.0f64..100.0,
+        slot_s in 0.5f64..100.0,
+        t in -200.0f64..1500.0,
+    ) {
+        let s = snapshot(t0, slot_s, &tt);
+        let v = s.view();
+        let lo = tt.iter().cloned().fold(f32::INFINITY, f32::min) as f64;
+        let hi = tt.iter().cloned().fold(0.0, f32::max) as f64;
+        for a in [fifo_arrival(&v, 0, t), paper_arrival(&v, 0, t)] {
+            prop_assert!(a >= t + lo - slack(a), "{a} < {t} + {lo}");
+            prop_assert!(a <= t + hi + slack(a), "{a} > {t} + {hi}");
+        }
+    }
+
+    /// With one slot value everywhere both evaluations are the plain `t + tt`.
+    #[test]
+    fn constant_profiles_give_t_plus_tt(x in 0.05f32..200.0, n in 1usize..8, t in -50.0f64..500.0) {
+        let s = snapshot(0.0, 10.0, &vec![x; n]);
+        let v = s.view();
+        prop_assert!((fifo_arrival(&v, 0, t) - (t + x as f64)).abs() <= slack(t));
+        prop_assert_eq!(paper_arrival(&v, 0, t), t + x as f64);
+    }
+}
+
+/// A worked example: 10 s slots, 20 s then 5 s per arc. Entering at 0 the vehicle covers half
+/// the arc by t = 10, then the other half at 5 s per arc: 2.5 s more.
+#[test]
+fn speed_changes_at_slot_boundary() {
+    let s = snapshot(0.0, 10.0, &[20.0, 5.0]);
+    let v = s.view();
+    assert_eq!(fifo_arrival(&v, 0, 0.0), 12.5);
+    assert_eq!(paper_arrival(&v, 0, 0.0), 20.0);
+    // Paper mode is not FIFO here: leaving at 10 arrives at 15, before 20.
+    assert!(paper_arrival(&v, 0, 10.0) < paper_arrival(&v, 0, 0.0));
+}

@@ -1,0 +1,81 @@
+//! After warm-up a query allocates nothing: checked with a counting global allocator (its own
+//! test binary, so no other test's allocations interfere).
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tdroute_common::{load::builtin, CategoryTable, Snapshot};
+use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        System.dealloc(p, l)
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        System.realloc(p, l, n)
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+#[test]
+fn queries_allocate_nothing_after_warm_up() {
+    let net = Arc::new(builtin::load("city", &CategoryTable::default()).unwrap());
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut s = Snapshot::free_flow(&net, 12, 30.0);
+    for x in s.tt.iter_mut() {
+        *x *= rng.gen_range(1.0..2.5);
+    }
+    s.seal();
+    let rn = RoutingNetwork::new(net.clone());
+    let prep = PreparedSnapshot::new(&rn, s.view());
+    let mut router = Router::new(&rn);
+    let mut route = Route::default();
+    let n = net.n_nodes() as u32;
+    let pairs: Vec<(u32, u32, f64)> = (0..300)
+        .map(|_| {
+            (
+                rng.gen_range(0..n),
+                rng.gen_range(0..n),
+                rng.gen_range(0.0..400.0),
+            )
+        })
+        .collect();
+    let run = |router: &mut Router, route: &mut Route| {
+        for astar in [true, false] {
+            router.set_astar(astar);
+            for mode in Mode::ALL {
+                for &(a, b, t) in &pairs {
+                    router.route(&prep, a, b, t, mode, route).unwrap();
+                }
+            }
+        }
+    };
+    // Warm-up: buffers grow to their working size.
+    run(&mut router, &mut route);
+    let before = ALLOCS.load(Ordering::Relaxed);
+    run(&mut router, &mut route);
+    let after = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in {} queries",
+        after - before,
+        pairs.len() * 6
+    );
+    assert!(!route.path.is_empty());
+}
