@@ -1,1 +1,215 @@
-fn main() {}
+//! Routing bench on `cal` (the paper's California network): p50/p99 per mode over 1,000 random
+//! queries on a realistic 60-slot snapshot, with petgraph's `dijkstra` (goal given) on the same
+//! static weights as the peer measured in the same run.
+//!
+//! `cargo bench -p tdroute-router --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
+//! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use petgraph::graph::{DiGraph, NodeIndex};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+
+const N_SLOTS: usize = 60;
+const SLOT_S: f64 = 60.0;
+
+/// Free-flow times perturbed upward, smooth in time: per arc a congestion wave
+/// `1 + amp * (0.5 + 0.5 sin(2 pi t / period + phase))`, a quarter of the arcs heavily congested.
+fn realistic_snapshot(net: &RoadNetwork, seed: u64) -> Snapshot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut s = Snapshot::free_flow(net, N_SLOTS, SLOT_S);
+    for a in 0..net.n_arcs() {
+        let amp: f64 = if rng.gen_bool(0.25) {
+            rng.gen_range(0.5..3.0)
+        } else {
+            rng.gen_range(0.0..0.5)
+        };
+        let period: f64 = rng.gen_range(600.0..3600.0);
+        let phase: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+        let ff = net.free_flow_time_s(a) as f64;
+        for k in 0..N_SLOTS {
+            let t = k as f64 * SLOT_S;
+            let f = 1.0 + amp * (0.5 + 0.5 * (std::f64::consts::TAU * t / period + phase).sin());
+            s.tt[a * N_SLOTS + k] = (ff * f) as f32;
+        }
+    }
+    s.seal();
+    s
+}
+
+fn pct(sorted: &[f64], p: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+struct Row {
+    name: &'static str,
+    us: Vec<f64>,
+    popped: f64,
+}
+
+fn main() {
+    let spec: NetworkSpec = match std::env::var("TDROUTE_BENCH_NETWORK") {
+        Ok(s) => s.parse().expect("TDROUTE_BENCH_NETWORK"),
+        Err(_) => match data::require("tpq-road-networks/cal", ".cnode") {
+            Some(p) => NetworkSpec::Sstd(p),
+            None => return,
+        },
+    };
+    let n_queries: usize = std::env::var("TDROUTE_BENCH_QUERIES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1000);
+    let t = Instant::now();
+    let net = Arc::new(spec.load(&CategoryTable::default()).expect("load network"));
+    let load_ms = t.elapsed().as_secs_f64() * 1e3;
+    let t = Instant::now();
+    let rn = RoutingNetwork::new(net.clone());
+    let rn_ms = t.elapsed().as_secs_f64() * 1e3;
+    let snap = realistic_snapshot(&net, 42);
+    // Per-snapshot preparation, median of 11.
+    let mut prep_ms: Vec<f64> = (0..11)
+        .map(|_| {
+            let t = Instant::now();
+            let p = PreparedSnapshot::new(&rn, snap.view());
+            std::hint::black_box(p.potential_scale());
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    prep_ms.sort_by(f64::total_cmp);
+    let prep = PreparedSnapshot::new(&rn, snap.view());
+    let n = net.n_nodes() as u32;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let queries: Vec<(u32, u32, f64)> = (0..n_queries)
+        .map(|_| {
+            (
+                rng.gen_range(0..n),
+                rng.gen_range(0..n),
+                rng.gen_range(0.0..1800.0),
+            )
+        })
+        .collect();
+
+    let mut router = Router::new(&rn);
+    let mut route = Route::default();
+    let mut run = |name: &'static str, mode: Mode, astar: bool, answers: &mut Vec<f64>| -> Row {
+        router.set_astar(astar);
+        // Warm-up pass (buffers, caches), then the measured pass.
+        for &(a, b, t) in queries.iter().take(50) {
+            let _ = router.route(&prep, a, b, t, mode, &mut route);
+        }
+        let mut us = Vec::with_capacity(queries.len());
+        let mut popped = 0usize;
+        answers.clear();
+        for &(a, b, t) in &queries {
+            let t0 = Instant::now();
+            let r = router.route(&prep, a, b, t, mode, &mut route);
+            us.push(t0.elapsed().as_secs_f64() * 1e6);
+            popped += router.last_popped();
+            answers.push(match r {
+                Ok(()) => route.planned_travel_time.unwrap_or(route.arrival),
+                Err(_) => f64::INFINITY,
+            });
+        }
+        us.sort_by(f64::total_cmp);
+        Row {
+            name,
+            us,
+            popped: popped as f64 / queries.len() as f64,
+        }
+    };
+    let (mut a_dij, mut a_astar, mut a_static, mut a_static_astar, mut a_paper) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut rows = vec![
+        run("paper (Alg. 1)", Mode::Paper, false, &mut a_paper),
+        run("fifo TD-Dijkstra", Mode::Fifo, false, &mut a_dij),
+        run("fifo TD-A*", Mode::Fifo, true, &mut a_astar),
+        run("static Dijkstra", Mode::Static, false, &mut a_static),
+        run("static A*", Mode::Static, true, &mut a_static_astar),
+    ];
+
+    // Peer: petgraph on the departure slot's weights, one graph per slot.
+    let graphs: Vec<DiGraph<(), f64>> = (0..N_SLOTS)
+        .map(|k| {
+            let mut g = DiGraph::with_capacity(net.n_nodes(), net.n_arcs());
+            for _ in 0..net.n_nodes() {
+                g.add_node(());
+            }
+            for a in 0..net.n_arcs() {
+                g.add_edge(
+                    NodeIndex::new(net.tail(a) as usize),
+                    NodeIndex::new(net.head(a) as usize),
+                    snap.tt[a * N_SLOTS + k] as f64,
+                );
+            }
+            g
+        })
+        .collect();
+    let view = snap.view();
+    let mut peer_us = Vec::with_capacity(queries.len());
+    let mut peer_answers = Vec::with_capacity(queries.len());
+    for &(a, b, t) in &queries {
+        let g = &graphs[view.slot_of(t)];
+        let t0 = Instant::now();
+        let d = petgraph::algo::dijkstra(
+            g,
+            NodeIndex::new(a as usize),
+            Some(NodeIndex::new(b as usize)),
+            |e| *e.weight(),
+        );
+        peer_us.push(t0.elapsed().as_secs_f64() * 1e6);
+        peer_answers.push(
+            d.get(&NodeIndex::new(b as usize))
+                .copied()
+                .unwrap_or(f64::INFINITY),
+        );
+    }
+    peer_us.sort_by(f64::total_cmp);
+    rows.push(Row {
+        name: "petgraph dijkstra (peer)",
+        us: peer_us,
+        popped: f64::NAN,
+    });
+
+    let same = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .filter(|(a, b)| (*a - *b).abs() > 1e-6 * a.abs().max(1.0))
+            .count()
+    };
+    println!(
+        "network {} ({} nodes, {} arcs), snapshot {N_SLOTS} slots x {SLOT_S} s, {} queries",
+        net.name(),
+        net.n_nodes(),
+        net.n_arcs(),
+        queries.len()
+    );
+    println!("load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, PreparedSnapshot::new p50 {:.2} ms (max {:.2})", pct(&prep_ms, 0.5), prep_ms.last().unwrap());
+    println!("answers differing: TD-A* vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}", same(&a_astar, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers));
+    let paper_better = a_paper
+        .iter()
+        .zip(&a_dij)
+        .filter(|(p, f)| **p < **f - 1e-9)
+        .count();
+    println!("paper arrival earlier than fifo optimum (step vs integrated evaluation): {paper_better} of {}", queries.len());
+    let peer50 = pct(&rows.last().unwrap().us, 0.5);
+    let peer99 = pct(&rows.last().unwrap().us, 0.99);
+    println!("| mode | p50 us | p99 us | mean us | popped/query | p50 / petgraph p50 | p99 / petgraph p99 |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for r in &rows {
+        let mean = r.us.iter().sum::<f64>() / r.us.len() as f64;
+        println!(
+            "| {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.2} | {:.2} |",
+            r.name,
+            pct(&r.us, 0.5),
+            pct(&r.us, 0.99),
+            mean,
+            r.popped,
+            pct(&r.us, 0.5) / peer50,
+            pct(&r.us, 0.99) / peer99
+        );
+    }
+}
