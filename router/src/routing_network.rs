@@ -28,6 +28,9 @@ pub struct RoutingNetwork {
     /// Per-arc lower bound the landmarks were built on (free-flow), empty for `PerSnapshot`.
     pub(crate) lower: Vec<f64>,
     pub(crate) landmarks: Option<Landmarks>,
+    /// Nodes with at most two distinct neighbours: on a chain (or a dead end) a label-setting
+    /// search passes through them without the heap (see `search.rs`).
+    pub(crate) pass_through: Vec<bool>,
 }
 
 impl RoutingNetwork {
@@ -59,9 +62,13 @@ impl RoutingNetwork {
             }
             LowerBoundSource::PerSnapshot => (Vec::new(), None),
         };
+        let pass_through = (0..net.n_nodes() as u32)
+            .map(|u| net.undirected_degree(u) <= 2)
+            .collect();
         RoutingNetwork {
             net,
             rev,
+            pass_through,
             source,
             lower,
             landmarks,

@@ -16,6 +16,17 @@
 //!   time + potential; the search stops when the target is settled. Exact for FIFO arcs with a
 //!   consistent potential (Dreyfus 1969; A* with a feasible potential).
 //!
+//! **Chains** (label setting only): a node with at most two distinct neighbours, reached from
+//! one of them, can only be left towards the other one, since in a FIFO network a U-turn returns
+//! later than the vehicle was there. Such nodes (most of cal's) never enter the heap: the search
+//! walks along the chain, labelling each node, until it reaches a node of another degree (or the
+//! target), which it pushes. This is Dijkstra on the graph with every chain contracted into one
+//! time-dependent arc (a composition of FIFO functions, itself FIFO; with a consistent potential
+//! the shortcut's reduced cost is the sum of non-negative ones), so it stays exact. A chain node's
+//! label can never be improved from its other side once it leads the target's path (that would
+//! need leaving the other neighbour before reaching it), so the predecessor arcs stay a path.
+//! `paper` mode does not use chains: Algorithm 1 is not FIFO and is kept literal.
+//!
 //! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
 //! not O(n), and after warm-up allocates nothing.
 
@@ -43,6 +54,7 @@ pub struct Router {
     pot: Vec<f64>,
     heap: MinHeap,
     astar: bool,
+    chains: bool,
     popped: usize,
 }
 
@@ -66,6 +78,7 @@ impl Router {
             pot: Vec::new(),
             heap: MinHeap::default(),
             astar: true,
+            chains: true,
             popped: 0,
         };
         r.ensure(rn.network().n_nodes());
@@ -76,6 +89,12 @@ impl Router {
     /// either way; off gives plain (TD-)Dijkstra, e.g. to compare speed.
     pub fn set_astar(&mut self, on: bool) {
         self.astar = on;
+    }
+
+    /// Whether `fifo` and `static` pass through chain nodes without the heap (default true).
+    /// Answers are identical either way (tested); off is plain label setting.
+    pub fn set_chains(&mut self, on: bool) {
+        self.chains = on;
     }
 
     /// Queue entries popped by the last query (search effort).
@@ -132,6 +151,7 @@ impl Router {
     fn search<C: ArcCost, const LITERAL: bool>(
         &mut self,
         net: &RoadNetwork,
+        pass: Option<&[bool]>,
         cost: &C,
         pot: Potential,
         from: u32,
@@ -186,13 +206,69 @@ impl Router {
                         if v != to {
                             self.heap.push(alt, v);
                         }
+                    } else if pass.is_some_and(|p| p[vi]) && v != to {
+                        self.walk_chain(net, pass.unwrap_or(&[]), cost, &pot, u, v, alt, to);
                     } else {
-                        let k = alt + self.potential(&pot, v);
-                        if k.is_finite() {
-                            self.heap.push(k, v); // infinite: v provably cannot reach `to`
-                        }
+                        self.push_settling(&pot, v, alt);
                     }
                 }
+            }
+        }
+    }
+
+    #[inline]
+    fn push_settling(&mut self, pot: &Potential, v: u32, time: f64) {
+        let k = time + self.potential(pot, v);
+        if k.is_finite() {
+            self.heap.push(k, v); // infinite: v provably cannot reach the target
+        }
+    }
+
+    /// Follows a chain from `x` (just labelled `t`, entered from `prev`) until a node that is not
+    /// pass-through, the target, or a node already labelled at least as early; pushes the end.
+    #[allow(clippy::too_many_arguments)]
+    fn walk_chain<C: ArcCost>(
+        &mut self,
+        net: &RoadNetwork,
+        pass: &[bool],
+        cost: &C,
+        pot: &Potential,
+        mut prev: u32,
+        mut x: u32,
+        mut t: f64,
+        to: u32,
+    ) {
+        let g = self.generation;
+        loop {
+            let mut best = f64::INFINITY;
+            let mut best_arc = usize::MAX;
+            for a in net.out_arcs(x) {
+                let h = net.head(a);
+                if h == prev || h == x {
+                    continue; // U-turn or loop: never faster under FIFO
+                }
+                let arr = cost.arrival(a, t);
+                if arr < best {
+                    best = arr;
+                    best_arc = a;
+                }
+            }
+            if best_arc == usize::MAX {
+                return; // dead end
+            }
+            let h = net.head(best_arc);
+            let hi = h as usize;
+            if self.settled[hi] == g || best >= self.time_of(h) {
+                return;
+            }
+            self.reached[hi] = g;
+            self.time[hi] = best;
+            self.pred[hi] = best_arc as u32;
+            if pass[hi] && h != to {
+                (prev, x, t) = (x, h, best);
+            } else {
+                self.push_settling(pot, h, best);
+                return;
             }
         }
     }
@@ -226,11 +302,17 @@ impl Router {
             target: to,
         };
         let slot = view.slot_of(depart_s);
+        let pass = self.chains.then_some(&snap.rn.pass_through[..]);
         match mode {
-            Mode::Fifo => self.search::<_, false>(net, &FifoCost(view), pot, from, to, depart_s),
-            Mode::Paper => self.search::<_, true>(net, &PaperCost(view), pot, from, to, depart_s),
+            Mode::Fifo => {
+                self.search::<_, false>(net, pass, &FifoCost(view), pot, from, to, depart_s)
+            }
+            Mode::Paper => {
+                self.search::<_, true>(net, None, &PaperCost(view), pot, from, to, depart_s)
+            }
             Mode::Static => self.search::<_, false>(
                 net,
+                pass,
                 &StaticCost { snap: view, slot },
                 pot,
                 from,

@@ -79,16 +79,22 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
             }
         );
         let prep = PreparedSnapshot::new(&rn, s.view());
-        let mut dijkstra = Router::new(&rn);
-        dijkstra.set_astar(false);
-        let mut astar = Router::new(&rn);
+        // Every combination of TD-A* and chain pass-through must give the exact answer.
+        let mut routers: Vec<Router> = (0..4)
+            .map(|c| {
+                let mut r = Router::new(&rn);
+                r.set_astar(c & 1 == 1);
+                r.set_chains(c & 2 == 2);
+                r
+            })
+            .collect();
         let mut r = Route::default();
         for _ in 0..4 {
             let from = rng.gen_range(0..n) as NodeId;
             let to = rng.gen_range(0..n) as NodeId;
             let depart = rng.gen_range(-40.0..200.0);
             let want = brute_fifo(&net, &s, from, to, depart);
-            for router in [&mut dijkstra, &mut astar] {
+            for router in routers.iter_mut() {
                 match router.route(&prep, from, to, depart, Mode::Fifo, &mut r) {
                     Ok(()) => {
                         assert!(
@@ -109,7 +115,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
             }
         }
     });
-    assert!(checked > 1000, "too few reachable pairs: {checked}");
+    assert!(checked > 2000, "too few reachable pairs: {checked}");
 }
 
 /// Floyd-Warshall on the weights of one slot (min over parallel arcs).
@@ -151,6 +157,7 @@ fn static_equals_floyd_warshall_and_realizes_under_fifo() {
         let mut r = Route::default();
         for q in 0..4 {
             router.set_astar(q % 2 == 0);
+            router.set_chains(q / 2 == 0);
             let from = rng.gen_range(0..n) as NodeId;
             let to = rng.gen_range(0..n) as NodeId;
             let depart = rng.gen_range(-40.0..200.0);
@@ -303,4 +310,50 @@ fn errors_for_unknown_nodes_and_unreachable_targets() {
         tdroute_router::RouteError::UnknownNode(7).to_string(),
         "unknown node 7"
     );
+}
+
+/// On the built-in city (hundreds of nodes, arterials and chains) every search variant returns
+/// the TD-Dijkstra answer, also for snapshots that go below free flow (potential scaled).
+#[test]
+fn astar_and_chains_match_dijkstra_on_builtin_city() {
+    let net = std::sync::Arc::new(
+        tdroute_common::load::builtin::load("city", &tdroute_common::CategoryTable::default())
+            .unwrap(),
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for (lo, hi) in [(1.0, 3.0), (0.4, 2.0)] {
+        let s = random_snapshot(&mut rng, &net, lo, hi);
+        let rn = RoutingNetwork::new(net.clone());
+        let prep = PreparedSnapshot::new(&rn, s.view());
+        assert!(prep.potential_scale() > 0.0);
+        let mut reference = Router::new(&rn);
+        reference.set_astar(false);
+        reference.set_chains(false);
+        let mut fast = Router::new(&rn);
+        let (mut a, mut b) = (Route::default(), Route::default());
+        let n = net.n_nodes() as u32;
+        for _ in 0..300 {
+            let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
+            let depart = rng.gen_range(-50.0..400.0);
+            for mode in [Mode::Fifo, Mode::Static] {
+                reference
+                    .route(&prep, from, to, depart, mode, &mut a)
+                    .unwrap();
+                fast.route(&prep, from, to, depart, mode, &mut b).unwrap();
+                assert!(
+                    close(a.arrival, b.arrival),
+                    "{mode} {from}->{to}: {} vs {}",
+                    a.arrival,
+                    b.arrival
+                );
+                assert!(close(drive(&net, &s, &b), b.arrival));
+                if mode == Mode::Static {
+                    assert!(close(
+                        a.planned_travel_time.unwrap(),
+                        b.planned_travel_time.unwrap()
+                    ));
+                }
+            }
+        }
+    }
 }
