@@ -148,6 +148,7 @@ impl Router {
     }
 
     /// The one search loop. `LITERAL` selects Algorithm 1's policy (see the module doc).
+    #[allow(clippy::too_many_arguments)]
     fn search<C: ArcCost, const LITERAL: bool>(
         &mut self,
         net: &RoadNetwork,
