@@ -1,4 +1,4 @@
+//! tdroute-router: time-dependent routing on predicted travel-time snapshots.
 fn main() {
-    eprintln!("not built yet");
-    std::process::exit(2);
+    std::process::exit(tdroute_router::cli::main());
 }

@@ -1,0 +1,255 @@
+//! `tdroute-router route`: offline queries on a profile CSV or a network plus snapshot file.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use clap::Args;
+use serde_json::{json, Value};
+use tdroute_common::snapshot::Expected;
+use tdroute_common::{CategoryTable, NetworkSpec, NodeId, RoadNetwork, Snapshot};
+
+use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
+use crate::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork};
+
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["profile", "network"])))]
+#[command(group(clap::ArgGroup::new("query").required(true).args(["from", "queries"])))]
+pub struct RouteArgs {
+    /// Profile CSV (`from,to,time,travel_time`): network and snapshot in one file.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["network", "snapshot"])]
+    pub profile: Option<PathBuf>,
+    /// Network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX (needs --snapshot).
+    #[arg(long, value_name = "SPEC", requires = "snapshot")]
+    pub network: Option<NetworkSpec>,
+    /// Snapshot file for --network.
+    #[arg(long, value_name = "FILE", requires = "network")]
+    pub snapshot: Option<PathBuf>,
+    /// Source node.
+    #[arg(long, value_name = "N", requires = "to", conflicts_with = "queries")]
+    pub from: Option<NodeId>,
+    /// Target node.
+    #[arg(long, value_name = "N", requires = "from")]
+    pub to: Option<NodeId>,
+    /// Departure time (s, simulation clock). Default: the snapshot's t0.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub depart: Option<f64>,
+    /// fifo (exact earliest arrival), paper (Algorithm 1 as written) or static.
+    #[arg(long, default_value_t = Mode::Fifo)]
+    pub mode: Mode,
+    /// Print the route as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Batch: CSV of `from,to,depart` lines (header line `from,to,depart` optional); prints one
+    /// JSON object per line.
+    #[arg(long, value_name = "FILE")]
+    pub queries: Option<PathBuf>,
+}
+
+/// Loads what the arguments name; `Err` is the message for exit code 2.
+fn load(args: &RouteArgs) -> Result<(Arc<RoadNetwork>, Snapshot), String> {
+    let (net, snap, what) = if let Some(path) = &args.profile {
+        let (net, snap) = tdroute_common::load::profile::load(path).map_err(|e| e.to_string())?;
+        (net, snap, path.clone())
+    } else {
+        let spec = args.network.as_ref().expect("clap requires a source");
+        let net = spec
+            .load(&CategoryTable::default())
+            .map_err(|e| e.to_string())?;
+        let path = args.snapshot.clone().expect("clap requires --snapshot");
+        let snap = Snapshot::read_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        (net, snap, path)
+    };
+    snap.view()
+        .validate(&Expected::of(&net))
+        .map_err(|e| format!("{}: invalid snapshot: {e}", what.display()))?;
+    Ok((Arc::new(net), snap))
+}
+
+pub fn run(args: &RouteArgs) -> i32 {
+    let (net, snap) = match load(args) {
+        Ok(x) => x,
+        Err(msg) => {
+            eprintln!("error: {msg}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let rn = RoutingNetwork::new(net);
+    let prep = PreparedSnapshot::new(&rn, snap.view());
+    let mut router = Router::new(&rn);
+    let default_depart = snap.header.t0_s;
+    if let Some(path) = &args.queries {
+        return batch(path, args.mode, default_depart, &prep, &mut router);
+    }
+    let (from, to) = (args.from.expect("clap"), args.to.expect("clap"));
+    let depart = args.depart.unwrap_or(default_depart);
+    if !depart.is_finite() {
+        eprintln!("error: --depart {depart} is not a finite number of seconds");
+        return EXIT_BAD_INPUT;
+    }
+    let mut route = Route::default();
+    let started = Instant::now();
+    let result = router.route(&prep, from, to, depart, args.mode, &mut route);
+    let us = started.elapsed().as_secs_f64() * 1e6;
+    match result {
+        Ok(()) => {
+            if args.json {
+                println!("{}", route_json(&route, us));
+            } else {
+                print_human(&route);
+            }
+            EXIT_OK
+        }
+        Err(e) => {
+            if args.json {
+                println!(
+                    "{}",
+                    error_json(args.mode, Some((from, to, depart)), &e.to_string())
+                );
+            }
+            eprintln!("error: {}", describe(e, from, to));
+            match e {
+                RouteError::Unreachable => EXIT_UNREACHABLE,
+                RouteError::UnknownNode(_) => EXIT_BAD_INPUT,
+            }
+        }
+    }
+}
+
+fn describe(e: RouteError, from: NodeId, to: NodeId) -> String {
+    match e {
+        RouteError::Unreachable => format!("no route: node {to} is unreachable from node {from}"),
+        RouteError::UnknownNode(u) => format!("unknown node {u} (not in the network)"),
+    }
+}
+
+/// The JSON object of a found route. Field names are part of the CLI contract (docs/CLI.md).
+pub fn route_json(r: &Route, query_us: f64) -> Value {
+    let mut v = json!({
+        "mode": r.mode.name(),
+        "from": r.from,
+        "to": r.to,
+        "depart": r.depart,
+        "arrival": r.arrival,
+        "travel_time": r.travel_time,
+        "path": r.path,
+        "arcs": r.arcs,
+        "entry_times": r.entry_times,
+        "query_us": (query_us * 10.0).round() / 10.0,
+    });
+    if let Some(p) = r.planned_travel_time {
+        v["planned_travel_time"] = json!(p);
+    }
+    v
+}
+
+fn error_json(mode: Mode, query: Option<(NodeId, NodeId, f64)>, error: &str) -> Value {
+    let mut v = json!({ "mode": mode.name(), "error": error });
+    if let Some((from, to, depart)) = query {
+        v["from"] = json!(from);
+        v["to"] = json!(to);
+        v["depart"] = json!(depart);
+    }
+    v
+}
+
+fn print_human(r: &Route) {
+    println!(
+        "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} arcs",
+        r.mode,
+        r.from,
+        r.to,
+        r.depart,
+        r.arrival,
+        r.travel_time,
+        r.arcs.len()
+    );
+    if let Some(p) = r.planned_travel_time {
+        println!("planned (departure-slot weights): {p:.3} s");
+    }
+    let path: Vec<String> = r.path.iter().map(|u| u.to_string()).collect();
+    println!("path: {}", path.join(" "));
+}
+
+/// Parses one batch line `from,to,depart`.
+fn parse_query(line: &str) -> Result<(NodeId, NodeId, f64), String> {
+    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    if fields.len() != 3 {
+        return Err(format!(
+            "expected 3 fields from,to,depart, found {}",
+            fields.len()
+        ));
+    }
+    let node = |name: &str, s: &str| {
+        s.parse::<NodeId>()
+            .map_err(|_| format!("field {name}: '{s}' is not a node id (non-negative integer)"))
+    };
+    let depart: f64 = fields[2]
+        .parse()
+        .map_err(|_| format!("field depart: '{}' is not a number of seconds", fields[2]))?;
+    if !depart.is_finite() {
+        return Err(format!("field depart: '{}' is not finite", fields[2]));
+    }
+    Ok((node("from", fields[0])?, node("to", fields[1])?, depart))
+}
+
+/// Batch mode: one JSON object per non-empty line, in order. Exit code: 0 when every line got a
+/// route, else 1 when the worst was an unreachable target, 2 when any line was malformed or
+/// named an unknown node. The run always goes on to the end of the file.
+fn batch(
+    path: &Path,
+    mode: Mode,
+    _default_depart: f64,
+    prep: &PreparedSnapshot,
+    router: &mut Router,
+) -> i32 {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {}: cannot read: {e}", path.display());
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut route = Route::default();
+    let mut code = EXIT_OK;
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || (i == 0 && line.replace(' ', "") == "from,to,depart") {
+            continue;
+        }
+        let obj = match parse_query(line) {
+            Err(msg) => {
+                let msg = format!("{}:{}: {msg}", path.display(), i + 1);
+                eprintln!("error: {msg}");
+                code = code.max(EXIT_BAD_INPUT);
+                error_json(mode, None, &msg)
+            }
+            Ok((from, to, depart)) => {
+                let started = Instant::now();
+                let result = router.route(prep, from, to, depart, mode, &mut route);
+                let us = started.elapsed().as_secs_f64() * 1e6;
+                match result {
+                    Ok(()) => route_json(&route, us),
+                    Err(e) => {
+                        code = code.max(match e {
+                            RouteError::Unreachable => EXIT_UNREACHABLE,
+                            RouteError::UnknownNode(_) => EXIT_BAD_INPUT,
+                        });
+                        let mut v =
+                            error_json(mode, Some((from, to, depart)), &describe(e, from, to));
+                        v["line"] = json!(i + 1);
+                        v
+                    }
+                }
+            }
+        };
+        if writeln!(out, "{obj}").is_err() {
+            return EXIT_BAD_INPUT; // stdout closed
+        }
+    }
+    let _ = out.flush();
+    code
+}
