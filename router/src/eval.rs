@@ -22,55 +22,73 @@ pub fn paper_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
 #[inline]
 pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
     let p = snap.profile(arc);
+    integrate(snap, t, |k| p[k])
+}
+
+/// The speed-integration loop of DESIGN.md section 4 over any storage of one arc's slot values,
+/// so the search's slot-major copy and [`fifo_arrival`] compute bit-identical times.
+#[inline(always)]
+pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
+    let n = snap.n_slots();
     let mut k = snap.slot_of(t);
     let mut t = t;
     let mut rem = 1.0f64;
-    while k + 1 < p.len() {
+    while k + 1 < n {
         let end = snap.slot_end(k);
-        let tt = p[k] as f64;
-        if t + rem * tt > end {
-            rem -= (end - t) / tt;
+        let x = tt(k) as f64;
+        if t + rem * x > end {
+            rem -= (end - t) / x;
             t = end;
             k += 1;
         } else {
             break;
         }
     }
-    t + rem * p[k] as f64
+    t + rem * tt(k) as f64
 }
 
-/// Arc evaluation of `paper` mode.
-pub struct PaperCost<'a>(pub SnapshotView<'a>);
-impl ArcCost for PaperCost<'_> {
-    #[inline]
-    fn arrival(&self, arc: usize, t: f64) -> f64 {
-        paper_arrival(&self.0, arc, t)
-    }
+/// A snapshot's values slot-major (`by_slot[k * n_arcs + arc]`), built per snapshot by
+/// [`crate::PreparedSnapshot`]. A search touches arcs of nearby ids at nearby times; slot-major,
+/// sixteen of them share a cache line, where arc-major each arc's value is a separate line.
+#[derive(Clone, Copy)]
+pub struct SlotMajor<'a> {
+    pub view: SnapshotView<'a>,
+    pub by_slot: &'a [f32],
+    pub n_arcs: usize,
 }
 
-/// Arc evaluation of `fifo` mode.
-pub struct FifoCost<'a>(pub SnapshotView<'a>);
-impl ArcCost for FifoCost<'_> {
+/// Fast `fifo` evaluation on the slot-major copy (same result as [`fifo_arrival`]).
+pub struct FifoFast<'a>(pub SlotMajor<'a>);
+impl ArcCost for FifoFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        let a = fifo_arrival(&self.0, arc, t);
+        let s = &self.0;
+        let a = integrate(&s.view, t, |k| s.by_slot[k * s.n_arcs + arc]);
+        debug_assert_eq!(a, fifo_arrival(&s.view, arc, t));
         debug_assert!(
-            fifo_arrival(&self.0, arc, t + 1.0) >= a - 1e-9 * a.abs().max(1.0),
+            integrate(&s.view, t + 1.0, |k| s.by_slot[k * s.n_arcs + arc])
+                >= a - 1e-9 * a.abs().max(1.0),
             "FIFO violated on arc {arc} at {t}"
         );
         a
     }
 }
 
-/// Arc evaluation of `static` mode: the weight of one fixed slot (the departure's), as time
-/// independent cost.
-pub struct StaticCost<'a> {
-    pub snap: SnapshotView<'a>,
-    pub slot: usize,
-}
-impl ArcCost for StaticCost<'_> {
+/// Fast `paper` evaluation on the slot-major copy.
+pub struct PaperFast<'a>(pub SlotMajor<'a>);
+impl ArcCost for PaperFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        t + self.snap.profile(arc)[self.slot] as f64
+        let s = &self.0;
+        t + s.by_slot[s.view.slot_of(t) * s.n_arcs + arc] as f64
+    }
+}
+
+/// Fast `static` evaluation: one slot's contiguous weights.
+pub struct StaticFast<'a>(pub &'a [f32]);
+impl ArcCost for StaticFast<'_> {
+    #[inline]
+    fn arrival(&self, arc: usize, t: f64) -> f64 {
+        t + self.0[arc] as f64
     }
 }

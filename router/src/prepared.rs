@@ -24,6 +24,8 @@ pub struct PreparedSnapshot<'a> {
     pub(crate) scale: f64,
     /// Landmarks of a [`LowerBoundSource::PerSnapshot`] network, built on this snapshot.
     own: Option<Landmarks>,
+    /// The payload slot-major: `by_slot[k * n_arcs + arc]` (see [`crate::eval::SlotMajor`]).
+    by_slot: Vec<f32>,
 }
 
 impl<'a> PreparedSnapshot<'a> {
@@ -41,6 +43,7 @@ impl<'a> PreparedSnapshot<'a> {
                 .iter()
                 .fold(f64::INFINITY, |m, &x| m.min(x as f64))
         };
+        let by_slot = transpose(snap.tt, net.n_arcs(), ns);
         match rn.source {
             LowerBoundSource::FreeFlow => {
                 let mut scale = f64::INFINITY;
@@ -57,6 +60,7 @@ impl<'a> PreparedSnapshot<'a> {
                     snap,
                     scale,
                     own: None,
+                    by_slot,
                 }
             }
             LowerBoundSource::PerSnapshot => {
@@ -67,6 +71,7 @@ impl<'a> PreparedSnapshot<'a> {
                     snap,
                     scale: SAFETY,
                     own: Some(lm),
+                    by_slot,
                 }
             }
         }
@@ -83,7 +88,38 @@ impl<'a> PreparedSnapshot<'a> {
         self.scale
     }
 
+    pub(crate) fn slot_major(&self) -> crate::eval::SlotMajor<'_> {
+        crate::eval::SlotMajor {
+            view: self.snap,
+            by_slot: &self.by_slot,
+            n_arcs: self.rn.network().n_arcs(),
+        }
+    }
+
+    /// The weights of slot `k` for every arc, contiguous.
+    pub(crate) fn slot_weights(&self, k: usize) -> &[f32] {
+        let m = self.rn.network().n_arcs();
+        &self.by_slot[k * m..(k + 1) * m]
+    }
+
     pub(crate) fn landmarks(&self) -> Option<&Landmarks> {
         self.own.as_ref().or(self.rn.landmarks.as_ref())
     }
+}
+
+/// Arc-major `[arc][slot]` to slot-major `[slot][arc]`, in blocks of arcs so both sides stay in
+/// cache.
+fn transpose(tt: &[f32], n_arcs: usize, n_slots: usize) -> Vec<f32> {
+    let mut out = vec![0.0f32; tt.len()];
+    const B: usize = 64;
+    for a0 in (0..n_arcs).step_by(B) {
+        let a1 = (a0 + B).min(n_arcs);
+        for k in 0..n_slots {
+            let row = &mut out[k * n_arcs + a0..k * n_arcs + a1];
+            for (i, x) in row.iter_mut().enumerate() {
+                *x = tt[(a0 + i) * n_slots + k];
+            }
+        }
+    }
+    out
 }

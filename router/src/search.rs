@@ -32,7 +32,7 @@
 
 use tdroute_common::{NodeId, RoadNetwork};
 
-use crate::eval::{fifo_arrival, ArcCost, FifoCost, PaperCost, StaticCost};
+use crate::eval::{fifo_arrival, ArcCost, FifoFast, PaperFast, StaticFast};
 use crate::heap::MinHeap;
 use crate::landmarks::Landmarks;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
@@ -306,15 +306,17 @@ impl Router {
         let pass = self.chains.then_some(&snap.rn.pass_through[..]);
         match mode {
             Mode::Fifo => {
-                self.search::<_, false>(net, pass, &FifoCost(view), pot, from, to, depart_s)
+                let cost = FifoFast(snap.slot_major());
+                self.search::<_, false>(net, pass, &cost, pot, from, to, depart_s)
             }
             Mode::Paper => {
-                self.search::<_, true>(net, None, &PaperCost(view), pot, from, to, depart_s)
+                let cost = PaperFast(snap.slot_major());
+                self.search::<_, true>(net, None, &cost, pot, from, to, depart_s)
             }
             Mode::Static => self.search::<_, false>(
                 net,
                 pass,
-                &StaticCost { snap: view, slot },
+                &StaticFast(snap.slot_weights(slot)),
                 pot,
                 from,
                 to,
