@@ -1,0 +1,354 @@
+//! The `tdroute-router route` binary on the paper's Table 4 profile: JSON fields, human output,
+//! batch mode, and every exit code (0 route, 1 unreachable, 2 bad input).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+use tdroute_common::{load::builtin, CategoryTable, Snapshot};
+
+fn table4() -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/profiles/table4.csv")
+        .display()
+        .to_string()
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tdroute-router"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+/// A scratch directory of this test binary, removed at the end of each test that uses it.
+struct Scratch(PathBuf);
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let d = std::env::temp_dir().join(format!("tdroute-cli-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        Scratch(d)
+    }
+    fn file(&self, name: &str, text: &str) -> String {
+        let p = self.0.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    }
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+#[test]
+fn json_route_has_the_contract_fields() {
+    let p = table4();
+    let o = run(&[
+        "route",
+        "--profile",
+        &p,
+        "--from",
+        "0",
+        "--to",
+        "9",
+        "--mode",
+        "paper",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["mode"], "paper");
+    assert_eq!(v["from"], 0);
+    assert_eq!(v["to"], 9);
+    assert_eq!(v["depart"], 0.0);
+    assert_eq!(v["arrival"], 36.0);
+    assert_eq!(v["travel_time"], 36.0);
+    assert_eq!(v["path"], serde_json::json!([0, 1, 3, 7, 9]));
+    assert_eq!(v["arcs"].as_array().unwrap().len(), 4);
+
+    let o = run(&[
+        "route",
+        "--profile",
+        &p,
+        "--from",
+        "0",
+        "--to",
+        "9",
+        "--mode",
+        "static",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0);
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["planned_travel_time"], 43.0);
+    let (arr, tt) = (
+        v["arrival"].as_f64().unwrap(),
+        v["travel_time"].as_f64().unwrap(),
+    );
+    assert_eq!(arr, tt); // departs at 0
+    assert_ne!(
+        arr, 43.0,
+        "static reports the realized (fifo-driven) time, not the planned one"
+    );
+
+    // Default mode is fifo; a later departure is honoured.
+    let o = run(&[
+        "route",
+        "--profile",
+        &p,
+        "--from",
+        "0",
+        "--to",
+        "9",
+        "--depart",
+        "3.5",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0);
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["mode"], "fifo");
+    assert_eq!(v["depart"], 3.5);
+    assert!(v.get("planned_travel_time").is_none());
+}
+
+#[test]
+fn human_output_is_a_short_summary() {
+    let o = run(&[
+        "route",
+        "--profile",
+        &table4(),
+        "--from",
+        "0",
+        "--to",
+        "9",
+        "--mode",
+        "paper",
+    ]);
+    assert_eq!(code(&o), 0);
+    let out = stdout(&o);
+    assert!(out.contains("paper route 0 -> 9"), "{out}");
+    assert!(out.contains("arrive 36.000 s"), "{out}");
+    assert!(out.contains("path: 0 1 3 7 9"), "{out}");
+    assert!(out.lines().count() <= 3);
+}
+
+#[test]
+fn unreachable_target_exits_1_with_a_message() {
+    // Node 9 is the sink of Table 4: nothing leaves it.
+    let o = run(&["route", "--profile", &table4(), "--from", "9", "--to", "0"]);
+    assert_eq!(code(&o), 1);
+    assert!(stderr(&o).contains("unreachable"), "{}", stderr(&o));
+    let o = run(&[
+        "route",
+        "--profile",
+        &table4(),
+        "--from",
+        "9",
+        "--to",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 1);
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(v["error"].as_str().unwrap().contains("unreachable"));
+}
+
+#[test]
+fn bad_input_exits_2() {
+    let p = table4();
+    // Unknown node.
+    let o = run(&["route", "--profile", &p, "--from", "0", "--to", "99"]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("unknown node 99"), "{}", stderr(&o));
+    // clap: bad mode, missing source, both sources.
+    for args in [
+        vec![
+            "route",
+            "--profile",
+            &p,
+            "--from",
+            "0",
+            "--to",
+            "9",
+            "--mode",
+            "fast",
+        ],
+        vec!["route", "--from", "0", "--to", "9"],
+        vec![
+            "route",
+            "--profile",
+            &p,
+            "--network",
+            "builtin",
+            "--from",
+            "0",
+            "--to",
+            "9",
+        ],
+        vec!["route", "--profile", &p, "--from", "0"],
+    ] {
+        assert_eq!(code(&run(&args)), 2, "{args:?}");
+    }
+    // Missing and malformed profile files name the file (and line).
+    let o = run(&[
+        "route",
+        "--profile",
+        "/nonexistent/t4.csv",
+        "--from",
+        "0",
+        "--to",
+        "1",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("/nonexistent/t4.csv"));
+    let s = Scratch::new("bad");
+    let bad = s.file("bad.csv", "from,to,time,travel_time\n0,1,0,8\n0,1,x,3\n");
+    let o = run(&["route", "--profile", &bad, "--from", "0", "--to", "1"]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("bad.csv:3"), "{}", stderr(&o));
+}
+
+#[test]
+fn network_and_snapshot_files_are_validated() {
+    let s = Scratch::new("snap");
+    let net = builtin::load("small", &CategoryTable::default()).unwrap();
+    let good = Snapshot::free_flow(&net, 4, 60.0);
+    good.write_file(&s.path("good.snap")).unwrap();
+    let g = s.path("good.snap").display().to_string();
+    let o = run(&[
+        "route",
+        "--network",
+        "builtin:small",
+        "--snapshot",
+        &g,
+        "--from",
+        "0",
+        "--to",
+        "7",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["path"][0], 0);
+    // Snapshot of another network: refused by validation.
+    let city = builtin::load("city", &CategoryTable::default()).unwrap();
+    Snapshot::free_flow(&city, 4, 60.0)
+        .write_file(&s.path("city.snap"))
+        .unwrap();
+    let c = s.path("city.snap").display().to_string();
+    let o = run(&[
+        "route",
+        "--network",
+        "builtin:small",
+        "--snapshot",
+        &c,
+        "--from",
+        "0",
+        "--to",
+        "7",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("another network"), "{}", stderr(&o));
+    // A corrupted payload: checksum.
+    let mut bytes = std::fs::read(s.path("good.snap")).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x40;
+    std::fs::write(s.path("bad.snap"), bytes).unwrap();
+    let b = s.path("bad.snap").display().to_string();
+    let o = run(&[
+        "route",
+        "--network",
+        "builtin:small",
+        "--snapshot",
+        &b,
+        "--from",
+        "0",
+        "--to",
+        "7",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("checksum"), "{}", stderr(&o));
+    // --network without --snapshot is a usage error.
+    assert_eq!(
+        code(&run(&[
+            "route",
+            "--network",
+            "builtin:small",
+            "--from",
+            "0",
+            "--to",
+            "7"
+        ])),
+        2
+    );
+}
+
+fn batch(s: &Scratch, text: &str) -> (i32, Vec<Value>) {
+    let q = s.file("q.csv", text);
+    let o = run(&[
+        "route",
+        "--profile",
+        &table4(),
+        "--queries",
+        &q,
+        "--mode",
+        "paper",
+    ]);
+    let lines = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    (code(&o), lines)
+}
+
+#[test]
+fn batch_prints_one_object_per_line_and_goes_on() {
+    let s = Scratch::new("batch");
+    let (c, v) = batch(&s, "from,to,depart\n0,9,0\n9,0,0\n0,x,1\n0,99,0\n\n1,9,8\n");
+    assert_eq!(
+        c, 2,
+        "a malformed line or unknown node makes the batch exit 2"
+    );
+    assert_eq!(v.len(), 5);
+    assert_eq!(v[0]["arrival"], 36.0);
+    assert!(v[1]["error"].as_str().unwrap().contains("unreachable"));
+    assert!(
+        v[2]["error"].as_str().unwrap().contains("q.csv:4"),
+        "{}",
+        v[2]
+    );
+    assert!(v[3]["error"].as_str().unwrap().contains("unknown node 99"));
+    assert_eq!(v[4]["from"], 1);
+    assert!(v[4]["arrival"].as_f64().unwrap() > 8.0);
+    // Only unreachable problems: exit 1; all good (no header): exit 0.
+    assert_eq!(batch(&s, "0,9,0\n9,0,0\n").0, 1);
+    let (c, v) = batch(&s, "0,9,0\n0,3,0\n");
+    assert_eq!((c, v.len()), (0, 2));
+    for key in [
+        "mode",
+        "from",
+        "to",
+        "depart",
+        "arrival",
+        "travel_time",
+        "path",
+    ] {
+        assert!(v[1].get(key).is_some(), "{key}");
+    }
+}
