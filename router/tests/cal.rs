@@ -1,0 +1,62 @@
+//! On the paper's real network (cal, via `data::require`): TD-A* with chains returns exactly the
+//! TD-Dijkstra answers, static agrees with itself across variants, for a realistic snapshot and
+//! for one that dips below free flow (potential scaled below 1).
+
+mod common;
+
+use std::sync::Arc;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
+use tdroute_router::{LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+
+#[test]
+fn astar_with_chains_equals_dijkstra_on_cal() {
+    let Some(prefix) = data::require("tpq-road-networks/cal", ".cnode") else {
+        return;
+    };
+    let net = Arc::new(
+        NetworkSpec::Sstd(prefix)
+            .load(&CategoryTable::default())
+            .unwrap(),
+    );
+    let rn = RoutingNetwork::new(net.clone());
+    assert_eq!(rn.lower_bound_source(), LowerBoundSource::FreeFlow);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let n_slots = 30;
+    for (lo, hi) in [(1.0f32, 2.5f32), (0.7, 2.0)] {
+        let mut s = Snapshot::free_flow(&net, n_slots, 60.0);
+        for x in s.tt.iter_mut() {
+            *x *= rng.gen_range(lo..hi);
+        }
+        s.seal();
+        let prep = PreparedSnapshot::new(&rn, s.view());
+        if lo < 1.0 {
+            assert!(prep.potential_scale() < 1.0);
+        }
+        let mut slow = Router::new(&rn);
+        slow.set_astar(false);
+        slow.set_chains(false);
+        let mut fast = Router::new(&rn);
+        let (mut a, mut b) = (Route::default(), Route::default());
+        let n = net.n_nodes() as u32;
+        for _ in 0..25 {
+            let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
+            let depart = rng.gen_range(0.0..1200.0);
+            for mode in [Mode::Fifo, Mode::Static] {
+                slow.route(&prep, from, to, depart, mode, &mut a).unwrap();
+                fast.route(&prep, from, to, depart, mode, &mut b).unwrap();
+                assert!(
+                    common::close(a.arrival, b.arrival) || mode == Mode::Static,
+                    "{mode} {from}->{to}"
+                );
+                assert_eq!(a.planned_travel_time.is_some(), mode == Mode::Static);
+                if let (Some(x), Some(y)) = (a.planned_travel_time, b.planned_travel_time) {
+                    assert!(common::close(x, y), "{from}->{to}: {x} vs {y}");
+                }
+                assert!(fast.last_popped() <= slow.last_popped());
+            }
+        }
+    }
+}
