@@ -43,20 +43,37 @@ const NO_PRED: u32 = u32::MAX;
 #[derive(Debug)]
 pub struct Router {
     generation: u32,
-    /// `time`/`pred` of `v` are valid iff `reached[v] == generation`.
-    reached: Vec<u32>,
-    /// `v` is settled iff `settled[v] == generation` (label setting only).
-    settled: Vec<u32>,
-    time: Vec<f64>,
-    pred: Vec<u32>,
-    /// Cached potential of `v`, valid iff `pot_at[v] == generation`.
-    pot_at: Vec<u32>,
-    pot: Vec<f64>,
+    /// Everything the search keeps per node, in one 32-byte record (one cache line access).
+    nodes: Vec<NodeState>,
     heap: MinHeap,
     astar: bool,
     chains: bool,
     popped: usize,
 }
+
+/// Per-node search state, valid by generation stamps.
+#[derive(Debug, Clone, Copy)]
+#[repr(C)]
+struct NodeState {
+    /// Label (arrival time); with `pred` valid iff `reached == generation`.
+    time: f64,
+    /// Cached potential, valid iff `pot_at == generation`.
+    pot: f64,
+    reached: u32,
+    /// Settled iff `settled == generation` (label setting only).
+    settled: u32,
+    pot_at: u32,
+    pred: u32,
+}
+
+const FRESH: NodeState = NodeState {
+    time: f64::INFINITY,
+    pot: 0.0,
+    reached: 0,
+    settled: 0,
+    pot_at: 0,
+    pred: NO_PRED,
+};
 
 /// The potential of one query: a scaled landmark bound towards the target, or none.
 #[derive(Clone, Copy)]
@@ -70,12 +87,7 @@ impl Router {
     pub fn new(rn: &RoutingNetwork) -> Self {
         let mut r = Router {
             generation: 0,
-            reached: Vec::new(),
-            settled: Vec::new(),
-            time: Vec::new(),
-            pred: Vec::new(),
-            pot_at: Vec::new(),
-            pot: Vec::new(),
+            nodes: Vec::new(),
             heap: MinHeap::default(),
             astar: true,
             chains: true,
@@ -103,13 +115,8 @@ impl Router {
     }
 
     fn ensure(&mut self, n: usize) {
-        if self.reached.len() != n {
-            self.reached = vec![0; n];
-            self.settled = vec![0; n];
-            self.time = vec![f64::INFINITY; n];
-            self.pred = vec![NO_PRED; n];
-            self.pot_at = vec![0; n];
-            self.pot = vec![0.0; n];
+        if self.nodes.len() != n {
+            self.nodes = vec![FRESH; n];
             self.generation = 0;
         }
     }
@@ -118,9 +125,7 @@ impl Router {
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
             // Wrapped after 4 billion queries: reset once so old stamps cannot alias.
-            self.reached.fill(0);
-            self.settled.fill(0);
-            self.pot_at.fill(0);
+            self.nodes.fill(FRESH);
             self.generation = 1;
         }
         self.heap.clear();
@@ -129,8 +134,8 @@ impl Router {
 
     #[inline]
     fn time_of(&self, v: u32) -> f64 {
-        if self.reached[v as usize] == self.generation {
-            self.time[v as usize]
+        if self.nodes[v as usize].reached == self.generation {
+            self.nodes[v as usize].time
         } else {
             f64::INFINITY
         }
@@ -140,11 +145,11 @@ impl Router {
     fn potential(&mut self, p: &Potential, v: u32) -> f64 {
         let Some(lm) = p.lm else { return 0.0 };
         let i = v as usize;
-        if self.pot_at[i] != self.generation {
-            self.pot_at[i] = self.generation;
-            self.pot[i] = p.scale * lm.bound(v, p.target);
+        if self.nodes[i].pot_at != self.generation {
+            self.nodes[i].pot_at = self.generation;
+            self.nodes[i].pot = p.scale * lm.bound(v, p.target);
         }
-        self.pot[i]
+        self.nodes[i].pot
     }
 
     /// The one search loop. `LITERAL` selects Algorithm 1's policy (see the module doc).
@@ -161,9 +166,9 @@ impl Router {
     ) {
         self.next_generation();
         let g = self.generation;
-        self.reached[from as usize] = g;
-        self.time[from as usize] = t0;
-        self.pred[from as usize] = NO_PRED;
+        self.nodes[from as usize].reached = g;
+        self.nodes[from as usize].time = t0;
+        self.nodes[from as usize].pred = NO_PRED;
         let k0 = t0 + self.potential(&pot, from);
         if k0.is_finite() {
             self.heap.push(k0, from);
@@ -173,14 +178,14 @@ impl Router {
             self.popped += 1;
             let ui = u as usize;
             if LITERAL {
-                if key > self.time[ui] {
+                if key > self.nodes[ui].time {
                     continue; // outdated entry: expanding it would change nothing
                 }
             } else {
-                if self.settled[ui] == g {
+                if self.nodes[ui].settled == g {
                     continue;
                 }
-                self.settled[ui] = g;
+                self.nodes[ui].settled = g;
                 debug_assert!(
                     key >= last_key - 1e-9 * key.abs().max(1.0),
                     "settled keys must not decrease: {key} after {last_key}"
@@ -190,19 +195,19 @@ impl Router {
                     return;
                 }
             }
-            let tu = self.time[ui];
+            let tu = self.nodes[ui].time;
             for arc in net.out_arcs(u) {
                 let v = net.head(arc);
                 let vi = v as usize;
-                if !LITERAL && self.settled[vi] == g {
+                if !LITERAL && self.nodes[vi].settled == g {
                     continue;
                 }
                 let alt = cost.arrival(arc, tu);
                 debug_assert!(alt > tu, "travel times are positive");
                 if alt < self.time_of(v) {
-                    self.reached[vi] = g;
-                    self.time[vi] = alt;
-                    self.pred[vi] = arc as u32;
+                    self.nodes[vi].reached = g;
+                    self.nodes[vi].time = alt;
+                    self.nodes[vi].pred = arc as u32;
                     if LITERAL {
                         if v != to {
                             self.heap.push(alt, v);
@@ -259,12 +264,12 @@ impl Router {
             }
             let h = net.head(best_arc);
             let hi = h as usize;
-            if self.settled[hi] == g || best >= self.time_of(h) {
+            if self.nodes[hi].settled == g || best >= self.time_of(h) {
                 return;
             }
-            self.reached[hi] = g;
-            self.time[hi] = best;
-            self.pred[hi] = best_arc as u32;
+            self.nodes[hi].reached = g;
+            self.nodes[hi].time = best;
+            self.nodes[hi].pred = best_arc as u32;
             if pass[hi] && h != to {
                 (prev, x, t) = (x, h, best);
             } else {
@@ -336,7 +341,7 @@ impl Router {
         let mut v = to;
         out.path.push(v);
         while v != from {
-            let a = self.pred[v as usize];
+            let a = self.nodes[v as usize].pred;
             debug_assert_ne!(a, NO_PRED);
             out.arcs.push(a);
             v = net.tail(a as usize);
@@ -348,7 +353,7 @@ impl Router {
             Mode::Paper => {
                 // Algorithm 1's own labels: the time each path node was reached with.
                 for &u in &out.path[..out.path.len() - 1] {
-                    out.entry_times.push(self.time[u as usize]);
+                    out.entry_times.push(self.nodes[u as usize].time);
                 }
                 out.arrival = label;
             }
