@@ -19,3 +19,16 @@ pub use prepared::PreparedSnapshot;
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};
 pub use search::Router;
+
+#[cfg(test)]
+mod tests {
+    /// Shared across threads: one per network, one per snapshot; `Router` moves into a thread.
+    #[test]
+    fn shared_types_are_send_and_sync() {
+        fn send_sync<T: Send + Sync>() {}
+        fn send<T: Send>() {}
+        send_sync::<super::RoutingNetwork>();
+        send_sync::<super::PreparedSnapshot<'static>>();
+        send::<super::Router>();
+    }
+}
