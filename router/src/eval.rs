@@ -13,7 +13,7 @@ pub trait ArcCost {
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
 #[inline]
 pub fn paper_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
-    t + snap.profile(arc)[snap.slot_of(t)] as f64
+    t + snap.profile(arc)[slot_of(snap, t)] as f64
 }
 
 /// `fifo`: speed integration (Ichoua, Gendreau, Potvin 2003). While in slot `k` the vehicle
@@ -30,7 +30,7 @@ pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
 #[inline(always)]
 pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
     let n = snap.n_slots();
-    let mut k = snap.slot_of(t);
+    let mut k = slot_of(snap, t);
     let mut t = t;
     let mut rem = 1.0f64;
     while k + 1 < n {
@@ -45,6 +45,19 @@ pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 
         }
     }
     t + rem * tt(k) as f64
+}
+
+/// Exactly [`SnapshotView::slot_of`] without `f64::floor`, which baseline x86_64 compiles to a
+/// libm call: for a positive quotient truncation is the floor, everything else (including NaN)
+/// maps to slot 0 in both. Equality is property-tested.
+#[inline(always)]
+pub fn slot_of(snap: &SnapshotView, t: f64) -> usize {
+    let q = (t - snap.header.t0_s) / snap.header.slot_s;
+    if q <= 0.0 {
+        0
+    } else {
+        (q as usize).min(snap.n_slots() - 1)
+    }
 }
 
 /// A snapshot's values slot-major (`by_slot[k * n_arcs + arc]`), built per snapshot by
@@ -80,7 +93,7 @@ impl ArcCost for PaperFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
         let s = &self.0;
-        t + s.by_slot[s.view.slot_of(t) * s.n_arcs + arc] as f64
+        t + s.by_slot[slot_of(&s.view, t) * s.n_arcs + arc] as f64
     }
 }
 

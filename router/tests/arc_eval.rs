@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use tdroute_common::Snapshot;
-use tdroute_router::eval::{fifo_arrival, paper_arrival};
+use tdroute_router::eval::{fifo_arrival, paper_arrival, slot_of};
 
 fn snapshot(t0: f64, slot_s: f64, tt: &[f32]) -> Snapshot {
     let mut s = Snapshot::filled(0, 1, tt.len(), t0, slot_s, 1.0);
@@ -45,6 +45,21 @@ proptest! {
         for a in [fifo_arrival(&v, 0, t), paper_arrival(&v, 0, t)] {
             prop_assert!(a >= t + lo - slack(a), "{a} < {t} + {lo}");
             prop_assert!(a <= t + hi + slack(a), "{a} > {t} + {hi}");
+        }
+    }
+
+    /// The library's floor-free slot lookup is exactly the snapshot's.
+    #[test]
+    fn slot_of_equals_the_snapshot_view(
+        n in 1usize..100,
+        t0 in -1e4f64..1e4,
+        slot_s in 1e-3f64..1e4,
+        t in -1e6f64..1e6,
+    ) {
+        let s = snapshot(t0, slot_s, &vec![1.0; n]);
+        let v = s.view();
+        for t in [t, t0, t0 + slot_s, t0 + slot_s * (n as f64), t0 - 1e-12, f64::NAN, f64::INFINITY, -f64::INFINITY] {
+            prop_assert_eq!(slot_of(&v, t), v.slot_of(t), "t = {}", t);
         }
     }
 
