@@ -67,7 +67,11 @@ fn table4_paper_walk_and_exact_fifo() {
     assert_eq!(r.paper_own, 36.0);
     let net = rn.network();
     let best = best_simple_path(net, &snap.view(), 0, 9, 0.0);
-    assert!(r.fifo <= best + 1e-9, "fifo {} worse than a simple path {best}", r.fifo);
+    assert!(
+        r.fifo <= best + 1e-9,
+        "fifo {} worse than a simple path {best}",
+        r.fifo
+    );
     assert!((r.fifo - (drive_path(&snap.view(), &r.fifo_arcs, 0.0))).abs() < 1e-9);
     // Conventional Dijkstra on the t = 0 column: 43 (0-1-4-6-9 or 0-2-4-6-9), not the paper's 46.
     assert_eq!(r.static_planned, 43.0);
@@ -99,13 +103,24 @@ fn fifo_is_never_beaten_by_any_simple_path_on_random_small_cases() {
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let prepared = PreparedSnapshot::new(&rn, snap.view());
     let mut router = Router::new(&rn);
-    let opts = EvalOptions { pairs: 25, seed: 9, depart: None, fixed: vec![] };
+    let opts = EvalOptions {
+        pairs: 25,
+        seed: 9,
+        depart: None,
+        fixed: vec![],
+    };
     // The 5 x 5 grid has at most some thousands of simple paths per pair: check them all.
     let records = run(&mut router, &prepared, &opts, || {}).unwrap();
     assert_eq!(records.len(), 25);
     for r in &records {
         let best = best_simple_path(&net, &snap.view(), r.from, r.to, r.depart);
-        assert!(r.fifo <= best + 1e-6, "pair {} -> {}: fifo {} > {best}", r.from, r.to, r.fifo);
+        assert!(
+            r.fifo <= best + 1e-6,
+            "pair {} -> {}: fifo {} > {best}",
+            r.from,
+            r.to,
+            r.fifo
+        );
     }
     for r in &records {
         assert!(r.fifo <= r.static_realized + 1e-6 && r.fifo <= r.paper_fifo + 1e-6);
@@ -127,11 +142,23 @@ fn eval_cli(spec: &str, snap: &Path, csv: &Path, seed: u64) -> serde_json::Value
     let out = Command::new(env!("CARGO_BIN_EXE_tdroute-router"))
         .args(["eval", "--network", spec, "--snapshot"])
         .arg(snap)
-        .args(["--pairs", "200", "--seed", &seed.to_string(), "--json", "--quiet", "--csv"])
+        .args([
+            "--pairs",
+            "200",
+            "--seed",
+            &seed.to_string(),
+            "--json",
+            "--quiet",
+            "--csv",
+        ])
         .arg(csv)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -155,13 +182,19 @@ fn cli_lambda_equals_a_recomputation_from_its_csv_and_is_deterministic() {
     let s = &v["summary"];
     let close = |key: &str, want: f64| {
         let got = s[key].as_f64().unwrap();
-        assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "{key}: {got} vs {want}");
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "{key}: {got} vs {want}"
+        );
     };
     close("lambda_fifo", mean(&|i| realized[i] - fifo[i]));
     close("lambda_paper", mean(&|i| realized[i] - paper[i]));
     close("lambda_paper_published", mean(&|i| planned[i] - own[i]));
     close("lambda_fifo_planned", mean(&|i| planned[i] - fifo[i]));
-    assert!(s["lambda_fifo"].as_f64().unwrap() > 0.0, "random weights: dynamic routing pays");
+    assert!(
+        s["lambda_fifo"].as_f64().unwrap() > 0.0,
+        "random weights: dynamic routing pays"
+    );
     // Same seed, same pairs and routes (latency columns aside).
     eval_cli("builtin:city", &snap, &csv2, 4);
     let strip = |p: &Path| {

@@ -57,7 +57,8 @@ fn quick_reproduction_writes_every_listed_file() {
     }
     let data = tdroute_common::data::data_dir();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let out: PathBuf = std::env::temp_dir().join(format!("tdroute-reproduce-{}", std::process::id()));
+    let out: PathBuf =
+        std::env::temp_dir().join(format!("tdroute-reproduce-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let output = Command::new("bash")
         .arg(root.join("launch_scripts/reproduce_paper.sh"))
@@ -91,7 +92,11 @@ fn quick_reproduction_writes_every_listed_file() {
     assert_eq!(paper["own_travel_time"].as_f64(), Some(36.0), "{t4}");
     // lambda.csv: the subset and the three full networks.
     let lambda = std::fs::read_to_string(out.join("lambda.csv")).unwrap();
-    let runs: Vec<&str> = lambda.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    let runs: Vec<&str> = lambda
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
     assert_eq!(runs, ["subset", "cal", "OL", "TG"], "{lambda}");
     // The sweep has one row per grid cell of the quick grid (2 x 2).
     let sweep = std::fs::read_to_string(out.join("sweep/summary.csv")).unwrap();

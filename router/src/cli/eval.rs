@@ -33,7 +33,9 @@ fn parse_tag(s: &str) -> Result<(String, String), String> {
         .ok_or_else(|| format!("'{s}': expected KEY=VALUE"))?;
     let ok = |x: &str| !x.is_empty() && !x.contains(',') && !x.contains('\n');
     if !ok(k) || !ok(v) {
-        return Err(format!("'{s}': key and value must be non-empty, without commas"));
+        return Err(format!(
+            "'{s}': key and value must be non-empty, without commas"
+        ));
     }
     Ok((k.to_string(), v.to_string()))
 }

@@ -131,7 +131,12 @@ fn execute(args: &PlotArgs) -> Result<Vec<PathBuf>, String> {
                         .ok_or_else(|| format!("{}: no pairs", path.display()))?,
                 };
                 let n_arcs = net.n_arcs() as u32;
-                if r.static_arcs.iter().chain(&r.fifo_arcs).chain(&r.paper_arcs).any(|&a| a >= n_arcs) {
+                if r.static_arcs
+                    .iter()
+                    .chain(&r.fifo_arcs)
+                    .chain(&r.paper_arcs)
+                    .any(|&a| a >= n_arcs)
+                {
                     return Err(format!(
                         "{}: pair {} names arcs beyond the network's {n_arcs}: another network?",
                         path.display(),
