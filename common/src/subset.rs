@@ -5,10 +5,11 @@
 //! deterministic way:
 //!
 //! 1. the start node is drawn from the seed (SplitMix64 of the seed, modulo `n`);
-//! 2. breadth-first region growing from it over the *undirected* structure (an arc in either
-//!    direction makes two nodes neighbours), neighbours visited in CSR order, until `target` nodes
-//!    are taken. Every node taken after the first was reached from an earlier one, so the piece is
-//!    connected; BFS keeps it compact (a "disc" around the start) rather than a long thin chain;
+//! 2. region growing from it over the *undirected* structure (an arc in either direction makes
+//!    two nodes neighbours) until `target` nodes are taken, either breadth first (neighbours in CSR
+//!    order: a compact disc) or greedy dense ([`Growth::Dense`]: always the frontier node with the
+//!    most roads into the region, which keeps the few cycles a sparse network has). Every node
+//!    taken after the first is a neighbour of an earlier one, so the piece is connected;
 //! 3. the induced subgraph: every arc whose two ends were taken, with its length, category and
 //!    twin; coordinates are kept. Nodes are renumbered `0..target` in increasing original id.
 //!
@@ -89,8 +90,78 @@ fn grow(adj: &[Vec<NodeId>], start: NodeId, target: usize) -> Option<Vec<NodeId>
     None
 }
 
-/// Cuts a connected subnetwork of exactly `target` nodes out of `net`, deterministic for `seed`.
+/// How the region grows from its start node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Growth {
+    /// Breadth first: a compact disc around the start.
+    Bfs,
+    /// Greedy dense: always take the frontier node with the most roads into the region (ties:
+    /// the one found first). Keeps the cycles a sparse network has, so routes have alternatives.
+    #[default]
+    Dense,
+}
+
+impl std::str::FromStr for Growth {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "bfs" => Ok(Growth::Bfs),
+            "dense" => Ok(Growth::Dense),
+            _ => Err(format!("unknown growth '{s}', expected bfs or dense")),
+        }
+    }
+}
+
+/// The first `target` nodes of a greedy dense growth from `start`, or `None` if its component
+/// is smaller.
+fn grow_dense(adj: &[Vec<NodeId>], start: NodeId, target: usize) -> Option<Vec<NodeId>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let mut taken = vec![false; adj.len()];
+    let mut score = vec![0u32; adj.len()];
+    let mut found = vec![u32::MAX; adj.len()];
+    let mut order = Vec::with_capacity(target);
+    let mut heap = BinaryHeap::new();
+    let mut next_found = 0u32;
+    found[start as usize] = 0;
+    heap.push((0u32, Reverse(0u32), start));
+    while let Some((sc, _, u)) = heap.pop() {
+        if taken[u as usize] || sc != score[u as usize] {
+            continue; // taken already, or a stale entry
+        }
+        taken[u as usize] = true;
+        order.push(u);
+        if order.len() == target {
+            return Some(order);
+        }
+        for &v in &adj[u as usize] {
+            if taken[v as usize] {
+                continue;
+            }
+            if found[v as usize] == u32::MAX {
+                next_found += 1;
+                found[v as usize] = next_found;
+            }
+            score[v as usize] += 1;
+            heap.push((score[v as usize], Reverse(found[v as usize]), v));
+        }
+    }
+    None
+}
+
+/// Cuts a connected subnetwork of exactly `target` nodes out of `net` with breadth-first growth,
+/// deterministic for `seed`.
 pub fn cut(net: &RoadNetwork, target: usize, seed: u64) -> Result<Subset, SubsetError> {
+    cut_with(net, target, seed, Growth::Bfs)
+}
+
+/// Like [`cut`] with a choice of [`Growth`].
+pub fn cut_with(
+    net: &RoadNetwork,
+    target: usize,
+    seed: u64,
+    growth: Growth,
+) -> Result<Subset, SubsetError> {
     if target < 2 {
         return Err(SubsetError::TooSmall(target));
     }
@@ -104,7 +175,11 @@ pub fn cut(net: &RoadNetwork, target: usize, seed: u64) -> Result<Subset, Subset
     let adj = undirected_adjacency(net);
     for attempt in 0..64u64 {
         let start = (splitmix64(seed.wrapping_add(attempt)) % n as u64) as NodeId;
-        if let Some(nodes) = grow(&adj, start, target) {
+        let nodes = match growth {
+            Growth::Bfs => grow(&adj, start, target),
+            Growth::Dense => grow_dense(&adj, start, target),
+        };
+        if let Some(nodes) = nodes {
             return Ok(induced(net, nodes, start, seed));
         }
     }
@@ -216,14 +291,16 @@ mod tests {
     #[test]
     fn connected_requested_size_and_deterministic() {
         let net = city();
-        for seed in 0..20 {
-            for target in [2, 10, 80, 200] {
-                let s = cut(&net, target, seed).unwrap();
-                assert_eq!(s.network.n_nodes(), target);
-                assert!(is_strongly_connected(&s.network), "seed {seed} n {target}");
-                let again = cut(&net, target, seed).unwrap();
-                assert_eq!(again.original, s.original);
-                assert_eq!(again.network.fingerprint(), s.network.fingerprint());
+        for growth in [Growth::Bfs, Growth::Dense] {
+            for seed in 0..20 {
+                for target in [2, 10, 80, 200] {
+                    let s = cut_with(&net, target, seed, growth).unwrap();
+                    assert_eq!(s.network.n_nodes(), target);
+                    assert!(is_strongly_connected(&s.network), "seed {seed} n {target}");
+                    let again = cut_with(&net, target, seed, growth).unwrap();
+                    assert_eq!(again.original, s.original);
+                    assert_eq!(again.network.fingerprint(), s.network.fingerprint());
+                }
             }
         }
         let a = cut(&net, 80, 1).unwrap();
@@ -266,6 +343,28 @@ mod tests {
         assert_eq!(got, want);
         assert!((0..sub.n_arcs()).all(|a| sub.twin(a) != NO_ARC));
         assert_eq!(undirected_edge_count(sub) * 2, sub.n_arcs());
+    }
+
+    #[test]
+    fn dense_growth_keeps_at_least_as_many_roads_on_cal() {
+        let Some(prefix) = crate::data::require("tpq-road-networks/cal", ".cnode") else {
+            return;
+        };
+        let cal = crate::load::sstd::load(&prefix, &CategoryTable::default()).unwrap();
+        let (mut bfs, mut dense) = (0, 0);
+        for seed in 1..=10 {
+            let b = cut_with(&cal, 80, seed, Growth::Bfs).unwrap();
+            let d = cut_with(&cal, 80, seed, Growth::Dense).unwrap();
+            for s in [&b, &d] {
+                assert_eq!(s.network.n_nodes(), 80);
+                assert!(is_strongly_connected(&s.network));
+            }
+            assert_eq!(b.start, d.start, "same seed, same start node");
+            bfs += undirected_edge_count(&b.network);
+            dense += undirected_edge_count(&d.network);
+        }
+        // A connected piece has at least n - 1 roads; cal's sparsity keeps it far below 150.
+        assert!(bfs >= 10 * 79 && dense >= bfs, "bfs {bfs}, dense {dense}");
     }
 
     #[test]

@@ -71,8 +71,9 @@ pub enum PlotKind {
 pub fn run(args: &PlotArgs) -> i32 {
     match execute(args) {
         Ok(paths) => {
+            let mut out = std::io::stdout().lock();
             for p in paths {
-                println!("{}", p.display());
+                let _ = std::io::Write::write_fmt(&mut out, format_args!("{}\n", p.display()));
             }
             EXIT_OK
         }

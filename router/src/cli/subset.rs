@@ -4,13 +4,14 @@
 //! pair is read back and the largest relative change of an arc length is reported.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
 use serde_json::json;
 use tdroute_common::load::sstd;
 use tdroute_common::save::{max_rel_length_change, write_sstd};
-use tdroute_common::subset::{cut, undirected_edge_count};
+use tdroute_common::subset::{cut_with, undirected_edge_count, Growth};
 use tdroute_common::{CategoryTable, NetworkSpec};
 
 use super::{EXIT_BAD_INPUT, EXIT_OK};
@@ -26,6 +27,13 @@ pub struct SubsetArgs {
     /// Seed choosing the start node of the region growing.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Region growing: dense (the frontier node with most roads into the region first) or bfs.
+    #[arg(long, default_value = "dense")]
+    pub growth: Growth,
+    /// Try the seeds SEED..SEED+K-1 and keep the piece with the most roads (ties: the first), so
+    /// that routes have alternatives on a sparse network such as cal.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub best_of: u64,
     /// Output prefix: writes OUT.cnode, OUT.cedge and OUT.nodes.csv.
     #[arg(long, value_name = "PREFIX")]
     pub out: PathBuf,
@@ -47,7 +55,19 @@ pub fn run(args: &SubsetArgs) -> i32 {
 fn execute(args: &SubsetArgs) -> Result<(), String> {
     let cats = CategoryTable::default();
     let net = args.network.load(&cats).map_err(|e| e.to_string())?;
-    let s = cut(&net, args.nodes, args.seed).map_err(|e| format!("{}: {e}", args.network))?;
+    if args.best_of == 0 {
+        return Err("--best-of must be at least 1".into());
+    }
+    let mut best: Option<(usize, u64, tdroute_common::subset::Subset)> = None;
+    for seed in args.seed..args.seed.saturating_add(args.best_of) {
+        let s = cut_with(&net, args.nodes, seed, args.growth)
+            .map_err(|e| format!("{}: {e}", args.network))?;
+        let edges = undirected_edge_count(&s.network);
+        if best.as_ref().is_none_or(|b| edges > b.0) {
+            best = Some((edges, seed, s));
+        }
+    }
+    let (_, seed, s) = best.expect("at least one seed tried");
     let written = write_sstd(&s.network, &args.out).map_err(|e| e.to_string())?;
     let mut map = String::from("subset_id,original_id\n");
     for (i, u) in s.original.iter().enumerate() {
@@ -61,14 +81,18 @@ fn execute(args: &SubsetArgs) -> Result<(), String> {
     let change = max_rel_length_change(&s.network, &back)
         .ok_or("the written files read back as another network (a loader or writer bug)")?;
     let edges = undirected_edge_count(&s.network);
-    if args.json {
-        println!(
+    let mut out = std::io::stdout().lock();
+    let printed = if args.json {
+        writeln!(
+            out,
             "{}",
             json!({
                 "source": args.network.to_string(),
                 "source_nodes": net.n_nodes(),
                 "source_edges": undirected_edge_count(&net),
-                "seed": args.seed,
+                "seed": seed,
+                "seeds_tried": args.best_of,
+                "growth": format!("{:?}", args.growth).to_lowercase(),
                 "start_node": s.start,
                 "nodes": s.network.n_nodes(),
                 "edges": edges,
@@ -77,9 +101,10 @@ fn execute(args: &SubsetArgs) -> Result<(), String> {
                 "max_rel_length_change": change,
                 "x_shift_m": written.x_shift_m,
             })
-        );
+        )
     } else {
-        println!(
+        writeln!(
+            out,
             "subset of {} ({} nodes, {} edges) from start node {} (seed {}): {} nodes, {} edges \
              ({} arcs), average degree {:.2}; paper: 80 nodes, 150 edges\n\
              written as sstd:{} (largest relative length change on reading back: {change:.2e})",
@@ -87,13 +112,15 @@ fn execute(args: &SubsetArgs) -> Result<(), String> {
             net.n_nodes(),
             undirected_edge_count(&net),
             s.start,
-            args.seed,
+            seed,
             s.network.n_nodes(),
             edges,
             s.network.n_arcs(),
             2.0 * edges as f64 / s.network.n_nodes() as f64,
             args.out.display(),
-        );
-    }
+        )
+    };
+    // A closed pipe (e.g. `| head`) is not an error of the cut.
+    let _ = printed;
     Ok(())
 }
