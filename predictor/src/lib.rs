@@ -1,1 +1,20 @@
 //! tdroute-predictor: the paper's traffic model and its horizon rollout into snapshots.
+//!
+//! - [`ModelConfig`]: every parameter (TOML, documented defaults in docs/CONFIG.md).
+//! - [`Simulation`]: the live traffic state and its step (docs/MODEL.md).
+//! - [`Predictor`]: rolls a copy of the state over the horizon into a snapshot.
+//! - [`cli`]: the `tdroute-predictor` subcommands (`main.rs` only dispatches).
+
+pub mod cli;
+pub mod config;
+pub mod model_tables;
+pub mod predictor;
+pub mod simulation;
+pub mod speed_law;
+pub mod turn;
+
+pub use config::{ConfigError, InflowConfig, ModelConfig, VehicleCategory};
+pub use predictor::Predictor;
+pub use simulation::{NextArc, Simulation, StepCounters};
+pub use speed_law::{SpeedLaw, TrafficState};
+pub use turn::TurnTransform;

@@ -1,4 +1,9 @@
+use clap::Parser;
+
 fn main() {
-    eprintln!("not built yet");
-    std::process::exit(2);
+    let cli = tdroute_predictor::cli::Cli::parse();
+    if let Err(e) = tdroute_predictor::cli::run(cli) {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
 }

@@ -1,0 +1,163 @@
+//! `tdroute-predictor inspect`: a snapshot's header and a summary of its travel times.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+use tdroute_common::snapshot::Expected;
+use tdroute_common::{NetworkSpec, Snapshot};
+
+use super::{load_config, load_network, CliError};
+
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// Snapshot file.
+    pub file: PathBuf,
+    /// Network the snapshot is for: checks the fingerprint and measures delay against free-flow
+    /// times. Without it the baseline of each arc is its smallest value over the slots.
+    #[arg(long)]
+    pub network: Option<NetworkSpec>,
+    /// Model config whose road categories the network is loaded with.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Number of slowest arcs listed.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One of the slowest arcs: the largest ratio of predicted to baseline time in any slot.
+struct Slow {
+    arc: usize,
+    slot: usize,
+    tt: f32,
+    base: f32,
+}
+
+pub fn run(a: &InspectArgs) -> Result<(), CliError> {
+    let snap =
+        Snapshot::read_file(&a.file).map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;
+    let view = snap.view();
+    let h = snap.header;
+    let k_n = h.n_slots as usize;
+    let n_arcs = h.n_arcs as usize;
+    let (base, baseline_kind): (Vec<f32>, &str) = match &a.network {
+        Some(spec) => {
+            let cfg = load_config(a.config.as_deref())?;
+            let net = load_network(spec, &cfg)?;
+            view.validate(&Expected::of(&net))
+                .map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;
+            (
+                (0..n_arcs).map(|arc| net.free_flow_time_s(arc)).collect(),
+                "free-flow time",
+            )
+        }
+        None => {
+            view.validate_self()
+                .map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;
+            (
+                (0..n_arcs)
+                    .map(|arc| {
+                        view.profile(arc)
+                            .iter()
+                            .copied()
+                            .fold(f32::INFINITY, f32::min)
+                    })
+                    .collect(),
+                "per-arc minimum over the slots",
+            )
+        }
+    };
+    let mut slow: Vec<Slow> = (0..n_arcs)
+        .map(|arc| {
+            let p = view.profile(arc);
+            let (slot, &tt) = p
+                .iter()
+                .enumerate()
+                .max_by(|x, y| x.1.total_cmp(y.1))
+                .unwrap_or((0, &0.0));
+            Slow {
+                arc,
+                slot,
+                tt,
+                base: base[arc],
+            }
+        })
+        .collect();
+    slow.sort_by(|x, y| {
+        (y.tt / y.base)
+            .total_cmp(&(x.tt / x.base))
+            .then(x.arc.cmp(&y.arc))
+    });
+    slow.truncate(a.top);
+    let delay: Vec<f64> = (0..k_n)
+        .map(|k| {
+            let s: f64 = (0..n_arcs)
+                .map(|arc| (snap.tt[arc * k_n + k] - base[arc]) as f64)
+                .sum();
+            s / n_arcs.max(1) as f64
+        })
+        .collect();
+    let p = h.params;
+    let law = match p.speed_law {
+        0 => "continuous".to_string(),
+        1 => "paper".to_string(),
+        u32::MAX => "not from the model".to_string(),
+        x => format!("unknown ({x})"),
+    };
+    if a.json {
+        let out = json!({
+            "file": a.file.display().to_string(),
+            "fingerprint": format!("{:#018x}", h.fingerprint),
+            "sequence": h.sequence,
+            "producer_timestamp_ns": h.producer_timestamp_ns,
+            "t0_s": h.t0_s, "slot_s": h.slot_s, "n_slots": h.n_slots, "n_arcs": h.n_arcs,
+            "checksum": format!("{:#010x}", h.checksum),
+            "params": {
+                "seed": p.seed, "alpha": p.alpha, "beta": p.beta, "sim_dt_s": p.sim_dt_s,
+                "n_vehicles": p.n_vehicles, "speed_law": law, "turn_transform": p.turn_transform,
+            },
+            "baseline": baseline_kind,
+            "slowest_arcs": slow.iter().map(|s| json!({
+                "arc": s.arc, "slot": s.slot, "tt_s": s.tt, "baseline_s": s.base,
+                "ratio": s.tt / s.base,
+            })).collect::<Vec<_>>(),
+            "mean_delay_s_per_slot": delay,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!("snapshot {}", a.file.display());
+    println!("  fingerprint   {:#018x}", h.fingerprint);
+    println!("  sequence      {}", h.sequence);
+    println!("  t0            {} s", h.t0_s);
+    println!("  slots         {} x {} s", h.n_slots, h.slot_s);
+    println!("  arcs          {}", h.n_arcs);
+    println!("  checksum      {:#010x}", h.checksum);
+    println!(
+        "  model         seed {} alpha {} beta {} dt {} s, {} vehicles, speed law {}, transform {}",
+        p.seed, p.alpha, p.beta, p.sim_dt_s, p.n_vehicles, law, p.turn_transform
+    );
+    println!("slowest arcs (baseline: {baseline_kind})");
+    println!(
+        "  {:>8} {:>5} {:>12} {:>12} {:>8}",
+        "arc", "slot", "tt (s)", "base (s)", "ratio"
+    );
+    for s in &slow {
+        println!(
+            "  {:>8} {:>5} {:>12.2} {:>12.2} {:>8.3}",
+            s.arc,
+            s.slot,
+            s.tt,
+            s.base,
+            s.tt / s.base
+        );
+    }
+    println!("mean delay over baseline per slot (s)");
+    for (k, d) in delay.iter().enumerate() {
+        println!("  slot {k:>4}: {d:.4}");
+    }
+    Ok(())
+}

@@ -1,0 +1,89 @@
+//! The `tdroute-predictor` command line: one file per subcommand, `main.rs` only dispatches.
+
+use std::fmt;
+use std::io::IsTerminal;
+use std::path::Path;
+use std::sync::Arc;
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use tdroute_common::{NetworkSpec, RoadNetwork};
+
+use crate::config::ModelConfig;
+
+pub mod inspect;
+pub mod predict;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "tdroute-predictor",
+    version,
+    about = "Traffic model and travel-time prediction"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate traffic, roll it over the horizon and write one snapshot file.
+    Predict(predict::PredictArgs),
+    /// Print a snapshot file's header and a summary.
+    Inspect(inspect::InspectArgs),
+}
+
+/// A failure the user can fix: printed as `error: ...`, exit status 2.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+// Not `std::error::Error`: that would clash with the blanket `From` below.
+
+impl<E: std::error::Error> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError(e.to_string())
+    }
+}
+
+/// Runs one parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Predict(a) => predict::run(&a),
+        Command::Inspect(a) => inspect::run(&a),
+    }
+}
+
+/// The config from `--config FILE`, or the defaults.
+pub fn load_config(path: Option<&Path>) -> Result<ModelConfig, CliError> {
+    match path {
+        Some(p) => Ok(ModelConfig::from_toml_file(p)?),
+        None => Ok(ModelConfig::default()),
+    }
+}
+
+/// Loads the network with the config's road categories and checks the config against it.
+pub fn load_network(spec: &NetworkSpec, cfg: &ModelConfig) -> Result<Arc<RoadNetwork>, CliError> {
+    let net = spec
+        .load(cfg.categories())
+        .map_err(|e| CliError(format!("network {spec}: {e}")))?;
+    cfg.check_network(&net)?;
+    Ok(Arc::new(net))
+}
+
+/// A progress bar on stderr, hidden when stderr is not a terminal.
+pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {elapsed}") {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb.set_message(what.to_string());
+    pb
+}

@@ -1,0 +1,165 @@
+//! Prediction (issue 3 item 2): roll a copy of the live state forward over the horizon and turn
+//! each arc's mean vehicle speed per slot into a travel time.
+
+use tdroute_common::snapshot::{seal_payload, ModelParams, SnapshotHeader};
+use tdroute_common::Snapshot;
+
+use crate::simulation::Simulation;
+
+/// The smallest travel time written (s), so a zero-length arc still gets a positive value.
+pub const MIN_TRAVEL_TIME_S: f32 = 1e-3;
+
+/// Owns the rollout copy and the per-arc accumulators; after the first prediction for a network
+/// it allocates nothing (buffers are reused).
+#[derive(Debug)]
+pub struct Predictor {
+    n_slots: usize,
+    slot_s: f64,
+    work: Option<Simulation>,
+    speed_sum: Vec<f32>,
+    count: Vec<u32>,
+}
+
+/// A 64-bit mix (SplitMix64 finaliser) to derive the rollout's stream from seed and step count.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+impl Predictor {
+    /// A predictor for `n_slots` slots of `slot_s` seconds. Panics on 0 slots or a slot length
+    /// that is not a positive finite number (the CLI checks user input first).
+    pub fn new(n_slots: usize, slot_s: f64) -> Self {
+        assert!(n_slots > 0, "a prediction needs at least one slot");
+        assert!(
+            slot_s.is_finite() && slot_s > 0.0,
+            "slot length must be positive"
+        );
+        Predictor {
+            n_slots,
+            slot_s,
+            work: None,
+            speed_sum: Vec::new(),
+            count: Vec::new(),
+        }
+    }
+
+    pub fn n_slots(&self) -> usize {
+        self.n_slots
+    }
+    pub fn slot_s(&self) -> f64 {
+        self.slot_s
+    }
+
+    /// Rolls a copy of `live` forward over the horizon and writes header and payload.
+    ///
+    /// `tt[arc * n_slots + k]` = length / (mean speed of the vehicle-steps driven on `arc` during
+    /// slot k), or the free-flow time where no vehicle drove; never below the free-flow time, and
+    /// always finite and positive. The header gets fingerprint, t0 = live time, slot, n_slots,
+    /// n_arcs, the model parameters and the checksum; its `sequence` and
+    /// `producer_timestamp_ns` are left as the caller set them (the publisher owns those).
+    /// The rollout draws from its own random stream (derived from the seed and the live step
+    /// count), so the same live state always gives the same snapshot.
+    pub fn predict_into(&mut self, live: &Simulation, header: &mut SnapshotHeader, tt: &mut [f32]) {
+        self.predict_into_with(live, header, tt, &mut |_, _| {});
+    }
+
+    /// [`Self::predict_into`], calling `progress(slots_done, n_slots)` after each slot.
+    pub fn predict_into_with(
+        &mut self,
+        live: &Simulation,
+        header: &mut SnapshotHeader,
+        tt: &mut [f32],
+        progress: &mut dyn FnMut(usize, usize),
+    ) {
+        let net = live.net().clone();
+        let n_arcs = net.n_arcs();
+        let k_n = self.n_slots;
+        assert_eq!(
+            tt.len(),
+            n_arcs * k_n,
+            "tt must hold n_arcs * n_slots values"
+        );
+        let work = match &mut self.work {
+            Some(w) => {
+                w.copy_from(live);
+                w
+            }
+            None => self.work.insert(live.clone()),
+        };
+        work.reseed(mix(live.seed() ^ mix(live.counters().steps.wrapping_add(1))));
+        self.speed_sum.resize(n_arcs, 0.0);
+        self.count.resize(n_arcs, 0);
+        let t0 = live.time_s();
+        let half_dt = 0.5 * live.dt_s();
+        for k in 0..k_n {
+            let end = t0 + (k + 1) as f64 * self.slot_s;
+            self.speed_sum.fill(0.0);
+            self.count.fill(0);
+            while work.time_s() + half_dt <= end {
+                work.step_recording(&mut self.speed_sum, &mut self.count);
+            }
+            for arc in 0..n_arcs {
+                let ff = net.free_flow_time_s(arc);
+                let c = self.count[arc];
+                let t = if c == 0 {
+                    ff
+                } else {
+                    let mean = self.speed_sum[arc] / c as f32;
+                    (net.length_m(arc) / mean).max(ff)
+                };
+                let t = t.max(MIN_TRAVEL_TIME_S);
+                debug_assert!(t.is_finite() && t > 0.0);
+                tt[arc * k_n + k] = t;
+            }
+            progress(k + 1, k_n);
+        }
+        let (sequence, stamp) = (header.sequence, header.producer_timestamp_ns);
+        *header = SnapshotHeader::new(
+            net.fingerprint(),
+            n_arcs as u32,
+            k_n as u32,
+            t0,
+            self.slot_s,
+        );
+        header.sequence = sequence;
+        header.producer_timestamp_ns = stamp;
+        header.params = ModelParams {
+            seed: live.seed(),
+            alpha: live.alpha(),
+            beta: live.beta(),
+            sim_dt_s: live.dt_s() as f32,
+            n_vehicles: live.n_vehicles().min(u32::MAX as usize) as u32,
+            speed_law: live.speed_law().code(),
+            turn_transform: live.turn_transform().code(),
+            reserved: [0; 6],
+        };
+        seal_payload(header, tt);
+    }
+
+    /// Convenience: a new owned snapshot (sequence 0, timestamp 0).
+    pub fn predict(&mut self, live: &Simulation) -> Snapshot {
+        self.predict_with(live, &mut |_, _| {})
+    }
+
+    /// [`Self::predict`] with a progress callback.
+    pub fn predict_with(
+        &mut self,
+        live: &Simulation,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Snapshot {
+        let n_arcs = live.net().n_arcs();
+        let mut snap = Snapshot::filled(
+            live.net().fingerprint(),
+            n_arcs,
+            self.n_slots,
+            live.time_s(),
+            self.slot_s,
+            0.0,
+        );
+        self.predict_into_with(live, &mut snap.header, &mut snap.tt, progress);
+        snap
+    }
+}
