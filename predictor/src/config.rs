@@ -98,7 +98,8 @@ pub struct ModelConfig {
     pub inflow: InflowConfig,
     /// Node ids open to external traffic; `None` keeps the network's own flags (boundary nodes).
     pub open_nodes: Option<Vec<u32>>,
-    categories: CategoryTable,
+    /// Road categories (`[classify]`, `[[category]]`) networks are loaded with.
+    pub categories: CategoryTable,
 }
 
 impl Default for ModelConfig {
@@ -228,6 +229,9 @@ impl ModelConfig {
                 self.exit_weight
             ));
         }
+        self.categories
+            .validate(origin)
+            .map_err(|e| ConfigError::new(origin, e.message))?;
         if self.vehicles.is_empty() || self.vehicles.len() > 255 {
             return err("[[vehicle]]: expected 1 to 255 vehicle categories".into());
         }

@@ -24,10 +24,10 @@ pub struct PredictArgs {
     #[arg(long, default_value_t = 60)]
     pub slots: usize,
     /// Length of one slot (s).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     pub slot_seconds: f64,
     /// Seconds simulated before the prediction starts (t0 = warm-up).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub warmup: f64,
     /// Seed of every random draw; same seed, same snapshot bytes.
     #[arg(long, default_value_t = 1)]

@@ -1,0 +1,255 @@
+//! The binary: a snapshot the router accepts, and clear errors (exit 2) on bad input.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use tdroute_common::snapshot::Expected;
+use tdroute_common::Snapshot;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tdroute-predictor"))
+}
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "tdroute-predictor-cli-{}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn predict(out: &Path, seed: &str) -> Output {
+    run(&[
+        "predict",
+        "--network",
+        "builtin:small",
+        "--vehicles",
+        "500",
+        "--slots",
+        "6",
+        "--slot-seconds",
+        "30",
+        "--warmup",
+        "60",
+        "--seed",
+        seed,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn predict_writes_a_snapshot_the_router_accepts_and_inspect_reads_it() {
+    let d = tmp_dir("ok");
+    let out = d.join("s.snap");
+    let o = predict(&out, "4");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let snap = Snapshot::read_file(&out).unwrap();
+    let net = support::builtin("small");
+    snap.view().validate(&Expected::of(&net)).unwrap();
+    assert_eq!(
+        (snap.header.n_slots, snap.header.slot_s, snap.header.t0_s),
+        (6, 30.0, 60.0)
+    );
+    assert_eq!(snap.header.params.seed, 4);
+    // Same seed, byte-identical file; another seed, another file.
+    let again = d.join("t.snap");
+    assert!(predict(&again, "4").status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
+    let other = d.join("u.snap");
+    assert!(predict(&other, "5").status.success());
+    assert_ne!(std::fs::read(&out).unwrap(), std::fs::read(&other).unwrap());
+
+    let o = run(&[
+        "inspect",
+        out.to_str().unwrap(),
+        "--network",
+        "builtin:small",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["n_slots"], 6);
+    assert_eq!(v["n_arcs"].as_u64().unwrap() as usize, net.n_arcs());
+    assert_eq!(v["mean_delay_s_per_slot"].as_array().unwrap().len(), 6);
+    assert!(v["mean_delay_s_per_slot"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|d| d.as_f64().unwrap() >= 0.0));
+    assert_eq!(v["slowest_arcs"].as_array().unwrap().len(), 10);
+    let o = run(&["inspect", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("slowest arcs") && text.contains("mean delay"),
+        "{text}"
+    );
+    // A snapshot for another network is refused.
+    let o = run(&[
+        "inspect",
+        out.to_str().unwrap(),
+        "--network",
+        "builtin:city",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("another network"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
+    let d = tmp_dir("bad");
+    let out = d.join("never.snap");
+    let o_s = out.to_str().unwrap();
+    let unknown = d.join("unknown.toml");
+    std::fs::write(&unknown, "alpha = 0.1\nbogus = 3\n").unwrap();
+    let order = d.join("order.toml");
+    std::fs::write(&order, "alpha = 0.4\nbeta = 0.2\n").unwrap();
+    let neg = d.join("neg.toml");
+    std::fs::write(
+        &neg,
+        "[[category]]\nname = 'x'\nfree_flow_kmh = -3\njam_kmh = 1\n",
+    )
+    .unwrap();
+    let u = unknown.to_str().unwrap();
+    let r = order.to_str().unwrap();
+    let n = neg.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--slots",
+                "0",
+                "--out",
+                o_s,
+            ],
+            "--slots must be at least 1",
+        ),
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--slot-seconds",
+                "-5",
+                "--out",
+                o_s,
+            ],
+            "--slot-seconds",
+        ),
+        (
+            vec!["predict", "--network", "osm:x", "--out", o_s],
+            "expected builtin",
+        ),
+        (
+            vec!["predict", "--network", "builtin:nowhere", "--out", o_s],
+            "unknown built-in network",
+        ),
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--vehicles",
+                "many",
+                "--out",
+                o_s,
+            ],
+            "invalid value",
+        ),
+        (vec!["predict", "--network", "builtin:small"], "--out"),
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--config",
+                u,
+                "--out",
+                o_s,
+            ],
+            "unknown field `bogus`",
+        ),
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--config",
+                r,
+                "--out",
+                o_s,
+            ],
+            "expected alpha < beta",
+        ),
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--config",
+                n,
+                "--out",
+                o_s,
+            ],
+            "free_flow_kmh must be a positive",
+        ),
+        (
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--config",
+                "/nonexistent.toml",
+                "--out",
+                o_s,
+            ],
+            "cannot read config",
+        ),
+        (vec!["inspect", "/nonexistent.snap"], "/nonexistent.snap"),
+    ];
+    for (args, want) in cases {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(want), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{args:?}: {e}");
+        assert!(!out.exists(), "{args:?} left a file behind");
+    }
+    // A config error names the file.
+    let o = run(&[
+        "predict",
+        "--network",
+        "builtin:small",
+        "--config",
+        u,
+        "--out",
+        o_s,
+    ]);
+    assert!(stderr(&o).contains("unknown.toml"), "{}", stderr(&o));
+    // A truncated snapshot is refused by inspect.
+    let good = d.join("good.snap");
+    assert!(predict(&good, "1").status.success());
+    let bytes = std::fs::read(&good).unwrap();
+    let cut = d.join("cut.snap");
+    std::fs::write(&cut, &bytes[..bytes.len() - 4]).unwrap();
+    let o = run(&["inspect", cut.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("wrong size"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}
