@@ -17,7 +17,9 @@
 //!   last count drawn = the next mean; sigma is global).
 //!
 //! ## One step (dt)
-//! 1. Flow conservation (Step 1): `load[arc]` = sum of the vehicle weights on it.
+//! 1. Flow conservation (Step 1): `load[arc]` = sum of the vehicle weights on it. It is rebuilt
+//!    while the vehicles move (each adds its weight to the arc it ends the step on), so the step
+//!    reads the vehicle arrays once.
 //! 2. Speed (Algorithm 2, Steps 2-3): each vehicle drives at the law's speed for its arc's
 //!    occupancy, capped by its category's maximum speed, never below the arc's jam speed.
 //!    Updates are synchronous: every vehicle sees the occupancy of the start of the step.
@@ -95,8 +97,12 @@ pub struct Simulation {
     v_speed: Vec<f32>,
     v_cat: Vec<u8>,
     v_state: Vec<u8>,
-    /// Per arc: sum of the vehicle weights on it at the start of the current step.
+    /// Per arc: sum of the weights of the vehicles on it now (kept up to date by every move).
     load: Vec<f32>,
+    /// Scratch: the next step's `load`, built while vehicles move, then swapped in.
+    load_next: Vec<f32>,
+    /// Scratch: indices of the vehicles that reached the end of their arc this step.
+    crossing: Vec<u32>,
     /// Per open node (same order as `tables.open_nodes`): mean of the next Gaussian draw.
     inflow_mean: Vec<f32>,
     next_inflow_s: f64,
@@ -120,6 +126,8 @@ impl Simulation {
         let n_open = tables.open_nodes.len();
         let mut sim = Simulation {
             load: vec![0.0; net.n_arcs()],
+            load_next: vec![0.0; net.n_arcs()],
+            crossing: Vec::new(),
             net,
             alpha: cfg.alpha,
             beta: cfg.beta,
@@ -160,6 +168,7 @@ impl Simulation {
             }
         }
         sim.counters.initial = sim.v_arc.len() as u64;
+        sim.refresh_load();
         sim
     }
 
@@ -184,6 +193,7 @@ impl Simulation {
         self.v_cat.clone_from(&src.v_cat);
         self.v_state.clone_from(&src.v_state);
         self.load.clone_from(&src.load);
+        self.load_next.resize(src.load.len(), 0.0);
         self.inflow_mean.clone_from(&src.inflow_mean);
         self.next_inflow_s = src.next_inflow_s;
         self.rng = src.rng.clone();
@@ -262,13 +272,13 @@ impl Simulation {
         left.max(0.0) / v
     }
 
-    /// Occupancy of `arc` as of the last computation (start of the last step, or after
-    /// [`Simulation::refresh_load`]).
+    /// Occupancy of `arc` with the vehicles on it now.
     pub fn occupancy(&self, arc: usize) -> f32 {
         self.load[arc] * self.tables.arcs[arc].occ_factor
     }
 
-    /// Recomputes every arc's load from the vehicles now on it (Step 1).
+    /// Recomputes every arc's load from scratch (Step 1). The step keeps `load` current by
+    /// itself; this is for tests and after bulk changes.
     pub fn refresh_load(&mut self) {
         self.load.fill(0.0);
         let cat_load = &self.tables.cat_load;
@@ -284,6 +294,7 @@ impl Simulation {
         assert!((category as usize) < self.tables.cat_vmax.len());
         let len = self.net.length_m(arc as usize);
         self.push_vehicle(arc, pos_m.clamp(0.0, len), category);
+        self.load[arc as usize] += self.tables.cat_load[category as usize];
     }
 
     /// Advances by `seconds` (rounded to whole steps).
@@ -310,7 +321,6 @@ impl Simulation {
     fn step_impl<const REC: bool>(&mut self, speed_sum: &mut [f32], count: &mut [u32]) {
         #[cfg(debug_assertions)]
         let before = (self.v_arc.len() as u64, self.counters);
-        self.refresh_load();
         match self.tables.law {
             SpeedLaw::Continuous => self.move_all::<false, REC>(speed_sum, count),
             SpeedLaw::Paper => self.move_all::<true, REC>(speed_sum, count),
@@ -333,7 +343,11 @@ impl Simulation {
         }
     }
 
-    /// Steps 2-3 for every vehicle: speed, advance, arc ends.
+    /// Steps 2-3 for every vehicle: speed, advance, arc ends; builds the next step's load.
+    ///
+    /// Two passes so the hot one touches only flat arrays: pass A computes every speed and
+    /// position and notes who reached an arc end; pass B moves those onto their next arcs (in
+    /// descending index order, so a swap-remove only ever pulls in a finished vehicle).
     fn move_all<const PAPER: bool, const REC: bool>(
         &mut self,
         speed_sum: &mut [f32],
@@ -342,37 +356,58 @@ impl Simulation {
         let tables = Arc::clone(&self.tables);
         let arcs = &tables.arcs[..];
         let vmax = &tables.cat_vmax[..];
+        let weight = &tables.cat_load[..];
         let (alpha, beta, dt) = (self.alpha, self.beta, self.dt);
-        let mut i = 0;
-        while i < self.v_arc.len() {
-            let a = self.v_arc[i] as usize;
+        let load = &self.load[..];
+        let next = &mut self.load_next[..];
+        next.fill(0.0);
+        self.crossing.clear();
+        let vehicles = self
+            .v_arc
+            .iter()
+            .zip(self.v_pos.iter_mut())
+            .zip(self.v_cat.iter())
+            .zip(self.v_speed.iter_mut().zip(self.v_state.iter_mut()));
+        for (i, (((&a, pos), &c), (speed, state))) in vehicles.enumerate() {
+            let a = a as usize;
             let ac = arcs[a];
-            let occ = self.load[a] * ac.occ_factor;
+            let occ = load[a] * ac.occ_factor;
             let road = if PAPER {
                 paper_speed(occ, alpha, beta, ac.free_flow_mps, ac.jam_mps)
             } else {
                 continuous_speed(occ, alpha, beta, ac.free_flow_mps, ac.jam_mps)
             };
-            let v = road.min(vmax[self.v_cat[i] as usize]).max(ac.jam_mps);
-            self.v_speed[i] = v;
-            self.v_state[i] = traffic_state(occ, alpha, beta) as u8;
+            let v = road.min(vmax[c as usize]).max(ac.jam_mps);
+            *speed = v;
+            *state = traffic_state(occ, alpha, beta) as u8;
             if REC {
                 speed_sum[a] += v;
                 count[a] += 1;
             }
-            let pos = self.v_pos[i] + v * dt;
-            if pos < ac.length_m {
-                self.v_pos[i] = pos;
-                i += 1;
-            } else if self.cross(i, a, pos - ac.length_m) {
-                i += 1;
+            let p = *pos + v * dt;
+            *pos = p;
+            if p < ac.length_m {
+                next[a] += weight[c as usize];
+            } else {
+                self.crossing.push(i as u32);
             }
         }
+        let crossing = std::mem::take(&mut self.crossing);
+        for &i in crossing.iter().rev() {
+            let i = i as usize;
+            let a = self.v_arc[i] as usize;
+            let rem = self.v_pos[i] - arcs[a].length_m;
+            if self.cross(i, a, rem) {
+                let b = self.v_arc[i] as usize;
+                self.load_next[b] += weight[self.v_cat[i] as usize];
+            }
+        }
+        self.crossing = crossing;
+        std::mem::swap(&mut self.load, &mut self.load_next);
     }
 
     /// Vehicle `i` reached the end of `arc` with `rem` metres still to drive this step. Returns
-    /// false if it left the network (slot `i` then holds another, not yet moved, vehicle).
-    #[cold]
+    /// false if it left the network (its slot then holds the former last vehicle).
     fn cross(&mut self, i: usize, mut arc: usize, mut rem: f32) -> bool {
         for _ in 0..MAX_HOPS_PER_STEP {
             let node = self.net.head(arc);
@@ -484,6 +519,7 @@ impl Simulation {
                 if let NextArc::Arc(b) = self.draw_next(node, None) {
                     let cat = self.draw_category();
                     self.push_vehicle(b, 0.0, cat);
+                    self.load[b as usize] += tables.cat_load[cat as usize];
                     self.counters.entered += 1;
                 }
             }

@@ -40,6 +40,16 @@ fn check_conservation(
             );
         }
     }
+    // The load the step maintains is the load recomputed from scratch.
+    let kept: Vec<f32> = (0..net.n_arcs()).map(|a| sim.occupancy(a)).collect();
+    sim.refresh_load();
+    for (a, &k) in kept.iter().enumerate() {
+        let fresh = sim.occupancy(a);
+        assert!(
+            (k - fresh).abs() <= 1e-4 * fresh.max(1.0),
+            "arc {a}: kept {k}, fresh {fresh}"
+        );
+    }
     let c = sim.counters();
     (c.entered, c.exited)
 }
