@@ -102,8 +102,15 @@ fn main() {
     }
     let first = times[0];
     let best = times[1..].iter().copied().fold(f64::INFINITY, f64::min);
+    let end = p.rollout_state().expect("a rollout ran");
+    let c0 = live.counters();
+    let c1 = end.counters();
     println!(
-        "rollout 60 x 60 s (3,600 steps), 20000 vehicles: first {:.3} s, best of 3 repeats {:.3} s (target < {} s: {})",
+        "rollout 60 x 60 s (3,600 steps), {} -> {} vehicles (entered {}, exited {}): first {:.3} s, best of 3 repeats {:.3} s (target < {} s: {})",
+        live.n_vehicles(),
+        end.n_vehicles(),
+        c1.entered - c0.entered,
+        c1.exited - c0.exited,
         first,
         best,
         TARGET_ROLLOUT_S,

@@ -53,6 +53,11 @@ impl Predictor {
         self.slot_s
     }
 
+    /// The rollout copy as the last prediction left it (the state at the horizon's end).
+    pub fn rollout_state(&self) -> Option<&Simulation> {
+        self.work.as_ref()
+    }
+
     /// Rolls a copy of `live` forward over the horizon and writes header and payload.
     ///
     /// `tt[arc * n_slots + k]` = length / (mean speed of the vehicle-steps driven on `arc` during

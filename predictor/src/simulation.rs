@@ -42,6 +42,10 @@ use crate::model_tables::ModelTables;
 use crate::speed_law::{continuous_speed, paper_speed, traffic_state, SpeedLaw, TrafficState};
 use crate::turn::TurnTransform;
 
+/// Every this many steps the vehicle arrays are re-sorted by arc, so the per-arc gathers and
+/// scatters of the step walk memory nearly in order (vehicles change arcs slowly).
+pub const SORT_EVERY_STEPS: u64 = 32;
+
 /// At most this many arc ends are crossed by one vehicle in one step (chains of very short arcs);
 /// a vehicle that would cross more stops at the start of the last arc reached.
 pub const MAX_HOPS_PER_STEP: usize = 32;
@@ -103,6 +107,8 @@ pub struct Simulation {
     load_next: Vec<f32>,
     /// Scratch: indices of the vehicles that reached the end of their arc this step.
     crossing: Vec<u32>,
+    /// Scratch for the periodic sort by arc.
+    sort: SortScratch,
     /// Per open node (same order as `tables.open_nodes`): mean of the next Gaussian draw.
     inflow_mean: Vec<f32>,
     next_inflow_s: f64,
@@ -128,6 +134,7 @@ impl Simulation {
             load: vec![0.0; net.n_arcs()],
             load_next: vec![0.0; net.n_arcs()],
             crossing: Vec::new(),
+            sort: SortScratch::default(),
             net,
             alpha: cfg.alpha,
             beta: cfg.beta,
@@ -319,6 +326,9 @@ impl Simulation {
     }
 
     fn step_impl<const REC: bool>(&mut self, speed_sum: &mut [f32], count: &mut [u32]) {
+        if self.counters.steps.is_multiple_of(SORT_EVERY_STEPS) {
+            self.sort_by_arc();
+        }
         #[cfg(debug_assertions)]
         let before = (self.v_arc.len() as u64, self.counters);
         match self.tables.law {
@@ -526,6 +536,38 @@ impl Simulation {
         }
     }
 
+    /// Stable counting sort of all vehicle arrays by arc id (deterministic, no allocation once
+    /// the scratch buffers have grown).
+    fn sort_by_arc(&mut self) {
+        let n = self.v_arc.len();
+        let s = &mut self.sort;
+        s.start.clear();
+        s.start.resize(self.net.n_arcs() + 1, 0);
+        for &a in &self.v_arc {
+            s.start[a as usize + 1] += 1;
+        }
+        for k in 1..s.start.len() {
+            s.start[k] += s.start[k - 1];
+        }
+        s.perm.resize(n, 0);
+        for (i, &a) in self.v_arc.iter().enumerate() {
+            let slot = &mut s.start[a as usize];
+            s.perm[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        fn permute<T: Copy>(v: &mut Vec<T>, perm: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(perm.iter().map(|&i| v[i as usize]));
+            std::mem::swap(v, tmp);
+        }
+        permute(&mut self.v_arc, &s.perm, &mut s.u32s);
+        permute(&mut self.v_id, &s.perm, &mut s.u32s);
+        permute(&mut self.v_pos, &s.perm, &mut s.f32s);
+        permute(&mut self.v_speed, &s.perm, &mut s.f32s);
+        permute(&mut self.v_cat, &s.perm, &mut s.u8s);
+        permute(&mut self.v_state, &s.perm, &mut s.u8s);
+    }
+
     fn draw_category(&mut self) -> u8 {
         let u = self.rng.gen::<f32>();
         let cdf = &self.tables.cat_cdf;
@@ -550,4 +592,14 @@ impl Simulation {
         self.v_cat.swap_remove(i);
         self.v_state.swap_remove(i);
     }
+}
+
+/// Reusable buffers of [`Simulation::sort_by_arc`].
+#[derive(Debug, Clone, Default)]
+struct SortScratch {
+    start: Vec<u32>,
+    perm: Vec<u32>,
+    u32s: Vec<u32>,
+    f32s: Vec<f32>,
+    u8s: Vec<u8>,
 }
