@@ -32,7 +32,7 @@ fn check_conservation(
         );
         // Same from the totals since t = 0.
         assert_eq!(sim.n_vehicles() as u64 + c.exited, c.initial + c.entered);
-        if c.steps % 50 != 0 {
+        if !c.steps.is_multiple_of(50) {
             continue;
         }
         for (&a, &p) in sim.vehicle_arcs().iter().zip(sim.vehicle_positions_m()) {
