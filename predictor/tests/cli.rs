@@ -253,3 +253,13 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
     assert!(stderr(&o).contains("wrong size"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_example_in_config_md_is_a_valid_config() {
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/CONFIG.md")).unwrap();
+    let start = doc.find("```toml\n").expect("CONFIG.md has a toml example") + 8;
+    let end = start + doc[start..].find("```").unwrap();
+    let cfg = tdroute_predictor::ModelConfig::from_toml_str(&doc[start..end], Path::new("CONFIG.md")).unwrap();
+    assert_eq!(cfg.speed_law, tdroute_predictor::SpeedLaw::Paper);
+    cfg.check_network(&support::builtin("city")).unwrap();
+}

@@ -107,6 +107,11 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
         u32::MAX => "not from the model".to_string(),
         x => format!("unknown ({x})"),
     };
+    let transform = match p.turn_transform {
+        0 => "greenshields".to_string(),
+        1 => "uniform".to_string(),
+        x => format!("unknown ({x})"),
+    };
     if a.json {
         let out = json!({
             "file": a.file.display().to_string(),
@@ -117,7 +122,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
             "checksum": format!("{:#010x}", h.checksum),
             "params": {
                 "seed": p.seed, "alpha": p.alpha, "beta": p.beta, "sim_dt_s": p.sim_dt_s,
-                "n_vehicles": p.n_vehicles, "speed_law": law, "turn_transform": p.turn_transform,
+                "n_vehicles": p.n_vehicles, "speed_law": law, "turn_transform": transform,
             },
             "baseline": baseline_kind,
             "slowest_arcs": slow.iter().map(|s| json!({
@@ -138,7 +143,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     println!("  checksum      {:#010x}", h.checksum);
     println!(
         "  model         seed {} alpha {} beta {} dt {} s, {} vehicles, speed law {}, transform {}",
-        p.seed, p.alpha, p.beta, p.sim_dt_s, p.n_vehicles, law, p.turn_transform
+        p.seed, p.alpha, p.beta, p.sim_dt_s, p.n_vehicles, law, transform
     );
     println!("slowest arcs (baseline: {baseline_kind})");
     println!(
