@@ -256,10 +256,14 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
 
 #[test]
 fn the_example_in_config_md_is_a_valid_config() {
-    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/CONFIG.md")).unwrap();
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/CONFIG.md"))
+            .unwrap();
     let start = doc.find("```toml\n").expect("CONFIG.md has a toml example") + 8;
     let end = start + doc[start..].find("```").unwrap();
-    let cfg = tdroute_predictor::ModelConfig::from_toml_str(&doc[start..end], Path::new("CONFIG.md")).unwrap();
+    let cfg =
+        tdroute_predictor::ModelConfig::from_toml_str(&doc[start..end], Path::new("CONFIG.md"))
+            .unwrap();
     assert_eq!(cfg.speed_law, tdroute_predictor::SpeedLaw::Paper);
     cfg.check_network(&support::builtin("city")).unwrap();
 }

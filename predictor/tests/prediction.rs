@@ -160,3 +160,25 @@ fn values_stay_bounded_with_inflow_over_a_long_horizon() {
     let snap = Predictor::new(60, 60.0).predict(&sim);
     check_values(&snap, &net);
 }
+
+#[test]
+fn same_seed_same_state_different_seed_different_state() {
+    let net = support::builtin("city");
+    let run = |seed| {
+        let mut s = Simulation::new(net.clone(), &ModelConfig::default(), 3000, seed);
+        s.advance(500.0);
+        s
+    };
+    let (a, b, c) = (run(9), run(9), run(10));
+    assert_eq!(a.vehicle_ids(), b.vehicle_ids());
+    assert_eq!(a.vehicle_arcs(), b.vehicle_arcs());
+    let bits = |s: &Simulation| {
+        s.vehicle_positions_m()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.counters(), b.counters());
+    assert_ne!(a.vehicle_arcs(), c.vehicle_arcs());
+}
