@@ -161,7 +161,10 @@ mod tests {
         let snap = p.predict(&sim);
         assert!(check_prediction(&mut p, &sim, &snap));
         let own = realize(&mut p, &sim, Predictor::prediction_stream_seed(&sim));
-        assert_eq!(own.tt, snap.tt, "the prediction's own stream is the prediction");
+        assert_eq!(
+            own.tt, snap.tt,
+            "the prediction's own stream is the prediction"
+        );
         let a = realize(&mut p, &sim, run_stream_seed(1, 0));
         let b = realize(&mut p, &sim, run_stream_seed(1, 1));
         let a2 = realize(&mut p, &sim, run_stream_seed(1, 0));

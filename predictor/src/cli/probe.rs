@@ -73,7 +73,10 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
         ));
     }
     if !(a.warmup.is_finite() && a.warmup >= 0.0) {
-        return Err(CliError(format!("--warmup {}: expected seconds >= 0", a.warmup)));
+        return Err(CliError(format!(
+            "--warmup {}: expected seconds >= 0",
+            a.warmup
+        )));
     }
     let cfg = load_config(a.config.as_deref())?;
     let net = load_network(&a.network, &cfg)?;
