@@ -49,23 +49,33 @@ need() {
 need "$tpq/cal.cnode" "$tpq/cal.cedge" "$tpq/OL.cnode" "$tpq/OL.cedge" "$tpq/TG.cnode" "$tpq/TG.cedge"
 
 # ---- settings -------------------------------------------------------------------------------
+# Traffic is given as vehicles per undirected edge ("vpe"): the paper's traffic is random and
+# unpublished, and congestion depends on vehicles per road length, so the same vpe gives similar
+# congestion on the subset and on the full network it was cut from. 150 vpe jams a good part of
+# the cal subset (docs/RESULTS.md shows how lambda grows with it).
 seed=1
+sub_vpe=150
 if [ "$quick" = 1 ]; then
-    sub_pairs=500;   sub_vehicles=400;  slots=30; slot_s=60; warmup=600
-    net_pairs=50;    net_slots=20
+    sub_pairs=500;   slots=30; slot_s=60; warmup=600
+    net_pairs=50;    net_slots=20; net_vpe=5; lat_vpe=5
     sweep_alphas="0.05 0.2"; sweep_betas="0.35 0.7"; sweep_pairs=200
     probe_runs=5;    probe_pairs=100
     latency_nets="OL TG cal"
 else
-    sub_pairs=10000; sub_vehicles=400;  slots=60; slot_s=60; warmup=1800
-    net_pairs=1000;  net_slots=60
+    sub_pairs=10000; slots=60; slot_s=60; warmup=1800
+    net_pairs=1000;  net_slots=60; net_vpe=150; lat_vpe=10
     sweep_alphas="0.05 0.1 0.2 0.3"; sweep_betas="0.35 0.5 0.7 0.9"; sweep_pairs=2000
     probe_runs=30;   probe_pairs=1000
     latency_nets="OL TG cal DE VT ME"
     need "$dimacs/USA-road-d.DE.gr.gz" "$dimacs/USA-road-d.VT.gr.gz" "$dimacs/USA-road-d.ME.gr.gz"
 fi
-# Vehicles per node on the full networks: enough for congestion on the arterials.
-vehicles_for() { echo $(( $1 * 2 )); }
+# Undirected edges of each network (data/README.md; DIMACS: arcs / 2).
+edges_of() {
+    case "$1" in
+        cal) echo 21693 ;; OL) echo 7035 ;; TG) echo 23874 ;;
+        DE) echo 60512 ;; VT) echo 107558 ;; ME) echo 214921 ;;
+    esac
+}
 
 log() { echo "[$(date -u +%H:%M:%S)] $*" >&2; }
 start_all=$(date +%s)
@@ -98,10 +108,12 @@ done
 
 # ---- 2. the California subset ---------------------------------------------------------------
 log "cutting the 80-node subset of cal"
-"$R" subset --network "sstd:$tpq/cal" --nodes 80 --seed "$seed" --out "$out/subset/calsub" --json \
-    > "$out/subset/subset.json"
-"$R" subset --network "sstd:$tpq/cal" --nodes 80 --seed "$seed" --out "$out/subset/calsub" \
-    > "$out/subset/subset.txt"
+# Dense growth, best of 200 seeds: cal is nearly a tree (average degree 2.06), and on a tree
+# every route is the only route; the best of 200 pieces keeps the most alternatives.
+cut=(subset --network "sstd:$tpq/cal" --nodes 80 --seed "$seed" --best-of 200 --growth dense
+     --out "$out/subset/calsub")
+"$R" "${cut[@]}" --json > "$out/subset/subset.json"
+"$R" "${cut[@]}" > "$out/subset/subset.txt"
 
 predict() { # spec out vehicles slots [config]
     local cfg=()
@@ -112,6 +124,8 @@ predict() { # spec out vehicles slots [config]
 
 log "subset: predict, then eval over $sub_pairs pairs"
 sub="sstd:$out/subset/calsub"
+sub_edges=$(sed -n 's/.*"edges":\([0-9]*\).*/\1/p' "$out/subset/subset.json")
+sub_vehicles=$(( sub_vpe * sub_edges ))
 predict "$sub" "$out/subset/snapshot.tdsnap" "$sub_vehicles" "$slots"
 rm -f "$out/lambda.csv"
 "$R" eval --network "$sub" --snapshot "$out/subset/snapshot.tdsnap" --pairs "$sub_pairs" \
@@ -125,10 +139,11 @@ for name in $latency_nets; do
         cal|OL|TG) spec="sstd:$tpq/$name" ;;
         *) spec="dimacs:$dimacs/USA-road-d.$name" ;;
     esac
-    nodes=$(case "$name" in cal) echo 21048;; OL) echo 6105;; TG) echo 18263;;
-        DE) echo 49109;; VT) echo 97975;; ME) echo 194505;; esac)
-    log "$name: predict ($(vehicles_for "$nodes") vehicles), then eval over $net_pairs pairs"
-    predict "$spec" "$out/networks/$name.tdsnap" "$(vehicles_for "$nodes")" "$net_slots"
+    vpe=$net_vpe
+    case "$name" in cal|OL|TG) ;; *) vpe=$lat_vpe ;; esac
+    vehicles=$(( vpe * $(edges_of "$name") ))
+    log "$name: predict ($vehicles vehicles, $vpe per edge), then eval over $net_pairs pairs"
+    predict "$spec" "$out/networks/$name.tdsnap" "$vehicles" "$net_slots"
     also=()
     case "$name" in cal|OL|TG) also=(--summary-csv "$out/lambda.csv") ;; esac
     "$R" eval --network "$spec" --snapshot "$out/networks/$name.tdsnap" --pairs "$net_pairs" \

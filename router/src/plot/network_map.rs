@@ -1,11 +1,12 @@
 //! A map of a network with every road coloured by its predicted delay over free flow at one
 //! slot, and routes (e.g. the static and the dynamic route of one pair) drawn over it.
 //!
-//! Delay factor of an arc = `tt[slot] / reference`, where the reference is the smaller of the
-//! free-flow time and the arc's fastest predicted slot (so the factor is >= 1 also for hand-made
-//! snapshots such as the Table 4 profile, whose arcs have no real length). A road's two arcs are
-//! drawn as one line with the larger factor. Lon/lat maps are scaled by cos(latitude) so that
-//! shapes are not stretched. A network without coordinates (a profile) is laid out on a circle.
+//! Delay factor of an arc = `tt[slot] / reference`. The reference is the free-flow time for
+//! snapshots of the traffic model (which never go below it), and the arc's fastest slot for
+//! snapshots no model produced (profiles such as Table 4, whose arcs have no real length, and
+//! hand-made files that may go below free flow). A road's two arcs are drawn as one line with the
+//! larger factor. Lon/lat maps are scaled by cos(latitude) so that shapes are not stretched. A
+//! network without coordinates (a profile) is drawn in layers by hop distance from node 0.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -39,8 +40,51 @@ pub struct NetworkMap {
 pub fn delay_factor(net: &RoadNetwork, snap: &SnapshotView, arc: usize, slot: usize) -> f64 {
     let p = snap.profile(arc);
     let fastest = p.iter().copied().fold(f32::INFINITY, f32::min) as f64;
-    let reference = (net.free_flow_time_s(arc) as f64).min(fastest);
+    let from_model = snap.header.params.speed_law != tdroute_common::snapshot::NOT_FROM_MODEL;
+    let ff = net.free_flow_time_s(arc) as f64;
+    let reference = if from_model { ff.min(fastest) } else { fastest };
     p[slot.min(p.len() - 1)] as f64 / reference
+}
+
+/// Positions for a network without coordinates: column = hop distance from node 0 (undirected),
+/// nodes of a column spread evenly; unreachable nodes in a last column.
+fn layered(net: &RoadNetwork) -> Vec<(f64, f64)> {
+    let n = net.n_nodes();
+    let mut adj = vec![Vec::new(); n];
+    for a in 0..net.n_arcs() {
+        adj[net.tail(a) as usize].push(net.head(a));
+        adj[net.head(a) as usize].push(net.tail(a));
+    }
+    let mut depth = vec![usize::MAX; n];
+    let mut queue = std::collections::VecDeque::from([0u32]);
+    depth[0] = 0;
+    while let Some(u) = queue.pop_front() {
+        for &v in &adj[u as usize] {
+            if depth[v as usize] == usize::MAX {
+                depth[v as usize] = depth[u as usize] + 1;
+                queue.push_back(v);
+            }
+        }
+    }
+    let last = depth
+        .iter()
+        .filter(|&&d| d != usize::MAX)
+        .max()
+        .copied()
+        .unwrap_or(0)
+        + 1;
+    let depth: Vec<usize> = depth.into_iter().map(|d| d.min(last)).collect();
+    let mut pos = vec![(0.0, 0.0); n];
+    for d in 0..=last {
+        let col: Vec<usize> = (0..n).filter(|&u| depth[u] == d).collect();
+        for (i, &u) in col.iter().enumerate() {
+            pos[u] = (
+                d as f64,
+                (i as f64 + 0.5) / col.len() as f64 * last.max(1) as f64,
+            );
+        }
+    }
+    pos
 }
 
 impl NetworkMap {
@@ -57,12 +101,7 @@ impl NetworkMap {
             .iter()
             .all(|c| c.x == coords[0].x && c.y == coords[0].y);
         let pos: Vec<(f64, f64)> = if flat {
-            (0..n)
-                .map(|i| {
-                    let a = std::f64::consts::TAU * i as f64 / n as f64;
-                    (a.cos(), a.sin())
-                })
-                .collect()
+            layered(net)
         } else {
             let k = match net.coord_system() {
                 CoordSystem::LonLat => {
@@ -163,11 +202,10 @@ impl Figure for NetworkMap {
             for (u, name) in [(nodes.first(), "from"), (nodes.last(), "to")] {
                 if let Some(&u) = u {
                     chart.draw_series(std::iter::once(Circle::new(p(u), 7, BLACK.filled())))?;
-                    chart.draw_series(std::iter::once(Text::new(
-                        name.to_string(),
-                        p(u),
-                        ("sans-serif", 16),
-                    )))?;
+                    chart.draw_series(std::iter::once(
+                        EmptyElement::at(p(u))
+                            + Text::new(name.to_string(), (10, -22), ("sans-serif", 17)),
+                    ))?;
                 }
             }
         }

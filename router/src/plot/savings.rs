@@ -8,21 +8,33 @@ use tdroute_common::stats::mean;
 
 use super::{DrawResult, Figure};
 
+/// Only pairs where a route differs from the static one are binned: on sparse networks most
+/// pairs have one sensible route and a saving of exactly 0, which would flatten the picture; the
+/// caption says how many were left out.
 #[derive(Debug, Clone)]
 pub struct Savings {
     pub title: String,
     pub fifo: Vec<f64>,
     pub paper: Vec<f64>,
     pub bins: usize,
+    pub pairs: usize,
+    pub lambda_fifo: f64,
+    pub lambda_paper: f64,
 }
 
 impl Savings {
     pub fn from_records(records: &[PairRecord], title: &str, bins: usize) -> Self {
+        let fifo: Vec<f64> = records.iter().map(|r| r.fifo_saving()).collect();
+        let paper: Vec<f64> = records.iter().map(|r| r.paper_saving()).collect();
+        let moved = |xs: &[f64]| xs.iter().copied().filter(|x| x.abs() > 1e-9).collect();
         Savings {
             title: title.to_string(),
-            fifo: records.iter().map(|r| r.fifo_saving()).collect(),
-            paper: records.iter().map(|r| r.paper_saving()).collect(),
+            lambda_fifo: mean(&fifo),
+            lambda_paper: mean(&paper),
+            fifo: moved(&fifo),
+            paper: moved(&paper),
             bins: bins.max(1),
+            pairs: records.len(),
         }
     }
 
@@ -65,7 +77,9 @@ impl Figure for Savings {
             .build_cartesian_2d(lo..hi, 0.0..top * 1.08)?;
         chart
             .configure_mesh()
-            .x_desc("saving over the static route, both driven under fifo (s)")
+            .x_desc(
+                "saving over the static route, both driven under fifo (s); pairs with 0 not drawn",
+            )
             .y_desc("pairs")
             .label_style(("sans-serif", 15))
             .draw()?;
@@ -90,9 +104,10 @@ impl Figure for Savings {
                     .map(|(r, _)| Rectangle::new(r, blue.mix(0.75).filled())),
             )?
             .label(format!(
-                "fifo route (exact), mean = lambda = {:.2} s, n = {}",
-                mean(&self.fifo),
-                self.fifo.len()
+                "fifo route (exact): {} pairs with a saving; lambda over all {} = {:.2} s",
+                self.fifo.len(),
+                self.pairs,
+                self.lambda_fifo
             ))
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], blue.filled()));
         chart
@@ -102,8 +117,9 @@ impl Figure for Savings {
                     .map(|(r, _)| Rectangle::new(r, orange.stroke_width(2))),
             )?
             .label(format!(
-                "paper route (Algorithm 1), mean = {:.2} s",
-                mean(&self.paper)
+                "paper route (Algorithm 1): {} pairs differ; lambda = {:.2} s",
+                self.paper.len(),
+                self.lambda_paper
             ))
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 14, y + 5)], orange.stroke_width(2))
