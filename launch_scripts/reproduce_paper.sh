@@ -61,12 +61,14 @@ if [ "$quick" = 1 ]; then
     sweep_alphas="0.05 0.2"; sweep_betas="0.35 0.7"; sweep_pairs=200
     probe_runs=5;    probe_pairs=100
     latency_nets="OL TG cal"
+    traffic_vpes="10 150"
 else
     sub_pairs=10000; slots=60; slot_s=60; warmup=1800
     net_pairs=1000;  net_slots=60; net_vpe=150; lat_vpe=10
     sweep_alphas="0.05 0.1 0.2 0.3"; sweep_betas="0.35 0.5 0.7 0.9"; sweep_pairs=2000
     probe_runs=30;   probe_pairs=1000
     latency_nets="OL TG cal DE VT ME"
+    traffic_vpes="5 20 50 100 150 300 600 1000"
     need "$dimacs/USA-road-d.DE.gr.gz" "$dimacs/USA-road-d.VT.gr.gz" "$dimacs/USA-road-d.ME.gr.gz"
 fi
 # Undirected edges of each network (data/README.md; DIMACS: arcs / 2).
@@ -131,6 +133,18 @@ rm -f "$out/lambda.csv"
 "$R" eval --network "$sub" --snapshot "$out/subset/snapshot.tdsnap" --pairs "$sub_pairs" \
     --seed "$seed" --quiet --csv "$out/subset/pairs.csv" --summary-csv "$out/lambda.csv" \
     --tag run=subset > "$out/subset/eval.txt"
+
+# How lambda depends on the amount of traffic (unknown for the paper): the subset at several
+# densities, same seeds otherwise.
+log "subset: traffic density sweep (vehicles per edge: $traffic_vpes)"
+rm -f "$out/subset/traffic.csv"
+for vpe in $traffic_vpes; do
+    snap="$out/subset/snapshot_vpe$vpe.tdsnap"
+    predict "$sub" "$snap" $(( vpe * sub_edges )) "$slots"
+    "$R" eval --network "$sub" --snapshot "$snap" --pairs "$sweep_pairs" --seed "$seed" --quiet \
+        --summary-csv "$out/subset/traffic.csv" --tag vpe="$vpe" > /dev/null
+    rm -f "$snap"
+done
 
 # ---- 3. full networks (lambda and latency) ----------------------------------------------------
 rm -f "$out/networks/summary.csv"

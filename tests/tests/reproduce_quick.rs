@@ -25,6 +25,7 @@ const EXPECTED: &[&str] = &[
     "subset/snapshot.tdsnap",
     "subset/pairs.csv",
     "subset/eval.txt",
+    "subset/traffic.csv",
     "networks/summary.csv",
     "networks/cal.pairs.csv",
     "networks/OL.pairs.csv",

@@ -57,8 +57,19 @@ impl Figure for Latency {
             .x_label_area_size(45)
             .y_label_area_size(70)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        let si = |v: &f64| {
+            if *v >= 1000.0 {
+                format!("{}k", (*v / 1000.0).round())
+            } else {
+                format!("{}", v.round())
+            }
+        };
         chart
             .configure_mesh()
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&si)
+            .y_label_formatter(&si)
             .x_desc("nodes")
             .y_desc("query latency p50 (us)")
             .label_style(("sans-serif", 15))
