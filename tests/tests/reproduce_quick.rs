@@ -98,7 +98,7 @@ fn quick_reproduction_writes_every_listed_file() {
         .skip(1)
         .map(|l| l.split(',').next().unwrap())
         .collect();
-    assert_eq!(runs, ["subset", "cal", "OL", "TG"], "{lambda}");
+    assert_eq!(runs, ["subset", "OL", "TG", "cal"], "{lambda}");
     // The sweep has one row per grid cell of the quick grid (2 x 2).
     let sweep = std::fs::read_to_string(out.join("sweep/summary.csv")).unwrap();
     assert_eq!(sweep.lines().count(), 1 + 4, "{sweep}");
