@@ -11,6 +11,7 @@ use tdroute_common::drive::drive_path;
 use tdroute_common::{ArcId, CategoryTable, NodeId, RoadNetwork, Snapshot, SnapshotView};
 use tdroute_router::compare::summary::Summary;
 use tdroute_router::compare::{evaluate_pair, run, EvalOptions, Scratch};
+use tdroute_router::drive::drive_path_paper;
 use tdroute_router::{PreparedSnapshot, Router, RoutingNetwork};
 
 fn table4() -> PathBuf {
@@ -76,6 +77,23 @@ fn table4_paper_walk_and_exact_fifo() {
     // Conventional Dijkstra on the t = 0 column: 43 (0-1-4-6-9 or 0-2-4-6-9), not the paper's 46.
     assert_eq!(r.static_planned, 43.0);
     assert!(r.paper_fifo >= r.fifo - 1e-9 && r.static_realized >= r.fifo - 1e-9);
+    // Algorithm 1 is not exact under its own step evaluation: 0-1-3-6-9 takes 31 < 36 (node 6 is
+    // better reached at 24 than at 18, since E6-9 drops from 23 to 7 at t = 20), and Dijkstra's
+    // own route 0-2-4-6-9 takes 33. No simple path plans 46 on the t = 0 weights.
+    let step: Vec<(Vec<NodeId>, f64, f64)> = simple_paths(net, 0, 9)
+        .iter()
+        .map(|p| {
+            let mut nodes: Vec<NodeId> = p.iter().map(|&a| net.tail(a as usize)).collect();
+            nodes.push(9);
+            let planned: f64 = p.iter().map(|&a| snap.view().profile(a as usize)[0] as f64).sum();
+            (nodes, drive_path_paper(&snap.view(), p, 0.0), planned)
+        })
+        .collect();
+    let best = step.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+    assert_eq!((best.0.clone(), best.1), (vec![0, 1, 3, 6, 9], 31.0));
+    let dijkstra = step.iter().find(|s| s.0 == r.static_path).unwrap();
+    assert_eq!(dijkstra.1, 33.0);
+    assert!(step.iter().all(|s| s.2 != 46.0));
 }
 
 /// A network with random, strongly time-varying slot weights (up and down: not FIFO-friendly for
