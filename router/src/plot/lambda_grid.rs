@@ -63,7 +63,7 @@ impl Figure for LambdaGrid {
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 22))
             .margin(15)
-            .x_label_area_size(50)
+            .x_label_area_size(75)
             .y_label_area_size(60)
             .build_cartesian_2d(-0.5..nx - 0.5, -0.5..ny - 0.5)?;
         let (xs2, ys2) = (xs.clone(), ys.clone());
@@ -112,7 +112,7 @@ impl Figure for LambdaGrid {
         }))?;
         root.draw(&Text::new(
             format!("cell value: {} (s); empty cell: no run", self.metric),
-            (20, self.size().1 as i32 - 22),
+            (20, self.size().1 as i32 - 20),
             ("sans-serif", 14),
         ))?;
         Ok(())
