@@ -93,23 +93,7 @@ impl Predictor {
     /// possible future from the same live state (the probe runs of `tdroute-predictor probe`).
     /// With [`Self::prediction_stream_seed`] it is the prediction itself.
     pub fn rollout(&mut self, live: &Simulation, stream_seed: u64) -> Snapshot {
-        let n_arcs = live.net().n_arcs();
-        let mut snap = Snapshot::filled(
-            live.net().fingerprint(),
-            n_arcs,
-            self.n_slots,
-            live.time_s(),
-            self.slot_s,
-            0.0,
-        );
-        self.rollout_into_with(
-            live,
-            stream_seed,
-            &mut snap.header,
-            &mut snap.tt,
-            &mut |_, _| {},
-        );
-        snap
+        self.rollout_with(live, stream_seed, &mut |_, _| {})
     }
 
     /// The rollout behind every prediction, with an explicit random stream.
@@ -197,6 +181,16 @@ impl Predictor {
         live: &Simulation,
         progress: &mut dyn FnMut(usize, usize),
     ) -> Snapshot {
+        self.rollout_with(live, Self::prediction_stream_seed(live), progress)
+    }
+
+    /// [`Self::rollout`] with a progress callback: a new owned snapshot.
+    fn rollout_with(
+        &mut self,
+        live: &Simulation,
+        stream_seed: u64,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Snapshot {
         let n_arcs = live.net().n_arcs();
         let mut snap = Snapshot::filled(
             live.net().fingerprint(),
@@ -206,7 +200,7 @@ impl Predictor {
             self.slot_s,
             0.0,
         );
-        self.predict_into_with(live, &mut snap.header, &mut snap.tt, progress);
+        self.rollout_into_with(live, stream_seed, &mut snap.header, &mut snap.tt, progress);
         snap
     }
 }

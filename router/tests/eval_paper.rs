@@ -85,7 +85,10 @@ fn table4_paper_walk_and_exact_fifo() {
         .map(|p| {
             let mut nodes: Vec<NodeId> = p.iter().map(|&a| net.tail(a as usize)).collect();
             nodes.push(9);
-            let planned: f64 = p.iter().map(|&a| snap.view().profile(a as usize)[0] as f64).sum();
+            let planned: f64 = p
+                .iter()
+                .map(|&a| snap.view().profile(a as usize)[0] as f64)
+                .sum();
             (nodes, drive_path_paper(&snap.view(), p, 0.0), planned)
         })
         .collect();
