@@ -5,12 +5,15 @@
 //! (named by a [`spec::NetworkSpec`]) and agree on it through its fingerprint.
 
 pub mod category;
+pub mod clock;
 pub mod data;
 pub mod error;
+pub mod ipc;
 pub mod load;
 pub mod network;
 pub mod snapshot;
 pub mod spec;
+pub mod wire;
 
 pub use category::{Category, CategoryTable};
 pub use error::LoadError;

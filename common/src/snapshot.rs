@@ -10,6 +10,8 @@
 use std::io::Write;
 use std::path::Path;
 
+use iceoryx2::prelude::ZeroCopySend;
+
 /// `magic` of every snapshot.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"TDRSNAP\0";
 /// Layout version; bumped on any change of the header or payload layout.
@@ -19,7 +21,8 @@ pub const NOT_FROM_MODEL: u32 = u32::MAX;
 
 /// Parameters of the traffic model run that produced a snapshot (for provenance only).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("tdroute::ModelParams")]
 pub struct ModelParams {
     /// Seed of the predictor run.
     pub seed: u64,
@@ -37,8 +40,11 @@ pub struct ModelParams {
 }
 
 /// The fixed-size snapshot header. 128 bytes, no implicit padding, every field naturally aligned.
+/// In shared memory it is the iceoryx2 user header (type name `tdroute::SnapshotHeader`) of the
+/// `[f32]` snapshot samples.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("tdroute::SnapshotHeader")]
 pub struct SnapshotHeader {
     /// [`SNAPSHOT_MAGIC`].
     pub magic: [u8; 8],
@@ -67,6 +73,14 @@ pub struct SnapshotHeader {
 
 const _: () = assert!(std::mem::size_of::<SnapshotHeader>() == 128);
 const _: () = assert!(std::mem::size_of::<ModelParams>() == 56);
+
+/// A header for an empty snapshot (magic, version and size set, everything else zero). iceoryx2
+/// writes it into every loaned sample before the publisher overwrites it.
+impl Default for SnapshotHeader {
+    fn default() -> Self {
+        SnapshotHeader::new(0, 0, 0, 0.0, 0.0)
+    }
+}
 
 impl SnapshotHeader {
     /// A header for `n_arcs x n_slots` values; checksum and timestamp are filled by

@@ -1,0 +1,62 @@
+//! Errors of the transport layer: each names the service and says what to do about it.
+
+/// A transport failure. `Display` names the service and the cause.
+#[derive(Debug, thiserror::Error)]
+pub enum IpcError {
+    #[error("bad service name: {0}")]
+    BadName(String),
+    #[error("cannot create iceoryx2 node: {0}")]
+    Node(String),
+    #[error("cannot create or open service {service}: {what}")]
+    Service { service: String, what: String },
+    #[error(
+        "service {service} already has a publisher (only one predictor may publish snapshots \
+         for a network and prefix); stop the other one or use another --prefix"
+    )]
+    PublisherExists { service: String },
+    #[error(
+        "service {service} already has a server (only one router may serve a network and \
+         prefix); stop the other one or use another --prefix"
+    )]
+    ServerExists { service: String },
+    #[error(
+        "not enough shared memory for {service}: it may need up to {needed} bytes ({needed_mib} \
+         MiB) but {path} has {available} bytes free; enlarge it (e.g. `mount -o remount,size=2G \
+         /dev/shm`) or lower the number of subscribers/slots"
+    )]
+    ShmTooSmall {
+        service: String,
+        path: String,
+        needed: u64,
+        needed_mib: u64,
+        available: u64,
+    },
+    #[error("cannot query free space of {path}: {err}")]
+    ShmQuery { path: String, err: String },
+    #[error("{op} on {service} failed: {what}")]
+    Port {
+        service: String,
+        op: &'static str,
+        what: String,
+    },
+    #[error("snapshot of {len} values does not fit the service's {max} values")]
+    TooLarge { len: usize, max: usize },
+    #[error("waiting failed: {0}")]
+    Wait(String),
+}
+
+impl IpcError {
+    pub(crate) fn port(service: &str, op: &'static str, e: impl std::fmt::Debug) -> Self {
+        IpcError::Port {
+            service: service.to_string(),
+            op,
+            what: format!("{e:?}"),
+        }
+    }
+    pub(crate) fn service(service: &str, e: impl std::fmt::Debug) -> Self {
+        IpcError::Service {
+            service: service.to_string(),
+            what: format!("{e:?}"),
+        }
+    }
+}

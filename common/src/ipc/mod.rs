@@ -1,0 +1,37 @@
+//! The transport between predictor, router and clients: iceoryx2 0.10 shared memory
+//! (DESIGN.md section 6, docs/WIRE.md).
+//!
+//! - [`SnapshotPublisher`] / [`SnapshotSubscriber`]: latest-wins `[f32]` snapshots with the
+//!   [`crate::SnapshotHeader`] as user header, written and read in place.
+//! - [`RouteServer`] / [`RouteClient`], [`StatusServer`] / [`StatusClient`]: request-response.
+//! - [`ReplanPublisher`] / [`ReplanSubscriber`]: replan updates of tracked routes.
+//! - [`Waiter`]: WaitSet over event listeners with a timeout.
+//!
+//! Every service name comes from [`ServiceNames`] (prefix + network). All ports are for
+//! `ipc::Service` (single-threaded ports: keep them on the thread that created them).
+
+pub mod error;
+pub mod events;
+pub mod names;
+pub mod node;
+pub mod replan;
+pub mod rpc;
+pub mod shm;
+pub mod snapshot_pub;
+pub mod snapshot_qos;
+pub mod snapshot_sub;
+pub mod wait;
+
+pub use crate::clock::now_ns;
+pub use error::IpcError;
+pub use names::{resolve_prefix, ServiceNames, DEFAULT_PREFIX, PREFIX_ENV};
+pub use node::{cleanup_dead_nodes, create_node, existing_services, set_log_level_warn, IpcNode};
+pub use replan::{ReplanLoan, ReplanPublisher, ReplanQos, ReplanSample, ReplanSubscriber};
+pub use rpc::{
+    Pending, Reply, RouteClient, RouteServer, RpcClient, RpcQos, RpcRequest, RpcServer,
+    StatusClient, StatusServer, ZeroValid,
+};
+pub use snapshot_pub::{Published, SnapshotLoan, SnapshotPublisher};
+pub use snapshot_qos::SnapshotQos;
+pub use snapshot_sub::{SnapshotSample, SnapshotSubscriber};
+pub use wait::{Waiter, Wake};

@@ -1,0 +1,87 @@
+//! One wait primitive for the process loops: a WaitSet over listeners plus an optional
+//! deadline (no busy polling).
+
+use std::time::Duration;
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+
+use super::IpcError;
+
+/// Why [`Waiter::wait`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wake {
+    /// At least one attached listener fired; the bits of `fired` say which (attachment order).
+    Events { fired: u32 },
+    /// The timeout passed with no event.
+    Timeout,
+    /// SIGINT or SIGTERM arrived: shut down.
+    Shutdown,
+}
+
+/// A WaitSet with up to 32 listeners attached in order; `wait(timeout)` blocks until one of
+/// them is notified, the timeout passes, or a termination signal arrives.
+///
+/// The caller keeps the listeners (they are borrowed for the waiter's lifetime) and, after an
+/// `Events` wake-up, drains every fired one and receives all pending data: events coalesce.
+///
+/// Note: iceoryx2 0.10's `wait_and_process_once_with_timeout` collects the triggered file
+/// descriptors in a `Vec` it allocates on each wake-up with events; a loop that must be
+/// allocation-free cannot use a WaitSet (a single `Listener::timed_wait` does not allocate).
+pub struct Waiter<'l> {
+    // Guards borrow the waitset; declared first so they drop before it.
+    guards: Vec<WaitSetGuard<'static, 'l, ipc::Service>>,
+    waitset: Box<WaitSet<ipc::Service>>,
+}
+
+impl<'l> Waiter<'l> {
+    pub fn new(listeners: &[&'l Listener<ipc::Service>]) -> Result<Self, IpcError> {
+        if listeners.is_empty() || listeners.len() > 32 {
+            return Err(IpcError::Wait(format!(
+                "need 1..=32 listeners, got {}",
+                listeners.len()
+            )));
+        }
+        let waitset = Box::new(
+            WaitSetBuilder::new()
+                .create::<ipc::Service>()
+                .map_err(|e| IpcError::Wait(format!("create WaitSet: {e:?}")))?,
+        );
+        // SAFETY: the WaitSet lives in a Box that is never moved out of and is dropped after
+        // every guard (field order), so extending the borrow to 'static for the guards is sound.
+        let ws: &'static WaitSet<ipc::Service> =
+            unsafe { &*(waitset.as_ref() as *const WaitSet<ipc::Service>) };
+        let mut guards = Vec::with_capacity(listeners.len());
+        for l in listeners {
+            guards.push(
+                ws.attach_notification(*l)
+                    .map_err(|e| IpcError::Wait(format!("attach listener: {e:?}")))?,
+            );
+        }
+        Ok(Waiter { guards, waitset })
+    }
+
+    /// Blocks until an event, the timeout (`None`: wait forever) or a termination signal.
+    pub fn wait(&self, timeout: Option<Duration>) -> Result<Wake, IpcError> {
+        let mut fired = 0u32;
+        let guards = &self.guards;
+        let on_event = |id: WaitSetAttachmentId<ipc::Service>| {
+            for (i, g) in guards.iter().enumerate() {
+                if id.has_event_from(g) {
+                    fired |= 1 << i;
+                }
+            }
+            CallbackProgression::Continue
+        };
+        let r = self
+            .waitset
+            .wait_and_process_once_with_timeout(on_event, timeout.unwrap_or(Duration::MAX))
+            .map_err(|e| IpcError::Wait(format!("{e:?}")))?;
+        Ok(match r {
+            WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt => Wake::Shutdown,
+            _ if fired != 0 => Wake::Events { fired },
+            _ => Wake::Timeout,
+        })
+    }
+}

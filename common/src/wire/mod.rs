@@ -1,0 +1,17 @@
+//! Wire types: every struct that crosses a process boundary (besides the snapshot header in
+//! [`crate::snapshot`]). Each is `#[repr(C)]`, padding-free (checked by [`layout`]), derives
+//! iceoryx2's `ZeroCopySend` with an explicit cross-language `type_name`, and is documented
+//! field by field, with offsets, in docs/WIRE.md.
+
+pub mod layout;
+pub mod path;
+pub mod replan;
+pub mod request;
+pub mod response;
+pub mod status;
+
+pub use path::{PathList, MAX_PATH_NODES};
+pub use replan::ReplanUpdate;
+pub use request::{RouteRequest, StatusRequest};
+pub use response::RouteResponse;
+pub use status::{LatencySummary, RouterStatus, MAX_STAGES, N_REASONS};

@@ -1,0 +1,124 @@
+//! Router status: counters and latency summaries, the answer of the `status` service.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::snapshot::Reason;
+
+/// Number of snapshot rejection reasons, one counter each ([`Reason::ALL`], indexed by
+/// `Reason as u32`).
+pub const N_REASONS: usize = Reason::ALL.len();
+
+/// Latency stages the router measures, index into [`RouterStatus::latency`].
+pub mod stage {
+    /// Snapshot `producer_timestamp_ns` (payload written) -> router received the sample.
+    pub const SNAPSHOT_TRANSPORT: usize = 0;
+    /// Router received the snapshot -> validated.
+    pub const SNAPSHOT_VALIDATE: usize = 1;
+    /// Router received the snapshot -> last replan update published (the replanning deadline).
+    pub const REPLAN: usize = 2;
+    /// Client sent a request (`client_send_ns`) -> router received it.
+    pub const REQUEST_TRANSPORT: usize = 3;
+    /// The route computation alone (`compute_ns`).
+    pub const ROUTE_COMPUTE: usize = 4;
+    /// Router received a request -> answer sent.
+    pub const REQUEST_SERVICE: usize = 5;
+    /// Number of stages in use; the rest of [`super::MAX_STAGES`] is zero.
+    pub const COUNT: usize = 6;
+    /// Stable names, in index order.
+    pub const NAMES: [&str; COUNT] = [
+        "snapshot_transport",
+        "snapshot_validate",
+        "replan",
+        "request_transport",
+        "route_compute",
+        "request_service",
+    ];
+}
+
+/// Capacity of [`RouterStatus::latency`]: room for stages added later without a layout change.
+pub const MAX_STAGES: usize = 8;
+const _: () = assert!(stage::COUNT <= MAX_STAGES);
+
+/// Percentiles of one stage's latency, all in nanoseconds. 48 bytes.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("tdroute::LatencySummary")]
+pub struct LatencySummary {
+    /// Samples recorded (0: the percentiles are meaningless).
+    pub count: u64,
+    pub p50_ns: u64,
+    pub p90_ns: u64,
+    pub p99_ns: u64,
+    pub p999_ns: u64,
+    pub max_ns: u64,
+}
+
+/// The router's state. 528 bytes, no implicit padding.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("tdroute::RouterStatus")]
+pub struct RouterStatus {
+    /// [`crate::wire::StatusRequest::request_id`] echoed.
+    pub request_id: u64,
+    /// CLOCK_MONOTONIC (ns) when the router filled this status.
+    pub router_timestamp_ns: u64,
+    /// `sequence` of the snapshot in use (0 if none).
+    pub snapshot_sequence: u64,
+    /// `router_timestamp_ns` minus the time the snapshot in use was received (ns); `u64::MAX`
+    /// if there is none.
+    pub snapshot_age_ns: u64,
+    /// 1 if a valid snapshot is in use, 0 otherwise.
+    pub has_snapshot: u32,
+    /// 1 if the snapshot in use is stale (no new one within the configured multiple of the
+    /// period), 0 otherwise.
+    pub stale: u32,
+    /// Snapshots accepted since the router started.
+    pub snapshots_accepted: u64,
+    /// Snapshots rejected, by [`Reason`] (`Reason as u32` indexes).
+    pub snapshots_rejected: [u64; N_REASONS],
+    /// Routes currently kept active for replanning.
+    pub active_routes: u32,
+    /// Maximum number of active routes (fixed at router start).
+    pub active_capacity: u32,
+    /// Route requests answered (any status).
+    pub requests_answered: u64,
+    /// Route requests answered with a status other than OK.
+    pub requests_failed: u64,
+    /// Replan updates published.
+    pub updates_published: u64,
+    /// Replanning deadline (ns) from snapshot arrival to the last update published.
+    pub deadline_ns: u64,
+    /// Snapshots whose replanning missed `deadline_ns`.
+    pub deadline_misses: u64,
+    /// Latency percentiles per [`stage`]; entries `stage::COUNT..` are zero.
+    pub latency: [LatencySummary; MAX_STAGES],
+}
+
+const _: () = assert!(std::mem::size_of::<LatencySummary>() == 48);
+const _: () = assert!(std::mem::size_of::<RouterStatus>() == 528);
+
+impl RouterStatus {
+    /// Rejections counted for `reason`.
+    pub fn rejected(&self, reason: Reason) -> u64 {
+        self.snapshots_rejected[reason as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reasons_index_their_counter() {
+        for (i, r) in Reason::ALL.iter().enumerate() {
+            assert_eq!(
+                *r as usize, i,
+                "Reason discriminants must be 0..N in ALL order"
+            );
+        }
+        let mut s = RouterStatus::default();
+        s.snapshots_rejected[Reason::Checksum as usize] = 3;
+        assert_eq!(s.rejected(Reason::Checksum), 3);
+        assert_eq!(s.rejected(Reason::Values), 0);
+    }
+}
