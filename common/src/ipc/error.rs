@@ -53,6 +53,20 @@ impl IpcError {
             what: format!("{e:?}"),
         }
     }
+    /// A refused second publisher becomes [`IpcError::PublisherExists`].
+    pub(crate) fn publisher(
+        service: &str,
+        e: iceoryx2::port::publisher::PublisherCreateError,
+    ) -> Self {
+        match e {
+            iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers => {
+                IpcError::PublisherExists {
+                    service: service.to_string(),
+                }
+            }
+            e => IpcError::port(service, "create publisher", e),
+        }
+    }
     pub(crate) fn service(service: &str, e: impl std::fmt::Debug) -> Self {
         IpcError::Service {
             service: service.to_string(),

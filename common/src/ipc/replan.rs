@@ -95,14 +95,7 @@ impl ReplanPublisher {
             .publisher_builder()
             .max_loaned_samples(LOANED)
             .create()
-            .map_err(|e| match e {
-                iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers => {
-                    IpcError::PublisherExists {
-                        service: service.clone(),
-                    }
-                }
-                e => IpcError::port(&service, "create publisher", e),
-            })?;
+            .map_err(|e| IpcError::publisher(&service, e))?;
         Ok(ReplanPublisher {
             answers: EventPair::open(node, &names.answer_event(), false, true)?,
             service,

@@ -77,6 +77,23 @@ fn open_service<Req: ZeroValid, Resp: ZeroValid>(
         .map_err(|e| IpcError::service(name, e))
 }
 
+/// The service and its two event services: the server listens on requests and notifies
+/// answers, a client the other way round.
+fn open_ends<Req: ZeroValid, Resp: ZeroValid>(
+    node: &IpcNode,
+    name: &str,
+    request_event: &str,
+    answer_event: &str,
+    qos: &RpcQos,
+    server: bool,
+) -> Result<(Factory<Req, Resp>, EventPair, EventPair), IpcError> {
+    Ok((
+        open_service::<Req, Resp>(node, name, qos)?,
+        EventPair::open(node, request_event, server, !server)?,
+        EventPair::open(node, answer_event, !server, server)?,
+    ))
+}
+
 /// The router's end of one request-response service.
 pub struct RpcServer<Req: ZeroValid, Resp: ZeroValid> {
     service: String,
@@ -113,7 +130,8 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcServer<Req, Resp> {
         answer_event: &str,
         qos: &RpcQos,
     ) -> Result<Self, IpcError> {
-        let factory = open_service::<Req, Resp>(node, name, qos)?;
+        let (factory, requests, answers) =
+            open_ends::<Req, Resp>(node, name, request_event, answer_event, qos, true)?;
         let server = factory.server_builder().create().map_err(|e| match e {
             iceoryx2::service::port_factory::server::ServerCreateError::ExceedsMaxSupportedServers => {
                 IpcError::ServerExists {
@@ -125,8 +143,8 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcServer<Req, Resp> {
         Ok(RpcServer {
             service: name.to_string(),
             server,
-            requests: EventPair::open(node, request_event, true, false)?,
-            answers: EventPair::open(node, answer_event, false, true)?,
+            requests,
+            answers,
             _factory: factory,
         })
     }
@@ -254,7 +272,8 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcClient<Req, Resp> {
         answer_event: &str,
         qos: &RpcQos,
     ) -> Result<Self, IpcError> {
-        let factory = open_service::<Req, Resp>(node, name, qos)?;
+        let (factory, requests, answers) =
+            open_ends::<Req, Resp>(node, name, request_event, answer_event, qos, false)?;
         let client = factory
             .client_builder()
             .create()
@@ -262,8 +281,8 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcClient<Req, Resp> {
         Ok(RpcClient {
             service: name.to_string(),
             client,
-            requests: EventPair::open(node, request_event, false, true)?,
-            answers: EventPair::open(node, answer_event, true, false)?,
+            requests,
+            answers,
             _factory: factory,
         })
     }

@@ -114,14 +114,7 @@ impl SnapshotPublisher {
             .allocation_strategy(AllocationStrategy::Static)
             .max_loaned_samples(qos.publisher_max_loaned)
             .create()
-            .map_err(|e| match e {
-                iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers => {
-                    IpcError::PublisherExists {
-                        service: service.clone(),
-                    }
-                }
-                e => IpcError::port(&service, "create publisher", e),
-            })?;
+            .map_err(|e| IpcError::publisher(&service, e))?;
         let events = EventPair::open(node, &names.snapshot_event(), true, true)?;
         let p = SnapshotPublisher {
             service,
