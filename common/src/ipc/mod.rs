@@ -7,6 +7,11 @@
 //! - [`ReplanPublisher`] / [`ReplanSubscriber`]: replan updates of tracked routes.
 //! - [`Waiter`]: WaitSet over event listeners with a timeout.
 //!
+//! Allocation (measured by `tests/ipc_alloc.rs`): receiving, draining events and notifying do
+//! not allocate; each loan (snapshot, replan update, request, response) and each request a
+//! server takes makes exactly one small `Arc` allocation inside iceoryx2 0.10; a [`Waiter`]
+//! wake-up with events allocates one `Vec` inside iceoryx2's WaitSet.
+//!
 //! Every service name comes from [`ServiceNames`] (prefix + network). All ports are for
 //! `ipc::Service` (single-threaded ports: keep them on the thread that created them).
 
