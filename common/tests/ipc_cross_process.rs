@@ -1,7 +1,7 @@
 //! Snapshots across real processes: the test binary re-runs itself as a publisher child
-//! (`ipc_cross_process child-publish PREFIX FIRST_SEQ`), is killed with SIGKILL, and a new
-//! child takes over with no manual cleanup. Own main (harness = false); prints
-//! `N passed, N failed`.
+//! (`ipc_cross_process child-publish PREFIX FIRST_SEQ PERIOD_MS`) or a subscriber child
+//! (`child-subscribe PREFIX`), kills it with SIGKILL, and a new child takes over with no manual
+//! cleanup. Own main (harness = false); prints `N passed, N failed`.
 
 mod ipc_common;
 
@@ -62,6 +62,116 @@ fn child(prefix: &str, first_seq: u64, period_ms: u64) -> i32 {
         publisher.handle_events().unwrap();
     }
     0
+}
+
+/// Child: subscribe, print `got N` for every snapshot received (payload checked), hold the
+/// latest (a router keeps its current snapshot) until killed.
+fn child_subscriber(prefix: &str) -> i32 {
+    set_log_level_warn();
+    let node = create_node(&format!("tdtest-childsub-{}", std::process::id())).unwrap();
+    let sub = SnapshotSubscriber::open(&node, &names(prefix), &SnapshotQos::default()).unwrap();
+    let start = Instant::now();
+    let mut _held = None;
+    while start.elapsed() < CHILD_LIFETIME {
+        if let Some(s) = sub.wait_latest(Duration::from_millis(200)).unwrap() {
+            let seq = s.header().sequence;
+            if s.payload() != &pattern_snapshot(FP, ARCS, SLOTS, seq).tt[..] {
+                println!("bad payload {seq}");
+                return 3;
+            }
+            println!("got {seq}");
+            _held = Some(s);
+        }
+    }
+    0
+}
+
+/// Spawns a subscriber child; its `got N` lines arrive on the returned channel.
+fn spawn_subscriber(prefix: &str) -> Result<(Child, std::sync::mpsc::Receiver<String>), String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let mut child = Command::new(exe)
+        .args(["child-subscribe", prefix])
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("spawn: {e}"))?;
+    let out = BufReader::new(child.stdout.take().unwrap());
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in out.lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    Ok((child, rx))
+}
+
+/// Serves connect events of `p` until the child reports `got {seq}` (or gives up).
+fn serve_until_child_got(
+    p: &SnapshotPublisher,
+    rx: &std::sync::mpsc::Receiver<String>,
+    seq: u64,
+    timeout: Duration,
+) -> Result<Duration, String> {
+    let t0 = Instant::now();
+    let waiter = Waiter::new(&[p.listener()]).unwrap();
+    while t0.elapsed() < timeout {
+        waiter.wait(Some(Duration::from_millis(10))).unwrap();
+        p.handle_events().map_err(|e| e.to_string())?;
+        while let Ok(line) = rx.try_recv() {
+            if line == format!("got {seq}") {
+                return Ok(t0.elapsed());
+            }
+            if line.starts_with("bad") {
+                return Err(format!("child: {line}"));
+            }
+        }
+    }
+    Err(format!(
+        "child did not report snapshot {seq} within {timeout:?}"
+    ))
+}
+
+fn publish_seq(p: &SnapshotPublisher, seq: u64) -> Result<(), String> {
+    let s = pattern_snapshot(FP, ARCS, SLOTS, seq);
+    let mut loan = p.loan(s.header).map_err(|e| format!("loan {seq}: {e}"))?;
+    loan.payload_mut().copy_from_slice(&s.tt);
+    loan.seal();
+    p.publish(loan).map_err(|e| format!("publish {seq}: {e}"))?;
+    Ok(())
+}
+
+fn publisher_survives_subscriber_kill(prefix: &str) -> Result<(), String> {
+    let node = create_node(&format!("tdtest-pub-{}", std::process::id())).unwrap();
+    let names = names(prefix);
+    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &SnapshotQos::default())
+        .map_err(|e| e.to_string())?;
+    publish_seq(&p, 1)?;
+    let (a, rx_a) = spawn_subscriber(prefix)?;
+    serve_until_child_got(&p, &rx_a, 1, Duration::from_secs(10))?;
+    for seq in 2..=40 {
+        publish_seq(&p, seq)?;
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    kill9(a)?;
+    // The dead subscriber still holds samples; the publisher must keep going regardless.
+    for seq in 41..=100 {
+        publish_seq(&p, seq)?;
+    }
+    // A restarted subscriber gets the latest snapshot at once (history), with no new publish.
+    let (b, rx_b) = spawn_subscriber(prefix)?;
+    let took = serve_until_child_got(&p, &rx_b, 100, Duration::from_secs(10));
+    kill9(b)?;
+    let took = took?;
+    check(
+        took < Duration::from_secs(5),
+        format!("history took {took:?}"),
+    )?;
+    drop(p);
+    cleanup_dead_nodes(&node);
+    drop(node);
+    let left = existing_services(&names).map_err(|e| e.to_string())?;
+    check(left.is_empty(), format!("services left behind: {left:?}"))
 }
 
 fn spawn_child(prefix: &str, first_seq: u64, period_ms: u64) -> Result<Child, String> {
@@ -213,11 +323,18 @@ fn main() {
         let period = args[4].parse().unwrap();
         std::process::exit(child(&args[2], seq, period));
     }
+    if args.get(1).map(String::as_str) == Some("child-subscribe") {
+        std::process::exit(child_subscriber(&args[2]));
+    }
     set_log_level_warn();
     let pid = std::process::id();
     type TestFn = fn(&str) -> Result<(), String>;
-    let tests: [(&str, TestFn); 2] = [
+    let tests: [(&str, TestFn); 3] = [
         ("survives_publisher_kill", survives_publisher_kill),
+        (
+            "publisher_survives_subscriber_kill",
+            publisher_survives_subscriber_kill,
+        ),
         (
             "late_subscriber_gets_history_from_another_process",
             late_subscriber_gets_history_from_another_process,
