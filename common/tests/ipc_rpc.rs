@@ -216,3 +216,31 @@ fn waiter_times_out_without_events_and_reports_which_listener_fired() {
     );
     assert!(Waiter::new(&[]).is_err());
 }
+
+#[test]
+fn undrained_listeners_never_block_or_fail_notifiers() {
+    // Several ports share one event service (route and status servers both listen on
+    // request-event; route clients and replan subscribers on answer-event) and a process may
+    // drain only the one it waits on. Notifications must coalesce, not pile up.
+    let (node, names) = (node("undrained"), names("undrained"));
+    let qos = ReplanQos::default();
+    let sub = ReplanSubscriber::open(&node, &names, &qos).unwrap();
+    let publ = ReplanPublisher::create(&node, &names, &qos).unwrap();
+    for _ in 0..100_000 {
+        publ.notify().unwrap();
+    }
+    let t0 = Instant::now();
+    assert!(sub.drain_events().unwrap() > 0);
+    assert!(
+        t0.elapsed() < Duration::from_secs(1),
+        "drain is O(ids), not O(notifications)"
+    );
+    let waiter = Waiter::new(&[sub.listener()]).unwrap();
+    assert_eq!(
+        waiter.wait(Some(Duration::from_millis(30))).unwrap(),
+        Wake::Timeout,
+        "drained: nothing left"
+    );
+    publ.notify().unwrap();
+    assert!(matches!(waiter.wait(Some(T)).unwrap(), Wake::Events { .. }));
+}
