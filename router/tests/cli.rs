@@ -202,6 +202,7 @@ fn bad_input_exits_2() {
             "9",
         ],
         vec!["route", "--profile", &p, "--from", "0"],
+        vec!["route", "--profile", &p, "--queries", &p, "--depart", "3"],
     ] {
         assert_eq!(code(&run(&args)), 2, "{args:?}");
     }

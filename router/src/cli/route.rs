@@ -33,7 +33,12 @@ pub struct RouteArgs {
     #[arg(long, value_name = "N", requires = "from")]
     pub to: Option<NodeId>,
     /// Departure time (s, simulation clock). Default: the snapshot's t0.
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        allow_negative_numbers = true,
+        conflicts_with = "queries"
+    )]
     pub depart: Option<f64>,
     /// fifo (exact earliest arrival), paper (Algorithm 1 as written) or static.
     #[arg(long, default_value_t = Mode::Fifo)]
