@@ -31,6 +31,20 @@ pub struct RoutingNetwork {
     /// Nodes with at most two distinct neighbours: on a chain (or a dead end) a label-setting
     /// search passes through them without the heap (see `search.rs`).
     pub(crate) pass_through: Vec<bool>,
+    /// For each arc into a pass-through node: where a route can go next (`cont_first[arc]..
+    /// cont_first[arc + 1]` into `cont`): the node's out-arcs minus the U-turn and self loops.
+    /// Walking a chain then reads one small record per step instead of the CSR and flags.
+    pub(crate) cont_first: Vec<u32>,
+    pub(crate) cont: Vec<Continuation>,
+}
+
+/// One way on from a pass-through node.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Continuation {
+    pub arc: u32,
+    pub head: u32,
+    /// Whether `head` is pass-through as well.
+    pub pass: bool,
 }
 
 impl RoutingNetwork {
@@ -62,13 +76,34 @@ impl RoutingNetwork {
             }
             LowerBoundSource::PerSnapshot => (Vec::new(), None),
         };
-        let pass_through = (0..net.n_nodes() as u32)
+        let pass_through: Vec<bool> = (0..net.n_nodes() as u32)
             .map(|u| net.undirected_degree(u) <= 2)
             .collect();
+        let mut cont_first = Vec::with_capacity(net.n_arcs() + 1);
+        let mut cont = Vec::new();
+        for a in 0..net.n_arcs() {
+            cont_first.push(cont.len() as u32);
+            let (from, x) = (net.tail(a), net.head(a));
+            if pass_through[x as usize] {
+                for b in net.out_arcs(x) {
+                    let h = net.head(b);
+                    if h != from && h != x {
+                        cont.push(Continuation {
+                            arc: b as u32,
+                            head: h,
+                            pass: pass_through[h as usize],
+                        });
+                    }
+                }
+            }
+        }
+        cont_first.push(cont.len() as u32);
         RoutingNetwork {
             net,
             rev,
             pass_through,
+            cont_first,
+            cont,
             source,
             lower,
             landmarks,

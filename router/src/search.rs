@@ -30,7 +30,7 @@
 //! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
 //! not O(n), and after warm-up allocates nothing.
 
-use tdroute_common::{NodeId, RoadNetwork};
+use tdroute_common::NodeId;
 
 use crate::eval::{fifo_arrival, ArcCost, FifoFast, PaperFast, StaticFast};
 use crate::heap::MinHeap;
@@ -156,8 +156,8 @@ impl Router {
     #[allow(clippy::too_many_arguments)]
     fn search<C: ArcCost, const LITERAL: bool>(
         &mut self,
-        net: &RoadNetwork,
-        pass: Option<&[bool]>,
+        rn: &RoutingNetwork,
+        chains: bool,
         cost: &C,
         pot: Potential,
         from: u32,
@@ -165,6 +165,8 @@ impl Router {
         t0: f64,
     ) {
         self.next_generation();
+        let net = rn.network();
+        let pass = &rn.pass_through;
         let g = self.generation;
         self.nodes[from as usize].reached = g;
         self.nodes[from as usize].time = t0;
@@ -212,8 +214,8 @@ impl Router {
                         if v != to {
                             self.heap.push(alt, v);
                         }
-                    } else if pass.is_some_and(|p| p[vi]) && v != to {
-                        self.walk_chain(net, pass.unwrap_or(&[]), cost, &pot, u, v, alt, to);
+                    } else if chains && pass[vi] && v != to {
+                        self.walk_chain(rn, cost, &pot, arc, alt, to);
                     } else {
                         self.push_settling(&pot, v, alt);
                     }
@@ -230,50 +232,44 @@ impl Router {
         }
     }
 
-    /// Follows a chain from `x` (just labelled `t`, entered from `prev`) until a node that is not
+    /// Follows a chain from the head of `arc` (just labelled `t`) until a node that is not
     /// pass-through, the target, or a node already labelled at least as early; pushes the end.
-    #[allow(clippy::too_many_arguments)]
     fn walk_chain<C: ArcCost>(
         &mut self,
-        net: &RoadNetwork,
-        pass: &[bool],
+        rn: &RoutingNetwork,
         cost: &C,
         pot: &Potential,
-        mut prev: u32,
-        mut x: u32,
+        mut arc: usize,
         mut t: f64,
         to: u32,
     ) {
         let g = self.generation;
         loop {
+            // Ways on, without the U-turn or loops (never faster under FIFO).
+            let ways = &rn.cont[rn.cont_first[arc] as usize..rn.cont_first[arc + 1] as usize];
             let mut best = f64::INFINITY;
-            let mut best_arc = usize::MAX;
-            for a in net.out_arcs(x) {
-                let h = net.head(a);
-                if h == prev || h == x {
-                    continue; // U-turn or loop: never faster under FIFO
-                }
-                let arr = cost.arrival(a, t);
+            let mut next = None;
+            for c in ways {
+                let arr = cost.arrival(c.arc as usize, t);
                 if arr < best {
                     best = arr;
-                    best_arc = a;
+                    next = Some(*c);
                 }
             }
-            if best_arc == usize::MAX {
+            let Some(c) = next else {
                 return; // dead end
-            }
-            let h = net.head(best_arc);
-            let hi = h as usize;
-            if self.nodes[hi].settled == g || best >= self.time_of(h) {
+            };
+            let hi = c.head as usize;
+            if self.nodes[hi].settled == g || best >= self.time_of(c.head) {
                 return;
             }
             self.nodes[hi].reached = g;
             self.nodes[hi].time = best;
-            self.nodes[hi].pred = best_arc as u32;
-            if pass[hi] && h != to {
-                (prev, x, t) = (x, h, best);
+            self.nodes[hi].pred = c.arc;
+            if c.pass && c.head != to {
+                (arc, t) = (c.arc as usize, best);
             } else {
-                self.push_settling(pot, h, best);
+                self.push_settling(pot, c.head, best);
                 return;
             }
         }
@@ -308,19 +304,19 @@ impl Router {
             target: to,
         };
         let slot = view.slot_of(depart_s);
-        let pass = self.chains.then_some(&snap.rn.pass_through[..]);
+        let (rn, chains) = (snap.rn, self.chains);
         match mode {
             Mode::Fifo => {
                 let cost = FifoFast(snap.slot_major());
-                self.search::<_, false>(net, pass, &cost, pot, from, to, depart_s)
+                self.search::<_, false>(rn, chains, &cost, pot, from, to, depart_s)
             }
             Mode::Paper => {
                 let cost = PaperFast(snap.slot_major());
-                self.search::<_, true>(net, None, &cost, pot, from, to, depart_s)
+                self.search::<_, true>(rn, false, &cost, pot, from, to, depart_s)
             }
             Mode::Static => self.search::<_, false>(
-                net,
-                pass,
+                rn,
+                chains,
                 &StaticFast(snap.slot_weights(slot)),
                 pot,
                 from,
