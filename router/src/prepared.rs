@@ -30,6 +30,9 @@ pub struct PreparedSnapshot<'a> {
 
 impl<'a> PreparedSnapshot<'a> {
     /// `snap` must already be validated for `rn`'s network (`SnapshotView::validate`).
+    ///
+    /// # Panics
+    /// If the snapshot's arc count is not the network's (a validated snapshot never is).
     pub fn new(rn: &'a RoutingNetwork, snap: SnapshotView<'a>) -> Self {
         let net = rn.network();
         assert_eq!(
