@@ -1,0 +1,107 @@
+//! Time-dependent evaluation of one arc entered at time `t` (DESIGN.md section 4).
+//!
+//! The search core only asks an [`ArcCost`] "when do I leave this arc if I enter it at `t`?", so
+//! the three modes share one Dijkstra loop and differ only here and in the policy.
+
+use tdroute_common::SnapshotView;
+
+/// Arrival time at the head of `arc` when entering it at `t`.
+pub trait ArcCost {
+    fn arrival(&self, arc: usize, t: f64) -> f64;
+}
+
+/// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
+#[inline]
+pub fn paper_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
+    t + snap.profile(arc)[slot_of(snap, t)] as f64
+}
+
+/// `fifo`: speed integration (Ichoua, Gendreau, Potvin 2003). While in slot `k` the vehicle
+/// covers `1 / tt[k]` of the arc per second; crossing a slot boundary changes its speed. The
+/// result is strictly increasing in `t`, so label-setting Dijkstra is exact.
+#[inline]
+pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
+    let p = snap.profile(arc);
+    integrate(snap, t, |k| p[k])
+}
+
+/// The speed-integration loop of DESIGN.md section 4 over any storage of one arc's slot values,
+/// so the search's slot-major copy and [`fifo_arrival`] compute bit-identical times.
+#[inline(always)]
+pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
+    let n = snap.n_slots();
+    let mut k = slot_of(snap, t);
+    let mut t = t;
+    let mut rem = 1.0f64;
+    while k + 1 < n {
+        let end = snap.slot_end(k);
+        let x = tt(k) as f64;
+        if t + rem * x > end {
+            rem -= (end - t) / x;
+            t = end;
+            k += 1;
+        } else {
+            break;
+        }
+    }
+    t + rem * tt(k) as f64
+}
+
+/// Exactly [`SnapshotView::slot_of`] without `f64::floor`, which baseline x86_64 compiles to a
+/// libm call: for a positive quotient truncation is the floor, everything else (including NaN)
+/// maps to slot 0 in both. Equality is property-tested.
+#[inline(always)]
+pub fn slot_of(snap: &SnapshotView, t: f64) -> usize {
+    let q = (t - snap.header.t0_s) / snap.header.slot_s;
+    if q <= 0.0 {
+        0
+    } else {
+        (q as usize).min(snap.n_slots() - 1)
+    }
+}
+
+/// A snapshot's values slot-major (`by_slot[k * n_arcs + arc]`), built per snapshot by
+/// [`crate::PreparedSnapshot`]. A search touches arcs of nearby ids at nearby times; slot-major,
+/// sixteen of them share a cache line, where arc-major each arc's value is a separate line.
+#[derive(Clone, Copy)]
+pub struct SlotMajor<'a> {
+    pub view: SnapshotView<'a>,
+    pub by_slot: &'a [f32],
+    pub n_arcs: usize,
+}
+
+/// Fast `fifo` evaluation on the slot-major copy (same result as [`fifo_arrival`]).
+pub struct FifoFast<'a>(pub SlotMajor<'a>);
+impl ArcCost for FifoFast<'_> {
+    #[inline]
+    fn arrival(&self, arc: usize, t: f64) -> f64 {
+        let s = &self.0;
+        let a = integrate(&s.view, t, |k| s.by_slot[k * s.n_arcs + arc]);
+        debug_assert_eq!(a, fifo_arrival(&s.view, arc, t));
+        debug_assert!(
+            integrate(&s.view, t + 1.0, |k| s.by_slot[k * s.n_arcs + arc])
+                >= a - 1e-9 * a.abs().max(1.0),
+            "FIFO violated on arc {arc} at {t}"
+        );
+        a
+    }
+}
+
+/// Fast `paper` evaluation on the slot-major copy.
+pub struct PaperFast<'a>(pub SlotMajor<'a>);
+impl ArcCost for PaperFast<'_> {
+    #[inline]
+    fn arrival(&self, arc: usize, t: f64) -> f64 {
+        let s = &self.0;
+        t + s.by_slot[slot_of(&s.view, t) * s.n_arcs + arc] as f64
+    }
+}
+
+/// Fast `static` evaluation: one slot's contiguous weights.
+pub struct StaticFast<'a>(pub &'a [f32]);
+impl ArcCost for StaticFast<'_> {
+    #[inline]
+    fn arrival(&self, arc: usize, t: f64) -> f64 {
+        t + self.0[arc] as f64
+    }
+}
