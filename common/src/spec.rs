@@ -25,6 +25,20 @@ impl NetworkSpec {
             NetworkSpec::Dimacs(prefix) => load::dimacs::load(prefix, categories),
         }
     }
+
+    /// The short name processes put into service names (`ipc::ServiceNames`): the built-in
+    /// network's name, or the last path component of a file prefix (`sstd:/data/cal` -> `cal`).
+    /// Predictor and router started with the same spec therefore meet on the same services.
+    pub fn name(&self) -> String {
+        match self {
+            NetworkSpec::Builtin(n) => n.clone(),
+            NetworkSpec::Sstd(p) | NetworkSpec::Dimacs(p) => p
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .filter(|f| !f.is_empty())
+                .unwrap_or_else(|| p.display().to_string()),
+        }
+    }
 }
 
 impl FromStr for NetworkSpec {
@@ -68,6 +82,14 @@ impl fmt::Display for NetworkSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_names() {
+        let name = |s: &str| s.parse::<NetworkSpec>().unwrap().name();
+        assert_eq!(name("builtin:small"), "small");
+        assert_eq!(name("sstd:/data/tpq/cal"), "cal");
+        assert_eq!(name("dimacs:../d/USA-road-d.NY"), "USA-road-d.NY");
+    }
 
     #[test]
     fn parses_every_form() {

@@ -3,12 +3,14 @@
 //! - [`ModelConfig`]: every parameter (TOML, documented defaults in docs/CONFIG.md).
 //! - [`Simulation`]: the live traffic state and its step (docs/MODEL.md).
 //! - [`Predictor`]: rolls a copy of the state over the horizon into a snapshot.
+//! - [`publisher`]: the live loop of `run`, publishing snapshots over iceoryx2.
 //! - [`cli`]: the `tdroute-predictor` subcommands (`main.rs` only dispatches).
 
 pub mod cli;
 pub mod config;
 pub mod model_tables;
 pub mod predictor;
+pub mod publisher;
 pub mod simulation;
 pub mod speed_law;
 pub mod turn;

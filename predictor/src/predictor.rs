@@ -16,6 +16,9 @@ pub struct Predictor {
     n_slots: usize,
     slot_s: f64,
     work: Option<Simulation>,
+    /// Vehicle slots kept free in the rollout copy beyond the live population
+    /// ([`Self::reserve_vehicles`]).
+    headroom: usize,
     speed_sum: Vec<f32>,
     count: Vec<u32>,
 }
@@ -41,6 +44,7 @@ impl Predictor {
             n_slots,
             slot_s,
             work: None,
+            headroom: 0,
             speed_sum: Vec::new(),
             count: Vec::new(),
         }
@@ -51,6 +55,13 @@ impl Predictor {
     }
     pub fn slot_s(&self) -> f64 {
         self.slot_s
+    }
+
+    /// Keeps room for `additional` vehicles beyond the live population in the rollout copy, so
+    /// that inflow during the horizon does not grow its vehicle arrays (a live loop that must
+    /// not allocate per publish sets this once; `Vec::reserve` is a no-op while it fits).
+    pub fn reserve_vehicles(&mut self, additional: usize) {
+        self.headroom = additional;
     }
 
     /// The rollout copy as the last prediction left it (the state at the horizon's end).
@@ -79,6 +90,24 @@ impl Predictor {
         tt: &mut [f32],
         progress: &mut dyn FnMut(usize, usize),
     ) {
+        self.rollout_into_with(live, header, tt, progress);
+        seal_payload(header, tt);
+    }
+
+    /// [`Self::predict_into`] without the checksum: header and payload are written, `checksum`
+    /// is left stale. For a publisher that seals separately (and times the seal as its own
+    /// stage), e.g. `SnapshotLoan::seal`.
+    pub fn rollout_into(&mut self, live: &Simulation, header: &mut SnapshotHeader, tt: &mut [f32]) {
+        self.rollout_into_with(live, header, tt, &mut |_, _| {});
+    }
+
+    fn rollout_into_with(
+        &mut self,
+        live: &Simulation,
+        header: &mut SnapshotHeader,
+        tt: &mut [f32],
+        progress: &mut dyn FnMut(usize, usize),
+    ) {
         let net = live.net().clone();
         let n_arcs = net.n_arcs();
         let k_n = self.n_slots;
@@ -94,6 +123,7 @@ impl Predictor {
             }
             None => self.work.insert(live.clone()),
         };
+        work.reserve_vehicles(self.headroom);
         work.reseed(mix(live.seed() ^ mix(live.counters().steps.wrapping_add(1))));
         self.speed_sum.resize(n_arcs, 0.0);
         self.count.resize(n_arcs, 0);
@@ -141,7 +171,6 @@ impl Predictor {
             turn_transform: live.turn_transform().code(),
             reserved: [0; 6],
         };
-        seal_payload(header, tt);
     }
 
     /// Convenience: a new owned snapshot (sequence 0, timestamp 0).

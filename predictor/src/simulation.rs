@@ -209,6 +209,34 @@ impl Simulation {
         self.counters = src.counters;
     }
 
+    /// Makes room for `additional` more vehicles than are on the road now (vehicle arrays and the
+    /// per-step scratch), so inflow up to that many does not reallocate during a step. A no-op
+    /// while the capacity suffices.
+    pub fn reserve_vehicles(&mut self, additional: usize) {
+        let want = self.v_arc.len() + additional;
+        fn room<T>(v: &mut Vec<T>, want: usize) {
+            v.reserve(want.saturating_sub(v.len()));
+        }
+        // The periodic sort swaps each vehicle array with its scratch buffer, so both sides of
+        // every swap need the room.
+        room(&mut self.v_id, want);
+        room(&mut self.v_arc, want);
+        room(&mut self.sort.u32s, want);
+        room(&mut self.sort.perm, want);
+        room(&mut self.v_pos, want);
+        room(&mut self.v_speed, want);
+        room(&mut self.sort.f32s, want);
+        room(&mut self.v_cat, want);
+        room(&mut self.v_state, want);
+        room(&mut self.sort.u8s, want);
+        room(&mut self.crossing, want);
+    }
+
+    /// Vehicles the arrays hold without reallocating.
+    pub fn vehicle_capacity(&self) -> usize {
+        self.v_arc.capacity().min(self.v_pos.capacity())
+    }
+
     /// Restarts the random stream from `seed` (the predictor gives its rollout copy a stream of
     /// its own, derived from the run's seed and the live step count).
     pub fn reseed(&mut self, seed: u64) {

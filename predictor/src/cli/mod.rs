@@ -13,6 +13,7 @@ use crate::config::ModelConfig;
 
 pub mod inspect;
 pub mod predict;
+pub mod run;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -31,9 +32,11 @@ pub enum Command {
     Predict(predict::PredictArgs),
     /// Print a snapshot file's header and a summary.
     Inspect(inspect::InspectArgs),
+    /// Publish live snapshots over iceoryx2 shared memory until SIGINT/SIGTERM.
+    Run(run::RunArgs),
 }
 
-/// A failure the user can fix: printed as `error: ...`, exit status 2.
+/// A failure the user can fix: printed as `error: ...`, exit status 2 ([`EXIT_USAGE`]).
 #[derive(Debug)]
 pub struct CliError(pub String);
 
@@ -50,11 +53,35 @@ impl<E: std::error::Error> From<E> for CliError {
     }
 }
 
+/// Exit status of a runtime failure (transport error while running).
+pub const EXIT_RUNTIME: i32 = 1;
+/// Exit status of bad input: arguments, files, a /dev/shm too small for the service.
+pub const EXIT_USAGE: i32 = 2;
+/// Exit status when another predictor already publishes on the service.
+pub const EXIT_BUSY: i32 = 3;
+
+/// A failed command: the message printed as `error: ...` and the exit status.
+#[derive(Debug)]
+pub struct Failure {
+    pub code: i32,
+    pub message: String,
+}
+
+impl From<CliError> for Failure {
+    fn from(e: CliError) -> Self {
+        Failure {
+            code: EXIT_USAGE,
+            message: e.0,
+        }
+    }
+}
+
 /// Runs one parsed command line.
-pub fn run(cli: Cli) -> Result<(), CliError> {
+pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Predict(a) => predict::run(&a),
-        Command::Inspect(a) => inspect::run(&a),
+        Command::Predict(a) => Ok(predict::run(&a)?),
+        Command::Inspect(a) => Ok(inspect::run(&a)?),
+        Command::Run(a) => run::run(&a),
     }
 }
 

@@ -1,0 +1,271 @@
+//! `tdroute-predictor run`: the live predictor. Publishes a snapshot of the network's predicted
+//! travel times over iceoryx2 shared memory every publish period until SIGINT/SIGTERM (or
+//! `--duration`), then removes its shared memory and prints its stage timings.
+
+use std::io::{LineWriter, Write};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::Args;
+use tdroute_common::ipc::{
+    create_node, resolve_prefix, set_log_level_warn, IpcError, ServiceNames, SnapshotPublisher,
+    SnapshotQos,
+};
+use tdroute_common::NetworkSpec;
+
+use super::{load_config, load_network, CliError, Failure, EXIT_BUSY, EXIT_RUNTIME, EXIT_USAGE};
+use crate::publisher::{termination_requested, LivePublisher, LogFormat, Pacing, Stop};
+use crate::{Predictor, Simulation};
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Road network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX. Its short name (NAME or the
+    /// prefix's last path component) is part of every service name.
+    #[arg(long)]
+    pub network: NetworkSpec,
+    /// Model config (TOML); defaults as in docs/CONFIG.md.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Vehicles placed at t = 0.
+    #[arg(long, default_value_t = 10_000)]
+    pub vehicles: usize,
+    /// Time slots in every snapshot.
+    #[arg(long, default_value_t = 60)]
+    pub slots: usize,
+    /// Length of one slot (simulated s).
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    pub slot_seconds: f64,
+    /// Simulated seconds per wall-clock second.
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    pub speed_factor: f64,
+    /// Wall-clock seconds between publishes.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub publish_period: f64,
+    /// Simulated seconds run (as fast as possible) before the first publish.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub warmup: f64,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Service-name prefix (default: $TDROUTE_PREFIX, else `tdroute`).
+    #[arg(long)]
+    pub prefix: Option<String>,
+    /// Stop after this many wall-clock seconds (default: run until SIGINT/SIGTERM).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Log one JSON object per line on stderr instead of text lines.
+    #[arg(long)]
+    pub json_log: bool,
+    /// No per-publish log line (start, errors and the summary are still printed).
+    #[arg(long, conflicts_with = "json_log")]
+    pub quiet: bool,
+}
+
+fn positive(flag: &str, v: f64, what: &str) -> Result<(), CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CliError(format!("{flag} {v}: expected {what}")))
+    }
+}
+
+/// Checks every argument that can be checked without loading anything.
+fn check_args(a: &RunArgs) -> Result<(), CliError> {
+    if a.slots == 0 || a.slots > u32::MAX as usize {
+        return Err(CliError(format!(
+            "--slots {}: expected 1 to {}",
+            a.slots,
+            u32::MAX
+        )));
+    }
+    positive("--slot-seconds", a.slot_seconds, "a positive number of seconds")?;
+    positive(
+        "--speed-factor",
+        a.speed_factor,
+        "a positive number of simulated seconds per wall second",
+    )?;
+    positive(
+        "--publish-period",
+        a.publish_period,
+        "a positive number of seconds",
+    )?;
+    if a.publish_period < 1e-3 {
+        return Err(CliError(format!(
+            "--publish-period {}: expected at least 0.001 s",
+            a.publish_period
+        )));
+    }
+    if !(a.warmup.is_finite() && a.warmup >= 0.0) {
+        return Err(CliError(format!(
+            "--warmup {}: expected a number of seconds >= 0",
+            a.warmup
+        )));
+    }
+    if let Some(d) = a.duration {
+        positive("--duration", d, "a positive number of seconds")?;
+    }
+    if a.vehicles > u32::MAX as usize / 4 {
+        return Err(CliError(format!("--vehicles {}: too many", a.vehicles)));
+    }
+    Ok(())
+}
+
+fn transport_failure(e: IpcError) -> Failure {
+    let code = match e {
+        IpcError::PublisherExists { .. } => EXIT_BUSY,
+        IpcError::ShmTooSmall { .. } | IpcError::BadName(_) => EXIT_USAGE,
+        _ => EXIT_RUNTIME,
+    };
+    Failure {
+        code,
+        message: e.to_string(),
+    }
+}
+
+pub fn run(a: &RunArgs) -> Result<(), Failure> {
+    check_args(a)?;
+    let cfg = load_config(a.config.as_deref())?;
+    if a.slot_seconds < cfg.dt_s {
+        return Err(CliError(format!(
+            "--slot-seconds {} is shorter than the simulation step dt_s = {}",
+            a.slot_seconds, cfg.dt_s
+        ))
+        .into());
+    }
+    let names = ServiceNames::new(&resolve_prefix(a.prefix.as_deref()), &a.network.name())
+        .map_err(transport_failure)?;
+    let net = load_network(&a.network, &cfg)?;
+    let payload_len = net.n_arcs().checked_mul(a.slots).ok_or_else(|| {
+        CliError(format!(
+            "--slots {}: {} arcs x {} slots overflows",
+            a.slots,
+            net.n_arcs(),
+            a.slots
+        ))
+    })?;
+    // Installs iceoryx2's SIGINT/SIGTERM handler now, so a signal during start-up or warm-up
+    // is recorded instead of killing the process with its shared memory in place.
+    let mut stop = termination_requested();
+    set_log_level_warn();
+    let node =
+        create_node(&format!("tdroute-predictor-{}", std::process::id())).map_err(|e| {
+            Failure {
+                code: EXIT_RUNTIME,
+                message: e.to_string(),
+            }
+        })?;
+    // Checks /dev/shm space and refuses a second publisher before any long work.
+    let publisher = SnapshotPublisher::create(&node, &names, payload_len, &SnapshotQos::default())
+        .map_err(transport_failure)?;
+    let mut sim = Simulation::new(net.clone(), &cfg, a.vehicles, a.seed);
+    let warm_steps = (a.warmup / cfg.dt_s).round() as u64;
+    let mut done = 0;
+    while done < warm_steps && !stop {
+        let n = (warm_steps - done).min(256);
+        for _ in 0..n {
+            sim.step();
+        }
+        done += n;
+        stop = termination_requested();
+    }
+    let mut stderr = LineWriter::with_capacity(4096, std::io::stderr());
+    let format = if a.quiet {
+        LogFormat::Off
+    } else if a.json_log {
+        LogFormat::Json
+    } else {
+        LogFormat::Text
+    };
+    let mut live = LivePublisher::new(
+        sim,
+        Predictor::new(a.slots, a.slot_seconds),
+        a.vehicles.max(1024),
+    );
+    let period = Duration::from_secs_f64(a.publish_period);
+    let mut pacing = Pacing::new(a.speed_factor, period);
+    pacing.duration = a.duration.map(Duration::from_secs_f64);
+    let how = if stop {
+        Stop::Signal
+    } else {
+        let _ = start_line(&mut stderr, format, &names, &net, a, payload_len);
+        live.run(&publisher, &pacing, &mut stderr, format)
+            .map_err(transport_failure)?
+    };
+    let _ = summary(&mut stderr, format, &live, how);
+    // Ports, then the node: iceoryx2 removes the service's shared memory when its last port
+    // goes, and the node's own files when the node goes.
+    drop(publisher);
+    drop(node);
+    Ok(())
+}
+
+fn start_line(
+    w: &mut dyn Write,
+    format: LogFormat,
+    names: &ServiceNames,
+    net: &tdroute_common::RoadNetwork,
+    a: &RunArgs,
+    payload_len: usize,
+) -> std::io::Result<()> {
+    let service = names.snapshot();
+    match format {
+        LogFormat::Json => writeln!(
+            w,
+            "{{\"event\":\"start\",\"service\":{},\"n_arcs\":{},\"n_slots\":{},\"payload_bytes\":{},\
+             \"publish_period_s\":{},\"speed_factor\":{},\"pid\":{}}}",
+            serde_json::Value::from(service),
+            net.n_arcs(),
+            a.slots,
+            payload_len * 4,
+            a.publish_period,
+            a.speed_factor,
+            std::process::id()
+        ),
+        _ => writeln!(
+            w,
+            "publishing {service}: {} arcs x {} slots of {} s ({:.1} MB) every {} s at {}x real \
+             time (pid {})",
+            net.n_arcs(),
+            a.slots,
+            a.slot_seconds,
+            (payload_len * 4) as f64 / 1e6,
+            a.publish_period,
+            a.speed_factor,
+            std::process::id()
+        ),
+    }
+}
+
+fn summary(
+    w: &mut dyn Write,
+    format: LogFormat,
+    live: &LivePublisher,
+    how: Stop,
+) -> std::io::Result<()> {
+    let why = match how {
+        Stop::Signal => "signal",
+        Stop::Duration => "duration",
+    };
+    match format {
+        LogFormat::Json => writeln!(
+            w,
+            "{{\"event\":\"stop\",\"reason\":\"{why}\",\"published\":{},\"overruns\":{},\"t_s\":{}}}",
+            live.sequence(),
+            live.overruns(),
+            live.sim().time_s()
+        )?,
+        _ => writeln!(
+            w,
+            "stopped ({why}): published {} snapshots, {} overruns, simulation at {:.0} s",
+            live.sequence(),
+            live.overruns(),
+            live.sim().time_s()
+        )?,
+    }
+    let f = if format == LogFormat::Json {
+        LogFormat::Json
+    } else {
+        LogFormat::Text
+    };
+    live.timings().write_summary(w, f)
+}

@@ -1,0 +1,436 @@
+//! The live loop of `tdroute-predictor run` (issue 4 item 3): advance the simulation paced
+//! against the wall clock, and every publish period roll the horizon out **straight into a
+//! loaned shared-memory sample**, seal it, send it and notify.
+//!
+//! Why it is shaped like this:
+//! - The rollout writes into the iceoryx2 loan (`SnapshotLoan::parts`), never into a buffer of
+//!   its own: a 40 MB snapshot is written once, where the routers read it.
+//! - `producer_timestamp_ns` is taken after the checksum is computed and right before the send
+//!   (`SnapshotLoan::seal`), so "producer timestamp -> router received" is the transport's time,
+//!   not the rollout's.
+//! - Pacing is by deadline: publish `k` is due at `start + k * period`. A cycle that overruns
+//!   its period moves the next deadline to "now" (the next snapshot goes out at once, missed
+//!   ones are not made up for), so a slow rollout publishes as fast as it can without piling up.
+//! - The wait between publishes is a WaitSet over the publisher's `snapshot-event` listener:
+//!   it wakes for a late subscriber (which then gets the latest snapshot at once through
+//!   `handle_events` -> `update_connections`) and for SIGINT/SIGTERM, and otherwise sleeps.
+//!
+//! Allocation: after the first publish, a cycle allocates only what iceoryx2 0.10 allocates per
+//! loan (one small `Arc`, see `tdroute_common::ipc`), provided the vehicle population stays
+//! within the capacity reserved at start ([`LivePublisher::new`]); a population beyond it grows
+//! the vehicle arrays (amortised doubling, a handful of times in a run). Logging formats
+//! straight into the writer; the histograms have a fixed range. `tests/publish_alloc.rs`
+//! counts it.
+
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use hdrhistogram::Histogram;
+use tdroute_common::clock::{elapsed_ns, now_ns};
+use tdroute_common::ipc::{IpcError, SnapshotPublisher, Waiter, Wake};
+use tdroute_common::SnapshotHeader;
+
+use crate::{Predictor, Simulation};
+
+/// How the per-publish log line is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogFormat {
+    /// One human-readable line per publish.
+    Text,
+    /// One JSON object per line.
+    Json,
+    /// Nothing per publish (the summary is still available).
+    Off,
+}
+
+/// Pacing of [`LivePublisher::run`].
+#[derive(Debug, Clone, Copy)]
+pub struct Pacing {
+    /// Simulated seconds per wall-clock second.
+    pub speed_factor: f64,
+    /// Wall time between publishes.
+    pub publish_period: Duration,
+    /// Stop after this much wall time (`None`: until SIGINT/SIGTERM).
+    pub duration: Option<Duration>,
+    /// A cycle steps the live simulation by at most this many periods' worth of simulated
+    /// time; if the machine cannot keep up, the simulation lags the wall clock (reported as
+    /// `lag`) instead of never publishing.
+    pub max_catch_up_periods: u32,
+}
+
+impl Pacing {
+    pub fn new(speed_factor: f64, publish_period: Duration) -> Self {
+        Pacing {
+            speed_factor,
+            publish_period,
+            duration: None,
+            max_catch_up_periods: 4,
+        }
+    }
+}
+
+/// What one publish did, with its stage times (ns, CLOCK_MONOTONIC differences).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Cycle {
+    pub sequence: u64,
+    /// Simulation time of slot 0 (s).
+    pub t0_s: f64,
+    pub vehicles: usize,
+    /// Subscribers the sample was delivered to.
+    pub receivers: usize,
+    /// Live simulation steps taken before this publish, and their time.
+    pub steps: u64,
+    pub advance_ns: u64,
+    /// Loan + rollout written into the loan.
+    pub rollout_ns: u64,
+    /// Checksum of the payload.
+    pub seal_ns: u64,
+    /// `producer_timestamp_ns` -> sent and notified.
+    pub send_ns: u64,
+    pub producer_timestamp_ns: u64,
+    /// Simulated seconds the live state is behind the wall-clock target (0 when keeping up).
+    pub lag_s: f64,
+    /// The cycle took longer than the publish period.
+    pub overrun: bool,
+}
+
+impl Cycle {
+    /// Loan -> notified: how long a publish took end to end (without the live steps).
+    pub fn publish_ns(&self) -> u64 {
+        self.rollout_ns + self.seal_ns + self.send_ns
+    }
+}
+
+/// HDR histograms of the stage times (ns), 1 ns .. 1 h at 3 significant digits (fixed size:
+/// recording never allocates).
+pub struct StageTimings {
+    pub advance: Histogram<u64>,
+    pub rollout: Histogram<u64>,
+    pub seal: Histogram<u64>,
+    pub send: Histogram<u64>,
+    pub publish: Histogram<u64>,
+}
+
+const HIST_MAX_NS: u64 = 3_600_000_000_000;
+
+fn histogram() -> Histogram<u64> {
+    Histogram::new_with_bounds(1, HIST_MAX_NS, 3).expect("static histogram bounds are valid")
+}
+
+impl Default for StageTimings {
+    fn default() -> Self {
+        StageTimings {
+            advance: histogram(),
+            rollout: histogram(),
+            seal: histogram(),
+            send: histogram(),
+            publish: histogram(),
+        }
+    }
+}
+
+impl StageTimings {
+    fn record(&mut self, c: &Cycle) {
+        self.advance.saturating_record(c.advance_ns.max(1));
+        self.rollout.saturating_record(c.rollout_ns.max(1));
+        self.seal.saturating_record(c.seal_ns.max(1));
+        self.send.saturating_record(c.send_ns.max(1));
+        self.publish.saturating_record(c.publish_ns().max(1));
+    }
+
+    /// `(name, histogram)` of every stage, in pipeline order.
+    pub fn stages(&self) -> [(&'static str, &Histogram<u64>); 5] {
+        [
+            ("advance", &self.advance),
+            ("rollout", &self.rollout),
+            ("seal", &self.seal),
+            ("send", &self.send),
+            ("publish", &self.publish),
+        ]
+    }
+
+    /// Writes one line per stage: count, p50, p99, max in ms (text) or one JSON object.
+    pub fn write_summary(&self, w: &mut dyn Write, format: LogFormat) -> std::io::Result<()> {
+        let ms = |ns: u64| ns as f64 / 1e6;
+        match format {
+            LogFormat::Json => {
+                write!(w, "{{\"event\":\"summary\"")?;
+                for (name, h) in self.stages() {
+                    write!(
+                        w,
+                        ",\"{name}\":{{\"count\":{},\"p50_ns\":{},\"p99_ns\":{},\"max_ns\":{}}}",
+                        h.len(),
+                        h.value_at_quantile(0.5),
+                        h.value_at_quantile(0.99),
+                        h.max()
+                    )?;
+                }
+                writeln!(w, "}}")
+            }
+            _ => {
+                writeln!(w, "stage timings (ms)      count        p50        p99        max")?;
+                for (name, h) in self.stages() {
+                    writeln!(
+                        w,
+                        "  {name:<20} {:>7} {:>10.3} {:>10.3} {:>10.3}",
+                        h.len(),
+                        ms(h.value_at_quantile(0.5)),
+                        ms(h.value_at_quantile(0.99)),
+                        ms(h.max())
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Why [`LivePublisher::run`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// SIGINT or SIGTERM.
+    Signal,
+    /// `Pacing::duration` passed.
+    Duration,
+}
+
+/// The live simulation, its predictor and the publish counters.
+pub struct LivePublisher {
+    sim: Simulation,
+    predictor: Predictor,
+    sequence: u64,
+    overruns: u64,
+    pending_steps: u64,
+    pending_advance_ns: u64,
+    timings: StageTimings,
+}
+
+impl LivePublisher {
+    /// `vehicle_headroom`: vehicles beyond the current population that the live state and the
+    /// rollout copy can hold without reallocating (inflow grows the population).
+    pub fn new(mut sim: Simulation, mut predictor: Predictor, vehicle_headroom: usize) -> Self {
+        sim.reserve_vehicles(vehicle_headroom);
+        predictor.reserve_vehicles(vehicle_headroom);
+        LivePublisher {
+            sim,
+            predictor,
+            sequence: 0,
+            overruns: 0,
+            pending_steps: 0,
+            pending_advance_ns: 0,
+            timings: StageTimings::default(),
+        }
+    }
+
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+    pub fn predictor(&self) -> &Predictor {
+        &self.predictor
+    }
+    /// Sequence of the last snapshot published (0: none yet).
+    pub fn sequence(&self) -> u64 {
+        self.sequence
+    }
+    /// Cycles that took longer than the publish period.
+    pub fn overruns(&self) -> u64 {
+        self.overruns
+    }
+    pub fn timings(&self) -> &StageTimings {
+        &self.timings
+    }
+    /// Payload length of every snapshot (`n_arcs * n_slots`).
+    pub fn payload_len(&self) -> usize {
+        self.sim.net().n_arcs() * self.predictor.n_slots()
+    }
+
+    /// Steps the live simulation until its clock reaches `target_s` (to the nearest step), at
+    /// most `max_steps` steps. Returns the steps taken.
+    pub fn advance_to(&mut self, target_s: f64, max_steps: u64) -> u64 {
+        let start = now_ns();
+        let dt = self.sim.dt_s();
+        let mut n = 0;
+        while n < max_steps && self.sim.time_s() + 0.5 * dt <= target_s {
+            self.sim.step();
+            n += 1;
+        }
+        self.pending_steps += n;
+        self.pending_advance_ns += elapsed_ns(start, now_ns());
+        n
+    }
+
+    /// One publish: loan a sample, roll the horizon out into it, seal, send, notify. The
+    /// sequence goes up by one per publish, starting at 1.
+    pub fn publish(&mut self, publisher: &SnapshotPublisher) -> Result<Cycle, IpcError> {
+        let t_start = now_ns();
+        let net = self.sim.net();
+        let mut header = SnapshotHeader::new(
+            net.fingerprint(),
+            net.n_arcs() as u32,
+            self.predictor.n_slots() as u32,
+            self.sim.time_s(),
+            self.predictor.slot_s(),
+        );
+        header.sequence = self.sequence + 1;
+        let mut loan = publisher.loan(header)?;
+        {
+            let (h, tt) = loan.parts();
+            self.predictor.rollout_into(&self.sim, h, tt);
+        }
+        let t_rolled = now_ns();
+        loan.seal();
+        let stamp = loan.header().producer_timestamp_ns;
+        let published = publisher.publish(loan)?;
+        let t_sent = now_ns();
+        self.sequence += 1;
+        debug_assert_eq!(published.sequence, self.sequence);
+        let cycle = Cycle {
+            sequence: self.sequence,
+            t0_s: header.t0_s,
+            vehicles: self.sim.n_vehicles(),
+            receivers: published.receivers,
+            steps: std::mem::take(&mut self.pending_steps),
+            advance_ns: std::mem::take(&mut self.pending_advance_ns),
+            rollout_ns: elapsed_ns(t_start, t_rolled),
+            seal_ns: elapsed_ns(t_rolled, stamp),
+            send_ns: elapsed_ns(stamp, t_sent),
+            producer_timestamp_ns: stamp,
+            lag_s: 0.0,
+            overrun: false,
+        };
+        self.timings.record(&cycle);
+        Ok(cycle)
+    }
+
+    /// The paced loop: publish at once, then every `pacing.publish_period`, advancing the live
+    /// simulation to `speed_factor` x the wall time elapsed before each publish. Waits on the
+    /// publisher's listener between publishes (late subscribers are connected at once) and
+    /// returns on SIGINT/SIGTERM or when `pacing.duration` has passed. One log line per publish
+    /// goes to `log` in `format`.
+    pub fn run(
+        &mut self,
+        publisher: &SnapshotPublisher,
+        pacing: &Pacing,
+        log: &mut dyn Write,
+        format: LogFormat,
+    ) -> Result<Stop, IpcError> {
+        let waiter = Waiter::new(&[publisher.listener()])?;
+        let period = pacing.publish_period;
+        let period_sim_s = pacing.speed_factor * period.as_secs_f64();
+        let max_steps = ((period_sim_s * f64::from(pacing.max_catch_up_periods.max(1)))
+            / self.sim.dt_s())
+        .ceil()
+        .max(1.0) as u64;
+        let wall0 = Instant::now();
+        let sim0 = self.sim.time_s();
+        let stop_at = pacing.duration.map(|d| wall0 + d);
+        let mut next = wall0;
+        loop {
+            let now = Instant::now();
+            let target = sim0 + pacing.speed_factor * (now - wall0).as_secs_f64();
+            self.advance_to(target, max_steps);
+            let mut cycle = self.publish(publisher)?;
+            // Drains our own SAMPLE notification and connects subscribers that appeared during
+            // the rollout (they get this snapshot from the history at once).
+            publisher.handle_events()?;
+            // Within a step of the target counts as keeping up (steps are whole).
+            let lag = target - self.sim.time_s();
+            cycle.lag_s = if lag > self.sim.dt_s() { lag } else { 0.0 };
+            next += period;
+            let after = Instant::now();
+            if after > next {
+                cycle.overrun = true;
+                self.overruns += 1;
+                next = after;
+            }
+            // A log write that fails (stderr closed) must not stop the publisher.
+            let _ = write_cycle(log, format, &cycle, period);
+            // At least one wait per cycle, so termination is noticed even when overrunning.
+            loop {
+                let now = Instant::now();
+                if stop_at.is_some_and(|s| now >= s) {
+                    return Ok(Stop::Duration);
+                }
+                let until = stop_at.map_or(next, |s| s.min(next));
+                match waiter.wait(Some(until.saturating_duration_since(now)))? {
+                    Wake::Shutdown => return Ok(Stop::Signal),
+                    Wake::Events { .. } => {
+                        publisher.handle_events()?;
+                    }
+                    Wake::Timeout => {}
+                }
+                if Instant::now() >= next {
+                    break;
+                }
+            }
+        }
+    }
+}
+
+/// One log line for `c` (nothing for [`LogFormat::Off`]).
+pub fn write_cycle(
+    w: &mut dyn Write,
+    format: LogFormat,
+    c: &Cycle,
+    period: Duration,
+) -> std::io::Result<()> {
+    let ms = |ns: u64| ns as f64 / 1e6;
+    match format {
+        LogFormat::Off => Ok(()),
+        LogFormat::Json => writeln!(
+            w,
+            "{{\"event\":\"publish\",\"sequence\":{},\"t0_s\":{},\"vehicles\":{},\"receivers\":{},\
+             \"steps\":{},\"advance_ns\":{},\"rollout_ns\":{},\"seal_ns\":{},\"send_ns\":{},\
+             \"publish_ns\":{},\"producer_timestamp_ns\":{},\"lag_s\":{},\"overrun\":{}}}",
+            c.sequence,
+            c.t0_s,
+            c.vehicles,
+            c.receivers,
+            c.steps,
+            c.advance_ns,
+            c.rollout_ns,
+            c.seal_ns,
+            c.send_ns,
+            c.publish_ns(),
+            c.producer_timestamp_ns,
+            c.lag_s,
+            c.overrun
+        ),
+        LogFormat::Text => {
+            write!(
+                w,
+                "seq {} t0 {:.0} s vehicles {} subscribers {} | steps {} {:.1} ms | rollout {:.1} ms \
+                 seal {:.2} ms send {:.3} ms publish {:.1} ms",
+                c.sequence,
+                c.t0_s,
+                c.vehicles,
+                c.receivers,
+                c.steps,
+                ms(c.advance_ns),
+                ms(c.rollout_ns),
+                ms(c.seal_ns),
+                ms(c.send_ns),
+                ms(c.publish_ns())
+            )?;
+            if c.lag_s > 0.0 {
+                write!(w, " | lag {:.0} s (simulation slower than the speed factor)", c.lag_s)?;
+            }
+            if c.overrun {
+                write!(
+                    w,
+                    " | OVERRUN: cycle longer than the {:.3} s period, publishing back to back",
+                    period.as_secs_f64()
+                )?;
+            }
+            writeln!(w)
+        }
+    }
+}
+
+/// Whether SIGINT or SIGTERM arrived since the last call. iceoryx2's signal handler (the one its
+/// WaitSet consults) records them; the first call installs it, so call this once at start-up,
+/// before any long work, or the default action of SIGTERM would kill the process. Consumes the
+/// request: remember the answer.
+pub fn termination_requested() -> bool {
+    iceoryx2_bb_posix::signal::SignalHandler::termination_requested()
+}
