@@ -168,7 +168,10 @@ impl StageTimings {
                 writeln!(w, "}}")
             }
             _ => {
-                writeln!(w, "stage timings (ms)      count        p50        p99        max")?;
+                writeln!(
+                    w,
+                    "stage timings (ms)      count        p50        p99        max"
+                )?;
                 for (name, h) in self.stages() {
                     writeln!(
                         w,
@@ -413,7 +416,11 @@ pub fn write_cycle(
                 ms(c.publish_ns())
             )?;
             if c.lag_s > 0.0 {
-                write!(w, " | lag {:.0} s (simulation slower than the speed factor)", c.lag_s)?;
+                write!(
+                    w,
+                    " | lag {:.0} s (simulation slower than the speed factor)",
+                    c.lag_s
+                )?;
             }
             if c.overrun {
                 write!(

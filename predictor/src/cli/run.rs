@@ -78,7 +78,11 @@ fn check_args(a: &RunArgs) -> Result<(), CliError> {
             u32::MAX
         )));
     }
-    positive("--slot-seconds", a.slot_seconds, "a positive number of seconds")?;
+    positive(
+        "--slot-seconds",
+        a.slot_seconds,
+        "a positive number of seconds",
+    )?;
     positive(
         "--speed-factor",
         a.speed_factor,
@@ -148,11 +152,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     let mut stop = termination_requested();
     set_log_level_warn();
     let node =
-        create_node(&format!("tdroute-predictor-{}", std::process::id())).map_err(|e| {
-            Failure {
-                code: EXIT_RUNTIME,
-                message: e.to_string(),
-            }
+        create_node(&format!("tdroute-predictor-{}", std::process::id())).map_err(|e| Failure {
+            code: EXIT_RUNTIME,
+            message: e.to_string(),
         })?;
     // Checks /dev/shm space and refuses a second publisher before any long work.
     let publisher = SnapshotPublisher::create(&node, &names, payload_len, &SnapshotQos::default())
