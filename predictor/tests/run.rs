@@ -52,24 +52,23 @@ impl Predictor {
         Self::start_every(prefix, "0.2", extra)
     }
 
+    /// `extra` flags replace the defaults of the same name.
     fn start_every(prefix: &str, period: &str, extra: &[&str]) -> Self {
-        let mut args = vec![
-            "run",
-            "--network",
-            "builtin:city",
-            "--vehicles",
-            "1000",
-            "--slots",
-            "4",
-            "--slot-seconds",
-            "30",
-            "--publish-period",
-            period,
-            "--duration",
-            "60",
-            "--prefix",
-            prefix,
+        let defaults = [
+            ("--network", "builtin:city"),
+            ("--vehicles", "1000"),
+            ("--slots", "4"),
+            ("--slot-seconds", "30"),
+            ("--publish-period", period),
+            ("--duration", "60"),
+            ("--prefix", prefix),
         ];
+        let mut args = vec!["run"];
+        for (flag, value) in defaults {
+            if !extra.contains(&flag) {
+                args.extend([flag, value]);
+            }
+        }
         args.extend_from_slice(extra);
         let mut child = Command::new(BIN)
             .args(&args)
@@ -401,7 +400,7 @@ fn bad_arguments_exit_2_with_a_clear_message() {
     let p = prefix("bad");
     let base = ["--network", "builtin:city", "--prefix", &p];
     let cases: &[(&[&str], &str)] = &[
-        (&["--slots", "0"], "--slots 0"),
+        (&["--slots", "0"], "--slots must be at least 1"),
         (&["--slot-seconds", "0"], "--slot-seconds 0"),
         (&["--speed-factor", "-2"], "--speed-factor -2"),
         (&["--speed-factor", "NaN"], "--speed-factor NaN"),
@@ -458,4 +457,50 @@ fn a_too_small_dev_shm_is_refused_with_sizes() {
         "{err}"
     );
     assert!(existing_services(&names(&p)).unwrap().is_empty());
+}
+
+#[test]
+fn an_overrunning_rollout_publishes_back_to_back_and_reports_it() {
+    let p = prefix("overrun");
+    // A 1 ms period that no 40-slot rollout on `city` meets.
+    let mut pred = Predictor::start_every(
+        &p,
+        "0.001",
+        &["--slots", "40", "--json-log", "--duration", "1.5"],
+    );
+    let st = pred.wait_exit();
+    assert_eq!(st.code(), Some(0), "{}", pred.stderr());
+    let events: Vec<serde_json::Value> = pred
+        .stderr()
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect();
+    let publishes: Vec<&serde_json::Value> =
+        events.iter().filter(|e| e["event"] == "publish").collect();
+    assert!(publishes.len() >= 2, "{}", pred.stderr());
+    assert!(publishes.iter().skip(1).all(|e| e["overrun"] == true));
+    // Sequences 1, 2, 3, ... one per cycle.
+    for (i, e) in publishes.iter().enumerate() {
+        assert_eq!(e["sequence"].as_u64(), Some(i as u64 + 1));
+    }
+    // Not piled up: consecutive publishes are at least a rollout apart.
+    for w in publishes.windows(2) {
+        let gap = w[1]["producer_timestamp_ns"].as_u64().unwrap()
+            - w[0]["producer_timestamp_ns"].as_u64().unwrap();
+        assert!(gap >= w[1]["rollout_ns"].as_u64().unwrap(), "{w:?}");
+    }
+    let stop = events
+        .iter()
+        .find(|e| e["event"] == "stop")
+        .expect("stop line");
+    assert_eq!(stop["published"].as_u64(), Some(publishes.len() as u64));
+    assert!(stop["overruns"].as_u64().unwrap() >= publishes.len() as u64 - 1);
+    let summary = events
+        .iter()
+        .find(|e| e["event"] == "summary")
+        .expect("summary line");
+    assert_eq!(
+        summary["rollout"]["count"].as_u64(),
+        Some(publishes.len() as u64)
+    );
 }

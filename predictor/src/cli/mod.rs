@@ -14,6 +14,7 @@ use crate::config::ModelConfig;
 pub mod inspect;
 pub mod predict;
 pub mod run;
+pub mod sim_args;
 
 #[derive(Parser, Debug)]
 #[command(

@@ -3,7 +3,6 @@
 //! `--duration`), then removes its shared memory and prints its stage timings.
 
 use std::io::{LineWriter, Write};
-use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::Args;
@@ -11,42 +10,25 @@ use tdroute_common::ipc::{
     create_node, resolve_prefix, set_log_level_warn, IpcError, ServiceNames, SnapshotPublisher,
     SnapshotQos,
 };
-use tdroute_common::NetworkSpec;
 
-use super::{load_config, load_network, CliError, Failure, EXIT_BUSY, EXIT_RUNTIME, EXIT_USAGE};
+use super::sim_args::SimArgs;
+use super::{CliError, Failure, EXIT_BUSY, EXIT_RUNTIME, EXIT_USAGE};
 use crate::publisher::{termination_requested, LivePublisher, LogFormat, Pacing, Stop};
 use crate::{Predictor, Simulation};
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// Road network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX. Its short name (NAME or the
-    /// prefix's last path component) is part of every service name.
-    #[arg(long)]
-    pub network: NetworkSpec,
-    /// Model config (TOML); defaults as in docs/CONFIG.md.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Vehicles placed at t = 0.
-    #[arg(long, default_value_t = 10_000)]
-    pub vehicles: usize,
-    /// Time slots in every snapshot.
-    #[arg(long, default_value_t = 60)]
-    pub slots: usize,
-    /// Length of one slot (simulated s).
-    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
-    pub slot_seconds: f64,
+    /// Network, config, population, snapshot shape, warm-up, seed (as for `predict`). The
+    /// network's short name (NAME, or the prefix's last path component) is part of every
+    /// service name.
+    #[command(flatten)]
+    pub sim: SimArgs,
     /// Simulated seconds per wall-clock second.
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
     pub speed_factor: f64,
     /// Wall-clock seconds between publishes.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub publish_period: f64,
-    /// Simulated seconds run (as fast as possible) before the first publish.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub warmup: f64,
-    /// Seed of every random draw.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
     /// Service-name prefix (default: $TDROUTE_PREFIX, else `tdroute`).
     #[arg(long)]
     pub prefix: Option<String>,
@@ -71,18 +53,6 @@ fn positive(flag: &str, v: f64, what: &str) -> Result<(), CliError> {
 
 /// Checks every argument that can be checked without loading anything.
 fn check_args(a: &RunArgs) -> Result<(), CliError> {
-    if a.slots == 0 || a.slots > u32::MAX as usize {
-        return Err(CliError(format!(
-            "--slots {}: expected 1 to {}",
-            a.slots,
-            u32::MAX
-        )));
-    }
-    positive(
-        "--slot-seconds",
-        a.slot_seconds,
-        "a positive number of seconds",
-    )?;
     positive(
         "--speed-factor",
         a.speed_factor,
@@ -99,17 +69,8 @@ fn check_args(a: &RunArgs) -> Result<(), CliError> {
             a.publish_period
         )));
     }
-    if !(a.warmup.is_finite() && a.warmup >= 0.0) {
-        return Err(CliError(format!(
-            "--warmup {}: expected a number of seconds >= 0",
-            a.warmup
-        )));
-    }
     if let Some(d) = a.duration {
         positive("--duration", d, "a positive number of seconds")?;
-    }
-    if a.vehicles > u32::MAX as usize / 4 {
-        return Err(CliError(format!("--vehicles {}: too many", a.vehicles)));
     }
     Ok(())
 }
@@ -128,23 +89,19 @@ fn transport_failure(e: IpcError) -> Failure {
 
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     check_args(a)?;
-    let cfg = load_config(a.config.as_deref())?;
-    if a.slot_seconds < cfg.dt_s {
-        return Err(CliError(format!(
-            "--slot-seconds {} is shorter than the simulation step dt_s = {}",
-            a.slot_seconds, cfg.dt_s
-        ))
-        .into());
-    }
-    let names = ServiceNames::new(&resolve_prefix(a.prefix.as_deref()), &a.network.name())
-        .map_err(transport_failure)?;
-    let net = load_network(&a.network, &cfg)?;
-    let payload_len = net.n_arcs().checked_mul(a.slots).ok_or_else(|| {
+    let sim_args = &a.sim;
+    let names = ServiceNames::new(
+        &resolve_prefix(a.prefix.as_deref()),
+        &sim_args.network.name(),
+    )
+    .map_err(transport_failure)?;
+    let (cfg, net) = sim_args.load()?;
+    let payload_len = net.n_arcs().checked_mul(sim_args.slots).ok_or_else(|| {
         CliError(format!(
             "--slots {}: {} arcs x {} slots overflows",
-            a.slots,
+            sim_args.slots,
             net.n_arcs(),
-            a.slots
+            sim_args.slots
         ))
     })?;
     // Installs iceoryx2's SIGINT/SIGTERM handler now, so a signal during start-up or warm-up
@@ -159,8 +116,8 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     // Checks /dev/shm space and refuses a second publisher before any long work.
     let publisher = SnapshotPublisher::create(&node, &names, payload_len, &SnapshotQos::default())
         .map_err(transport_failure)?;
-    let mut sim = Simulation::new(net.clone(), &cfg, a.vehicles, a.seed);
-    let warm_steps = (a.warmup / cfg.dt_s).round() as u64;
+    let mut sim = Simulation::new(net.clone(), &cfg, sim_args.vehicles, sim_args.seed);
+    let warm_steps = sim_args.warmup_steps(&cfg);
     let mut done = 0;
     while done < warm_steps && !stop {
         let n = (warm_steps - done).min(256);
@@ -180,8 +137,8 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     };
     let mut live = LivePublisher::new(
         sim,
-        Predictor::new(a.slots, a.slot_seconds),
-        a.vehicles.max(1024),
+        Predictor::new(sim_args.slots, sim_args.slot_seconds),
+        sim_args.vehicles.max(1024),
     );
     let period = Duration::from_secs_f64(a.publish_period);
     let mut pacing = Pacing::new(a.speed_factor, period);
@@ -217,7 +174,7 @@ fn start_line(
              \"publish_period_s\":{},\"speed_factor\":{},\"pid\":{}}}",
             serde_json::Value::from(service),
             net.n_arcs(),
-            a.slots,
+            a.sim.slots,
             payload_len * 4,
             a.publish_period,
             a.speed_factor,
@@ -228,8 +185,8 @@ fn start_line(
             "publishing {service}: {} arcs x {} slots of {} s ({:.1} MB) every {} s at {}x real \
              time (pid {})",
             net.n_arcs(),
-            a.slots,
-            a.slot_seconds,
+            a.sim.slots,
+            a.sim.slot_seconds,
             (payload_len * 4) as f64 / 1e6,
             a.publish_period,
             a.speed_factor,

@@ -1,0 +1,81 @@
+//! The arguments `predict` and `run` share (network, config, population, snapshot shape, seed)
+//! and their checks, so both commands accept and refuse the same things with the same words.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use clap::Args;
+use tdroute_common::{NetworkSpec, RoadNetwork};
+
+use super::{load_config, load_network, CliError};
+use crate::config::ModelConfig;
+
+#[derive(Args, Debug)]
+pub struct SimArgs {
+    /// Road network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
+    #[arg(long)]
+    pub network: NetworkSpec,
+    /// Model config (TOML); defaults as in docs/CONFIG.md.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Vehicles placed at t = 0.
+    #[arg(long, default_value_t = 10_000)]
+    pub vehicles: usize,
+    /// Time slots in the snapshot.
+    #[arg(long, default_value_t = 60)]
+    pub slots: usize,
+    /// Length of one slot (s).
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    pub slot_seconds: f64,
+    /// Seconds simulated before the (first) prediction starts (t0 = warm-up).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub warmup: f64,
+    /// Seed of every random draw; same seed, same snapshot bytes.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+impl SimArgs {
+    /// Checks the numbers, loads the config and the network, and checks them together.
+    pub fn load(&self) -> Result<(ModelConfig, Arc<RoadNetwork>), CliError> {
+        if self.slots == 0 {
+            return Err(CliError("--slots must be at least 1".into()));
+        }
+        if self.slots > u32::MAX as usize {
+            return Err(CliError(format!(
+                "--slots {}: at most {} (the header's n_slots is a u32)",
+                self.slots,
+                u32::MAX
+            )));
+        }
+        if !(self.slot_seconds.is_finite() && self.slot_seconds > 0.0) {
+            return Err(CliError(format!(
+                "--slot-seconds {}: expected a positive number of seconds",
+                self.slot_seconds
+            )));
+        }
+        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
+            return Err(CliError(format!(
+                "--warmup {}: expected a number of seconds >= 0",
+                self.warmup
+            )));
+        }
+        if self.vehicles > u32::MAX as usize / 2 {
+            return Err(CliError(format!("--vehicles {}: too many", self.vehicles)));
+        }
+        let cfg = load_config(self.config.as_deref())?;
+        if self.slot_seconds < cfg.dt_s {
+            return Err(CliError(format!(
+                "--slot-seconds {} is shorter than the simulation step dt_s = {}",
+                self.slot_seconds, cfg.dt_s
+            )));
+        }
+        let net = load_network(&self.network, &cfg)?;
+        Ok((cfg, net))
+    }
+
+    /// Warm-up steps of the config's `dt_s`.
+    pub fn warmup_steps(&self, cfg: &ModelConfig) -> u64 {
+        (self.warmup / cfg.dt_s).round() as u64
+    }
+}
