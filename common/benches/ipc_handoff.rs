@@ -51,8 +51,12 @@ fn child(prefix: &str, n_values: usize) {
     for seq in 1..=ROUNDS as u64 {
         line.clear();
         stdin.read_line(&mut line).unwrap();
-        if waiter.wait(Some(Duration::ZERO)).unwrap() != Wake::Timeout {
-            p.handle_events().unwrap();
+        match waiter.wait(Some(Duration::ZERO)).unwrap() {
+            Wake::Shutdown => std::process::exit(130),
+            Wake::Events { .. } => {
+                p.handle_events().unwrap();
+            }
+            Wake::Timeout => {}
         }
         let t = Instant::now();
         let mut loan = p.loan(header(n_values, seq)).unwrap();
@@ -124,7 +128,11 @@ fn run_size(n_values: usize) -> Figures {
                 Instant::now() < give_up,
                 "publisher child sent nothing for 10 s"
             );
-            waiter.wait(Some(Duration::from_secs(1))).unwrap();
+            // iceoryx2 catches SIGINT/SIGTERM: honour them or the bench cannot be stopped.
+            if waiter.wait(Some(Duration::from_secs(1))).unwrap() == Wake::Shutdown {
+                let _ = child.kill();
+                std::process::exit(130);
+            }
         };
         assert_eq!(s.header().sequence, seq);
         transport.push(

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use ipc_common::pattern_snapshot;
 use tdroute_common::ipc::{
     cleanup_dead_nodes, create_node, existing_services, set_log_level_warn, ServiceNames,
-    SnapshotPublisher, SnapshotQos, SnapshotSample, SnapshotSubscriber, Waiter,
+    SnapshotPublisher, SnapshotQos, SnapshotSample, SnapshotSubscriber, Waiter, Wake,
 };
 use tdroute_common::snapshot::Expected;
 
@@ -58,7 +58,9 @@ fn child(prefix: &str, first_seq: u64, period_ms: u64) -> i32 {
             }
         }
         let period = if period_ms > 0 { period_ms } else { 100 };
-        waiter.wait(Some(Duration::from_millis(period))).unwrap();
+        if waiter.wait(Some(Duration::from_millis(period))).unwrap() == Wake::Shutdown {
+            return 0; // iceoryx2 caught SIGINT/SIGTERM
+        }
         publisher.handle_events().unwrap();
     }
     0

@@ -16,7 +16,8 @@ pub enum Wake {
     Events { fired: u32 },
     /// The timeout passed with no event.
     Timeout,
-    /// SIGINT or SIGTERM arrived: shut down.
+    /// SIGINT or SIGTERM arrived: shut down. iceoryx2 installs handlers for both, so a process
+    /// that ignores this result can no longer be stopped with Ctrl-C or `kill`/`timeout`.
     Shutdown,
 }
 
