@@ -5,9 +5,11 @@
 //! (named by a [`spec::NetworkSpec`]) and agree on it through its fingerprint.
 
 pub mod category;
+pub mod clock;
 pub mod data;
 pub mod drive;
 pub mod error;
+pub mod ipc;
 pub mod load;
 pub mod network;
 pub mod pair_csv;
@@ -16,6 +18,7 @@ pub mod snapshot;
 pub mod spec;
 pub mod stats;
 pub mod subset;
+pub mod wire;
 
 pub use category::{Category, CategoryTable};
 pub use error::LoadError;

@@ -16,6 +16,9 @@ pub struct Predictor {
     n_slots: usize,
     slot_s: f64,
     work: Option<Simulation>,
+    /// Vehicle slots kept free in the rollout copy beyond the live population
+    /// ([`Self::reserve_vehicles`]).
+    headroom: usize,
     speed_sum: Vec<f32>,
     count: Vec<u32>,
 }
@@ -41,6 +44,7 @@ impl Predictor {
             n_slots,
             slot_s,
             work: None,
+            headroom: 0,
             speed_sum: Vec::new(),
             count: Vec::new(),
         }
@@ -51,6 +55,13 @@ impl Predictor {
     }
     pub fn slot_s(&self) -> f64 {
         self.slot_s
+    }
+
+    /// Keeps room for `additional` vehicles beyond the live population in the rollout copy, so
+    /// that inflow during the horizon does not grow its vehicle arrays (a live loop that must
+    /// not allocate per publish sets this once; `Vec::reserve` is a no-op while it fits).
+    pub fn reserve_vehicles(&mut self, additional: usize) {
+        self.headroom = additional;
     }
 
     /// The rollout copy as the last prediction left it (the state at the horizon's end).
@@ -79,8 +90,26 @@ impl Predictor {
         tt: &mut [f32],
         progress: &mut dyn FnMut(usize, usize),
     ) {
+        self.rollout_into_with(live, header, tt, progress);
+        seal_payload(header, tt);
+    }
+
+    /// [`Self::predict_into`] without the checksum: header and payload are written, `checksum`
+    /// is left stale. For a publisher that seals separately (and times the seal as its own
+    /// stage), e.g. `SnapshotLoan::seal`.
+    pub fn rollout_into(&mut self, live: &Simulation, header: &mut SnapshotHeader, tt: &mut [f32]) {
+        self.rollout_into_with(live, header, tt, &mut |_, _| {});
+    }
+
+    fn rollout_into_with(
+        &mut self,
+        live: &Simulation,
+        header: &mut SnapshotHeader,
+        tt: &mut [f32],
+        progress: &mut dyn FnMut(usize, usize),
+    ) {
         let stream = Self::prediction_stream_seed(live);
-        self.rollout_into_with(live, stream, header, tt, progress);
+        self.rollout_seeded(live, stream, header, tt, progress);
     }
 
     /// The random stream a prediction from `live` rolls forward with (derived from the run's
@@ -96,8 +125,9 @@ impl Predictor {
         self.rollout_with(live, stream_seed, &mut |_, _| {})
     }
 
-    /// The rollout behind every prediction, with an explicit random stream.
-    pub fn rollout_into_with(
+    /// The rollout behind every prediction, with an explicit random stream; leaves the checksum
+    /// stale (see [`Self::rollout_into`]).
+    fn rollout_seeded(
         &mut self,
         live: &Simulation,
         stream_seed: u64,
@@ -120,6 +150,7 @@ impl Predictor {
             }
             None => self.work.insert(live.clone()),
         };
+        work.reserve_vehicles(self.headroom);
         work.reseed(stream_seed);
         self.speed_sum.resize(n_arcs, 0.0);
         self.count.resize(n_arcs, 0);
@@ -167,7 +198,6 @@ impl Predictor {
             turn_transform: live.turn_transform().code(),
             reserved: [0; 6],
         };
-        seal_payload(header, tt);
     }
 
     /// Convenience: a new owned snapshot (sequence 0, timestamp 0).
@@ -200,7 +230,8 @@ impl Predictor {
             self.slot_s,
             0.0,
         );
-        self.rollout_into_with(live, stream_seed, &mut snap.header, &mut snap.tt, progress);
+        self.rollout_seeded(live, stream_seed, &mut snap.header, &mut snap.tt, progress);
+        seal_payload(&mut snap.header, &snap.tt);
         snap
     }
 }

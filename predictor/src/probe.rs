@@ -111,7 +111,8 @@ impl Estimate {
 }
 
 /// The live state a `predict` run with these settings starts its prediction from: a fresh
-/// simulation, then `round(warmup / dt)` steps (what `tdroute-predictor predict` does).
+/// simulation, then `round(warmup / dt)` steps (what `tdroute-predictor predict` does, see
+/// `SimArgs::warmup_steps`).
 pub fn start_state(
     net: std::sync::Arc<tdroute_common::RoadNetwork>,
     cfg: &crate::ModelConfig,

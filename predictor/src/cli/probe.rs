@@ -11,9 +11,10 @@ use clap::Args;
 use serde_json::json;
 use tdroute_common::pair_csv;
 use tdroute_common::snapshot::Expected;
-use tdroute_common::{NetworkSpec, Snapshot};
+use tdroute_common::Snapshot;
 
-use super::{load_config, load_network, progress_bar, CliError};
+use super::sim_args::SimArgs;
+use super::{progress_bar, CliError};
 use crate::probe::{
     check_prediction, drive_all, realize, run_stream_seed, start_state, summarize, Estimate,
 };
@@ -21,23 +22,9 @@ use crate::Predictor;
 
 #[derive(Args, Debug)]
 pub struct ProbeArgs {
-    /// Road network of the `predict` run: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
-    #[arg(long)]
-    pub network: NetworkSpec,
-    /// Model config (TOML) of the `predict` run.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    #[arg(long, default_value_t = 10_000)]
-    pub vehicles: usize,
-    #[arg(long, default_value_t = 60)]
-    pub slots: usize,
-    #[arg(long, default_value_t = 60.0)]
-    pub slot_seconds: f64,
-    #[arg(long, default_value_t = 0.0)]
-    pub warmup: f64,
-    /// Seed of the `predict` run.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// The settings of the `predict` run that made the snapshot.
+    #[command(flatten)]
+    pub sim: SimArgs,
     /// Per-pair CSV of `tdroute-router eval` on that snapshot.
     #[arg(long, value_name = "FILE")]
     pub pairs_csv: PathBuf,
@@ -67,19 +54,7 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
             "--runs must be at least 2 (a confidence interval needs two runs)".into(),
         ));
     }
-    if a.slots == 0 || !(a.slot_seconds.is_finite() && a.slot_seconds > 0.0) {
-        return Err(CliError(
-            "--slots must be >= 1 and --slot-seconds positive".into(),
-        ));
-    }
-    if !(a.warmup.is_finite() && a.warmup >= 0.0) {
-        return Err(CliError(format!(
-            "--warmup {}: expected seconds >= 0",
-            a.warmup
-        )));
-    }
-    let cfg = load_config(a.config.as_deref())?;
-    let net = load_network(&a.network, &cfg)?;
+    let (cfg, net) = a.sim.load()?;
     let mut records = pair_csv::read(&a.pairs_csv).map_err(|e| CliError(e.to_string()))?;
     if let Some(m) = a.max_pairs {
         records.truncate(m);
@@ -103,8 +78,8 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let live = start_state(net.clone(), &cfg, a.vehicles, a.seed, a.warmup);
-    let mut predictor = Predictor::new(a.slots, a.slot_seconds);
+    let live = start_state(net.clone(), &cfg, a.sim.vehicles, a.sim.seed, a.sim.warmup);
+    let mut predictor = Predictor::new(a.sim.slots, a.sim.slot_seconds);
     let mut checked = None;
     if let Some(path) = &a.snapshot {
         let snap =
