@@ -2,30 +2,22 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 
 use clap::Args;
 use serde_json::{json, Value};
-use tdroute_common::snapshot::Expected;
-use tdroute_common::{CategoryTable, NetworkSpec, NodeId, RoadNetwork, Snapshot};
+use tdroute_common::NodeId;
 
+use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
 use crate::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork};
 
 #[derive(Debug, Args)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["profile", "network"])))]
 #[command(group(clap::ArgGroup::new("query").required(true).args(["from", "queries"])))]
 pub struct RouteArgs {
-    /// Profile CSV (`from,to,time,travel_time`): network and snapshot in one file.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["network", "snapshot"])]
-    pub profile: Option<PathBuf>,
-    /// Network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX (needs --snapshot).
-    #[arg(long, value_name = "SPEC", requires = "snapshot")]
-    pub network: Option<NetworkSpec>,
-    /// Snapshot file for --network.
-    #[arg(long, value_name = "FILE", requires = "network")]
-    pub snapshot: Option<PathBuf>,
+    /// What to route on: a profile CSV, or a network and a snapshot file.
+    #[command(flatten)]
+    pub source: SourceArgs,
     /// Source node.
     #[arg(long, value_name = "N", requires = "to", conflicts_with = "queries")]
     pub from: Option<NodeId>,
@@ -52,28 +44,8 @@ pub struct RouteArgs {
     pub queries: Option<PathBuf>,
 }
 
-/// Loads what the arguments name; `Err` is the message for exit code 2.
-fn load(args: &RouteArgs) -> Result<(Arc<RoadNetwork>, Snapshot), String> {
-    let (net, snap, what) = if let Some(path) = &args.profile {
-        let (net, snap) = tdroute_common::load::profile::load(path).map_err(|e| e.to_string())?;
-        (net, snap, path.clone())
-    } else {
-        let spec = args.network.as_ref().expect("clap requires a source");
-        let net = spec
-            .load(&CategoryTable::default())
-            .map_err(|e| e.to_string())?;
-        let path = args.snapshot.clone().expect("clap requires --snapshot");
-        let snap = Snapshot::read_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        (net, snap, path)
-    };
-    snap.view()
-        .validate(&Expected::of(&net))
-        .map_err(|e| format!("{}: invalid snapshot: {e}", what.display()))?;
-    Ok((Arc::new(net), snap))
-}
-
 pub fn run(args: &RouteArgs) -> i32 {
-    let (net, snap) = match load(args) {
+    let (net, snap) = match args.source.load() {
         Ok(x) => x,
         Err(msg) => {
             eprintln!("error: {msg}");
