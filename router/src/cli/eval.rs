@@ -228,7 +228,8 @@ fn append_summary(
 ) -> Result<(), String> {
     let mut header: Vec<String> = args.tags.iter().map(|t| t.0.clone()).collect();
     header.extend(["network", "nodes", "arcs", "slots", "seed"].map(String::from));
-    header.extend(Summary::csv_header().iter().map(|h| h.to_string()));
+    let columns = s.csv_columns();
+    header.extend(columns.iter().map(|c| c.0.to_string()));
     let header = header.join(",");
     let mut row: Vec<String> = args.tags.iter().map(|t| t.1.clone()).collect();
     row.extend([
@@ -238,7 +239,7 @@ fn append_summary(
         slots.to_string(),
         args.seed.to_string(),
     ]);
-    row.extend(s.csv_values().iter().map(|v| v.to_string()));
+    row.extend(columns.iter().map(|c| c.1.to_string()));
     let existing = std::fs::read_to_string(path).unwrap_or_default();
     let mut text = existing.clone();
     match existing.lines().next() {

@@ -170,58 +170,43 @@ impl Summary {
         }
     }
 
-    /// Column names of [`Summary::csv_values`], for the one-row-per-run summary CSV.
-    pub fn csv_header() -> &'static [&'static str] {
-        &[
-            "pairs",
-            "lambda_paper_published",
-            "lambda_paper",
-            "lambda_fifo",
-            "lambda_fifo_planned",
-            "saving_fifo_p5",
-            "saving_fifo_p50",
-            "saving_fifo_p95",
-            "saving_fifo_max",
-            "rel_saving_fifo_mean",
-            "share_improved_fifo",
-            "share_improved_paper",
-            "share_paper_worse_than_static",
-            "paper_worse_than_fifo_share",
-            "paper_worse_than_fifo_mean_excess",
-            "paper_worse_than_fifo_max_excess",
-            "static_us_p50",
-            "static_us_p99",
-            "paper_us_p50",
-            "paper_us_p99",
-            "fifo_us_p50",
-            "fifo_us_p99",
-        ]
-    }
-
-    pub fn csv_values(&self) -> Vec<f64> {
+    /// The one-row-per-run summary CSV columns: (name, value), in order.
+    pub fn csv_columns(&self) -> Vec<(&'static str, f64)> {
         vec![
-            self.pairs as f64,
-            self.lambda_paper_published,
-            self.lambda_paper,
-            self.lambda_fifo,
-            self.lambda_fifo_planned,
-            self.saving_fifo.p5,
-            self.saving_fifo.p50,
-            self.saving_fifo.p95,
-            self.saving_fifo.max,
-            self.rel_saving_fifo.mean,
-            self.share_improved_fifo,
-            self.share_improved_paper,
-            self.share_paper_worse_than_static,
-            self.paper_vs_fifo.worse_share,
-            self.paper_vs_fifo.mean_excess_when_worse,
-            self.paper_vs_fifo.max_excess,
-            self.latency_us_static.p50,
-            self.latency_us_static.p99,
-            self.latency_us_paper.p50,
-            self.latency_us_paper.p99,
-            self.latency_us_fifo.p50,
-            self.latency_us_fifo.p99,
+            ("pairs", self.pairs as f64),
+            ("lambda_paper_published", self.lambda_paper_published),
+            ("lambda_paper", self.lambda_paper),
+            ("lambda_fifo", self.lambda_fifo),
+            ("lambda_fifo_planned", self.lambda_fifo_planned),
+            ("saving_fifo_p5", self.saving_fifo.p5),
+            ("saving_fifo_p50", self.saving_fifo.p50),
+            ("saving_fifo_p95", self.saving_fifo.p95),
+            ("saving_fifo_max", self.saving_fifo.max),
+            ("rel_saving_fifo_mean", self.rel_saving_fifo.mean),
+            ("share_improved_fifo", self.share_improved_fifo),
+            ("share_improved_paper", self.share_improved_paper),
+            (
+                "share_paper_worse_than_static",
+                self.share_paper_worse_than_static,
+            ),
+            (
+                "paper_worse_than_fifo_share",
+                self.paper_vs_fifo.worse_share,
+            ),
+            (
+                "paper_worse_than_fifo_mean_excess",
+                self.paper_vs_fifo.mean_excess_when_worse,
+            ),
+            (
+                "paper_worse_than_fifo_max_excess",
+                self.paper_vs_fifo.max_excess,
+            ),
+            ("static_us_p50", self.latency_us_static.p50),
+            ("static_us_p99", self.latency_us_static.p99),
+            ("paper_us_p50", self.latency_us_paper.p50),
+            ("paper_us_p99", self.latency_us_paper.p99),
+            ("fifo_us_p50", self.latency_us_fifo.p50),
+            ("fifo_us_p99", self.latency_us_fifo.p99),
         ]
     }
 
@@ -308,6 +293,8 @@ mod tests {
         assert_eq!(s.paper_vs_fifo.max_excess, 7.0);
         assert_eq!(s.paper_vs_fifo.own_differs_count, 2);
         assert_eq!(s.saving_fifo.p50, 6.0);
-        assert_eq!(Summary::csv_header().len(), s.csv_values().len());
+        let cols = s.csv_columns();
+        assert_eq!(cols[3], ("lambda_fifo", s.lambda_fifo));
+        assert_eq!(cols.len(), 22);
     }
 }
