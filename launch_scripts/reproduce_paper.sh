@@ -62,6 +62,7 @@ if [ "$quick" = 1 ]; then
     probe_runs=5;    probe_pairs=100
     latency_nets="OL TG cal"
     traffic_vpes="10 150"
+    other_subsets="201"
 else
     sub_pairs=10000; slots=60; slot_s=60; warmup=1800
     net_pairs=1000;  net_slots=60; net_vpe=150; lat_vpe=10
@@ -69,6 +70,7 @@ else
     probe_runs=30;   probe_pairs=1000
     latency_nets="OL TG cal DE VT ME"
     traffic_vpes="5 20 50 100 150 300 600 1000"
+    other_subsets="201 401 601 801 1001"
     need "$dimacs/USA-road-d.DE.gr.gz" "$dimacs/USA-road-d.VT.gr.gz" "$dimacs/USA-road-d.ME.gr.gz"
 fi
 # Undirected edges of each network (data/README.md; DIMACS: arcs / 2).
@@ -133,6 +135,21 @@ rm -f "$out/lambda.csv"
 "$R" eval --network "$sub" --snapshot "$out/subset/snapshot.tdsnap" --pairs "$sub_pairs" \
     --seed "$seed" --quiet --csv "$out/subset/pairs.csv" --summary-csv "$out/lambda.csv" \
     --tag run=subset > "$out/subset/eval.txt"
+
+# One subset is one sample: more subsets (each the best of its own 200 seeds), same traffic.
+log "other subsets: $other_subsets"
+rm -f "$out/subset/others.csv"
+for first in $other_subsets; do
+    p="$out/subset/other_$first"
+    "$R" subset --network "sstd:$tpq/cal" --nodes 80 --seed "$first" --best-of 200 --growth dense \
+        --out "$p" --json > "$p.json"
+    e=$(sed -n 's/.*"edges":\([0-9]*\).*/\1/p' "$p.json")
+    predict "sstd:$p" "$p.tdsnap" $(( sub_vpe * e )) "$slots"
+    "$R" eval --network "sstd:$p" --snapshot "$p.tdsnap" --pairs "$sweep_pairs" --seed "$seed" \
+        --quiet --summary-csv "$out/subset/others.csv" --tag first_seed="$first" --tag edges="$e" \
+        > /dev/null
+    rm -f "$p.tdsnap" "$p.cnode" "$p.cedge" "$p.nodes.csv"
+done
 
 # How lambda depends on the amount of traffic (unknown for the paper): the subset at several
 # densities, same seeds otherwise.

@@ -26,6 +26,7 @@ const EXPECTED: &[&str] = &[
     "subset/pairs.csv",
     "subset/eval.txt",
     "subset/traffic.csv",
+    "subset/others.csv",
     "networks/summary.csv",
     "networks/cal.pairs.csv",
     "networks/OL.pairs.csv",
