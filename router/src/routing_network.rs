@@ -1,0 +1,122 @@
+//! Per-network routing data, built once and shared by every snapshot and thread.
+
+use std::sync::Arc;
+
+use tdroute_common::RoadNetwork;
+
+use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
+
+/// Where the per-arc lower bound for TD-A* comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LowerBoundSource {
+    /// Free-flow time (length / free-flow speed), landmarks built once here. Used when the
+    /// network has geometry: predicted times are never below free flow, and a snapshot that
+    /// goes below is handled by scaling (see [`crate::PreparedSnapshot`]).
+    FreeFlow,
+    /// The network has no geometry (e.g. loaded from a profile CSV: every node at one point), so
+    /// free-flow times mean nothing; each snapshot builds landmarks on its own per-arc minimum
+    /// over slots. Only sensible for small networks, which is what profile networks are.
+    PerSnapshot,
+}
+
+/// A road network plus the data every query on it can reuse.
+#[derive(Debug)]
+pub struct RoutingNetwork {
+    net: Arc<RoadNetwork>,
+    pub(crate) rev: ReverseGraph,
+    pub(crate) source: LowerBoundSource,
+    /// Per-arc lower bound the landmarks were built on (free-flow), empty for `PerSnapshot`.
+    pub(crate) lower: Vec<f64>,
+    pub(crate) landmarks: Option<Landmarks>,
+    /// Nodes with at most two distinct neighbours: on a chain (or a dead end) a label-setting
+    /// search passes through them without the heap (see `search.rs`).
+    pub(crate) pass_through: Vec<bool>,
+    /// For each arc into a pass-through node: where a route can go next (`cont_first[arc]..
+    /// cont_first[arc + 1]` into `cont`): the node's out-arcs minus the U-turn and self loops.
+    /// Walking a chain then reads one small record per step instead of the CSR and flags.
+    pub(crate) cont_first: Vec<u32>,
+    pub(crate) cont: Vec<Continuation>,
+}
+
+/// One way on from a pass-through node.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Continuation {
+    pub arc: u32,
+    pub head: u32,
+    /// Whether `head` is pass-through as well.
+    pub pass: bool,
+}
+
+impl RoutingNetwork {
+    pub fn new(net: Arc<RoadNetwork>) -> Self {
+        let n = net.n_nodes();
+        let has_geometry = n > 0 && (1..n as u32).any(|u| net.coord(u) != net.coord(0));
+        let lower: Vec<f64> = (0..net.n_arcs())
+            .map(|a| net.free_flow_time_s(a) as f64)
+            .collect();
+        let usable = lower.iter().all(|&x| x.is_finite() && x > 0.0);
+        let source = if has_geometry && usable {
+            LowerBoundSource::FreeFlow
+        } else {
+            LowerBoundSource::PerSnapshot
+        };
+        Self::with_source(net, source)
+    }
+
+    /// Like [`RoutingNetwork::new`] with the lower-bound source forced (tests, benches).
+    pub fn with_source(net: Arc<RoadNetwork>, source: LowerBoundSource) -> Self {
+        let rev = ReverseGraph::of(&net);
+        let (lower, landmarks) = match source {
+            LowerBoundSource::FreeFlow => {
+                let lower: Vec<f64> = (0..net.n_arcs())
+                    .map(|a| net.free_flow_time_s(a) as f64)
+                    .collect();
+                let lm = Landmarks::build(&net, &rev, &lower, DEFAULT_LANDMARKS);
+                (lower, Some(lm))
+            }
+            LowerBoundSource::PerSnapshot => (Vec::new(), None),
+        };
+        let pass_through: Vec<bool> = (0..net.n_nodes() as u32)
+            .map(|u| net.undirected_degree(u) <= 2)
+            .collect();
+        let mut cont_first = Vec::with_capacity(net.n_arcs() + 1);
+        let mut cont = Vec::new();
+        for a in 0..net.n_arcs() {
+            cont_first.push(cont.len() as u32);
+            let (from, x) = (net.tail(a), net.head(a));
+            if pass_through[x as usize] {
+                for b in net.out_arcs(x) {
+                    let h = net.head(b);
+                    if h != from && h != x {
+                        cont.push(Continuation {
+                            arc: b as u32,
+                            head: h,
+                            pass: pass_through[h as usize],
+                        });
+                    }
+                }
+            }
+        }
+        cont_first.push(cont.len() as u32);
+        RoutingNetwork {
+            net,
+            rev,
+            pass_through,
+            cont_first,
+            cont,
+            source,
+            lower,
+            landmarks,
+        }
+    }
+
+    pub fn network(&self) -> &RoadNetwork {
+        &self.net
+    }
+    pub fn network_arc(&self) -> &Arc<RoadNetwork> {
+        &self.net
+    }
+    pub fn lower_bound_source(&self) -> LowerBoundSource {
+        self.source
+    }
+}
