@@ -5,6 +5,7 @@
 //! (DESIGN.md section 4) into a reusable [`Route`].
 
 pub mod cli;
+pub mod client;
 pub mod eval;
 pub mod heap;
 pub mod landmarks;
@@ -13,6 +14,7 @@ mod prepared;
 mod route;
 mod routing_network;
 mod search;
+pub mod service;
 
 pub use mode::Mode;
 pub use prepared::PreparedSnapshot;

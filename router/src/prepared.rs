@@ -34,6 +34,15 @@ impl<'a> PreparedSnapshot<'a> {
     /// # Panics
     /// If the snapshot's arc count is not the network's (a validated snapshot never is).
     pub fn new(rn: &'a RoutingNetwork, snap: SnapshotView<'a>) -> Self {
+        Self::new_reusing(rn, snap, Vec::new())
+    }
+
+    /// Like [`Self::new`], writing the slot-major copy into `buf` (resized, reallocated only if
+    /// its capacity is too small). A long-running router hands the buffer of the previous
+    /// snapshot back ([`Self::into_buffer`]) so accepting a snapshot allocates nothing on
+    /// networks with free-flow landmarks (a [`LowerBoundSource::PerSnapshot`] network builds
+    /// landmarks per snapshot, which allocates).
+    pub fn new_reusing(rn: &'a RoutingNetwork, snap: SnapshotView<'a>, buf: Vec<f32>) -> Self {
         let net = rn.network();
         assert_eq!(
             snap.header.n_arcs as usize,
@@ -46,7 +55,7 @@ impl<'a> PreparedSnapshot<'a> {
                 .iter()
                 .fold(f64::INFINITY, |m, &x| m.min(x as f64))
         };
-        let by_slot = transpose(snap.tt, net.n_arcs(), ns);
+        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf);
         match rn.source {
             LowerBoundSource::FreeFlow => {
                 let mut scale = f64::INFINITY;
@@ -78,6 +87,11 @@ impl<'a> PreparedSnapshot<'a> {
                 }
             }
         }
+    }
+
+    /// Gives back the slot-major buffer for [`Self::new_reusing`].
+    pub fn into_buffer(self) -> Vec<f32> {
+        self.by_slot
     }
 
     pub fn view(&self) -> SnapshotView<'a> {
@@ -112,8 +126,9 @@ impl<'a> PreparedSnapshot<'a> {
 
 /// Arc-major `[arc][slot]` to slot-major `[slot][arc]`, in blocks of arcs so both sides stay in
 /// cache.
-fn transpose(tt: &[f32], n_arcs: usize, n_slots: usize) -> Vec<f32> {
-    let mut out = vec![0.0f32; tt.len()];
+fn transpose(tt: &[f32], n_arcs: usize, n_slots: usize, mut out: Vec<f32>) -> Vec<f32> {
+    out.clear();
+    out.resize(tt.len(), 0.0);
     const B: usize = 64;
     for a0 in (0..n_arcs).step_by(B) {
         let a1 = (a0 + B).min(n_arcs);

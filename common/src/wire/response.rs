@@ -20,6 +20,10 @@ pub mod status {
     pub const BAD_REQUEST: u32 = 5;
     /// The router failed for a reason of its own (a bug); see its log.
     pub const INTERNAL_ERROR: u32 = 6;
+    /// `KEEP_ACTIVE` was asked and a route found, but it has more than
+    /// [`crate::wire::MAX_PATH_NODES`] nodes, too many to track; the route fields are valid
+    /// (path truncated), the route is not kept active.
+    pub const PATH_TOO_LONG: u32 = 7;
 
     /// Stable short name of a status, e.g. for the CLI's JSON output.
     pub fn name(status: u32) -> &'static str {
@@ -31,6 +35,7 @@ pub mod status {
             CAPACITY_FULL => "capacity_full",
             BAD_REQUEST => "bad_request",
             INTERNAL_ERROR => "internal_error",
+            PATH_TOO_LONG => "path_too_long",
             _ => "unknown_status",
         }
     }
@@ -46,6 +51,9 @@ pub mod flags {
     pub const TRACKED: u32 = 1 << 2;
     /// (Replan updates) the path differs from the previously sent one.
     pub const PATH_CHANGED: u32 = 1 << 3;
+    /// (Replan updates) the vehicle has reached the target by the new snapshot's `t0`: this is
+    /// the route's last update and its active-route slot is free again.
+    pub const FINISHED: u32 = 1 << 4;
 }
 
 /// A route answer. 8280 bytes, no implicit padding.

@@ -2,9 +2,14 @@
 //! [`main`].
 //!
 //! Exit codes shared by every subcommand: 0 success, 1 the answer is "no route" (target
-//! unreachable), 2 bad input (arguments, files, snapshot validation, unknown nodes).
+//! unreachable), 2 bad input (arguments, files, snapshot validation, unknown nodes); the
+//! commands that talk to a running router add 3 (no router answering / transport failure) and
+//! 4 (the router answered with another error: no snapshot yet, capacity full, ...).
 
+pub mod ask;
 pub mod route;
+pub mod run;
+pub mod status;
 
 use clap::{Parser, Subcommand};
 
@@ -14,6 +19,10 @@ pub const EXIT_OK: i32 = 0;
 pub const EXIT_UNREACHABLE: i32 = 1;
 /// Exit code: bad input.
 pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code: no router answered within the timeout (or the transport failed).
+pub const EXIT_NO_ROUTER: i32 = 3;
+/// Exit code: the router answered with an error of its own (no snapshot, capacity full, ...).
+pub const EXIT_ROUTER_ERROR: i32 = 4;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -30,6 +39,12 @@ pub struct Cli {
 pub enum Command {
     /// Answer one query, or a batch from a CSV file, offline.
     Route(route::RouteArgs),
+    /// Serve routes over iceoryx2 from the predictor's live snapshots.
+    Run(run::RunArgs),
+    /// Ask a running router for a route (optionally tracked).
+    Ask(ask::AskArgs),
+    /// Print a running router's status.
+    Status(status::StatusArgs),
 }
 
 /// Parses the arguments and runs the subcommand; returns the process exit code.
@@ -47,5 +62,8 @@ pub fn main() -> i32 {
     };
     match cli.command {
         Command::Route(args) => route::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Ask(args) => ask::run(&args),
+        Command::Status(args) => status::run(&args),
     }
 }

@@ -1,0 +1,251 @@
+//! `tdroute-router ask`: one route from a running router, optionally tracked.
+
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use serde_json::{json, Value};
+use tdroute_common::ipc::{network_name, resolve_prefix, set_log_level_warn};
+use tdroute_common::wire::response::{flags, status};
+use tdroute_common::wire::{ReplanUpdate, RouteResponse};
+use tdroute_common::{NetworkSpec, NodeId};
+
+use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR, EXIT_UNREACHABLE};
+use crate::client::{ClientError, Query, RouterClient};
+use crate::Mode;
+
+#[derive(Debug, Args)]
+pub struct AskArgs {
+    /// Network spec the router runs on (only its name is used: see docs/CLI.md).
+    #[arg(long, value_name = "SPEC")]
+    pub network: NetworkSpec,
+    #[arg(long, value_name = "N")]
+    pub from: NodeId,
+    #[arg(long, value_name = "N")]
+    pub to: NodeId,
+    /// Departure (s, simulation clock). Default: now (the router's snapshot t0).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub depart: Option<f64>,
+    #[arg(long, default_value_t = Mode::Fifo)]
+    pub mode: Mode,
+    /// Keep the route active and print its replan updates.
+    #[arg(long)]
+    pub track: bool,
+    /// With --track: stop after N updates.
+    #[arg(long, value_name = "N", requires = "track")]
+    pub updates: Option<u64>,
+    /// With --track: stop after this many seconds (default: until the route finishes or
+    /// SIGINT/SIGTERM).
+    #[arg(long = "for", value_name = "SECONDS", requires = "track")]
+    pub for_s: Option<f64>,
+    /// Print JSON lines instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Service-name prefix (default $TDROUTE_PREFIX or `tdroute`).
+    #[arg(long, value_name = "P")]
+    pub prefix: Option<String>,
+    /// How long to wait for the router (ms).
+    #[arg(long, value_name = "MS", default_value_t = 2000)]
+    pub timeout_ms: u64,
+}
+
+/// JSON of an answer; the first seven fields are those of `route --json`.
+pub fn answer_json(r: &RouteResponse, mode: Mode, from: NodeId, to: NodeId, rtt_ns: u64) -> Value {
+    let ok = r.status == status::OK || r.status == status::PATH_TOO_LONG;
+    let mut v = json!({
+        "mode": mode.name(),
+        "from": from,
+        "to": to,
+        "depart": r.departure_s,
+        "status": status::name(r.status),
+        "stale": r.flags & flags::STALE != 0,
+        "snapshot_sequence": r.snapshot_sequence,
+        "compute_us": r.compute_ns as f64 / 1e3,
+        "round_trip_us": rtt_ns as f64 / 1e3,
+    });
+    if ok {
+        v["arrival"] = json!(r.arrival_s);
+        v["travel_time"] = json!(r.arrival_s - r.departure_s);
+        v["path"] = json!(r.path.as_slice());
+        if mode == Mode::Static {
+            v["planned_travel_time"] = json!(r.travel_time_s);
+        }
+        if r.path.is_truncated() {
+            v["path_total_len"] = json!(r.path.total_len);
+        }
+    }
+    if r.flags & flags::TRACKED != 0 {
+        v["route_id"] = json!(r.request_id);
+    }
+    v
+}
+
+/// JSON of a replan update.
+pub fn update_json(u: &ReplanUpdate, received_ns: u64) -> Value {
+    json!({
+        "update": u.route_id,
+        "snapshot_sequence": u.snapshot_sequence,
+        "status": status::name(u.status),
+        "old_arrival": u.old_arrival_s,
+        "arrival": u.new_arrival_s,
+        "path_changed": u.flags & flags::PATH_CHANGED != 0,
+        "finished": u.flags & flags::FINISHED != 0,
+        "stale": u.flags & flags::STALE != 0,
+        "path": u.path.as_slice(),
+        "latency_us": received_ns.saturating_sub(u.snapshot_received_ns) as f64 / 1e3,
+    })
+}
+
+fn print_answer(a: &RouteResponse, args: &AskArgs, rtt: u64) {
+    if args.json {
+        println!("{}", answer_json(a, args.mode, args.from, args.to, rtt));
+        return;
+    }
+    let stale = if a.flags & flags::STALE != 0 {
+        " (stale snapshot)"
+    } else {
+        ""
+    };
+    if a.status == status::OK || a.status == status::PATH_TOO_LONG {
+        println!(
+            "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} nodes; snapshot {}{}; compute {:.1} us, round trip {:.1} us",
+            args.mode, args.from, args.to, a.departure_s, a.arrival_s, a.arrival_s - a.departure_s,
+            a.path.total_len, a.snapshot_sequence, stale, a.compute_ns as f64 / 1e3, rtt as f64 / 1e3
+        );
+        let p: Vec<String> = a.path.as_slice().iter().map(|u| u.to_string()).collect();
+        println!("path: {}", p.join(" "));
+    }
+}
+
+fn print_update(u: &ReplanUpdate, received_ns: u64, json: bool) {
+    if json {
+        println!("{}", update_json(u, received_ns));
+        return;
+    }
+    let what = if u.flags & flags::FINISHED != 0 {
+        "finished".to_string()
+    } else if u.flags & flags::PATH_CHANGED != 0 {
+        "new path".to_string()
+    } else {
+        "same path, new arrival".to_string()
+    };
+    println!(
+        "update route {} (snapshot {}): {what}; arrival {:.3} s -> {:.3} s ({:+.3} s); {} nodes from {}",
+        u.route_id,
+        u.snapshot_sequence,
+        u.old_arrival_s,
+        u.new_arrival_s,
+        u.new_arrival_s - u.old_arrival_s,
+        u.path.total_len,
+        u.path.as_slice().first().map_or("-".into(), |n| n.to_string()),
+    );
+}
+
+/// Exit code of an answer status.
+fn code_of(s: u32) -> i32 {
+    match s {
+        status::OK => EXIT_OK,
+        status::UNREACHABLE => EXIT_UNREACHABLE,
+        status::UNKNOWN_NODE | status::BAD_REQUEST => EXIT_BAD_INPUT,
+        _ => EXIT_ROUTER_ERROR,
+    }
+}
+
+pub fn run(args: &AskArgs) -> i32 {
+    if let Some(d) = args.depart {
+        if !d.is_finite() {
+            eprintln!("error: --depart {d} is not a finite number of seconds");
+            return EXIT_BAD_INPUT;
+        }
+    }
+    if let Some(f) = args.for_s {
+        if !(f.is_finite() && f >= 0.0) {
+            eprintln!("error: --for {f}: expected a non-negative number of seconds");
+            return EXIT_BAD_INPUT;
+        }
+    }
+    set_log_level_warn();
+    let prefix = resolve_prefix(args.prefix.as_deref());
+    let mut c = match RouterClient::connect(&prefix, &network_name(&args.network)) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_NO_ROUTER;
+        }
+    };
+    c.set_timeout(Duration::from_millis(args.timeout_ms));
+    let q = Query {
+        from: args.from,
+        to: args.to,
+        depart: args.depart,
+        mode: args.mode,
+    };
+    let answer = if args.track { c.track(&q) } else { c.ask(&q) };
+    let a = match answer {
+        Ok(a) => a,
+        Err(e @ ClientError::NoRouter { .. }) => {
+            eprintln!("error: {e}");
+            return EXIT_NO_ROUTER;
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_NO_ROUTER;
+        }
+    };
+    let r = &a.response;
+    print_answer(r, args, a.round_trip_ns);
+    if r.status != status::OK {
+        eprintln!(
+            "error: router answered {} for {} -> {}",
+            status::name(r.status),
+            args.from,
+            args.to
+        );
+        return code_of(r.status);
+    }
+    if !args.track {
+        return EXIT_OK;
+    }
+    track(&mut c, args)
+}
+
+/// Prints updates until the limit, the route's end, or a termination signal.
+fn track(c: &mut RouterClient, args: &AskArgs) -> i32 {
+    let until = args
+        .for_s
+        .map(|s| Instant::now() + Duration::from_secs_f64(s));
+    let mut seen = 0u64;
+    loop {
+        if args.updates.is_some_and(|n| seen >= n) {
+            return EXIT_OK;
+        }
+        let slice = Duration::from_millis(200);
+        let wait = match until {
+            Some(t) => {
+                let left = t.saturating_duration_since(Instant::now());
+                if left.is_zero() {
+                    return EXIT_OK;
+                }
+                left.min(slice)
+            }
+            None => slice,
+        };
+        match c.next_update(wait) {
+            Ok(Some(u)) => {
+                seen += 1;
+                print_update(&u.update, u.received_ns, args.json);
+                if u.update.flags & flags::FINISHED != 0 {
+                    return EXIT_OK;
+                }
+            }
+            Ok(None) => {}
+            Err(e) => {
+                eprintln!("error: {e}");
+                return EXIT_NO_ROUTER;
+            }
+        }
+        // iceoryx2 turns SIGINT/SIGTERM into a flag the node reports.
+        if c.node().wait(Duration::ZERO).is_err() {
+            return EXIT_OK;
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! `tdroute-router run`: load the network, then serve routes until SIGINT/SIGTERM.
+
+use std::time::Duration;
+
+use clap::Args;
+use tdroute_common::ipc::{resolve_prefix, set_log_level_warn, ServiceNames};
+use tdroute_common::{CategoryTable, NetworkSpec};
+
+use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_SERVICE};
+use crate::service::event_loop;
+use crate::service::log::Log;
+use crate::service::ServiceConfig;
+use crate::RoutingNetwork;
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX (its name is part of the service
+    /// names, see docs/WIRE.md).
+    #[arg(long, value_name = "SPEC")]
+    pub network: NetworkSpec,
+    /// Service-name prefix (default $TDROUTE_PREFIX or `tdroute`).
+    #[arg(long, value_name = "P")]
+    pub prefix: Option<String>,
+    /// Routes that may be kept active at once (fixed at start).
+    #[arg(long, value_name = "N", default_value_t = ServiceConfig::default().capacity)]
+    pub capacity: usize,
+    /// The snapshot is stale after this many expected periods without a new one.
+    #[arg(long, value_name = "K", default_value_t = 3.0)]
+    pub stale_after: f64,
+    /// Expected time between snapshots (wall-clock seconds).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub period: f64,
+    /// Replanning deadline, snapshot received -> last update published (ms).
+    #[arg(long, value_name = "D", default_value_t = 50.0)]
+    pub deadline_ms: f64,
+    /// Replanning workers (including the event-loop thread).
+    #[arg(long, value_name = "T", default_value_t = 2)]
+    pub threads: usize,
+    /// Log events as JSON lines on stderr.
+    #[arg(long)]
+    pub json_log: bool,
+    /// Log every accepted snapshot (default: only rejections, stale snapshots, misses).
+    #[arg(long)]
+    pub verbose: bool,
+}
+
+fn secs(opt: &str, s: f64) -> Result<Duration, String> {
+    Duration::try_from_secs_f64(s)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| format!("{opt} {s}: expected a positive number"))
+}
+
+pub fn run(args: &RunArgs) -> i32 {
+    let cfg = match (|| -> Result<ServiceConfig, String> {
+        let cfg = ServiceConfig {
+            capacity: args.capacity,
+            period: secs("--period", args.period)?,
+            stale_after: args.stale_after,
+            deadline: secs("--deadline-ms", args.deadline_ms / 1000.0)?,
+            threads: args.threads,
+        };
+        cfg.check()?;
+        Ok(cfg)
+    })() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let names = match ServiceNames::for_spec(&resolve_prefix(args.prefix.as_deref()), &args.network)
+    {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let net = match args.network.load(&CategoryTable::default()) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    set_log_level_warn();
+    let rn = RoutingNetwork::new(std::sync::Arc::new(net));
+    let log = Log {
+        json: args.json_log,
+        verbose: args.verbose,
+    };
+    match event_loop::run(&rn, &names, cfg, &log) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_SERVICE
+        }
+    }
+}

@@ -1,0 +1,135 @@
+//! `tdroute-router status`: a running router's counters and latency percentiles.
+
+use std::time::Duration;
+
+use clap::Args;
+use serde_json::{json, Value};
+use tdroute_common::ipc::{network_name, resolve_prefix, set_log_level_warn};
+use tdroute_common::snapshot::Reason;
+use tdroute_common::wire::status::stage;
+use tdroute_common::wire::RouterStatus;
+use tdroute_common::NetworkSpec;
+
+use super::{EXIT_NO_ROUTER, EXIT_OK};
+use crate::client::RouterClient;
+
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// Network spec the router runs on (only its name is used).
+    #[arg(long, value_name = "SPEC")]
+    pub network: NetworkSpec,
+    #[arg(long)]
+    pub json: bool,
+    #[arg(long, value_name = "P")]
+    pub prefix: Option<String>,
+    #[arg(long, value_name = "MS", default_value_t = 2000)]
+    pub timeout_ms: u64,
+}
+
+/// The status as JSON (field names documented in docs/CLI.md).
+pub fn status_json(s: &RouterStatus) -> Value {
+    let rejected: serde_json::Map<String, Value> = Reason::ALL
+        .iter()
+        .map(|r| (r.name().to_string(), json!(s.rejected(*r))))
+        .collect();
+    let latency: serde_json::Map<String, Value> = (0..stage::COUNT)
+        .map(|i| {
+            let l = &s.latency[i];
+            (
+                stage::NAMES[i].to_string(),
+                json!({"count": l.count, "p50_us": l.p50_ns as f64 / 1e3, "p90_us": l.p90_ns as f64 / 1e3,
+                       "p99_us": l.p99_ns as f64 / 1e3, "p999_us": l.p999_ns as f64 / 1e3, "max_us": l.max_ns as f64 / 1e3}),
+            )
+        })
+        .collect();
+    json!({
+        "has_snapshot": s.has_snapshot != 0,
+        "snapshot_sequence": s.snapshot_sequence,
+        "snapshot_age_ms": if s.snapshot_age_ns == u64::MAX { Value::Null } else { json!(s.snapshot_age_ns as f64 / 1e6) },
+        "stale": s.stale != 0,
+        "snapshots_accepted": s.snapshots_accepted,
+        "snapshots_rejected": rejected,
+        "active_routes": s.active_routes,
+        "active_capacity": s.active_capacity,
+        "requests_answered": s.requests_answered,
+        "requests_failed": s.requests_failed,
+        "updates_published": s.updates_published,
+        "deadline_ms": s.deadline_ns as f64 / 1e6,
+        "deadline_misses": s.deadline_misses,
+        "latency": latency,
+    })
+}
+
+fn print_human(s: &RouterStatus) {
+    let age = if s.snapshot_age_ns == u64::MAX {
+        "-".to_string()
+    } else {
+        format!("{:.1} ms", s.snapshot_age_ns as f64 / 1e6)
+    };
+    println!(
+        "snapshot: {} (sequence {}, age {age}{})",
+        if s.has_snapshot != 0 { "yes" } else { "none" },
+        s.snapshot_sequence,
+        if s.stale != 0 { ", STALE" } else { "" }
+    );
+    let rej: Vec<String> = Reason::ALL
+        .iter()
+        .map(|r| format!("{} {}", r.name(), s.rejected(*r)))
+        .collect();
+    println!(
+        "snapshots: accepted {}, rejected: {}",
+        s.snapshots_accepted,
+        rej.join(", ")
+    );
+    println!(
+        "routes: active {}/{}, requests {} ({} failed), updates {}, deadline {:.1} ms missed {}",
+        s.active_routes,
+        s.active_capacity,
+        s.requests_answered,
+        s.requests_failed,
+        s.updates_published,
+        s.deadline_ns as f64 / 1e6,
+        s.deadline_misses
+    );
+    println!(
+        "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "latency (us)", "count", "p50", "p90", "p99", "p99.9", "max"
+    );
+    for i in 0..stage::COUNT {
+        let l = &s.latency[i];
+        let us = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
+        println!(
+            "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",
+            stage::NAMES[i],
+            l.count,
+            us(l.p50_ns),
+            us(l.p90_ns),
+            us(l.p99_ns),
+            us(l.p999_ns),
+            us(l.max_ns)
+        );
+    }
+}
+
+pub fn run(args: &StatusArgs) -> i32 {
+    set_log_level_warn();
+    let prefix = resolve_prefix(args.prefix.as_deref());
+    let status = RouterClient::connect(&prefix, &network_name(&args.network)).and_then(|mut c| {
+        c.set_timeout(Duration::from_millis(args.timeout_ms));
+        c.status()
+    });
+    match status {
+        Ok(s) => {
+            if args.json {
+                println!("{}", status_json(&s));
+            } else {
+                print_human(&s);
+            }
+            EXIT_OK
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_NO_ROUTER
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! A connection to one router (prefix + network).
+
+use std::time::{Duration, Instant};
+
+use tdroute_common::clock::{elapsed_ns, now_ns};
+use tdroute_common::ipc::{
+    create_node, IpcError, IpcNode, ReplanQos, ReplanSubscriber, RouteClient, RpcQos, ServiceNames,
+    StatusClient,
+};
+use tdroute_common::wire::{ReplanUpdate, RouteResponse, RouterStatus, StatusRequest};
+
+use super::{ClientError, Query};
+
+/// How long a call waits for the router by default.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// A router's answer, copied out of shared memory, with the client-side round trip.
+#[derive(Debug, Clone, Copy)]
+pub struct Answer {
+    pub response: RouteResponse,
+    /// CLOCK_MONOTONIC ns: request sent -> answer received, measured here.
+    pub round_trip_ns: u64,
+}
+
+/// A replan update for one of this client's tracked routes.
+#[derive(Debug, Clone, Copy)]
+pub struct Update {
+    pub update: ReplanUpdate,
+    /// CLOCK_MONOTONIC ns when this process received it.
+    pub received_ns: u64,
+}
+
+/// A client of one router. Not `Send`: iceoryx2 ports stay on their thread.
+pub struct RouterClient {
+    // Ports before the node.
+    route: RouteClient,
+    status: StatusClient,
+    replan: Option<ReplanSubscriber>,
+    node: IpcNode,
+    names: ServiceNames,
+    client_id: u64,
+    next_id: u64,
+    timeout: Duration,
+}
+
+impl RouterClient {
+    /// Opens the route and status services of `network` under `prefix`. Succeeds even if no
+    /// router runs yet (calls then fail with [`ClientError::NoRouter`]).
+    pub fn connect(prefix: &str, network: &str) -> Result<Self, ClientError> {
+        Self::with_names(ServiceNames::new(prefix, network)?)
+    }
+
+    pub fn with_names(names: ServiceNames) -> Result<Self, ClientError> {
+        let pid = std::process::id() as u64;
+        let node = create_node(&format!("tdroute-client-{pid}"))?;
+        let rpc = RpcQos::default();
+        Ok(RouterClient {
+            route: RouteClient::open_route(&node, &names, &rpc)?,
+            status: StatusClient::open_status(&node, &names, &rpc)?,
+            replan: None,
+            node,
+            names,
+            // Unique per process and connection: pid in the high half, clock in the low half.
+            client_id: (pid << 32) ^ (now_ns() & 0xFFFF_FFFF),
+            next_id: 1,
+            timeout: DEFAULT_TIMEOUT,
+        })
+    }
+
+    /// This client's id (in every request; updates for its routes carry it).
+    pub fn client_id(&self) -> u64 {
+        self.client_id
+    }
+
+    pub fn set_timeout(&mut self, t: Duration) {
+        self.timeout = t;
+    }
+
+    /// The id the next request will get.
+    pub fn next_request_id(&self) -> u64 {
+        self.next_id
+    }
+
+    /// The node (e.g. to check for termination signals with `node.wait`).
+    pub fn node(&self) -> &IpcNode {
+        &self.node
+    }
+
+    fn no_router(&self, service: String) -> ClientError {
+        ClientError::NoRouter {
+            service,
+            timeout_ms: self.timeout.as_millis(),
+        }
+    }
+
+    /// Asks one route.
+    pub fn ask(&mut self, q: &Query) -> Result<Answer, ClientError> {
+        self.call(q, false)
+    }
+
+    /// Asks a route and asks the router to keep it active; updates then arrive through
+    /// [`Self::next_update`] (subscribed before the request is sent, so none is missed).
+    pub fn track(&mut self, q: &Query) -> Result<Answer, ClientError> {
+        self.subscribe()?;
+        self.call(q, true)
+    }
+
+    /// Subscribes to replan updates (done by `track`).
+    pub fn subscribe(&mut self) -> Result<(), ClientError> {
+        if self.replan.is_none() {
+            self.replan = Some(ReplanSubscriber::open(
+                &self.node,
+                &self.names,
+                &ReplanQos::default(),
+            )?);
+        }
+        Ok(())
+    }
+
+    fn call(&mut self, q: &Query, keep: bool) -> Result<Answer, ClientError> {
+        let id = self.next_id;
+        self.next_id += 1;
+        let mut req = q.to_request(id, self.client_id, keep);
+        req.client_send_ns = now_ns();
+        let reply = self.route.call(req, self.timeout)?;
+        let reply = reply.ok_or_else(|| self.no_router(self.route.service().to_string()))?;
+        Ok(Answer {
+            response: *reply,
+            round_trip_ns: elapsed_ns(req.client_send_ns, reply.received_ns),
+        })
+    }
+
+    /// Sends a request without waiting (load tests pipeline several); collect with
+    /// [`Self::wait`].
+    pub fn send(
+        &mut self,
+        q: &Query,
+    ) -> Result<
+        tdroute_common::ipc::Pending<tdroute_common::wire::RouteRequest, RouteResponse>,
+        ClientError,
+    > {
+        let id = self.next_id;
+        self.next_id += 1;
+        let mut req = q.to_request(id, self.client_id, false);
+        req.client_send_ns = now_ns();
+        Ok(self.route.send(req)?)
+    }
+
+    /// Waits for the answer of a request from [`Self::send`].
+    pub fn wait(
+        &self,
+        p: &tdroute_common::ipc::Pending<tdroute_common::wire::RouteRequest, RouteResponse>,
+    ) -> Result<Answer, ClientError> {
+        let reply = self
+            .route
+            .wait(p, self.timeout)?
+            .ok_or_else(|| self.no_router(self.route.service().to_string()))?;
+        Ok(Answer {
+            response: *reply,
+            round_trip_ns: elapsed_ns(p.request().client_send_ns, reply.received_ns),
+        })
+    }
+
+    /// The next update for this client's routes, waiting up to `timeout` (no polling).
+    pub fn next_update(&mut self, timeout: Duration) -> Result<Option<Update>, ClientError> {
+        self.subscribe()?;
+        let sub = self.replan.as_ref().expect("subscribed");
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match sub.wait(left)? {
+                Some(s) if s.client_id == self.client_id => {
+                    return Ok(Some(Update {
+                        update: *s,
+                        received_ns: s.received_ns,
+                    }))
+                }
+                Some(_) => continue, // another client's route
+                None => return Ok(None),
+            }
+        }
+    }
+
+    /// The router's status.
+    pub fn status(&mut self) -> Result<RouterStatus, ClientError> {
+        let id = self.next_id;
+        self.next_id += 1;
+        let req = StatusRequest {
+            request_id: id,
+            client_send_ns: now_ns(),
+        };
+        match self.status.call(req, self.timeout)? {
+            Some(r) => Ok(*r),
+            None => Err(self.no_router(self.status.service().to_string())),
+        }
+    }
+
+    /// Whether a router currently serves the route service.
+    pub fn has_router(&self) -> bool {
+        self.route.has_server()
+    }
+}
+
+impl From<ClientError> for IpcError {
+    fn from(e: ClientError) -> Self {
+        match e {
+            ClientError::Ipc(e) => e,
+            other => IpcError::Wait(other.to_string()),
+        }
+    }
+}

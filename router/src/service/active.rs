@@ -1,0 +1,192 @@
+//! Routes kept active for replanning: a fixed number of slots, each with room for a path of
+//! [`MAX_PATH_NODES`] nodes, all allocated at start.
+//!
+//! **How a tracked route moves on** (docs/CLI.md): a route is planned for a vehicle leaving
+//! `from` at its departure and driving the planned path. When a snapshot with start `t0`
+//! arrives, the vehicle is where that plan puts it at `t0`:
+//! - departure still ahead (`depart >= t0`): replan from `from` at the same departure;
+//! - on the way: it is on the arc it entered last before `t0` and is committed to it, so replan
+//!   from that arc's head, leaving at the planned time of reaching it (if that head is the
+//!   target, there is nothing left to choose and the route is unchanged);
+//! - arrived (`arrival <= t0`): the route is finished, its slot is freed and a last update
+//!   with flag `FINISHED` is sent.
+//!
+//! An update is published when the remaining path or the arrival changed (by more than
+//! [`ARRIVAL_EPS_S`]).
+
+use std::sync::Mutex;
+
+use tdroute_common::wire::MAX_PATH_NODES;
+use tdroute_common::NodeId;
+
+use crate::{Mode, PreparedSnapshot, Route, RouteError, Router};
+
+/// Arrival changes smaller than this (s) do not count as a change.
+pub const ARRIVAL_EPS_S: f64 = 1e-6;
+
+/// What the last replanning did to a slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    Unchanged,
+    Changed {
+        path_changed: bool,
+    },
+    Finished,
+    /// The search failed (cannot happen with a validated snapshot on a fixed network; kept
+    /// so a bug ends the route with a status instead of a crash).
+    Failed,
+}
+
+/// One tracked route.
+#[derive(Debug)]
+pub struct Slot {
+    pub used: bool,
+    pub route_id: u64,
+    pub client_id: u64,
+    pub to: NodeId,
+    pub mode: Mode,
+    /// The remaining plan: `path[i]` is reached at `times[i]`; the last time is the arrival.
+    pub path: Vec<NodeId>,
+    pub times: Vec<f64>,
+    /// Arrival before the last replanning (what the client was told).
+    pub old_arrival: f64,
+    pub outcome: Outcome,
+}
+
+impl Slot {
+    fn new() -> Self {
+        Slot {
+            used: false,
+            route_id: 0,
+            client_id: 0,
+            to: 0,
+            mode: Mode::Fifo,
+            path: Vec::with_capacity(MAX_PATH_NODES),
+            times: Vec::with_capacity(MAX_PATH_NODES),
+            old_arrival: f64::NAN,
+            outcome: Outcome::Unchanged,
+        }
+    }
+
+    pub fn arrival(&self) -> f64 {
+        self.times.last().copied().unwrap_or(f64::NAN)
+    }
+
+    /// Stores `r` as the plan (the caller checked `r.path.len() <= MAX_PATH_NODES`).
+    fn set_plan(&mut self, r: &Route) {
+        debug_assert!(r.path.len() <= MAX_PATH_NODES);
+        self.path.clear();
+        self.path.extend_from_slice(&r.path);
+        self.times.clear();
+        self.times.extend_from_slice(&r.entry_times);
+        self.times.push(r.arrival);
+        debug_assert_eq!(self.times.len(), self.path.len());
+    }
+
+    /// Replans for a snapshot starting at `t0` (see the module doc); sets `outcome`.
+    pub fn replan(
+        &mut self,
+        prep: &PreparedSnapshot,
+        t0: f64,
+        router: &mut Router,
+        scratch: &mut Route,
+    ) {
+        self.outcome = Outcome::Unchanged;
+        if !self.used {
+            return;
+        }
+        let arrival = self.arrival();
+        if arrival <= t0 {
+            self.old_arrival = arrival;
+            self.outcome = Outcome::Finished;
+            return;
+        }
+        // First node of the remaining plan the vehicle still has a choice at.
+        let i = if self.times[0] >= t0 {
+            0
+        } else {
+            // times is increasing; the vehicle is on the arc leaving the last node reached
+            // before t0, and continues from the next one.
+            self.times.partition_point(|&t| t < t0)
+        };
+        if i + 1 >= self.path.len() {
+            return; // on the last arc: nothing to choose
+        }
+        let (src, dep) = (self.path[i], self.times[i]);
+        match router.route(prep, src, self.to, dep, self.mode, scratch) {
+            Ok(()) if scratch.path.len() <= MAX_PATH_NODES => {
+                let path_changed = scratch.path[..] != self.path[i..];
+                if path_changed || (scratch.arrival - arrival).abs() > ARRIVAL_EPS_S {
+                    self.old_arrival = arrival;
+                    self.set_plan(scratch);
+                    self.outcome = Outcome::Changed { path_changed };
+                }
+            }
+            // Longer than a slot holds: keep the old plan (documented).
+            Ok(()) => {}
+            Err(RouteError::Unreachable) | Err(RouteError::UnknownNode(_)) => {
+                self.old_arrival = arrival;
+                self.outcome = Outcome::Failed;
+            }
+        }
+    }
+}
+
+/// The slots, a free list and a count.
+pub struct ActiveRoutes {
+    pub slots: Vec<Mutex<Slot>>,
+    free: Vec<u32>,
+}
+
+impl ActiveRoutes {
+    pub fn new(capacity: usize) -> Self {
+        ActiveRoutes {
+            slots: (0..capacity).map(|_| Mutex::new(Slot::new())).collect(),
+            free: (0..capacity as u32).rev().collect(),
+        }
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.slots.len()
+    }
+
+    pub fn len(&self) -> usize {
+        self.slots.len() - self.free.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn is_full(&self) -> bool {
+        self.free.is_empty()
+    }
+
+    /// Keeps `r` active; `false` if every slot is taken.
+    pub fn insert(&mut self, route_id: u64, client_id: u64, r: &Route) -> bool {
+        let Some(i) = self.free.pop() else {
+            return false;
+        };
+        let s = self.slots[i as usize]
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner());
+        s.used = true;
+        s.route_id = route_id;
+        s.client_id = client_id;
+        s.to = r.to;
+        s.mode = r.mode;
+        s.old_arrival = r.arrival;
+        s.outcome = Outcome::Unchanged;
+        s.set_plan(r);
+        true
+    }
+
+    /// Frees slot `i`.
+    pub fn remove(&mut self, i: usize) {
+        let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
+        if s.used {
+            s.used = false;
+            self.free.push(i as u32);
+        }
+    }
+}

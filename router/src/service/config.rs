@@ -1,0 +1,60 @@
+//! Settings of a running router, fixed at start.
+
+use std::time::Duration;
+
+/// What `tdroute-router run` was started with (docs/CLI.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServiceConfig {
+    /// Routes that may be kept active at once; every slot is allocated at start.
+    pub capacity: usize,
+    /// Expected wall-clock time between two snapshots.
+    pub period: Duration,
+    /// The snapshot in use is stale once no new one was accepted for `stale_after * period`.
+    pub stale_after: f64,
+    /// Replanning deadline: snapshot received -> last replan update published.
+    pub deadline: Duration,
+    /// Replanning workers (the event-loop thread is worker 0; `threads - 1` are spawned once).
+    pub threads: usize,
+}
+
+impl Default for ServiceConfig {
+    fn default() -> Self {
+        ServiceConfig {
+            capacity: 2048,
+            period: Duration::from_secs(1),
+            stale_after: 3.0,
+            deadline: Duration::from_millis(50),
+            threads: 2,
+        }
+    }
+}
+
+impl ServiceConfig {
+    /// `stale_after * period` in ns.
+    pub fn stale_ns(&self) -> u64 {
+        (self.period.as_secs_f64() * self.stale_after * 1e9) as u64
+    }
+
+    /// Checks the numbers a user typed; the message names the option.
+    pub fn check(&self) -> Result<(), String> {
+        if self.capacity == 0 || self.capacity > u32::MAX as usize {
+            return Err(format!(
+                "--capacity {}: expected 1..=4294967295",
+                self.capacity
+            ));
+        }
+        if self.period.is_zero() {
+            return Err("--period: expected a positive number of seconds".into());
+        }
+        if !(self.stale_after.is_finite() && self.stale_after > 0.0) {
+            return Err(format!(
+                "--stale-after {}: expected a positive number",
+                self.stale_after
+            ));
+        }
+        if self.threads == 0 || self.threads > 64 {
+            return Err(format!("--threads {}: expected 1..=64", self.threads));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,122 @@
+//! The running router: iceoryx2 ports around a [`RouterCore`], one WaitSet, one thread (plus
+//! the replanning workers).
+//!
+//! Allocation in the loop: none of tdroute's own (see `core.rs`); iceoryx2 0.10 makes one small
+//! `Arc` per loan (each response, each replan update) and per request taken, and the WaitSet one
+//! `Vec` per wake-up with events (measured by `common/tests/ipc_alloc.rs`). Those are the only
+//! exceptions.
+
+use std::time::Duration;
+
+use tdroute_common::clock::now_ns;
+use tdroute_common::ipc::{
+    cleanup_dead_nodes, create_node, IpcError, IpcNode, ReplanPublisher, ReplanQos, RouteServer,
+    RpcQos, ServiceNames, SnapshotQos, SnapshotSample, SnapshotSubscriber, StatusServer, Waiter,
+    Wake,
+};
+
+use super::config::ServiceConfig;
+use super::core::{RouterCore, SnapshotOutcome};
+use super::log::Log;
+use crate::RoutingNetwork;
+
+/// The ports of a router.
+pub struct RouterPorts {
+    // Ports before the node (drop order).
+    pub snapshots: SnapshotSubscriber,
+    pub route: RouteServer,
+    pub status: StatusServer,
+    pub replan: ReplanPublisher,
+    pub node: IpcNode,
+}
+
+impl RouterPorts {
+    /// Creates the node and every port; refuses if another router serves `names`.
+    pub fn open(names: &ServiceNames) -> Result<Self, IpcError> {
+        let node = create_node(&format!("tdroute-router-{}", std::process::id()))?;
+        let rpc = RpcQos::default();
+        Ok(RouterPorts {
+            route: RouteServer::create_route(&node, names, &rpc)?,
+            status: StatusServer::create_status(&node, names, &rpc)?,
+            replan: ReplanPublisher::create(&node, names, &ReplanQos::default())?,
+            snapshots: SnapshotSubscriber::open(&node, names, &SnapshotQos::default())?,
+            node,
+        })
+    }
+}
+
+/// Runs until SIGINT/SIGTERM. Returns the error that stopped it, if any.
+pub fn run(
+    rn: &RoutingNetwork,
+    names: &ServiceNames,
+    cfg: ServiceConfig,
+    log: &Log,
+) -> Result<(), IpcError> {
+    let ports = RouterPorts::open(names)?;
+    let mut core: RouterCore<'_, SnapshotSample> = RouterCore::new(rn, cfg);
+    log.event("started", &[("services", names.route().as_str())]);
+    // The status server's listener sits on the same request event as the route server's:
+    // one attachment wakes for both.
+    let waiter = Waiter::new(&[ports.snapshots.listener(), ports.route.listener()])?;
+    let mut status_buf = tdroute_common::wire::RouterStatus::default();
+    loop {
+        let now = now_ns();
+        let timeout = core
+            .ns_until_stale(now)
+            .map_or(cfg.period, |ns| Duration::from_nanos(ns).min(cfg.period));
+        if waiter.wait(Some(timeout))? == Wake::Shutdown {
+            log.event("shutdown", &[]);
+            return Ok(());
+        }
+        if let Some(sample) = ports.snapshots.latest()? {
+            let seq = sample.header().sequence;
+            let replan = &ports.replan;
+            let outcome = core.handle_snapshot(sample, |src| {
+                let Ok(mut loan) = replan.loan() else {
+                    return false;
+                };
+                src.fill(loan.update_mut());
+                replan.publish(loan).is_ok()
+            });
+            match outcome {
+                SnapshotOutcome::Accepted {
+                    updates,
+                    deadline_missed,
+                } => {
+                    if updates > 0 {
+                        ports.replan.notify()?;
+                    }
+                    log.snapshot_accepted(seq, updates, deadline_missed);
+                }
+                SnapshotOutcome::Rejected(r) => log.event(
+                    "snapshot_rejected",
+                    &[("sequence", &seq.to_string()), ("reason", r.name())],
+                ),
+            }
+        }
+        ports.route.drain_events()?;
+        ports.status.drain_events()?;
+        while let Some(req) = ports.route.receive()? {
+            let received = req.received_ns();
+            let sent = ports
+                .route
+                .respond(req, |r, out| core.handle_request(r, received, out))?;
+            core.record_answered(received, sent);
+        }
+        while let Some(req) = ports.status.receive()? {
+            core.status(req.payload().request_id, now_ns(), &mut status_buf);
+            ports.status.respond(req, |_, out| *out = status_buf)?;
+        }
+        if core.tick(now_ns()) {
+            // The predictor may have died: free what it left so a new one starts cleanly.
+            let cleaned = cleanup_dead_nodes(&ports.node);
+            log.event(
+                "snapshot_stale",
+                &[
+                    ("sequence", &core.snapshot_sequence().to_string()),
+                    ("dead_nodes_cleaned", &cleaned.to_string()),
+                ],
+            );
+        }
+    }
+}

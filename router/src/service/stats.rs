@@ -1,0 +1,110 @@
+//! Counters and per-stage HDR latency histograms, all allocated at start.
+
+use hdrhistogram::Histogram;
+use tdroute_common::snapshot::Reason;
+use tdroute_common::wire::status::stage;
+use tdroute_common::wire::{LatencySummary, RouterStatus, N_REASONS};
+
+/// Largest latency a histogram records (longer ones saturate to it): one hour.
+const MAX_NS: u64 = 3_600_000_000_000;
+
+/// What the router counts; copied into [`RouterStatus`] on request.
+pub struct Stats {
+    hist: Vec<Histogram<u64>>,
+    pub accepted: u64,
+    pub rejected: [u64; N_REASONS],
+    pub requests_answered: u64,
+    pub requests_failed: u64,
+    pub updates_published: u64,
+    pub publish_failures: u64,
+    pub deadline_misses: u64,
+    /// Times the snapshot in use turned stale.
+    pub stale_events: u64,
+}
+
+impl Default for Stats {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Stats {
+    pub fn new() -> Self {
+        Stats {
+            // 3 significant digits, 1 ns .. 1 h: fixed size, recording never allocates.
+            hist: (0..stage::COUNT)
+                .map(|_| Histogram::new_with_bounds(1, MAX_NS, 3).expect("valid bounds"))
+                .collect(),
+            accepted: 0,
+            rejected: [0; N_REASONS],
+            requests_answered: 0,
+            requests_failed: 0,
+            updates_published: 0,
+            publish_failures: 0,
+            deadline_misses: 0,
+            stale_events: 0,
+        }
+    }
+
+    /// Records `ns` for stage `s` (index of [`stage`]).
+    pub fn record(&mut self, s: usize, ns: u64) {
+        self.hist[s].saturating_record(ns.max(1));
+    }
+
+    pub fn reject(&mut self, reason: Reason) {
+        self.rejected[reason as usize] += 1;
+    }
+
+    pub fn summary(&self, s: usize) -> LatencySummary {
+        let h = &self.hist[s];
+        if h.is_empty() {
+            return LatencySummary::default();
+        }
+        LatencySummary {
+            count: h.len(),
+            p50_ns: h.value_at_quantile(0.5),
+            p90_ns: h.value_at_quantile(0.9),
+            p99_ns: h.value_at_quantile(0.99),
+            p999_ns: h.value_at_quantile(0.999),
+            max_ns: h.max(),
+        }
+    }
+
+    /// Fills the counter and latency fields of `out` (the caller fills the snapshot fields).
+    pub fn fill(&self, out: &mut RouterStatus) {
+        out.snapshots_accepted = self.accepted;
+        out.snapshots_rejected = self.rejected;
+        out.requests_answered = self.requests_answered;
+        out.requests_failed = self.requests_failed;
+        out.updates_published = self.updates_published;
+        out.deadline_misses = self.deadline_misses;
+        for s in 0..stage::COUNT {
+            out.latency[s] = self.summary(s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_follow_the_samples() {
+        let mut st = Stats::new();
+        assert_eq!(st.summary(stage::REPLAN).count, 0);
+        for v in 1..=1000u64 {
+            st.record(stage::REPLAN, v * 1000);
+        }
+        st.record(stage::REPLAN, u64::MAX); // saturates, no panic
+        let s = st.summary(stage::REPLAN);
+        assert_eq!(s.count, 1001);
+        assert!((495_000..=505_000).contains(&s.p50_ns), "{s:?}");
+        assert!((985_000..=995_000).contains(&s.p99_ns), "{s:?}");
+        assert!(s.max_ns >= MAX_NS - MAX_NS / 500, "{s:?}");
+        let mut out = RouterStatus::default();
+        st.reject(Reason::Checksum);
+        st.fill(&mut out);
+        assert_eq!(out.rejected(Reason::Checksum), 1);
+        assert_eq!(out.latency[stage::REPLAN], s);
+    }
+}
