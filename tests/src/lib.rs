@@ -1,1 +1,110 @@
-//! Integration tests live in tests/tests/; this crate has no library code.
+//! Helpers shared by the process tests (tests/tests/) and the test publisher binary.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use tdroute_common::ipc::{IpcError, SnapshotPublisher};
+use tdroute_common::snapshot::seal_payload;
+use tdroute_common::{RoadNetwork, SnapshotHeader};
+
+/// Which snapshot the test publisher sends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Good,
+    /// Checksum does not match the payload.
+    Checksum,
+    /// Fingerprint of another network.
+    Network,
+    /// One value fewer than the header announces.
+    Size,
+    /// A NaN value.
+    Nan,
+    /// A negative value.
+    Negative,
+}
+
+impl FromStr for Kind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "good" => Kind::Good,
+            "checksum" => Kind::Checksum,
+            "network" => Kind::Network,
+            "size" => Kind::Size,
+            "nan" => Kind::Nan,
+            "negative" => Kind::Negative,
+            _ => return Err(format!("unknown kind {s}")),
+        })
+    }
+}
+
+/// Free-flow times scaled by a factor that changes with the sequence number and the arc, in
+/// [1, 3): every new snapshot changes arrivals, and often paths.
+pub fn fill_varying(net: &RoadNetwork, n_slots: usize, seq: u64, tt: &mut [f32]) {
+    for arc in 0..net.n_arcs() {
+        let ff = net.free_flow_time_s(arc);
+        for k in 0..n_slots {
+            let h = (arc as u64).wrapping_mul(2654435761) ^ seq.wrapping_mul(40503) ^ k as u64;
+            let f = 1.0 + (h % 2000) as f32 / 1000.0;
+            tt[arc * n_slots + k] = ff * f;
+        }
+    }
+}
+
+/// Loans, writes in place (`fill`), spoils it as `kind` says, seals and publishes.
+pub fn publish_one(
+    p: &SnapshotPublisher,
+    net: &RoadNetwork,
+    n_slots: usize,
+    seq: u64,
+    t0: f64,
+    kind: Kind,
+    fill: fn(&RoadNetwork, usize, u64, &mut [f32]),
+) -> Result<(), IpcError> {
+    let mut h = SnapshotHeader::new(net.fingerprint(), net.n_arcs() as u32, n_slots as u32, t0, 300.0);
+    h.sequence = seq;
+    let len = h.payload_len();
+    let mut loan = if kind == Kind::Size {
+        p.loan_len(h, len - 1)?
+    } else {
+        p.loan(h)?
+    };
+    {
+        let (h, tt) = loan.parts();
+        let mut full = vec![0.0f32; len];
+        fill(net, n_slots, seq, &mut full);
+        let n = tt.len();
+        tt.copy_from_slice(&full[..n]);
+        match kind {
+            Kind::Nan => tt[n / 2] = f32::NAN,
+            Kind::Negative => tt[n / 2] = -1.0,
+            Kind::Network => h.fingerprint ^= 0x5a5a,
+            _ => {}
+        }
+        let n_values = tt.len();
+        let saved = h.n_slots;
+        // seal_payload debug-asserts the length; the size case is sealed over what is there.
+        if kind == Kind::Size {
+            h.checksum = tdroute_common::snapshot::checksum(tt);
+        } else {
+            seal_payload(h, tt);
+        }
+        debug_assert_eq!(saved, h.n_slots);
+        let _ = n_values;
+        h.producer_timestamp_ns = tdroute_common::clock::now_ns();
+        if kind == Kind::Checksum {
+            h.checksum ^= 1;
+        }
+    }
+    p.publish(loan)?;
+    Ok(())
+}
+
+/// Where cargo put this test's binaries: the test executable is `target/<profile>/deps/x-hash`.
+pub fn bin(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("current exe");
+    let dir = exe.parent().and_then(|d| d.parent()).expect("target/<profile>");
+    let p = dir.join(name);
+    assert!(p.exists(), "{} not built (run through `cargo test -p tdroute-tests`)", p.display());
+    p
+}

@@ -1,0 +1,10 @@
+//! `tdroute-predictor` under another name, built by `cargo test` for the process tests.
+use clap::Parser;
+
+fn main() {
+    let cli = tdroute_predictor::cli::Cli::parse();
+    if let Err(e) = tdroute_predictor::cli::run(cli) {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
+}

@@ -1,0 +1,4 @@
+//! `tdroute-router` under another name, built by `cargo test` for the process tests.
+fn main() {
+    std::process::exit(tdroute_router::cli::main());
+}
