@@ -5,7 +5,9 @@ use std::process::exit;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use tdroute_common::ipc::{create_node, network_name, set_log_level_warn, ServiceNames, SnapshotPublisher, SnapshotQos};
+use tdroute_common::ipc::{
+    create_node, network_name, set_log_level_warn, ServiceNames, SnapshotPublisher, SnapshotQos,
+};
 use tdroute_common::{CategoryTable, NetworkSpec};
 use tdroute_tests::{fill_varying, Kind};
 
@@ -38,10 +40,13 @@ struct Args {
 fn main() {
     let a = Args::parse();
     set_log_level_warn();
-    let net = a.network.load(&CategoryTable::default()).unwrap_or_else(|e| {
-        eprintln!("error: {e}");
-        exit(2)
-    });
+    let net = a
+        .network
+        .load(&CategoryTable::default())
+        .unwrap_or_else(|e| {
+            eprintln!("error: {e}");
+            exit(2)
+        });
     let names = ServiceNames::for_spec(&a.prefix, &a.network).unwrap();
     let node = create_node(&format!("td-test-publisher-{}", std::process::id())).unwrap();
     let n_slots = 12;
@@ -60,7 +65,15 @@ fn main() {
         if sent < a.count && Instant::now() >= next {
             let seq = a.first_sequence + sent;
             let t0 = (seq as f64) * a.sim_step_s;
-            let loan = tdroute_tests::publish_one(&publisher, &net, n_slots, seq, t0, a.kind, fill_varying);
+            let loan = tdroute_tests::publish_one(
+                &publisher,
+                &net,
+                n_slots,
+                seq,
+                t0,
+                a.kind,
+                fill_varying,
+            );
             if let Err(e) = loan {
                 eprintln!("error: {e}");
                 exit(3);
