@@ -119,7 +119,7 @@ fn bad_snapshots_are_rejected_by_reason_and_the_good_one_stays() {
     let mut c = client(&p);
     // The router must be subscribed before a short-lived publisher sends.
     eventually(Duration::from_secs(10), || c.status().ok()).expect("router up");
-    let mut one = |kind: &str, seq: &str| {
+    let one = |kind: &str, seq: &str| {
         let mut pb = publisher(
             &p,
             &[

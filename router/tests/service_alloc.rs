@@ -1,0 +1,118 @@
+//! The router's steady-state work allocates nothing (issue 4): accepting a snapshot (validate,
+//! prepare, replan every active route on all workers, build the updates) and answering route
+//! and status requests, counted with a global counting allocator over every thread.
+//!
+//! Warm-up first: the search buffers of each worker grow to the network once. The iceoryx2
+//! loans around these calls (one small Arc each) are measured by `common/tests/ipc_alloc.rs`.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+use tdroute_common::wire::request::flags;
+use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
+use tdroute_common::{CategoryTable, NetworkSpec, Snapshot};
+use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
+use tdroute_router::RoutingNetwork;
+
+struct Counting;
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+static ON: AtomicBool = AtomicBool::new(false);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if ON.load(Ordering::Relaxed) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        System.dealloc(p, l)
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if ON.load(Ordering::Relaxed) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        System.realloc(p, l, n)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn snapshot(net: &tdroute_common::RoadNetwork, seq: u64) -> OwnedSnapshot {
+    let mut s = Snapshot::free_flow(net, 12, 300.0);
+    for (i, v) in s.tt.iter_mut().enumerate() {
+        *v *= 1.0 + (((i as u64 * 2654435761) ^ (seq * 40503)) % 1000) as f32 / 500.0;
+    }
+    s.header.sequence = seq;
+    s.header.t0_s = 0.0; // routes depart at t0 + ...: none finishes, all stay active
+    s.seal();
+    OwnedSnapshot::new(s, tdroute_common::clock::now_ns())
+}
+
+#[test]
+fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
+    let spec: NetworkSpec = "builtin:city".parse().unwrap();
+    let net = spec.load(&CategoryTable::default()).unwrap();
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let cfg = ServiceConfig {
+        capacity: 64,
+        threads: 2,
+        ..ServiceConfig::default()
+    };
+    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
+    let snaps: Vec<OwnedSnapshot> = (1..=30).map(|s| snapshot(&net, s)).collect();
+    let mut snaps = snaps.into_iter();
+    let mut resp = Box::new(unsafe { std::mem::zeroed::<RouteResponse>() });
+    let mut status = RouterStatus::default();
+    let mut update = Box::new(unsafe { std::mem::zeroed::<ReplanUpdate>() });
+    let n = net.n_nodes() as u32;
+    let mut updates = 0u64;
+    let mut run = |core: &mut RouterCore<'_, OwnedSnapshot>, round: u64| {
+        let s = snaps.next().unwrap();
+        let out = core.handle_snapshot(s, |src| {
+            src.fill(&mut update);
+            updates += 1;
+            true
+        });
+        assert!(matches!(out, SnapshotOutcome::Accepted { .. }), "{out:?}");
+        for i in 0..20u64 {
+            let mut req = RouteRequest::new(
+                round * 100 + i,
+                7,
+                ((i * 37) % n as u64) as u32,
+                ((i * 101 + 5) % n as u64) as u32,
+            );
+            req.departure_s = 600.0 + i as f64;
+            req.flags = if round == 0 && i < 32 {
+                flags::KEEP_ACTIVE
+            } else {
+                0
+            };
+            core.handle_request(&req, tdroute_common::clock::now_ns(), &mut resp);
+            assert_eq!(resp.status, 0, "{req:?}");
+        }
+        core.status(round, tdroute_common::clock::now_ns(), &mut status);
+    };
+    for round in 0..10 {
+        run(&mut core, round);
+    }
+    assert_eq!(core.active_routes(), 20, "tracked routes stay active");
+    ON.store(true, Ordering::SeqCst);
+    for round in 10..30 {
+        run(&mut core, round);
+    }
+    ON.store(false, Ordering::SeqCst);
+    let allocs = ALLOCS.load(Ordering::SeqCst);
+    // The counter does see allocations, on any thread.
+    ON.store(true, Ordering::SeqCst);
+    std::thread::spawn(|| drop(std::hint::black_box(vec![1u8; 64])))
+        .join()
+        .unwrap();
+    ON.store(false, Ordering::SeqCst);
+    assert!(ALLOCS.load(Ordering::SeqCst) > allocs, "counter works");
+    assert!(updates > 0, "replanning produced updates");
+    assert_eq!(allocs, 0, "allocations in 20 steady-state rounds");
+    assert_eq!(core.active_routes(), 20);
+}
