@@ -29,7 +29,7 @@ pub mod wait;
 
 pub use crate::clock::now_ns;
 pub use error::IpcError;
-pub use names::{network_name, resolve_prefix, ServiceNames, DEFAULT_PREFIX, PREFIX_ENV};
+pub use names::{resolve_prefix, ServiceNames, DEFAULT_PREFIX, PREFIX_ENV};
 pub use node::{cleanup_dead_nodes, create_node, existing_services, set_log_level_warn, IpcNode};
 pub use replan::{ReplanLoan, ReplanPublisher, ReplanQos, ReplanSample, ReplanSubscriber};
 pub use rpc::{

@@ -76,11 +76,11 @@ impl ServiceNames {
         Ok(names)
     }
 
-    /// The names for a network given by its command-line spec: the network part is the spec's
-    /// [`network_name`], so every process started with the same spec (even a different path
-    /// to the same files) meets on the same services.
+    /// The names for a network given by its command-line spec: the network part is
+    /// [`crate::NetworkSpec::name`], so every process started with the same spec (even a
+    /// different path to the same files) meets on the same services.
     pub fn for_spec(prefix: &str, spec: &crate::NetworkSpec) -> Result<Self, IpcError> {
-        Self::new(prefix, &network_name(spec))
+        Self::new(prefix, &spec.name())
     }
 
     pub fn prefix(&self) -> &str {
@@ -139,19 +139,6 @@ impl ServiceNames {
     }
 }
 
-/// The network part of service names for a spec: `builtin:NAME` -> `NAME`, `sstd:PREFIX` and
-/// `dimacs:PREFIX` -> the last path component of `PREFIX` (`sstd:/data/cal` -> `cal`).
-pub fn network_name(spec: &crate::NetworkSpec) -> String {
-    use crate::NetworkSpec::*;
-    match spec {
-        Builtin(name) => name.clone(),
-        Sstd(p) | Dimacs(p) => p
-            .file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_else(|| p.to_string_lossy().into_owned()),
-    }
-}
-
 /// Converts to an iceoryx2 service name.
 pub(crate) fn service_name(name: &str) -> Result<iceoryx2::prelude::ServiceName, IpcError> {
     iceoryx2::prelude::ServiceName::new(name)
@@ -179,12 +166,7 @@ mod tests {
     #[test]
     fn spec_names_ignore_the_directory() {
         let spec = |s: &str| s.parse::<crate::NetworkSpec>().unwrap();
-        assert_eq!(network_name(&spec("builtin:small")), "small");
-        assert_eq!(network_name(&spec("sstd:/work/data/cal")), "cal");
-        assert_eq!(
-            network_name(&spec("dimacs:../x/USA-road-d.NY")),
-            "USA-road-d.NY"
-        );
+        assert_eq!(spec("dimacs:../x/USA-road-d.NY").name(), "USA-road-d.NY");
         let a = ServiceNames::for_spec("p", &spec("sstd:/a/cal")).unwrap();
         assert_eq!(a, ServiceNames::for_spec("p", &spec("sstd:cal")).unwrap());
     }

@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use serde_json::{json, Value};
-use tdroute_common::ipc::{network_name, resolve_prefix, set_log_level_warn};
+use tdroute_common::ipc::{resolve_prefix, set_log_level_warn};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteResponse};
 use tdroute_common::{NetworkSpec, NodeId};
@@ -97,7 +97,7 @@ pub fn update_json(u: &ReplanUpdate, received_ns: u64) -> Value {
 
 fn print_answer(a: &RouteResponse, args: &AskArgs, rtt: u64) {
     if args.json {
-        println!("{}", answer_json(a, args.mode, args.from, args.to, rtt));
+        say!("{}", answer_json(a, args.mode, args.from, args.to, rtt));
         return;
     }
     let stale = if a.flags & flags::STALE != 0 {
@@ -106,19 +106,19 @@ fn print_answer(a: &RouteResponse, args: &AskArgs, rtt: u64) {
         ""
     };
     if a.status == status::OK || a.status == status::PATH_TOO_LONG {
-        println!(
+        say!(
             "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} nodes; snapshot {}{}; compute {:.1} us, round trip {:.1} us",
             args.mode, args.from, args.to, a.departure_s, a.arrival_s, a.arrival_s - a.departure_s,
             a.path.total_len, a.snapshot_sequence, stale, a.compute_ns as f64 / 1e3, rtt as f64 / 1e3
         );
         let p: Vec<String> = a.path.as_slice().iter().map(|u| u.to_string()).collect();
-        println!("path: {}", p.join(" "));
+        say!("path: {}", p.join(" "));
     }
 }
 
 fn print_update(u: &ReplanUpdate, received_ns: u64, json: bool) {
     if json {
-        println!("{}", update_json(u, received_ns));
+        say!("{}", update_json(u, received_ns));
         return;
     }
     let what = if u.flags & flags::FINISHED != 0 {
@@ -128,7 +128,7 @@ fn print_update(u: &ReplanUpdate, received_ns: u64, json: bool) {
     } else {
         "same path, new arrival".to_string()
     };
-    println!(
+    say!(
         "update route {} (snapshot {}): {what}; arrival {:.3} s -> {:.3} s ({:+.3} s); {} nodes from {}",
         u.route_id,
         u.snapshot_sequence,
@@ -165,7 +165,7 @@ pub fn run(args: &AskArgs) -> i32 {
     }
     set_log_level_warn();
     let prefix = resolve_prefix(args.prefix.as_deref());
-    let mut c = match RouterClient::connect(&prefix, &network_name(&args.network)) {
+    let mut c = match RouterClient::connect(&prefix, &args.network.name()) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e}");

@@ -6,9 +6,18 @@
 //! commands that talk to a running router add 3 (no router answering / transport failure) and
 //! 4 (the router answered with another error: no snapshot yet, capacity full, ...).
 
+/// `println!` that ignores a closed stdout (e.g. piped into `head`) instead of panicking.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($t)*);
+    }};
+}
+
 pub mod ask;
 pub mod route;
 pub mod run;
+pub mod services;
 pub mod status;
 
 use clap::{Parser, Subcommand};
@@ -45,6 +54,8 @@ pub enum Command {
     Ask(ask::AskArgs),
     /// Print a running router's status.
     Status(status::StatusArgs),
+    /// List the iceoryx2 services of a prefix and network that exist now (exit 1 if any).
+    Services(services::ServicesArgs),
 }
 
 /// Parses the arguments and runs the subcommand; returns the process exit code.
@@ -65,5 +76,6 @@ pub fn main() -> i32 {
         Command::Run(args) => run::run(&args),
         Command::Ask(args) => ask::run(&args),
         Command::Status(args) => status::run(&args),
+        Command::Services(args) => services::run(&args),
     }
 }

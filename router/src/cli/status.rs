@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use clap::Args;
 use serde_json::{json, Value};
-use tdroute_common::ipc::{network_name, resolve_prefix, set_log_level_warn};
+use tdroute_common::ipc::{resolve_prefix, set_log_level_warn};
 use tdroute_common::snapshot::Reason;
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::RouterStatus;
@@ -66,7 +66,7 @@ fn print_human(s: &RouterStatus) {
     } else {
         format!("{:.1} ms", s.snapshot_age_ns as f64 / 1e6)
     };
-    println!(
+    say!(
         "snapshot: {} (sequence {}, age {age}{})",
         if s.has_snapshot != 0 { "yes" } else { "none" },
         s.snapshot_sequence,
@@ -76,12 +76,12 @@ fn print_human(s: &RouterStatus) {
         .iter()
         .map(|r| format!("{} {}", r.name(), s.rejected(*r)))
         .collect();
-    println!(
+    say!(
         "snapshots: accepted {}, rejected: {}",
         s.snapshots_accepted,
         rej.join(", ")
     );
-    println!(
+    say!(
         "routes: active {}/{}, requests {} ({} failed), updates {}, deadline {:.1} ms missed {}",
         s.active_routes,
         s.active_capacity,
@@ -91,14 +91,14 @@ fn print_human(s: &RouterStatus) {
         s.deadline_ns as f64 / 1e6,
         s.deadline_misses
     );
-    println!(
+    say!(
         "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",
         "latency (us)", "count", "p50", "p90", "p99", "p99.9", "max"
     );
     for i in 0..stage::COUNT {
         let l = &s.latency[i];
         let us = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
-        println!(
+        say!(
             "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",
             stage::NAMES[i],
             l.count,
@@ -114,14 +114,14 @@ fn print_human(s: &RouterStatus) {
 pub fn run(args: &StatusArgs) -> i32 {
     set_log_level_warn();
     let prefix = resolve_prefix(args.prefix.as_deref());
-    let status = RouterClient::connect(&prefix, &network_name(&args.network)).and_then(|mut c| {
+    let status = RouterClient::connect(&prefix, &args.network.name()).and_then(|mut c| {
         c.set_timeout(Duration::from_millis(args.timeout_ms));
         c.status()
     });
     match status {
         Ok(s) => {
             if args.json {
-                println!("{}", status_json(&s));
+                say!("{}", status_json(&s));
             } else {
                 print_human(&s);
             }

@@ -4,7 +4,7 @@ use std::collections::VecDeque;
 use std::time::Duration;
 
 use clap::Parser;
-use tdroute_common::ipc::{network_name, set_log_level_warn};
+use tdroute_common::ipc::{set_log_level_warn};
 use tdroute_common::wire::response::status;
 use tdroute_common::{CategoryTable, NetworkSpec};
 use tdroute_router::client::{Query, RouterClient};
@@ -31,7 +31,7 @@ fn main() {
         .load(&CategoryTable::default())
         .expect("network")
         .n_nodes() as u64;
-    let mut c = RouterClient::connect(&a.prefix, &network_name(&a.network)).expect("connect");
+    let mut c = RouterClient::connect(&a.prefix, &a.network.name()).expect("connect");
     c.set_timeout(Duration::from_secs(10));
     let mut seen = vec![false; a.requests as usize + 1];
     let (mut answered, mut lost, mut dup, mut wrong, mut not_ok) = (0u64, 0u64, 0u64, 0u64, 0u64);

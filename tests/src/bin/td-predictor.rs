@@ -4,7 +4,7 @@ use clap::Parser;
 fn main() {
     let cli = tdroute_predictor::cli::Cli::parse();
     if let Err(e) = tdroute_predictor::cli::run(cli) {
-        eprintln!("error: {e}");
-        std::process::exit(2);
+        eprintln!("error: {}", e.message);
+        std::process::exit(e.code);
     }
 }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use tdroute_common::ipc::{
-    create_node, network_name, set_log_level_warn, ServiceNames, SnapshotPublisher, SnapshotQos,
+    create_node, set_log_level_warn, ServiceNames, SnapshotPublisher, SnapshotQos,
 };
 use tdroute_common::{CategoryTable, NetworkSpec};
 use tdroute_tests::{fill_varying, Kind};
@@ -58,7 +58,7 @@ fn main() {
             exit(3)
         }
     };
-    println!("ready {}", network_name(&a.network));
+    println!("ready {}", a.network.name());
     let mut next = Instant::now();
     let mut sent = 0u64;
     loop {
