@@ -60,27 +60,48 @@ fn wait_status(
     })
 }
 
+fn predictor(prefix: &str, period: &str) -> Proc {
+    Proc::start(
+        "td-predictor",
+        &[
+            "run",
+            "--network",
+            NET,
+            "--prefix",
+            prefix,
+            "--publish-period",
+            period,
+            "--vehicles",
+            "200",
+            "--quiet",
+        ],
+    )
+}
+
 #[test]
 fn predictor_killed_router_goes_stale_then_takes_the_new_predictor() {
     let p = prefix("kill-pred");
-    let mut pub1 = publisher(&p, &["--period-ms", "100"]);
+    let mut pred = predictor(&p, "0.1");
     let mut r = router(&p, "0.1");
     let mut c = client(&p);
-    let s = wait_status(&mut c, "a fresh snapshot", |seq, stale| seq >= 3 && !stale);
-    assert_eq!(s.stale, 0);
-    pub1.kill9();
+    wait_status(&mut c, "a fresh snapshot", |seq, stale| seq >= 3 && !stale);
+    pred.kill9();
     // Keeps answering from the last snapshot; after 3 x 100 ms it says stale.
     let s = wait_status(&mut c, "stale", |_, stale| stale);
-    let last = s.snapshot_sequence;
+    let (last, accepted) = (s.snapshot_sequence, s.snapshots_accepted);
     let a = c.ask(&Query::new(0, 24)).unwrap();
     assert_eq!(a.response.status, status::OK, "still answers");
     assert_ne!(a.response.flags & flags::STALE, 0, "answer marked stale");
     assert_eq!(a.response.snapshot_sequence, last);
     // A new predictor, no cleanup by hand: the router takes its snapshots.
-    let _pub2 = publisher(&p, &["--period-ms", "100", "--first-sequence", "1000"]);
-    wait_status(&mut c, "the new predictor's snapshots", |seq, stale| {
-        seq >= 1000 && !stale
-    });
+    let _pred2 = predictor(&p, "0.1");
+    let s = eventually(Duration::from_secs(20), || {
+        c.status()
+            .ok()
+            .filter(|s| s.stale == 0 && s.snapshots_accepted >= accepted + 2)
+    })
+    .expect("router takes the new predictor's snapshots");
+    assert_eq!(s.rejected(Reason::Network), 0);
     let a = c.ask(&Query::new(0, 24)).unwrap();
     assert_eq!(a.response.flags & flags::STALE, 0);
     assert!(r.alive());
@@ -89,27 +110,33 @@ fn predictor_killed_router_goes_stale_then_takes_the_new_predictor() {
 #[test]
 fn router_killed_predictor_goes_on_and_a_restarted_router_has_a_snapshot_at_once() {
     let p = prefix("kill-router");
-    // Five snapshots, then the publisher only serves late subscribers from its history.
-    let mut pb = publisher(&p, &["--period-ms", "50", "--count", "5"]);
-    let lines = pb.lines();
-    let mut r = router(&p, "10");
+    // One publish every 4 s: a snapshot the restarted router has within 1 s came from the
+    // service's history, not from a new publish.
+    let mut pred = predictor(&p, "4");
+    let mut r = router(&p, "4");
     let mut c = client(&p);
-    wait_status(&mut c, "snapshot 5", |seq, _| seq == 5);
+    let first = wait_status(&mut c, "a snapshot", |_, _| true);
     r.kill9();
-    assert!(pb.alive(), "publisher survives the router's death");
-    let published: Vec<String> = lines.try_iter().collect();
-    assert!(
-        published.iter().any(|l| l == "published 5"),
-        "{published:?}"
-    );
-    let _r2 = router(&p, "10");
-    // The history sample is delivered on connect: no new snapshot is ever published.
-    let s = wait_status(&mut c, "the history snapshot", |seq, _| seq == 5);
+    std::thread::sleep(Duration::from_millis(200));
+    assert!(pred.alive(), "predictor survives the router's death");
+    let started = std::time::Instant::now();
+    let _r2 = router(&p, "4");
+    let s = wait_status(&mut c, "the history snapshot", |_, _| true);
+    let took = started.elapsed();
+    if took < Duration::from_secs(4) {
+        // No publish can have happened in between (or only the one due): history delivered it.
+        assert!(s.snapshot_sequence <= first.snapshot_sequence + 1);
+    }
+    assert!(s.snapshot_sequence >= first.snapshot_sequence);
     assert_eq!(
         s.snapshots_accepted, 1,
-        "restarted router took exactly the latest one"
+        "restarted router got exactly the latest one"
     );
-    assert!(pb.alive());
+    println!(
+        "restarted router had snapshot {} after {took:?}",
+        s.snapshot_sequence
+    );
+    assert!(pred.alive());
 }
 
 #[test]

@@ -93,7 +93,13 @@ fn print_human(s: &RouterStatus) {
     );
     say!(
         "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "latency (us)", "count", "p50", "p90", "p99", "p99.9", "max"
+        "latency (us)",
+        "count",
+        "p50",
+        "p90",
+        "p99",
+        "p99.9",
+        "max"
     );
     for i in 0..stage::COUNT {
         let l = &s.latency[i];
