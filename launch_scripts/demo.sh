@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# The tdroute demo (README): predictor, router and a tracking client on one machine.
+#
+#   launch_scripts/demo.sh [NETWORK_SPEC] [--duration SECONDS] [--speed-factor F]
+#
+# Builds the release binaries if needed, starts `tdroute-predictor run` and `tdroute-router run`
+# on NETWORK_SPEC (default `builtin`, the built-in city), then tracks routes with
+# `tdroute-router ask --track` so you see them replanned as the predicted traffic changes, prints
+# the router's status, and stops everything on Ctrl-C or after --duration (default 30 s). Every
+# run uses its own service prefix (demo/<pid>) and checks that no iceoryx2 service of it is left
+# in shared memory afterwards. Logs go to target/demo-<pid>/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+NETWORK=builtin
+DURATION=30
+SPEED=60
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --duration) DURATION="$2"; shift 2 ;;
+        --speed-factor) SPEED="$2"; shift 2 ;;
+        -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+        -*) echo "demo.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+        *) NETWORK="$1"; shift ;;
+    esac
+done
+
+BIN=target/release
+if [ ! -x "$BIN/tdroute-router" ] || [ ! -x "$BIN/tdroute-predictor" ] || [ -n "$(find router predictor common -newer "$BIN/tdroute-router" -name '*.rs' -print -quit)" ]; then
+    echo "== building release binaries (first time: a few minutes)"
+    cargo build --release --quiet -p tdroute-router -p tdroute-predictor
+fi
+
+PREFIX="demo/$$"
+LOGS="target/demo-$$"
+mkdir -p "$LOGS"
+PIDS=()
+CLEANED=0
+
+cleanup() {
+    [ "$CLEANED" = 1 ] && return
+    CLEANED=1
+    trap - INT TERM
+    echo
+    echo "== stopping"
+    for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for pid in "${PIDS[@]}"; do
+        for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+        kill -KILL "$pid" 2>/dev/null || true
+        wait "$pid" 2>/dev/null || true
+    done
+    if left=$("$BIN/tdroute-router" services --network "$NETWORK" --prefix "$PREFIX"); then
+        echo "== shared memory: no service of prefix $PREFIX left"
+    else
+        echo "== WARNING: services left in shared memory: $left" >&2
+    fi
+    echo "== logs in $LOGS/"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+echo "== network $NETWORK, prefix $PREFIX, ${DURATION}s, ${SPEED}x simulated time"
+"$BIN/tdroute-predictor" run --network "$NETWORK" --prefix "$PREFIX" --speed-factor "$SPEED" \
+    --publish-period 1 --quiet 2> "$LOGS/predictor.log" &
+PIDS+=($!)
+"$BIN/tdroute-router" run --network "$NETWORK" --prefix "$PREFIX" --period 1 --verbose \
+    2> "$LOGS/router.log" &
+PIDS+=($!)
+
+# Wait for the router to hold a snapshot.
+for _ in $(seq 100); do
+    if "$BIN/tdroute-router" status --network "$NETWORK" --prefix "$PREFIX" --json --timeout-ms 200 2>/dev/null \
+        | grep -q '"has_snapshot":true'; then break; fi
+    sleep 0.2
+done
+
+# Pick route ends: opposite corners by node id, then other pairs.
+if [ "${NETWORK%%:*}" = builtin ]; then
+    PAIRS=("0 288" "16 272" "144 0" "280 8")
+    [ "$NETWORK" = builtin:small ] && PAIRS=("0 24" "4 20" "12 0")
+else
+    PAIRS=("0 1000" "1000 0")
+fi
+
+END=$((SECONDS + DURATION))
+i=0
+while [ $SECONDS -lt $END ]; do
+    read -r FROM TO <<< "${PAIRS[$((i % ${#PAIRS[@]}))]}"
+    echo "== tracking a route $FROM -> $TO (departing now; updates as new snapshots land)"
+    LEFT=$((END - SECONDS))
+    "$BIN/tdroute-router" ask --network "$NETWORK" --prefix "$PREFIX" --from "$FROM" --to "$TO" \
+        --track --for "$LEFT" || true
+    i=$((i + 1))
+done
+
+echo "== router status"
+"$BIN/tdroute-router" status --network "$NETWORK" --prefix "$PREFIX" || true
