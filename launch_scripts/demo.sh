@@ -57,7 +57,8 @@ cleanup() {
     echo "== logs in $LOGS/"
 }
 trap cleanup EXIT
-trap 'exit 130' INT TERM
+STOP=0
+trap 'STOP=1' INT TERM
 
 echo "== network $NETWORK, prefix $PREFIX, ${DURATION}s, ${SPEED}x simulated time"
 "$BIN/tdroute-predictor" run --network "$NETWORK" --prefix "$PREFIX" --speed-factor "$SPEED" \
@@ -84,14 +85,25 @@ fi
 
 END=$((SECONDS + DURATION))
 i=0
-while [ $SECONDS -lt $END ]; do
+while [ $SECONDS -lt $END ] && [ "$STOP" = 0 ]; do
     read -r FROM TO <<< "${PAIRS[$((i % ${#PAIRS[@]}))]}"
     echo "== tracking a route $FROM -> $TO (departing now; updates as new snapshots land)"
     LEFT=$((END - SECONDS))
+    # In the background plus `wait`: a Ctrl-C then interrupts the wait and runs the trap at
+    # once (bash defers traps while a foreground child runs and ignores a SIGINT it handled).
     "$BIN/tdroute-router" ask --network "$NETWORK" --prefix "$PREFIX" --from "$FROM" --to "$TO" \
-        --track --for "$LEFT" || true
+        --track --for "$LEFT" &
+    CLIENT=$!
+    PIDS+=("$CLIENT")
+    wait "$CLIENT" || true
+    # Stop if the router is gone (e.g. it got the Ctrl-C first).
+    kill -0 "${PIDS[1]}" 2>/dev/null || { echo "== router stopped"; break; }
     i=$((i + 1))
 done
 
-echo "== router status"
-"$BIN/tdroute-router" status --network "$NETWORK" --prefix "$PREFIX" || true
+if [ "$STOP" = 1 ]; then
+    echo "== interrupted"
+elif kill -0 "${PIDS[1]}" 2>/dev/null; then
+    echo "== router status"
+    "$BIN/tdroute-router" status --network "$NETWORK" --prefix "$PREFIX" || true
+fi

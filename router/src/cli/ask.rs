@@ -238,6 +238,8 @@ fn track(c: &mut RouterClient, args: &AskArgs) -> i32 {
                 }
             }
             Ok(None) => {}
+            // A signal interrupts the wait: that is the normal way to stop tracking.
+            Err(_) if c.node().wait(Duration::ZERO).is_err() => return EXIT_OK,
             Err(e) => {
                 eprintln!("error: {e}");
                 return EXIT_NO_ROUTER;

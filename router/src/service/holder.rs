@@ -41,6 +41,12 @@ impl OwnedSnapshot {
             received_ns,
         }
     }
+
+    /// The same snapshot received at `ns` (benches stamp it when they hand it over).
+    pub fn received_at(mut self, ns: u64) -> Self {
+        self.received_ns = ns;
+        self
+    }
 }
 
 // SAFETY: the snapshot is boxed, so its header and its payload `Vec` stay put when moved.

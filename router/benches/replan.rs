@@ -1,0 +1,104 @@
+//! Replanning bench (issue 4): 1,000 active routes on `cal`, time from a snapshot's arrival to
+//! the last replan update built, with 1 and 2 workers in the same run (the 1-worker run is the
+//! baseline of the ratio). The transport's part (loaning and sending ~1,000 updates) is not in
+//! here; it is a few microseconds per update (common/tests/ipc_*).
+//!
+//! `cargo bench -p tdroute-router --bench replan`. `TDROUTE_BENCH_NETWORK=SPEC` runs it on
+//! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use tdroute_common::clock::now_ns;
+use tdroute_common::wire::request::flags;
+use tdroute_common::wire::{RouteRequest, RouteResponse};
+use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
+use tdroute_router::RoutingNetwork;
+
+const N_SLOTS: usize = 60;
+
+/// Free-flow times times a factor in [1, 2.5) that changes with `seq` per arc and slot.
+fn snapshot(net: &RoadNetwork, seq: u64) -> OwnedSnapshot {
+    let mut s = Snapshot::free_flow(net, N_SLOTS, 60.0);
+    for (i, v) in s.tt.iter_mut().enumerate() {
+        let h = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ seq.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        *v *= 1.0 + ((h >> 40) % 1500) as f32 / 1000.0;
+    }
+    s.header.sequence = seq;
+    s.seal();
+    OwnedSnapshot::new(s, now_ns())
+}
+
+fn pct(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() as f64 * q) as usize).min(v.len() - 1)]
+}
+
+fn main() {
+    let spec: NetworkSpec = match std::env::var("TDROUTE_BENCH_NETWORK") {
+        Ok(s) => s.parse().expect("TDROUTE_BENCH_NETWORK"),
+        Err(_) => match data::require("tpq-road-networks/cal", ".cnode") {
+            Some(p) => NetworkSpec::Sstd(p),
+            None => return,
+        },
+    };
+    let n_routes: usize = std::env::var("TDROUTE_BENCH_ROUTES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1000);
+    let net = spec.load(&CategoryTable::default()).expect("load network");
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let n = net.n_nodes() as u64;
+    println!(
+        "replan bench: {spec}, {} nodes, {} arcs, {N_SLOTS} slots, {n_routes} tracked routes",
+        net.n_nodes(),
+        net.n_arcs()
+    );
+    let rounds = 12;
+    let mut p50_1 = 0.0;
+    for threads in [1, 2] {
+        let cfg = ServiceConfig {
+            capacity: n_routes,
+            threads,
+            ..ServiceConfig::default()
+        };
+        let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
+        core.handle_snapshot(snapshot(&net, 1), |_| true);
+        let mut resp: Box<RouteResponse> = Box::new(unsafe { std::mem::zeroed() });
+        let mut x = 12345u64;
+        for i in 0..n_routes as u64 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let (from, to) = (((x >> 33) % n) as u32, ((x >> 7) % n) as u32);
+            let mut req = RouteRequest::new(i, 1, from, to);
+            req.flags = flags::KEEP_ACTIVE;
+            req.departure_s = 1800.0; // ahead of every snapshot's t0 = 0: all stay active
+            core.handle_request(&req, now_ns(), &mut resp);
+        }
+        assert_eq!(core.active_routes(), n_routes);
+        let snaps: Vec<OwnedSnapshot> = (2..2 + rounds).map(|s| snapshot(&net, s)).collect();
+        let mut ms = Vec::new();
+        let mut updates = 0;
+        for s in snaps {
+            // The snapshot "arrives" now: the measured span starts at its receive stamp.
+            let s = s.received_at(now_ns());
+            let t = Instant::now();
+            match core.handle_snapshot(s, |_| true) {
+                SnapshotOutcome::Accepted { updates: u, .. } => updates += u,
+                o => panic!("{o:?}"),
+            }
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let (p50, p99, max) = (pct(&mut ms, 0.5), pct(&mut ms, 0.99), pct(&mut ms, 1.0));
+        if threads == 1 {
+            p50_1 = p50;
+        }
+        println!(
+            "threads {threads}: arrival -> last update built p50 {p50:.1} ms, p99 {p99:.1} ms, max {max:.1} ms over {rounds} snapshots ({updates} updates){}",
+            if threads > 1 { format!("; speed-up vs 1 thread {:.2}x", p50_1 / p50) } else { String::new() }
+        );
+    }
+}
