@@ -136,6 +136,25 @@ mod tests {
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     #[test]
+    fn the_pool_threads_take_part() {
+        let pool = WorkerPool::new(2);
+        let next = AtomicUsize::new(0);
+        let by = [AtomicUsize::new(0), AtomicUsize::new(0)];
+        let t = std::time::Instant::now();
+        pool.run(&|w| {
+            while next.fetch_add(1, Ordering::Relaxed) < 40 {
+                std::thread::sleep(std::time::Duration::from_millis(2));
+                by[w].fetch_add(1, Ordering::Relaxed);
+            }
+        });
+        let (a, b) = (by[0].load(Ordering::Relaxed), by[1].load(Ordering::Relaxed));
+        assert_eq!(a + b, 40);
+        assert!(a > 0 && b > 0, "both workers ran items: {a} {b}");
+        // Sleeping overlaps even on a loaded machine: well under the 80 ms of one worker.
+        assert!(t.elapsed() < std::time::Duration::from_millis(75), "{:?}", t.elapsed());
+    }
+
+    #[test]
     fn every_item_is_done_exactly_once_per_run() {
         for workers in [1, 2, 4] {
             let pool = WorkerPool::new(workers);
