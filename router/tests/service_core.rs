@@ -1,0 +1,251 @@
+//! The route service's core without transport: statuses, capacity, staleness, rejection by
+//! reason, and replanning of tracked routes checked against fresh searches.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use tdroute_common::snapshot::Reason;
+use tdroute_common::wire::request::flags as rflags;
+use tdroute_common::wire::response::{flags, status};
+use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
+use tdroute_common::{CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
+use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+
+fn city() -> RoadNetwork {
+    "builtin:city"
+        .parse::<NetworkSpec>()
+        .unwrap()
+        .load(&CategoryTable::default())
+        .unwrap()
+}
+
+fn snap(net: &RoadNetwork, seq: u64, t0: f64) -> Snapshot {
+    let mut s = Snapshot::free_flow(net, 12, 300.0);
+    for (i, v) in s.tt.iter_mut().enumerate() {
+        *v *= 1.0 + (((i as u64 * 2654435761) ^ (seq * 97)) % 1000) as f32 / 400.0;
+    }
+    s.header.sequence = seq;
+    s.header.t0_s = t0;
+    s.seal();
+    s
+}
+
+fn owned(s: &Snapshot) -> OwnedSnapshot {
+    OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())
+}
+
+fn zeroed<T>() -> Box<T> {
+    // SAFETY: only used for the plain-data wire types (all-zero is valid).
+    Box::new(unsafe { std::mem::zeroed() })
+}
+
+fn cfg(capacity: usize) -> ServiceConfig {
+    ServiceConfig {
+        capacity,
+        threads: 2,
+        period: Duration::from_millis(100),
+        ..ServiceConfig::default()
+    }
+}
+
+#[test]
+fn statuses_capacity_and_rejections() {
+    let net = city();
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(1));
+    let mut resp: Box<RouteResponse> = zeroed();
+    let mut st = RouterStatus::default();
+    let now = tdroute_common::clock::now_ns;
+
+    core.handle_request(&RouteRequest::new(1, 9, 0, 5), now(), &mut resp);
+    assert_eq!(resp.status, status::NO_SNAPSHOT);
+    core.status(7, now(), &mut st);
+    assert_eq!(
+        (st.request_id, st.has_snapshot, st.snapshot_age_ns),
+        (7, 0, u64::MAX)
+    );
+
+    let good = snap(&net, 1, 600.0);
+    assert!(matches!(
+        core.handle_snapshot(owned(&good), |_| true),
+        SnapshotOutcome::Accepted { .. }
+    ));
+    let mut bad = snap(&net, 2, 660.0);
+    bad.header.checksum ^= 1;
+    assert_eq!(
+        core.handle_snapshot(owned(&bad), |_| true),
+        SnapshotOutcome::Rejected(Reason::Checksum)
+    );
+    let mut nan = snap(&net, 3, 660.0);
+    nan.tt[17] = f32::NAN;
+    nan.seal();
+    assert_eq!(
+        core.handle_snapshot(owned(&nan), |_| true),
+        SnapshotOutcome::Rejected(Reason::Values)
+    );
+    assert_eq!(core.snapshot_sequence(), 1, "the good one stays");
+
+    let mut req = RouteRequest::new(2, 9, 0, 288);
+    core.handle_request(&req, now(), &mut resp);
+    assert_eq!(
+        (resp.status, resp.snapshot_sequence, resp.departure_s),
+        (status::OK, 1, 600.0)
+    );
+    assert_eq!(resp.path.as_slice().first(), Some(&0));
+    assert_eq!(resp.path.as_slice().last(), Some(&288));
+    // Same answer as a search of our own on the same snapshot.
+    let prep = PreparedSnapshot::new(&rn, good.view());
+    let mut route = Route::default();
+    Router::new(&rn)
+        .route(&prep, 0, 288, 600.0, Mode::Fifo, &mut route)
+        .unwrap();
+    assert_eq!(resp.arrival_s, route.arrival);
+    assert_eq!(resp.path.as_slice(), &route.path[..]);
+
+    req.flags |= rflags::KEEP_ACTIVE;
+    core.handle_request(&req, now(), &mut resp);
+    assert_eq!(resp.status, status::OK);
+    assert_ne!(resp.flags & flags::TRACKED, 0);
+    req.request_id = 3;
+    core.handle_request(&req, now(), &mut resp);
+    assert_eq!(resp.status, status::CAPACITY_FULL, "capacity 1");
+    core.handle_request(&RouteRequest::new(4, 9, 0, 100_000), now(), &mut resp);
+    assert_eq!(resp.status, status::UNKNOWN_NODE);
+    let mut r = RouteRequest::new(5, 9, 0, 1);
+    r.mode = 99;
+    core.handle_request(&r, now(), &mut resp);
+    assert_eq!(resp.status, status::BAD_REQUEST);
+
+    // Stale after stale_after x period without a snapshot: still answers, flagged.
+    assert!(!core.is_stale());
+    assert!(core.tick(now() + Duration::from_millis(400).as_nanos() as u64));
+    core.handle_request(&RouteRequest::new(6, 9, 0, 5), now(), &mut resp);
+    assert_eq!(resp.status, status::OK);
+    assert_ne!(resp.flags & flags::STALE, 0);
+
+    core.status(8, now(), &mut st);
+    assert_eq!(st.stale, 1);
+    assert_eq!(st.snapshots_accepted, 1);
+    assert_eq!(st.rejected(Reason::Checksum), 1);
+    assert_eq!(st.rejected(Reason::Values), 1);
+    assert_eq!((st.active_routes, st.active_capacity), (1, 1));
+    assert_eq!(st.requests_answered, 7);
+    assert_eq!(st.requests_failed, 4);
+}
+
+/// Tracked routes follow the documented vehicle model; each update equals a fresh search from
+/// the node and time the model says.
+#[test]
+fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
+    let net = city();
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(64));
+    let mut resp: Box<RouteResponse> = zeroed();
+    let now = tdroute_common::clock::now_ns;
+    let s1 = snap(&net, 1, 0.0);
+    core.handle_snapshot(owned(&s1), |_| true);
+    let n = net.n_nodes() as u32;
+    // Per route: (node path, time at each node) as last sent.
+    let mut plans = std::collections::HashMap::new();
+    for i in 0..40u32 {
+        let (from, to) = ((i * 37) % n, (i * 101 + 150) % n);
+        if from == to {
+            continue;
+        }
+        let mut req = RouteRequest::new(i as u64 + 1, 5, from, to);
+        req.flags = rflags::KEEP_ACTIVE;
+        req.departure_s = (i % 4) as f64 * 200.0; // some leave later than others
+        core.handle_request(&req, now(), &mut resp);
+        assert_eq!(resp.status, status::OK);
+        // Recompute the entry times the router keeps, from a search of our own.
+        let prep = PreparedSnapshot::new(&rn, s1.view());
+        let mut r = Route::default();
+        Router::new(&rn)
+            .route(&prep, from, to, req.departure_s, Mode::Fifo, &mut r)
+            .unwrap();
+        assert_eq!(resp.path.as_slice(), &r.path[..]);
+        let mut times = r.entry_times.clone();
+        times.push(r.arrival);
+        plans.insert(req.request_id, (r.path.clone(), times, to));
+    }
+    let tracked = core.active_routes();
+    let mut finished = 0;
+    for seq in 2..12u64 {
+        let t0 = (seq - 1) as f64 * 150.0;
+        let s = snap(&net, seq, t0);
+        let mut ups: Vec<ReplanUpdate> = Vec::new();
+        let mut u: Box<ReplanUpdate> = zeroed();
+        core.handle_snapshot(owned(&s), |src| {
+            src.fill(&mut u);
+            ups.push(*u);
+            true
+        });
+        let prep = PreparedSnapshot::new(&rn, s.view());
+        let mut router = Router::new(&rn);
+        for u in &ups {
+            assert_eq!((u.client_id, u.snapshot_sequence), (5, seq));
+            let (path, times, to) = plans.get(&u.route_id).cloned().expect("known route");
+            assert_eq!(u.old_arrival_s, *times.last().unwrap());
+            if u.flags & flags::FINISHED != 0 {
+                assert!(*times.last().unwrap() <= t0, "finished only once arrived");
+                plans.remove(&u.route_id);
+                finished += 1;
+                continue;
+            }
+            // Where the model puts the vehicle.
+            let i = if times[0] >= t0 {
+                0
+            } else {
+                times.partition_point(|&t| t < t0)
+            };
+            assert!(i + 1 < path.len());
+            let mut r = Route::default();
+            router
+                .route(&prep, path[i], to, times[i], Mode::Fifo, &mut r)
+                .unwrap();
+            assert_eq!(
+                u.path.as_slice(),
+                &r.path[..],
+                "route {} at t0 {t0}",
+                u.route_id
+            );
+            assert_eq!(u.new_arrival_s, r.arrival);
+            assert_eq!(u.flags & flags::PATH_CHANGED != 0, r.path[..] != path[i..]);
+            let mut t = r.entry_times.clone();
+            t.push(r.arrival);
+            plans.insert(u.route_id, (r.path.clone(), t, to));
+        }
+        // Routes without an update: unchanged (on their last arc, or the same plan again).
+        let updated: std::collections::HashSet<u64> = ups.iter().map(|u| u.route_id).collect();
+        for (id, (path, times, to)) in &plans {
+            if updated.contains(id) {
+                continue;
+            }
+            assert!(
+                *times.last().unwrap() > t0,
+                "route {id} arrived but got no FINISHED"
+            );
+            let i = if times[0] >= t0 {
+                0
+            } else {
+                times.partition_point(|&t| t < t0)
+            };
+            if i + 1 >= path.len() {
+                continue;
+            }
+            let mut r = Route::default();
+            router
+                .route(&prep, path[i], *to, times[i], Mode::Fifo, &mut r)
+                .unwrap();
+            assert_eq!(&r.path[..], &path[i..], "route {id}: unchanged path");
+            assert!(
+                (r.arrival - times.last().unwrap()).abs() <= 1e-6,
+                "route {id}"
+            );
+        }
+        assert_eq!(core.active_routes(), plans.len());
+    }
+    assert!(finished > 0, "some routes finished and freed their slots");
+    assert!(core.active_routes() < tracked);
+}
