@@ -123,15 +123,16 @@ fn router_killed_predictor_goes_on_and_a_restarted_router_has_a_snapshot_at_once
     let _r2 = router(&p, "4");
     let s = wait_status(&mut c, "the history snapshot", |_, _| true);
     let took = started.elapsed();
-    if took < Duration::from_secs(4) {
-        // No publish can have happened in between (or only the one due): history delivered it.
-        assert!(s.snapshot_sequence <= first.snapshot_sequence + 1);
-    }
     assert!(s.snapshot_sequence >= first.snapshot_sequence);
-    assert_eq!(
-        s.snapshots_accepted, 1,
-        "restarted router got exactly the latest one"
-    );
+    if took < Duration::from_secs(3) {
+        // Sooner than the next publish can have come (4 s period): the snapshot came from the
+        // service's history the moment the router subscribed.
+        assert_eq!(
+            s.snapshots_accepted, 1,
+            "restarted router got exactly the latest one"
+        );
+        assert_eq!(s.snapshot_sequence, first.snapshot_sequence);
+    }
     println!(
         "restarted router had snapshot {} after {took:?}",
         s.snapshot_sequence
