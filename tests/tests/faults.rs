@@ -110,23 +110,21 @@ fn predictor_killed_router_goes_stale_then_takes_the_new_predictor() {
 #[test]
 fn router_killed_predictor_goes_on_and_a_restarted_router_has_a_snapshot_at_once() {
     let p = prefix("kill-router");
-    // One publish every 4 s: a snapshot the restarted router has within 1 s came from the
-    // service's history, not from a new publish.
-    let mut pred = predictor(&p, "4");
-    let mut r = router(&p, "4");
+    // One publish every 30 s: the restarted router's snapshot, long before the next publish,
+    // can only come from the service's history.
+    let mut pred = predictor(&p, "30");
+    let mut r = router(&p, "30");
     let mut c = client(&p);
     let first = wait_status(&mut c, "a snapshot", |_, _| true);
     r.kill9();
     std::thread::sleep(Duration::from_millis(200));
     assert!(pred.alive(), "predictor survives the router's death");
     let started = std::time::Instant::now();
-    let _r2 = router(&p, "4");
+    let _r2 = router(&p, "30");
     let s = wait_status(&mut c, "the history snapshot", |_, _| true);
     let took = started.elapsed();
     assert!(s.snapshot_sequence >= first.snapshot_sequence);
-    if took < Duration::from_secs(3) {
-        // Sooner than the next publish can have come (4 s period): the snapshot came from the
-        // service's history the moment the router subscribed.
+    if took < Duration::from_secs(25) {
         assert_eq!(
             s.snapshots_accepted, 1,
             "restarted router got exactly the latest one"
