@@ -5,6 +5,7 @@
 //! (DESIGN.md section 4) into a reusable [`Route`].
 
 pub mod cli;
+pub mod client;
 pub mod compare;
 pub mod drive;
 pub mod eval;
@@ -16,6 +17,7 @@ mod prepared;
 mod route;
 mod routing_network;
 mod search;
+pub mod service;
 
 pub use mode::Mode;
 pub use prepared::PreparedSnapshot;
