@@ -4,6 +4,7 @@
 //! arc of one [`network::RoadNetwork`] and every future time slot. Both sides load the same network
 //! (named by a [`spec::NetworkSpec`]) and agree on it through its fingerprint.
 
+pub mod alloc_count;
 pub mod category;
 pub mod clock;
 pub mod data;

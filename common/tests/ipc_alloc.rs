@@ -10,11 +10,10 @@
 
 mod ipc_common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::time::Duration;
 
 use ipc_common::{names, node, pattern_snapshot};
+use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::ipc::{
     ReplanPublisher, ReplanQos, ReplanSubscriber, RouteClient, RouteServer, RpcQos,
     SnapshotPublisher, SnapshotQos, SnapshotSubscriber, Waiter,
@@ -22,31 +21,11 @@ use tdroute_common::ipc::{
 use tdroute_common::wire::response::status;
 use tdroute_common::wire::RouteRequest;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.realloc(p, l, n)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocs() -> u64 {
-    ALLOCS.with(|c| c.get())
+    alloc_count::this_thread()
 }
 
 /// Allocations made by `f`, run 50 times after 5 warm-up runs.

@@ -2,31 +2,12 @@
 
 mod support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
+use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::SnapshotHeader;
 use tdroute_predictor::{ModelConfig, Predictor, Simulation};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        System.realloc(p, l, n)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn a_repeated_prediction_allocates_nothing() {
@@ -38,9 +19,13 @@ fn a_repeated_prediction_allocates_nothing() {
     let mut tt = vec![0.0f32; net.n_arcs() * 10];
     p.predict_into(&live, &mut header, &mut tt);
     let first = tt.clone();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = alloc_count::all_threads();
     p.predict_into(&live, &mut header, &mut tt);
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let after = alloc_count::all_threads();
     assert_eq!(after - before, 0, "the second prediction allocated");
+    // The allocator is installed and counting: a zero above is a real zero.
+    let probe = alloc_count::all_threads();
+    drop(std::hint::black_box(vec![0u8; 16]));
+    assert!(alloc_count::all_threads() > probe, "counting allocator not active");
     assert_eq!(tt, first);
 }

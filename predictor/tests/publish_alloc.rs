@@ -2,10 +2,9 @@
 //! loan (pinned by common's `ipc_alloc` test), with an in-process subscriber taking every
 //! snapshot. Counted per thread (the transport's ports are single-threaded).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::time::Duration;
 
+use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::ipc::{
     create_node, set_log_level_warn, ServiceNames, SnapshotPublisher, SnapshotQos,
     SnapshotSubscriber, Waiter,
@@ -15,31 +14,11 @@ use tdroute_common::NetworkSpec;
 use tdroute_predictor::publisher::{write_cycle, LivePublisher, LogFormat, Pacing};
 use tdroute_predictor::{ModelConfig, Predictor, Simulation};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.realloc(p, l, n)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocs() -> u64 {
-    ALLOCS.with(|c| c.get())
+    alloc_count::this_thread()
 }
 
 const SLOTS: usize = 4;

@@ -3,34 +3,16 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::{load::builtin, CategoryTable, Snapshot};
 use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        System.realloc(p, l, n)
-    }
-}
-
 #[global_allocator]
-static A: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn queries_allocate_nothing_after_warm_up() {
@@ -67,9 +49,9 @@ fn queries_allocate_nothing_after_warm_up() {
     };
     // Warm-up: buffers grow to their working size.
     run(&mut router, &mut route);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = alloc_count::all_threads();
     run(&mut router, &mut route);
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let after = alloc_count::all_threads();
     assert_eq!(
         after - before,
         0,
@@ -78,4 +60,8 @@ fn queries_allocate_nothing_after_warm_up() {
         pairs.len() * 6
     );
     assert!(!route.path.is_empty());
+    // The allocator is installed and counting: a zero above is a real zero.
+    let probe = alloc_count::all_threads();
+    drop(std::hint::black_box(vec![0u8; 16]));
+    assert!(alloc_count::all_threads() > probe, "counting allocator not active");
 }

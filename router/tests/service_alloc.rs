@@ -5,40 +5,17 @@
 //! Warm-up first: the search buffers of each worker grow to the network once. The iceoryx2
 //! loans around these calls (one small Arc each) are measured by `common/tests/ipc_alloc.rs`.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
+use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
 use tdroute_common::{CategoryTable, NetworkSpec, Snapshot};
 use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
 use tdroute_router::RoutingNetwork;
 
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-static ON: AtomicBool = AtomicBool::new(false);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        System.realloc(p, l, n)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn snapshot(net: &tdroute_common::RoadNetwork, seq: u64) -> OwnedSnapshot {
     let mut s = Snapshot::free_flow(net, 12, 300.0);
@@ -99,19 +76,17 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
         run(&mut core, round);
     }
     assert_eq!(core.active_routes(), 20, "tracked routes stay active");
-    ON.store(true, Ordering::SeqCst);
+    let before = alloc_count::all_threads();
     for round in 10..30 {
         run(&mut core, round);
     }
-    ON.store(false, Ordering::SeqCst);
-    let allocs = ALLOCS.load(Ordering::SeqCst);
+    let after = alloc_count::all_threads();
+    let allocs = after - before;
     // The counter does see allocations, on any thread.
-    ON.store(true, Ordering::SeqCst);
     std::thread::spawn(|| drop(std::hint::black_box(vec![1u8; 64])))
         .join()
         .unwrap();
-    ON.store(false, Ordering::SeqCst);
-    assert!(ALLOCS.load(Ordering::SeqCst) > allocs, "counter works");
+    assert!(alloc_count::all_threads() > after, "counter works");
     assert!(updates > 0, "replanning produced updates");
     assert_eq!(allocs, 0, "allocations in 20 steady-state rounds");
     assert_eq!(core.active_routes(), 20);
