@@ -26,6 +26,9 @@ fn a_repeated_prediction_allocates_nothing() {
     // The allocator is installed and counting: a zero above is a real zero.
     let probe = alloc_count::all_threads();
     drop(std::hint::black_box(vec![0u8; 16]));
-    assert!(alloc_count::all_threads() > probe, "counting allocator not active");
+    assert!(
+        alloc_count::all_threads() > probe,
+        "counting allocator not active"
+    );
     assert_eq!(tt, first);
 }

@@ -6,13 +6,15 @@
 //! `cargo bench -p tdroute-router --bench replan`. `TDROUTE_BENCH_NETWORK=SPEC` runs it on
 //! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count.
 
+mod support;
+
 use std::sync::Arc;
 use std::time::Instant;
 
 use tdroute_common::clock::now_ns;
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{RouteRequest, RouteResponse};
-use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
 use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
 use tdroute_router::RoutingNetwork;
 
@@ -37,17 +39,10 @@ fn pct(v: &mut [f64], q: f64) -> f64 {
 }
 
 fn main() {
-    let spec: NetworkSpec = match std::env::var("TDROUTE_BENCH_NETWORK") {
-        Ok(s) => s.parse().expect("TDROUTE_BENCH_NETWORK"),
-        Err(_) => match data::require("tpq-road-networks/cal", ".cnode") {
-            Some(p) => NetworkSpec::Sstd(p),
-            None => return,
-        },
+    let Some(spec) = support::bench_network() else {
+        return;
     };
-    let n_routes: usize = std::env::var("TDROUTE_BENCH_ROUTES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+    let n_routes = support::env_count("TDROUTE_BENCH_ROUTES", 1000);
     let net = spec.load(&CategoryTable::default()).expect("load network");
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let n = net.n_nodes() as u64;

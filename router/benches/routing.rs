@@ -5,13 +5,15 @@
 //! `cargo bench -p tdroute-router --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
 //! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count.
 
+mod support;
+
 use std::sync::Arc;
 use std::time::Instant;
 
 use petgraph::graph::{DiGraph, NodeIndex};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
 use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
 const N_SLOTS: usize = 60;
@@ -52,17 +54,10 @@ struct Row {
 }
 
 fn main() {
-    let spec: NetworkSpec = match std::env::var("TDROUTE_BENCH_NETWORK") {
-        Ok(s) => s.parse().expect("TDROUTE_BENCH_NETWORK"),
-        Err(_) => match data::require("tpq-road-networks/cal", ".cnode") {
-            Some(p) => NetworkSpec::Sstd(p),
-            None => return,
-        },
+    let Some(spec) = support::bench_network() else {
+        return;
     };
-    let n_queries: usize = std::env::var("TDROUTE_BENCH_QUERIES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+    let n_queries = support::env_count("TDROUTE_BENCH_QUERIES", 1000);
     let t = Instant::now();
     let net = Arc::new(spec.load(&CategoryTable::default()).expect("load network"));
     let load_ms = t.elapsed().as_secs_f64() * 1e3;

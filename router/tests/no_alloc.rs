@@ -63,5 +63,8 @@ fn queries_allocate_nothing_after_warm_up() {
     // The allocator is installed and counting: a zero above is a real zero.
     let probe = alloc_count::all_threads();
     drop(std::hint::black_box(vec![0u8; 16]));
-    assert!(alloc_count::all_threads() > probe, "counting allocator not active");
+    assert!(
+        alloc_count::all_threads() > probe,
+        "counting allocator not active"
+    );
 }
