@@ -17,8 +17,9 @@ pub struct InspectArgs {
     /// times. Without it the baseline of each arc is its smallest value over the slots.
     #[arg(long)]
     pub network: Option<NetworkSpec>,
-    /// Model config whose road categories the network is loaded with.
-    #[arg(long)]
+    /// Model config whose road categories (free-flow speeds) the network is loaded with; only
+    /// meaningful with --network.
+    #[arg(long, requires = "network")]
     pub config: Option<PathBuf>,
     /// Number of slowest arcs listed.
     #[arg(long, default_value_t = 10)]
@@ -27,6 +28,11 @@ pub struct InspectArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+/// The baseline without `--network`: the snapshot carries no free-flow times, so the best it can
+/// offer is each arc's own fastest slot (an arc congested in every slot shows no delay).
+const BASELINE_MIN_OVER_SLOTS: &str =
+    "per-arc minimum over the slots (no --network given; pass --network SPEC for free-flow times)";
 
 /// One of the slowest arcs: the largest ratio of predicted to baseline time in any slot.
 struct Slow {
@@ -43,6 +49,8 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let h = snap.header;
     let k_n = h.n_slots as usize;
     let n_arcs = h.n_arcs as usize;
+    // `baseline_kind` is printed and put into the JSON: a reader must know whether "delay" means
+    // over free flow (the definition) or only over the snapshot's own minimum.
     let (base, baseline_kind): (Vec<f32>, &str) = match &a.network {
         Some(spec) => {
             let cfg = load_config(a.config.as_deref())?;
@@ -66,7 +74,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
                             .fold(f32::INFINITY, f32::min)
                     })
                     .collect(),
-                "per-arc minimum over the slots",
+                BASELINE_MIN_OVER_SLOTS,
             )
         }
     };
@@ -160,7 +168,11 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
             s.tt / s.base
         );
     }
-    println!("mean delay over baseline per slot (s)");
+    if a.network.is_some() {
+        println!("mean delay over free flow per slot (s)");
+    } else {
+        println!("mean delay over the baseline per slot (s; baseline: {baseline_kind})");
+    }
     for (k, d) in delay.iter().enumerate() {
         println!("  slot {k:>4}: {d:.4}");
     }
