@@ -267,3 +267,25 @@ fn the_example_in_config_md_is_a_valid_config() {
     assert_eq!(cfg.speed_law, tdroute_predictor::SpeedLaw::Paper);
     cfg.check_network(&support::builtin("city")).unwrap();
 }
+
+#[test]
+fn an_open_node_beyond_the_network_is_named_with_its_config_file() {
+    let d = tmp_dir("open");
+    let cfg = d.join("open.toml");
+    std::fs::write(&cfg, "open_nodes = [0, 999999]\n").unwrap();
+    let out = d.join("never.snap");
+    let o = run(&[
+        "predict",
+        "--network",
+        "builtin:small",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let want = format!("{}: open_nodes: node 999999 does not exist", cfg.display());
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -219,7 +219,20 @@ fn mismatches_and_bad_arguments_exit_2_and_name_the_problem() {
     std::fs::write(&flipped, &b).unwrap();
     let unknown = d.join("unknown.toml");
     std::fs::write(&unknown, "bogus = 1\n").unwrap();
+    let open = d.join("open.toml");
+    std::fs::write(&open, "open_nodes = [999999]\n").unwrap();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        // Only checkable against the network, yet named like every other config error.
+        (
+            vec![
+                s,
+                "--network",
+                "builtin:small",
+                "--config",
+                open.to_str().unwrap(),
+            ],
+            vec!["open.toml: open_nodes: node 999999 does not exist"],
+        ),
         // A snapshot of another network: the fingerprint check refuses it.
         (
             vec![s, "--network", "builtin:city"],

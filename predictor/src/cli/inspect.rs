@@ -7,7 +7,7 @@ use serde_json::json;
 use tdroute_common::snapshot::Expected;
 use tdroute_common::{NetworkSpec, Snapshot};
 
-use super::{load_config, load_network, CliError};
+use super::{load_config, load_network_for, CliError};
 
 #[derive(Args, Debug)]
 pub struct InspectArgs {
@@ -54,7 +54,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let (base, baseline_kind): (Vec<f32>, &str) = match &a.network {
         Some(spec) => {
             let cfg = load_config(a.config.as_deref())?;
-            let net = load_network(spec, &cfg)?;
+            let net = load_network_for(spec, &cfg, a.config.as_deref())?;
             view.validate(&Expected::of(&net))
                 .map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;
             (

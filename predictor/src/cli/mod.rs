@@ -96,10 +96,25 @@ pub fn load_config(path: Option<&Path>) -> Result<ModelConfig, CliError> {
 
 /// Loads the network with the config's road categories and checks the config against it.
 pub fn load_network(spec: &NetworkSpec, cfg: &ModelConfig) -> Result<Arc<RoadNetwork>, CliError> {
+    load_network_for(spec, cfg, None)
+}
+
+/// [`load_network`] for a config read from `config_file`: a config error that only shows against
+/// the network (an `open_nodes` id beyond it) then names that file like every other config error.
+pub fn load_network_for(
+    spec: &NetworkSpec,
+    cfg: &ModelConfig,
+    config_file: Option<&Path>,
+) -> Result<Arc<RoadNetwork>, CliError> {
     let net = spec
         .load(cfg.categories())
         .map_err(|e| CliError(format!("network {spec}: {e}")))?;
-    cfg.check_network(&net)?;
+    cfg.check_network(&net).map_err(|mut e| {
+        if let Some(p) = config_file {
+            e.path = p.to_path_buf();
+        }
+        CliError(e.to_string())
+    })?;
     Ok(Arc::new(net))
 }
 

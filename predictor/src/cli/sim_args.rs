@@ -7,7 +7,7 @@ use std::sync::Arc;
 use clap::Args;
 use tdroute_common::{NetworkSpec, RoadNetwork};
 
-use super::{load_config, load_network, CliError};
+use super::{load_config, load_network_for, CliError};
 use crate::config::ModelConfig;
 
 #[derive(Args, Debug)]
@@ -70,7 +70,7 @@ impl SimArgs {
                 self.slot_seconds, cfg.dt_s
             )));
         }
-        let net = load_network(&self.network, &cfg)?;
+        let net = load_network_for(&self.network, &cfg, self.config.as_deref())?;
         Ok((cfg, net))
     }
 
