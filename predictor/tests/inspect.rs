@@ -289,3 +289,26 @@ fn mismatches_and_bad_arguments_exit_2_and_name_the_problem() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `inspect FILE | head`: with stdout a pipe whose reader is gone, inspect still exits 0 and
+/// does not panic ("failed printing to stdout").
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    let d = tmp_dir("pipe");
+    let snap_path = d.join("s.snap");
+    predict(&snap_path);
+    for extra in [&[][..], &["--json"][..]] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = Command::new(env!("CARGO_BIN_EXE_tdroute-predictor"))
+            .arg("inspect")
+            .arg(&snap_path)
+            .args(extra)
+            .stdout(std::process::Stdio::from(writer))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{extra:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -1,5 +1,7 @@
 //! `tdroute-predictor inspect`: a snapshot's header and a summary of its travel times.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -139,42 +141,57 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
             })).collect::<Vec<_>>(),
             "mean_delay_s_per_slot": delay,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        print_out(&format!("{}\n", serde_json::to_string_pretty(&out)?));
         return Ok(());
     }
-    println!("snapshot {}", a.file.display());
-    println!("  fingerprint   {:#018x}", h.fingerprint);
-    println!("  sequence      {}", h.sequence);
-    println!("  t0            {} s", h.t0_s);
-    println!("  slots         {} x {} s", h.n_slots, h.slot_s);
-    println!("  arcs          {}", h.n_arcs);
-    println!("  checksum      {:#010x}", h.checksum);
-    println!(
+    let mut o = String::new();
+    writeln!(o, "snapshot {}", a.file.display())?;
+    writeln!(o, "  fingerprint   {:#018x}", h.fingerprint)?;
+    writeln!(o, "  sequence      {}", h.sequence)?;
+    writeln!(o, "  t0            {} s", h.t0_s)?;
+    writeln!(o, "  slots         {} x {} s", h.n_slots, h.slot_s)?;
+    writeln!(o, "  arcs          {}", h.n_arcs)?;
+    writeln!(o, "  checksum      {:#010x}", h.checksum)?;
+    writeln!(
+        o,
         "  model         seed {} alpha {} beta {} dt {} s, {} vehicles, speed law {}, transform {}",
         p.seed, p.alpha, p.beta, p.sim_dt_s, p.n_vehicles, law, transform
-    );
-    println!("slowest arcs (baseline: {baseline_kind})");
-    println!(
+    )?;
+    writeln!(o, "slowest arcs (baseline: {baseline_kind})")?;
+    writeln!(
+        o,
         "  {:>8} {:>5} {:>12} {:>12} {:>8}",
         "arc", "slot", "tt (s)", "base (s)", "ratio"
-    );
+    )?;
     for s in &slow {
-        println!(
+        writeln!(
+            o,
             "  {:>8} {:>5} {:>12.2} {:>12.2} {:>8.3}",
             s.arc,
             s.slot,
             s.tt,
             s.base,
             s.tt / s.base
-        );
+        )?;
     }
     if a.network.is_some() {
-        println!("mean delay over free flow per slot (s)");
+        writeln!(o, "mean delay over free flow per slot (s)")?;
     } else {
-        println!("mean delay over the baseline per slot (s; baseline: {baseline_kind})");
+        writeln!(
+            o,
+            "mean delay over the baseline per slot (s; baseline: {baseline_kind})"
+        )?;
     }
     for (k, d) in delay.iter().enumerate() {
-        println!("  slot {k:>4}: {d:.4}");
+        writeln!(o, "  slot {k:>4}: {d:.4}")?;
     }
+    print_out(&o);
     Ok(())
+}
+
+/// Writes `text` to stdout; a reader that has gone (`inspect FILE | head`) ends the output
+/// quietly instead of the panic `println!` gives on a closed pipe.
+fn print_out(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
 }

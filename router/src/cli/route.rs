@@ -100,18 +100,16 @@ pub fn run(args: &RouteArgs) -> i32 {
     match result {
         Ok(()) => {
             if args.json {
-                println!("{}", route_json(&route, us));
+                print_out(&format!("{}\n", route_json(&route, us)));
             } else {
-                print_human(&route);
+                print_out(&human(&route));
             }
             EXIT_OK
         }
         Err(e) => {
             if args.json {
-                println!(
-                    "{}",
-                    error_json(args.mode, Some((from, to, depart)), &e.to_string())
-                );
+                let v = error_json(args.mode, Some((from, to, depart)), &e.to_string());
+                print_out(&format!("{v}\n"));
             }
             eprintln!("error: {}", describe(e, from, to));
             match e {
@@ -159,9 +157,18 @@ fn error_json(mode: Mode, query: Option<(NodeId, NodeId, f64)>, error: &str) -> 
     v
 }
 
-fn print_human(r: &Route) {
-    println!(
-        "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} arcs",
+/// Writes `text` to stdout. A closed stdout (`... | head`) is not a failure of the query: the
+/// reader has gone, so nothing more is said and the exit code stays the query's (`println!` would
+/// panic with "Broken pipe" instead).
+fn print_out(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
+}
+
+/// The short human-readable summary of a route.
+fn human(r: &Route) -> String {
+    let mut s = format!(
+        "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} arcs\n",
         r.mode,
         r.from,
         r.to,
@@ -171,10 +178,11 @@ fn print_human(r: &Route) {
         r.arcs.len()
     );
     if let Some(p) = r.planned_travel_time {
-        println!("planned (departure-slot weights): {p:.3} s");
+        s += &format!("planned (departure-slot weights): {p:.3} s\n");
     }
     let path: Vec<String> = r.path.iter().map(|u| u.to_string()).collect();
-    println!("path: {}", path.join(" "));
+    s += &format!("path: {}\n", path.join(" "));
+    s
 }
 
 /// Parses one batch line `from,to,depart`.
