@@ -475,3 +475,30 @@ fn profile_same_value_repeat_is_deduplicated_and_single_time_is_one_slot() {
     assert_eq!(net.twin(a31) as usize, net.out_arcs(1).next().unwrap());
     assert!(snap.view().validate_self().is_ok());
 }
+
+/// The shared text layer: bytes that are not UTF-8 (the line is named), a `.gz` that is not gzip,
+/// and a profile time too large to convert to milliseconds.
+#[test]
+fn non_utf8_bad_gzip_and_huge_times_are_clear_errors() {
+    let d = TempDir::new("text");
+    let cnode = d.path("bin.cnode");
+    std::fs::write(&cnode, b"0 0 0\n1 3 4\n2 \xff\xfe 8\n").unwrap();
+    d.write("bin.cedge", EDGES);
+    let e = sstd::load(&d.path("bin"), &CategoryTable::default()).unwrap_err();
+    assert_err(&e, &cnode, Some(3), &["expected UTF-8 text"]);
+
+    let p = d.path("bin.csv");
+    std::fs::write(&p, b"from,to,time,travel_time\n0,1,0,\xc3\n").unwrap();
+    let e = profile::load(&p).unwrap_err();
+    assert_err(&e, &p, Some(2), &["expected UTF-8 text"]);
+
+    let gz = d.write("g.gr.gz", "p sp 3 2\na 1 2 10\na 2 1 10\n");
+    let e = dimacs::load(&d.path("g"), &CategoryTable::default()).unwrap_err();
+    assert_err(&e, &gz, None, &["cannot decompress gzip data"]);
+
+    let h = "from,to,time,travel_time\n";
+    let (_d, e) = profile_err(&format!("{h}0,1,0,5\n0,1,20000000000000,5\n"));
+    assert!(e.contains(":3: field time") && e.contains("1e12"), "{e}");
+    let (_d, e) = profile_err(&format!("{h}0,1,0,5\n0,1,99999999999999999999,5\n"));
+    assert!(e.contains(":3: field time") && e.contains("1e12"), "{e}");
+}
