@@ -289,3 +289,31 @@ fn an_open_node_beyond_the_network_is_named_with_its_config_file() {
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Sizes the machine cannot hold are refused up front (exit 2) instead of aborting on a failed
+/// allocation after the network is loaded.
+#[test]
+fn oversized_runs_are_refused_before_allocating() {
+    let d = tmp_dir("huge");
+    let out = d.join("never.snap");
+    let o_s = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--slots", "1000000000"],
+            "travel times, expected at most 1073741824",
+        ),
+        (
+            vec!["--vehicles", "2000000000"],
+            "expected at most 100000000",
+        ),
+    ];
+    for (extra, want) in cases {
+        let mut args = vec!["predict", "--network", "builtin:small", "--out", o_s];
+        args.extend_from_slice(&extra);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -9,6 +9,11 @@ use super::sim_args::SimArgs;
 use super::{progress_bar, CliError};
 use crate::{Predictor, Simulation};
 
+/// Most travel times (`n_arcs * slots`) one snapshot file may hold: 4 GiB of payload. The
+/// rollout needs a few times that in memory; beyond it the allocation would abort the process
+/// instead of saying what is wrong. (`run` is bounded by its /dev/shm check instead.)
+pub const MAX_SNAPSHOT_VALUES: usize = 1 << 30;
+
 #[derive(Args, Debug)]
 pub struct PredictArgs {
     #[command(flatten)]
@@ -21,6 +26,17 @@ pub struct PredictArgs {
 pub fn run(args: &PredictArgs) -> Result<(), CliError> {
     let a = &args.sim;
     let (cfg, net) = a.load()?;
+    let values = net.n_arcs().saturating_mul(a.slots);
+    if values > MAX_SNAPSHOT_VALUES {
+        return Err(CliError(format!(
+            "--slots {}: {} arcs x {} slots = {values} travel times, expected at most \
+             {MAX_SNAPSHOT_VALUES} ({} GiB) in one snapshot file",
+            a.slots,
+            net.n_arcs(),
+            a.slots,
+            (MAX_SNAPSHOT_VALUES * 4) >> 30
+        )));
+    }
     let mut sim = Simulation::new(net.clone(), &cfg, a.vehicles, a.seed);
     let warm_steps = a.warmup_steps(&cfg);
     if warm_steps > 0 {

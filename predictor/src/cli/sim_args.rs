@@ -10,6 +10,12 @@ use tdroute_common::{NetworkSpec, RoadNetwork};
 use super::{load_config, load_network_for, CliError};
 use crate::config::ModelConfig;
 
+/// Most vehicles a run may start with. The structure-of-arrays state is 18 bytes per vehicle
+/// before sort buffers and the room reserved for entering vehicles, so this is a few GB: a
+/// larger number is most likely a typo, and an allocation failure would abort the process
+/// instead of saying so.
+pub const MAX_VEHICLES: usize = 100_000_000;
+
 #[derive(Args, Debug)]
 pub struct SimArgs {
     /// Road network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
@@ -60,8 +66,11 @@ impl SimArgs {
                 self.warmup
             )));
         }
-        if self.vehicles > u32::MAX as usize / 2 {
-            return Err(CliError(format!("--vehicles {}: too many", self.vehicles)));
+        if self.vehicles > MAX_VEHICLES {
+            return Err(CliError(format!(
+                "--vehicles {}: expected at most {MAX_VEHICLES}",
+                self.vehicles
+            )));
         }
         let cfg = load_config(self.config.as_deref())?;
         if self.slot_seconds < cfg.dt_s {
