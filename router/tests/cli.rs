@@ -167,6 +167,15 @@ fn unreachable_target_exits_1_with_a_message() {
     assert_eq!(code(&o), 1);
     let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
     assert!(v["error"].as_str().unwrap().contains("unreachable"));
+    // The same words as on stderr and in a batch line.
+    assert_eq!(
+        format!("error: {}\n", v["error"].as_str().unwrap()),
+        stderr(&o)
+    );
+    assert_eq!(
+        v["error"], "no route: node 0 is unreachable from node 9",
+        "{v}"
+    );
 }
 
 #[test]

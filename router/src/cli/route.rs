@@ -108,7 +108,7 @@ pub fn run(args: &RouteArgs) -> i32 {
         }
         Err(e) => {
             if args.json {
-                let v = error_json(args.mode, Some((from, to, depart)), &e.to_string());
+                let v = error_json(args.mode, Some((from, to, depart)), &describe(e, from, to));
                 print_out(&format!("{v}\n"));
             }
             eprintln!("error: {}", describe(e, from, to));
