@@ -100,16 +100,16 @@ pub fn run(args: &RouteArgs) -> i32 {
     match result {
         Ok(()) => {
             if args.json {
-                print_out(&format!("{}\n", route_json(&route, us)));
+                say!("{}", route_json(&route, us));
             } else {
-                print_out(&human(&route));
+                say!("{}", human(&route));
             }
             EXIT_OK
         }
         Err(e) => {
             if args.json {
                 let v = error_json(args.mode, Some((from, to, depart)), &describe(e, from, to));
-                print_out(&format!("{v}\n"));
+                say!("{v}");
             }
             eprintln!("error: {}", describe(e, from, to));
             match e {
@@ -157,15 +157,8 @@ fn error_json(mode: Mode, query: Option<(NodeId, NodeId, f64)>, error: &str) -> 
     v
 }
 
-/// Writes `text` to stdout. A closed stdout (`... | head`) is not a failure of the query: the
-/// reader has gone, so nothing more is said and the exit code stays the query's (`println!` would
-/// panic with "Broken pipe" instead).
-fn print_out(text: &str) {
-    let mut out = std::io::stdout().lock();
-    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
-}
-
-/// The short human-readable summary of a route.
+/// The short human-readable summary of a route (lines without the final newline). Printed with
+/// `say!`: a closed stdout (`... | head`) ends the output quietly instead of panicking.
 fn human(r: &Route) -> String {
     let mut s = format!(
         "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} arcs\n",
@@ -181,7 +174,7 @@ fn human(r: &Route) -> String {
         s += &format!("planned (departure-slot weights): {p:.3} s\n");
     }
     let path: Vec<String> = r.path.iter().map(|u| u.to_string()).collect();
-    s += &format!("path: {}\n", path.join(" "));
+    s += &format!("path: {}", path.join(" "));
     s
 }
 
