@@ -1,14 +1,23 @@
 //! A counting global allocator for the "no allocation after warm-up" tests.
 //!
-//! Each test binary that checks allocations installs it once:
+//! Each test binary that checks allocations installs it once and compares counts around the
+//! code under test:
 //!
-//! ```ignore
+//! ```
+//! use tdroute_common::alloc_count::{self, CountingAllocator};
+//!
 //! #[global_allocator]
-//! static GLOBAL: tdroute_common::alloc_count::CountingAllocator =
-//!     tdroute_common::alloc_count::CountingAllocator;
+//! static GLOBAL: CountingAllocator = CountingAllocator;
+//!
+//! fn main() {
+//!     let before = alloc_count::this_thread();
+//!     let v = std::hint::black_box(vec![1u8; 8]);
+//!     assert_eq!(alloc_count::this_thread() - before, 1);
+//!     drop(v);
+//! }
 //! ```
 //!
-//! and compares [`all_threads`] (every thread, e.g. worker pools) or [`this_thread`] (immune to
+//! It compares [`all_threads`] (every thread, e.g. worker pools) or [`this_thread`] (immune to
 //! other tests running in parallel) before and after the code under test. Allocations and
 //! reallocations count; frees do not.
 
