@@ -267,3 +267,53 @@ fn the_example_in_config_md_is_a_valid_config() {
     assert_eq!(cfg.speed_law, tdroute_predictor::SpeedLaw::Paper);
     cfg.check_network(&support::builtin("city")).unwrap();
 }
+
+#[test]
+fn an_open_node_beyond_the_network_is_named_with_its_config_file() {
+    let d = tmp_dir("open");
+    let cfg = d.join("open.toml");
+    std::fs::write(&cfg, "open_nodes = [0, 999999]\n").unwrap();
+    let out = d.join("never.snap");
+    let o = run(&[
+        "predict",
+        "--network",
+        "builtin:small",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let want = format!("{}: open_nodes: node 999999 does not exist", cfg.display());
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Sizes the machine cannot hold are refused up front (exit 2) instead of aborting on a failed
+/// allocation after the network is loaded.
+#[test]
+fn oversized_runs_are_refused_before_allocating() {
+    let d = tmp_dir("huge");
+    let out = d.join("never.snap");
+    let o_s = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--slots", "1000000000"],
+            "travel times, expected at most 1073741824",
+        ),
+        (
+            vec!["--vehicles", "2000000000"],
+            "expected at most 100000000",
+        ),
+    ];
+    for (extra, want) in cases {
+        let mut args = vec!["predict", "--network", "builtin:small", "--out", o_s];
+        args.extend_from_slice(&extra);
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

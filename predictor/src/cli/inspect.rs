@@ -1,5 +1,7 @@
 //! `tdroute-predictor inspect`: a snapshot's header and a summary of its travel times.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -7,7 +9,7 @@ use serde_json::json;
 use tdroute_common::snapshot::Expected;
 use tdroute_common::{NetworkSpec, Snapshot};
 
-use super::{load_config, load_network, CliError};
+use super::{load_config, load_network_for, CliError};
 
 #[derive(Args, Debug)]
 pub struct InspectArgs {
@@ -17,8 +19,9 @@ pub struct InspectArgs {
     /// times. Without it the baseline of each arc is its smallest value over the slots.
     #[arg(long)]
     pub network: Option<NetworkSpec>,
-    /// Model config whose road categories the network is loaded with.
-    #[arg(long)]
+    /// Model config whose road categories (free-flow speeds) the network is loaded with; only
+    /// meaningful with --network.
+    #[arg(long, requires = "network")]
     pub config: Option<PathBuf>,
     /// Number of slowest arcs listed.
     #[arg(long, default_value_t = 10)]
@@ -27,6 +30,11 @@ pub struct InspectArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+/// The baseline without `--network`: the snapshot carries no free-flow times, so the best it can
+/// offer is each arc's own fastest slot (an arc congested in every slot shows no delay).
+const BASELINE_MIN_OVER_SLOTS: &str =
+    "per-arc minimum over the slots (no --network given; pass --network SPEC for free-flow times)";
 
 /// One of the slowest arcs: the largest ratio of predicted to baseline time in any slot.
 struct Slow {
@@ -43,10 +51,12 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let h = snap.header;
     let k_n = h.n_slots as usize;
     let n_arcs = h.n_arcs as usize;
+    // `baseline_kind` is printed and put into the JSON: a reader must know whether "delay" means
+    // over free flow (the definition) or only over the snapshot's own minimum.
     let (base, baseline_kind): (Vec<f32>, &str) = match &a.network {
         Some(spec) => {
             let cfg = load_config(a.config.as_deref())?;
-            let net = load_network(spec, &cfg)?;
+            let net = load_network_for(spec, &cfg, a.config.as_deref())?;
             view.validate(&Expected::of(&net))
                 .map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;
             (
@@ -66,7 +76,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
                             .fold(f32::INFINITY, f32::min)
                     })
                     .collect(),
-                "per-arc minimum over the slots",
+                BASELINE_MIN_OVER_SLOTS,
             )
         }
     };
@@ -131,38 +141,57 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
             })).collect::<Vec<_>>(),
             "mean_delay_s_per_slot": delay,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        print_out(&format!("{}\n", serde_json::to_string_pretty(&out)?));
         return Ok(());
     }
-    println!("snapshot {}", a.file.display());
-    println!("  fingerprint   {:#018x}", h.fingerprint);
-    println!("  sequence      {}", h.sequence);
-    println!("  t0            {} s", h.t0_s);
-    println!("  slots         {} x {} s", h.n_slots, h.slot_s);
-    println!("  arcs          {}", h.n_arcs);
-    println!("  checksum      {:#010x}", h.checksum);
-    println!(
+    let mut o = String::new();
+    writeln!(o, "snapshot {}", a.file.display())?;
+    writeln!(o, "  fingerprint   {:#018x}", h.fingerprint)?;
+    writeln!(o, "  sequence      {}", h.sequence)?;
+    writeln!(o, "  t0            {} s", h.t0_s)?;
+    writeln!(o, "  slots         {} x {} s", h.n_slots, h.slot_s)?;
+    writeln!(o, "  arcs          {}", h.n_arcs)?;
+    writeln!(o, "  checksum      {:#010x}", h.checksum)?;
+    writeln!(
+        o,
         "  model         seed {} alpha {} beta {} dt {} s, {} vehicles, speed law {}, transform {}",
         p.seed, p.alpha, p.beta, p.sim_dt_s, p.n_vehicles, law, transform
-    );
-    println!("slowest arcs (baseline: {baseline_kind})");
-    println!(
+    )?;
+    writeln!(o, "slowest arcs (baseline: {baseline_kind})")?;
+    writeln!(
+        o,
         "  {:>8} {:>5} {:>12} {:>12} {:>8}",
         "arc", "slot", "tt (s)", "base (s)", "ratio"
-    );
+    )?;
     for s in &slow {
-        println!(
+        writeln!(
+            o,
             "  {:>8} {:>5} {:>12.2} {:>12.2} {:>8.3}",
             s.arc,
             s.slot,
             s.tt,
             s.base,
             s.tt / s.base
-        );
+        )?;
     }
-    println!("mean delay over baseline per slot (s)");
+    if a.network.is_some() {
+        writeln!(o, "mean delay over free flow per slot (s)")?;
+    } else {
+        writeln!(
+            o,
+            "mean delay over the baseline per slot (s; baseline: {baseline_kind})"
+        )?;
+    }
     for (k, d) in delay.iter().enumerate() {
-        println!("  slot {k:>4}: {d:.4}");
+        writeln!(o, "  slot {k:>4}: {d:.4}")?;
     }
+    print_out(&o);
     Ok(())
+}
+
+/// Writes `text` to stdout; a reader that has gone (`inspect FILE | head`) ends the output
+/// quietly instead of the panic `println!` gives on a closed pipe.
+fn print_out(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
 }

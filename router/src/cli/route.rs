@@ -72,18 +72,16 @@ pub fn run(args: &RouteArgs) -> i32 {
     match result {
         Ok(()) => {
             if args.json {
-                println!("{}", route_json(&route, us));
+                say!("{}", route_json(&route, us));
             } else {
-                print_human(&route);
+                say!("{}", human(&route));
             }
             EXIT_OK
         }
         Err(e) => {
             if args.json {
-                println!(
-                    "{}",
-                    error_json(args.mode, Some((from, to, depart)), &e.to_string())
-                );
+                let v = error_json(args.mode, Some((from, to, depart)), &describe(e, from, to));
+                say!("{v}");
             }
             eprintln!("error: {}", describe(e, from, to));
             match e {
@@ -131,9 +129,11 @@ fn error_json(mode: Mode, query: Option<(NodeId, NodeId, f64)>, error: &str) -> 
     v
 }
 
-fn print_human(r: &Route) {
-    println!(
-        "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} arcs",
+/// The short human-readable summary of a route (lines without the final newline). Printed with
+/// `say!`: a closed stdout (`... | head`) ends the output quietly instead of panicking.
+fn human(r: &Route) -> String {
+    let mut s = format!(
+        "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} arcs\n",
         r.mode,
         r.from,
         r.to,
@@ -143,10 +143,11 @@ fn print_human(r: &Route) {
         r.arcs.len()
     );
     if let Some(p) = r.planned_travel_time {
-        println!("planned (departure-slot weights): {p:.3} s");
+        s += &format!("planned (departure-slot weights): {p:.3} s\n");
     }
     let path: Vec<String> = r.path.iter().map(|u| u.to_string()).collect();
-    println!("path: {}", path.join(" "));
+    s += &format!("path: {}", path.join(" "));
+    s
 }
 
 /// Parses one batch line `from,to,depart`.
