@@ -1,1 +1,248 @@
-//! Integration tests live in tests/tests/; this crate has no library code.
+//! Helpers shared by the process tests (tests/tests/) and the test publisher binary.
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use tdroute_common::ipc::{IpcError, SnapshotPublisher};
+use tdroute_common::snapshot::seal_payload;
+use tdroute_common::{RoadNetwork, SnapshotHeader};
+
+/// Which snapshot the test publisher sends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Good,
+    /// Checksum does not match the payload.
+    Checksum,
+    /// Fingerprint of another network.
+    Network,
+    /// One value fewer than the header announces.
+    Size,
+    /// A NaN value.
+    Nan,
+    /// A negative value.
+    Negative,
+}
+
+impl FromStr for Kind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Ok(match s {
+            "good" => Kind::Good,
+            "checksum" => Kind::Checksum,
+            "network" => Kind::Network,
+            "size" => Kind::Size,
+            "nan" => Kind::Nan,
+            "negative" => Kind::Negative,
+            _ => return Err(format!("unknown kind {s}")),
+        })
+    }
+}
+
+/// Free-flow times scaled by a factor that changes with the sequence number and the arc, in
+/// [1, 3): every new snapshot changes arrivals, and often paths.
+pub fn fill_varying(net: &RoadNetwork, n_slots: usize, seq: u64, tt: &mut [f32]) {
+    for arc in 0..net.n_arcs() {
+        let ff = net.free_flow_time_s(arc);
+        for k in 0..n_slots {
+            let h = (arc as u64).wrapping_mul(2654435761) ^ seq.wrapping_mul(40503) ^ k as u64;
+            let f = 1.0 + (h % 2000) as f32 / 1000.0;
+            tt[arc * n_slots + k] = ff * f;
+        }
+    }
+}
+
+/// Loans, writes in place (`fill`), spoils it as `kind` says, seals and publishes.
+pub fn publish_one(
+    p: &SnapshotPublisher,
+    net: &RoadNetwork,
+    n_slots: usize,
+    seq: u64,
+    t0: f64,
+    kind: Kind,
+    fill: fn(&RoadNetwork, usize, u64, &mut [f32]),
+) -> Result<(), IpcError> {
+    let mut h = SnapshotHeader::new(
+        net.fingerprint(),
+        net.n_arcs() as u32,
+        n_slots as u32,
+        t0,
+        300.0,
+    );
+    h.sequence = seq;
+    let len = h.payload_len();
+    let mut loan = if kind == Kind::Size {
+        p.loan_len(h, len - 1)?
+    } else {
+        p.loan(h)?
+    };
+    {
+        let (h, tt) = loan.parts();
+        let mut full = vec![0.0f32; len];
+        fill(net, n_slots, seq, &mut full);
+        let n = tt.len();
+        tt.copy_from_slice(&full[..n]);
+        match kind {
+            Kind::Nan => tt[n / 2] = f32::NAN,
+            Kind::Negative => tt[n / 2] = -1.0,
+            Kind::Network => h.fingerprint ^= 0x5a5a,
+            _ => {}
+        }
+        let n_values = tt.len();
+        let saved = h.n_slots;
+        // seal_payload debug-asserts the length; the size case is sealed over what is there.
+        if kind == Kind::Size {
+            h.checksum = tdroute_common::snapshot::checksum(tt);
+        } else {
+            seal_payload(h, tt);
+        }
+        debug_assert_eq!(saved, h.n_slots);
+        let _ = n_values;
+        h.producer_timestamp_ns = tdroute_common::clock::now_ns();
+        if kind == Kind::Checksum {
+            h.checksum ^= 1;
+        }
+    }
+    p.publish(loan)?;
+    Ok(())
+}
+
+/// Where cargo put this test's binaries: the test executable is `target/<profile>/deps/x-hash`.
+pub fn bin(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("current exe");
+    let dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target/<profile>");
+    let p = dir.join(name);
+    assert!(
+        p.exists(),
+        "{} not built (run through `cargo test -p tdroute-tests`)",
+        p.display()
+    );
+    p
+}
+
+/// A child process killed (SIGKILL) and reaped when dropped, so a failing test leaves nothing
+/// running.
+pub struct Proc {
+    pub child: std::process::Child,
+    pub name: String,
+}
+
+impl Proc {
+    /// Starts `bin(name)` with `args`, stdout piped (tests read it), stderr inherited.
+    pub fn start(name: &str, args: &[&str]) -> Proc {
+        let child = std::process::Command::new(bin(name))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::inherit())
+            .spawn()
+            .unwrap_or_else(|e| panic!("start {name}: {e}"));
+        Proc {
+            child,
+            name: name.to_string(),
+        }
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// kill -9 and reap.
+    pub fn kill9(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// SIGTERM, then waits up to `timeout` for the exit code (SIGKILL if it does not stop).
+    pub fn terminate(&mut self, timeout: std::time::Duration) -> Option<i32> {
+        // SAFETY: plain kill(2) on our own child's pid.
+        unsafe { libc_kill(self.child.id() as i32, 15) };
+        let until = std::time::Instant::now() + timeout;
+        while std::time::Instant::now() < until {
+            if let Ok(Some(s)) = self.child.try_wait() {
+                return s.code();
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        self.kill9();
+        None
+    }
+
+    /// Whether it is still running.
+    pub fn alive(&mut self) -> bool {
+        matches!(self.child.try_wait(), Ok(None))
+    }
+
+    /// Reads stdout lines in a background thread, forwarding them to a channel.
+    pub fn lines(&mut self) -> std::sync::mpsc::Receiver<String> {
+        use std::io::BufRead;
+        let out = self
+            .child
+            .stdout
+            .take()
+            .expect("stdout piped and not taken yet");
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for l in std::io::BufReader::new(out).lines().map_while(Result::ok) {
+                if tx.send(l).is_err() {
+                    break;
+                }
+            }
+        });
+        rx
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        if self.alive() {
+            self.kill9();
+        }
+    }
+}
+
+extern "C" {
+    #[link_name = "kill"]
+    fn libc_kill(pid: i32, sig: i32) -> i32;
+}
+
+/// A service-name prefix no other test, run or demo uses.
+pub fn prefix(test: &str) -> String {
+    format!("tdtest/{}/{test}", std::process::id())
+}
+
+/// Polls `f` every 20 ms until it returns `Some` or `timeout` passes.
+pub fn eventually<T>(timeout: std::time::Duration, mut f: impl FnMut() -> Option<T>) -> Option<T> {
+    let until = std::time::Instant::now() + timeout;
+    loop {
+        if let Some(v) = f() {
+            return Some(v);
+        }
+        if std::time::Instant::now() >= until {
+            return None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// The status of the router on (`prefix`, `network`), or None if none answers.
+pub fn status(
+    client: &mut tdroute_router::client::RouterClient,
+) -> Option<tdroute_common::wire::RouterStatus> {
+    client.status().ok()
+}
+
+/// Asserts no service of (`prefix`, `network`) is left in shared memory.
+pub fn assert_no_services_left(prefix: &str, network: &str) {
+    let names = tdroute_common::ipc::ServiceNames::new(prefix, network).unwrap();
+    let left = eventually(std::time::Duration::from_secs(3), || {
+        let left = tdroute_common::ipc::existing_services(&names).unwrap();
+        left.is_empty().then_some(())
+    });
+    assert!(
+        left.is_some(),
+        "services left behind: {:?}",
+        tdroute_common::ipc::existing_services(&names).unwrap()
+    );
+}

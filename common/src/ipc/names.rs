@@ -76,6 +76,13 @@ impl ServiceNames {
         Ok(names)
     }
 
+    /// The names for a network given by its command-line spec: the network part is
+    /// [`crate::NetworkSpec::name`], so every process started with the same spec (even a
+    /// different path to the same files) meets on the same services.
+    pub fn for_spec(prefix: &str, spec: &crate::NetworkSpec) -> Result<Self, IpcError> {
+        Self::new(prefix, &spec.name())
+    }
+
     pub fn prefix(&self) -> &str {
         &self.prefix
     }
@@ -154,6 +161,14 @@ mod tests {
         for s in &all {
             service_name(s).unwrap();
         }
+    }
+
+    #[test]
+    fn spec_names_ignore_the_directory() {
+        let spec = |s: &str| s.parse::<crate::NetworkSpec>().unwrap();
+        assert_eq!(spec("dimacs:../x/USA-road-d.NY").name(), "USA-road-d.NY");
+        let a = ServiceNames::for_spec("p", &spec("sstd:/a/cal")).unwrap();
+        assert_eq!(a, ServiceNames::for_spec("p", &spec("sstd:cal")).unwrap());
     }
 
     #[test]
