@@ -9,6 +9,7 @@ pub mod client;
 pub mod eval;
 pub mod heap;
 pub mod landmarks;
+pub mod measure;
 mod mode;
 mod prepared;
 mod route;

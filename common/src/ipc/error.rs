@@ -46,6 +46,16 @@ pub enum IpcError {
 }
 
 impl IpcError {
+    /// Whether a wait ended because SIGINT/SIGTERM arrived (iceoryx2 reports it as an
+    /// `InterruptSignal` / `TerminationRequest` failure of the wait), not because of a fault.
+    pub fn is_interrupt(&self) -> bool {
+        let what = match self {
+            IpcError::Port { what, .. } | IpcError::Wait(what) => what,
+            _ => return false,
+        };
+        what.contains("InterruptSignal") || what.contains("TerminationRequest")
+    }
+
     pub(crate) fn port(service: &str, op: &'static str, e: impl std::fmt::Debug) -> Self {
         IpcError::Port {
             service: service.to_string(),
@@ -72,5 +82,19 @@ impl IpcError {
             service: service.to_string(),
             what: format!("{e:?}"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interrupts_are_told_apart_from_faults() {
+        let i = IpcError::port("a/b", "wait for events", "InterruptSignal");
+        assert!(i.is_interrupt());
+        assert!(IpcError::Wait("TerminationRequest".into()).is_interrupt());
+        assert!(!IpcError::port("a/b", "receive", "ConnectionFailure").is_interrupt());
+        assert!(!IpcError::BadName("InterruptSignal".into()).is_interrupt());
     }
 }

@@ -17,6 +17,7 @@
 
 pub mod error;
 pub mod events;
+pub mod handoff;
 pub mod names;
 pub mod node;
 pub mod replan;

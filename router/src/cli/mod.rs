@@ -15,6 +15,7 @@ macro_rules! say {
 }
 
 pub mod ask;
+pub mod measure;
 pub mod route;
 pub mod run;
 pub mod services;
@@ -54,6 +55,11 @@ pub enum Command {
     Ask(ask::AskArgs),
     /// Print a running router's status.
     Status(status::StatusArgs),
+    /// Run predictor + router for a set time under load and report every stage's latency.
+    Measure(measure::MeasureArgs),
+    /// (internal) The publisher process of `measure --bench`'s snapshot hand-off.
+    #[command(hide = true)]
+    HandoffChild(measure::HandoffChildArgs),
     /// List the iceoryx2 services of a prefix and network that exist now (exit 1 if any).
     Services(services::ServicesArgs),
 }
@@ -77,5 +83,7 @@ pub fn main() -> i32 {
         Command::Ask(args) => ask::run(&args),
         Command::Status(args) => status::run(&args),
         Command::Services(args) => services::run(&args),
+        Command::Measure(args) => measure::run(&args),
+        Command::HandoffChild(args) => measure::handoff_child(&args),
     }
 }

@@ -1,0 +1,339 @@
+//! `tdroute-router measure`: run predictor + router under load for `--duration`, print every
+//! stage's p50/p90/p99/p99.9/max, write `latency.json`, `latency.csv`, `latency.png` (and with
+//! `--bench` the snapshot hand-off figures) into `--out`. The library is `crate::measure`.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::Args;
+use serde_json::{json, Value};
+use tdroute_common::ipc::handoff::{self, Case};
+use tdroute_common::ipc::set_log_level_warn;
+use tdroute_common::NetworkSpec;
+
+use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_RUN_FAILED, EXIT_OK};
+use crate::measure::pipeline::{self, PipelineConfig, PipelineResult};
+use crate::measure::procs::sibling_binary;
+use crate::measure::report::{self, write_atomic};
+use crate::measure::{handoff_bench, plot};
+
+/// Exit code of a run cut short by SIGINT/SIGTERM (the report was still written).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+#[derive(Debug, Args)]
+pub struct MeasureArgs {
+    /// Network (default builtin:city; with --bench the paper's `cal` from the data folder).
+    #[arg(long, value_name = "SPEC")]
+    pub network: Option<NetworkSpec>,
+    /// Seconds of load after the first snapshot reached the router.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub duration: f64,
+    /// Output folder (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "target/latency")]
+    pub out: PathBuf,
+    /// Service-name prefix of this run (default `tdmeasure/<pid>`, so it never meets a demo).
+    #[arg(long, value_name = "P")]
+    pub prefix: Option<String>,
+    /// Paced route requests per second.
+    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    pub rate: f64,
+    /// Routes kept active for replanning during the run.
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    pub track: usize,
+    /// Wall seconds between snapshots (predictor publish period, router expected period).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub publish_period: f64,
+    /// Predictor vehicles (default: the predictor's).
+    #[arg(long, value_name = "N")]
+    pub vehicles: Option<usize>,
+    /// Predictor slots per snapshot (default: the predictor's).
+    #[arg(long, value_name = "N")]
+    pub slots: Option<usize>,
+    /// Router replanning threads.
+    #[arg(long, value_name = "T", default_value_t = 2)]
+    pub threads: usize,
+    /// Router active-route capacity.
+    #[arg(long, value_name = "N", default_value_t = 2048)]
+    pub capacity: usize,
+    /// The predictor executable (default: `tdroute-predictor` beside this one).
+    #[arg(long, value_name = "PATH")]
+    pub predictor: Option<PathBuf>,
+    /// Also measure the snapshot hand-off (4 KB, 40 MB, controls, Unix-socket baseline).
+    #[arg(long)]
+    pub bench: bool,
+    /// Snapshots per hand-off case.
+    #[arg(long, value_name = "N", default_value_t = 200)]
+    pub handoff_rounds: usize,
+    /// TrueType font for the image's text (default: $TDROUTE_FONT or a system DejaVu/Liberation).
+    #[arg(long, value_name = "TTF")]
+    pub font: Option<PathBuf>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Seconds to wait for the first snapshot to reach the router.
+    #[arg(long, value_name = "S", default_value_t = 120.0)]
+    pub startup_timeout: f64,
+}
+
+/// Arguments of the hidden `handoff-child` subcommand (see `tdroute_common::ipc::handoff`).
+#[derive(Debug, Args)]
+pub struct HandoffChildArgs {
+    #[arg(num_args = 6, required = true, allow_hyphen_values = true)]
+    pub words: Vec<String>,
+}
+
+pub fn handoff_child(a: &HandoffChildArgs) -> i32 {
+    set_log_level_warn();
+    let run = Case::from_args(&a.words)
+        .and_then(|(p, c)| handoff::publisher_child(&p, &c).map_err(|e| e.to_string()));
+    match run {
+        Ok(()) => EXIT_OK,
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_RUN_FAILED
+        }
+    }
+}
+
+fn positive(flag: &str, v: f64) -> Result<Duration, String> {
+    Duration::try_from_secs_f64(v)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| format!("{flag} {v}: expected a positive number of seconds"))
+}
+
+fn default_network(bench: bool) -> Result<NetworkSpec, String> {
+    if !bench {
+        return Ok(NetworkSpec::Builtin("city".into()));
+    }
+    let cal = tdroute_common::data::data_dir().join("tpq-road-networks/cal");
+    if !cal.with_extension("cnode").exists() {
+        return Err(format!(
+            "--bench runs on cal by default, but {}.cnode does not exist (set TDROUTE_DATA_DIR or pass --network)",
+            cal.display()
+        ));
+    }
+    Ok(NetworkSpec::Sstd(cal))
+}
+
+fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
+    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 100_000.0) {
+        return Err(format!(
+            "--rate {}: expected requests per second in (0, 100000]",
+            a.rate
+        ));
+    }
+    if a.track > a.capacity {
+        return Err(format!(
+            "--track {} is more than --capacity {}",
+            a.track, a.capacity
+        ));
+    }
+    if a.handoff_rounds < 2 {
+        return Err(format!(
+            "--handoff-rounds {}: expected at least 2",
+            a.handoff_rounds
+        ));
+    }
+    positive("--publish-period", a.publish_period)?;
+    let predictor_bin = a
+        .predictor
+        .clone()
+        .unwrap_or_else(|| sibling_binary("tdroute-predictor"));
+    if !predictor_bin.exists() {
+        return Err(format!(
+            "predictor executable {} not found (build it: cargo build --release -p tdroute-predictor, or pass --predictor)",
+            predictor_bin.display()
+        ));
+    }
+    Ok(PipelineConfig {
+        network: match &a.network {
+            Some(n) => n.clone(),
+            None => default_network(a.bench)?,
+        },
+        prefix: a
+            .prefix
+            .clone()
+            .unwrap_or_else(|| format!("tdmeasure/{}", std::process::id())),
+        duration: positive("--duration", a.duration)?,
+        rate_hz: a.rate,
+        track: a.track,
+        seed: a.seed,
+        publish_period: a.publish_period,
+        vehicles: a.vehicles,
+        slots: a.slots,
+        router_threads: a.threads,
+        capacity: a.capacity,
+        predictor_bin,
+        router_bin: std::env::current_exe().map_err(|e| format!("own executable: {e}"))?,
+        out_dir: a.out.clone(),
+        startup_timeout: positive("--startup-timeout", a.startup_timeout)?,
+    })
+}
+
+/// Cores, CPU model and load average: the machine the figures come from.
+fn machine() -> Value {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_default();
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default();
+    json!({
+        "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0),
+        "cpu": cpu, "arch": std::env::consts::ARCH, "loadavg_1_5_15": load,
+    })
+}
+
+pub fn run(a: &MeasureArgs) -> i32 {
+    let cfg = match config(a) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&cfg.out_dir) {
+        eprintln!("error: --out {}: {e}", cfg.out_dir.display());
+        return EXIT_BAD_INPUT;
+    }
+    set_log_level_warn();
+    match measure(a, &cfg) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_RUN_FAILED
+        }
+    }
+}
+
+fn measure(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
+    let machine_before = machine();
+    let handoff = if a.bench {
+        Some(handoff_bench::run(&cfg.prefix, a.handoff_rounds)?)
+    } else {
+        None
+    };
+    let r = pipeline::run(cfg, &mut |m| eprintln!("measure: {m}"))?;
+    let machine_after = machine();
+    say!("{}", report::table(&r.rows));
+    if let Some(h) = &handoff {
+        say!("{}", h.table());
+    }
+    let summary = summary_lines(&r);
+    for l in &summary {
+        say!("{l}");
+    }
+    let mut doc = json!({
+        "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "network": cfg.network.to_string(), "n_nodes": r.n_nodes, "n_arcs": r.n_arcs,
+        "prefix": cfg.prefix, "duration_s": cfg.duration.as_secs_f64(), "rate_hz": cfg.rate_hz,
+        "track": cfg.track, "publish_period_s": cfg.publish_period, "router_threads": cfg.router_threads,
+        "machine": {"before": machine_before, "after": machine_after},
+        "stages": r.rows.iter().map(|s| s.to_json()).collect::<Vec<_>>(),
+        "counters": pipeline::counters_json(&r),
+        "summary": summary,
+    });
+    if let Some(h) = &handoff {
+        doc["handoff"] = h.to_json();
+        write_atomic(&cfg.out_dir, "handoff.csv", h.csv().as_bytes())?;
+    }
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
+    write_atomic(&cfg.out_dir, "latency.json", text.as_bytes())?;
+    write_atomic(&cfg.out_dir, "latency.csv", report::csv(&r.rows).as_bytes())?;
+    let font = plot::register_font(a.font.as_deref());
+    if font.is_none() {
+        eprintln!(
+            "measure: no TrueType font found (--font or TDROUTE_FONT): latency.png has no text"
+        );
+    }
+    let h = &r.load.hists;
+    let png = cfg.out_dir.join("latency.png");
+    plot::draw(
+        &png,
+        &format!(
+            "tdroute pipeline latency, {} ({} asks, {} tracked, {:.0} s)",
+            cfg.network.name(),
+            r.load.asked,
+            cfg.track,
+            r.load.elapsed.as_secs_f64()
+        ),
+        &[
+            ("request sent -> router received", &h.request_transport),
+            ("route compute", &h.compute),
+            ("router received -> answered", &h.request_service),
+            ("answered -> answer received", &h.answer_transport),
+            ("round trip", &h.round_trip),
+            ("replan update published -> received", &h.update_delivery),
+        ],
+        font.is_some(),
+    )?;
+    say!(
+        "wrote {}/latency.json, latency.csv, latency.png{}",
+        cfg.out_dir.display(),
+        if handoff.is_some() {
+            ", handoff.csv"
+        } else {
+            ""
+        }
+    );
+    if !r.leftover.is_empty() {
+        eprintln!(
+            "error: services left in shared memory after the run: {:?}",
+            r.leftover
+        );
+        return Ok(EXIT_RUN_FAILED);
+    }
+    if r.load.interrupted {
+        eprintln!(
+            "measure: interrupted after {:.1} s; the report covers that part",
+            r.load.elapsed.as_secs_f64()
+        );
+        return Ok(EXIT_INTERRUPTED);
+    }
+    Ok(EXIT_OK)
+}
+
+/// The lines a reader looks for first: round trip with compute apart, replanning against its
+/// deadline, counts, clean shutdown.
+fn summary_lines(r: &PipelineResult) -> Vec<String> {
+    let find = |n: &str| r.rows.iter().find(|s| s.name == n);
+    let ms = |ns: u64| ns as f64 / 1e6;
+    let us = |ns: u64| ns as f64 / 1e3;
+    let mut v = Vec::new();
+    if let (Some(rt), Some(c)) = (find("c_round_trip"), find("c_compute")) {
+        v.push(format!(
+            "round trip p50 {:.1} us, p99 {:.1} us; of which route compute p50 {:.1} us, p99 {:.1} us ({} asks)",
+            us(rt.p50_ns), us(rt.p99_ns), us(c.p50_ns), us(c.p99_ns), rt.count
+        ));
+    }
+    if let Some(rp) = find("replan") {
+        let dl = r.status.deadline_ns;
+        v.push(format!(
+            "replanning {}-{} active routes: p99 {:.1} ms, max {:.1} ms over {} snapshots (deadline {:.0} ms: {}; router counted {} misses)",
+            r.load.active_min, r.load.active_max, ms(rp.p99_ns), ms(rp.max_ns), rp.count, ms(dl),
+            if rp.p99_ns <= dl { "met" } else { "MISSED" }, r.status.deadline_misses
+        ));
+    }
+    v.push(format!(
+        "asks {} (ok {}, timeouts {}), tracked {} (refused {}), updates received {}, routes finished {}",
+        r.load.asked, r.load.answered_ok, r.load.timeouts, r.load.tracked, r.load.track_refused,
+        r.load.updates, r.load.finished
+    ));
+    v.push(format!(
+        "predictor exit {:?}, router exit {:?}, services left in shared memory: {}",
+        r.predictor_exit,
+        r.router_exit,
+        if r.leftover.is_empty() {
+            "none".to_string()
+        } else {
+            format!("{:?}", r.leftover)
+        }
+    ));
+    v
+}

@@ -1,0 +1,219 @@
+//! The snapshot hand-off part of `measure --bench`: 4 KB and 40 MB snapshots between two
+//! processes (this executable re-run as `tdroute-router handoff-child`), a Unix-socket
+//! baseline in the same run, and control cases that say where a big snapshot's time goes.
+//!
+//! Why a paced 4 KB case: a waiting subscriber whose core has been idle for the ~15 ms a
+//! 40 MB snapshot takes to write needs tens of microseconds more to wake up on this VM than
+//! one that was idle for microseconds (measured: 4 KB after a 15 ms pause ~= 40 MB). Comparing
+//! 40 MB against back-to-back 4 KB therefore measures the idle wake-up, not the transport; the
+//! like-for-like ratio publishes the 4 KB snapshot after the same pause as the 40 MB one.
+
+use std::process::Command;
+
+use serde_json::{json, Value};
+use tdroute_common::ipc::handoff::{self, quantile, Case, Figures};
+
+/// 40 MB of `f32`.
+pub const BIG: usize = 10_000_000;
+/// 4 KB of `f32`.
+pub const SMALL: usize = 1_000;
+
+/// p50/p99 (ns) of every series of one case.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub label: String,
+    pub case: Case,
+    pub transport: (u64, u64),
+    pub validate: (u64, u64),
+    pub received_validated: (u64, u64),
+    pub uds: (u64, u64),
+    pub write_ns: u64,
+    pub crc_ns: u64,
+    pub first_write_ns: u64,
+}
+
+impl CaseResult {
+    fn new(label: &str, case: Case, mut f: Figures) -> Self {
+        let pq = |v: &mut Vec<u64>| (quantile(v, 0.5), quantile(v, 0.99));
+        CaseResult {
+            label: label.into(),
+            case,
+            transport: pq(&mut f.transport),
+            validate: pq(&mut f.validate),
+            received_validated: pq(&mut f.received_validated),
+            uds: pq(&mut f.uds),
+            write_ns: f.write_ns,
+            crc_ns: f.crc_ns,
+            first_write_ns: f.first_write_ns,
+        }
+    }
+
+    pub fn to_json(&self) -> Value {
+        let us = |ns: u64| ns as f64 / 1e3;
+        json!({
+            "case": self.label, "payload_bytes": self.case.payload_bytes(), "rounds": self.case.rounds,
+            "rewrite": self.case.rewrite, "evict_bytes": self.case.evict_bytes, "pause_us": self.case.delay_us,
+            "transport_p50_us": us(self.transport.0), "transport_p99_us": us(self.transport.1),
+            "validate_p50_us": us(self.validate.0), "validate_p99_us": us(self.validate.1),
+            "received_validated_p50_us": us(self.received_validated.0), "received_validated_p99_us": us(self.received_validated.1),
+            "uds_p50_us": us(self.uds.0), "uds_p99_us": us(self.uds.1),
+            "write_p50_us": us(self.write_ns), "first_write_us": us(self.first_write_ns), "crc_p50_us": us(self.crc_ns),
+        })
+    }
+}
+
+/// The cases and the target checks.
+#[derive(Debug, Clone)]
+pub struct HandoffResult {
+    pub cases: Vec<CaseResult>,
+}
+
+impl HandoffResult {
+    fn find(&self, label: &str) -> &CaseResult {
+        self.cases
+            .iter()
+            .find(|c| c.label == label)
+            .expect("case measured")
+    }
+
+    /// 40 MB / back-to-back 4 KB transport p50.
+    pub fn ratio_raw(&self) -> f64 {
+        self.find("40MB").transport.0 as f64 / self.find("4KB").transport.0.max(1) as f64
+    }
+
+    /// 40 MB / 4 KB transport p50 with the same pause before each publish.
+    pub fn ratio_paced(&self) -> f64 {
+        self.find("40MB").transport.0 as f64 / self.find("4KB_paced").transport.0.max(1) as f64
+    }
+
+    /// Unix-socket 40 MB p50 / shared-memory 40 MB transport p50.
+    pub fn uds_speedup(&self) -> f64 {
+        let b = self.find("40MB");
+        b.uds.0 as f64 / b.transport.0.max(1) as f64
+    }
+
+    /// Unix-socket 40 MB p50 / shared-memory 40 MB published -> validated p50.
+    pub fn uds_speedup_validated(&self) -> f64 {
+        let b = self.find("40MB");
+        b.uds.0 as f64 / b.received_validated.0.max(1) as f64
+    }
+
+    pub fn to_json(&self) -> Value {
+        json!({
+            "cases": self.cases.iter().map(CaseResult::to_json).collect::<Vec<_>>(),
+            "transport_ratio_40MB_over_4KB": self.ratio_raw(),
+            "transport_ratio_40MB_over_4KB_paced": self.ratio_paced(),
+            "uds_over_transport_40MB": self.uds_speedup(),
+            "uds_over_received_validated_40MB": self.uds_speedup_validated(),
+            "targets": {"ratio_max": 2.0, "uds_speedup_min": 50.0},
+        })
+    }
+
+    pub fn csv(&self) -> String {
+        let mut s = String::from("case,payload_bytes,rounds,pause_us,transport_p50_us,transport_p99_us,validate_p50_us,validate_p99_us,received_validated_p50_us,received_validated_p99_us,uds_p50_us,uds_p99_us,write_p50_us,crc_p50_us\n");
+        let us = |ns: u64| format!("{:.3}", ns as f64 / 1e3);
+        for c in &self.cases {
+            s += &format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                c.label,
+                c.case.payload_bytes(),
+                c.case.rounds,
+                c.case.delay_us,
+                us(c.transport.0),
+                us(c.transport.1),
+                us(c.validate.0),
+                us(c.validate.1),
+                us(c.received_validated.0),
+                us(c.received_validated.1),
+                us(c.uds.0),
+                us(c.uds.1),
+                us(c.write_ns),
+                us(c.crc_ns)
+            );
+        }
+        s
+    }
+
+    pub fn table(&self) -> String {
+        let us = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
+        let mut s = format!(
+            "{:<16} {:>10} {:>21} {:>21} {:>21} {:>21}\n",
+            "hand-off (us)",
+            "bytes",
+            "transport p50/p99",
+            "validate p50/p99",
+            "pub->validated p50/99",
+            "unix socket p50/p99"
+        );
+        for c in &self.cases {
+            s += &format!(
+                "{:<16} {:>10} {:>21} {:>21} {:>21} {:>21}\n",
+                c.label,
+                c.case.payload_bytes(),
+                format!("{} / {}", us(c.transport.0), us(c.transport.1)),
+                format!("{} / {}", us(c.validate.0), us(c.validate.1)),
+                format!(
+                    "{} / {}",
+                    us(c.received_validated.0),
+                    us(c.received_validated.1)
+                ),
+                format!("{} / {}", us(c.uds.0), us(c.uds.1)),
+            );
+        }
+        let mark = |ok: bool| if ok { "met" } else { "MISSED" };
+        s += &format!(
+            "transport p50 40 MB / 4 KB: {:.2} back-to-back, {:.2} with the same pause (target <= 2: {}); unix socket / transport (40 MB p50): {:.0}x (target >= 50x: {}); unix socket / published->validated: {:.1}x\n",
+            self.ratio_raw(),
+            self.ratio_paced(),
+            mark(self.ratio_paced() <= 2.0),
+            self.uds_speedup(),
+            mark(self.uds_speedup() >= 50.0),
+            self.uds_speedup_validated(),
+        );
+        s
+    }
+}
+
+/// Runs the hand-off cases; `prefix` is this run's service prefix. Progress lines go to stderr.
+pub fn run(prefix: &str, rounds: usize) -> Result<HandoffResult, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("own executable: {e}"))?;
+    let mut cases = Vec::new();
+    let one = |label: &str, case: Case| -> Result<CaseResult, String> {
+        eprintln!(
+            "hand-off {label}: {} rounds of {} bytes",
+            case.rounds,
+            case.payload_bytes()
+        );
+        let mut cmd = Command::new(&exe);
+        cmd.arg("handoff-child");
+        let p = format!("{prefix}/handoff-{}", label.to_ascii_lowercase());
+        handoff::measure(&case, &p, cmd).map(|f| CaseResult::new(label, case, f))
+    };
+    let small = one("4KB", Case::new(SMALL, rounds))?;
+    let big = one("40MB", Case::new(BIG, rounds))?;
+    // The same idle pause before each 4 KB publish as writing + sealing 40 MB took.
+    let pause = (big.write_ns + big.crc_ns) / 1000;
+    let paced = one(
+        "4KB_paced",
+        Case {
+            delay_us: pause,
+            ..Case::new(SMALL, rounds)
+        },
+    )?;
+    let evicted = one(
+        "4KB_evict40MB",
+        Case {
+            evict_bytes: BIG * 4,
+            ..Case::new(SMALL, rounds)
+        },
+    )?;
+    let kept = one(
+        "40MB_kept",
+        Case {
+            rewrite: false,
+            ..Case::new(BIG, rounds)
+        },
+    )?;
+    cases.extend([small, big, paced, evicted, kept]);
+    Ok(HandoffResult { cases })
+}

@@ -1,0 +1,199 @@
+//! The latency histogram image (`latency.png`): one curve per client-measured stage, share of
+//! samples per logarithmic latency bin.
+//!
+//! Text goes through plotters' `ab_glyph` backend with a TrueType file found at run time
+//! (`--font`, `$TDROUTE_FONT`, or a common system path), so nothing depends on fontconfig and
+//! it works headless. Without any font the curves are drawn with no text and the caller is told.
+
+use std::path::{Path, PathBuf};
+
+use hdrhistogram::Histogram;
+use plotters::prelude::*;
+
+/// Font files tried in order when none is given.
+const FONT_CANDIDATES: [&str; 5] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/liberation-sans/LiberationSans-Regular.ttf",
+];
+
+/// Bins per factor of 10.
+const BINS_PER_DECADE: f64 = 12.0;
+
+/// Loads and registers a font as "sans-serif"; returns the file used.
+pub fn register_font(explicit: Option<&Path>) -> Option<PathBuf> {
+    let mut tried: Vec<PathBuf> = Vec::new();
+    if let Some(p) = explicit {
+        tried.push(p.to_path_buf());
+    }
+    if let Some(p) = std::env::var_os("TDROUTE_FONT") {
+        tried.push(PathBuf::from(p));
+    }
+    tried.extend(FONT_CANDIDATES.iter().map(PathBuf::from));
+    for p in tried {
+        let Ok(bytes) = std::fs::read(&p) else {
+            continue;
+        };
+        // The registry wants 'static bytes: one font per process, leaked on purpose.
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
+            return Some(p);
+        }
+    }
+    None
+}
+
+/// Share (%) of `h`'s samples per log bin of width 1/BINS_PER_DECADE decades starting at
+/// `lo_log` (log10 of us): `(bin centre us, percent)` for each of `n` bins.
+pub fn log_bins(h: &Histogram<u64>, lo_log: f64, n: usize) -> Vec<(f64, f64)> {
+    let mut counts = vec![0u64; n];
+    for v in h.iter_recorded() {
+        let us = (v.value_iterated_to() as f64 / 1e3).max(1e-3);
+        let b = ((us.log10() - lo_log) * BINS_PER_DECADE).floor();
+        let b = (b.max(0.0) as usize).min(n - 1);
+        counts[b] += v.count_at_value();
+    }
+    let total = h.len().max(1) as f64;
+    counts
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let centre = 10f64.powf(lo_log + (i as f64 + 0.5) / BINS_PER_DECADE);
+            (centre, 100.0 * *c as f64 / total)
+        })
+        .collect()
+}
+
+/// Draws the curves of `series` (label, histogram in ns) into a PNG at `path`.
+pub fn draw(
+    path: &Path,
+    title: &str,
+    series: &[(&str, &Histogram<u64>)],
+    with_text: bool,
+) -> Result<(), String> {
+    let live: Vec<_> = series.iter().filter(|(_, h)| !h.is_empty()).collect();
+    if live.is_empty() {
+        return Err("no samples to plot".into());
+    }
+    let lo = live
+        .iter()
+        .map(|(_, h)| h.min() as f64 / 1e3)
+        .fold(f64::MAX, f64::min)
+        .max(0.1);
+    let hi = live
+        .iter()
+        .map(|(_, h)| h.max() as f64 / 1e3)
+        .fold(0.0, f64::max)
+        .max(lo * 10.0);
+    let (lo_log, hi_log) = (lo.log10().floor(), hi.log10().ceil());
+    let n = ((hi_log - lo_log) * BINS_PER_DECADE).round().max(1.0) as usize;
+    let curves: Vec<(&str, Vec<(f64, f64)>)> = live
+        .iter()
+        .map(|(name, h)| (*name, log_bins(h, lo_log, n)))
+        .collect();
+    let y_max = curves
+        .iter()
+        .flat_map(|(_, c)| c.iter().map(|p| p.1))
+        .fold(1.0, f64::max)
+        * 1.1;
+    let e = |e: &dyn std::fmt::Display| format!("draw {}: {e}", path.display());
+    let root = BitMapBackend::new(path, (1200, 720)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut b = ChartBuilder::on(&root);
+    b.margin(20);
+    if with_text {
+        b.caption(title, ("sans-serif", 24))
+            .x_label_area_size(50)
+            .y_label_area_size(70);
+    }
+    let mut chart = b
+        .build_cartesian_2d(
+            (10f64.powf(lo_log)..10f64.powf(hi_log)).log_scale(),
+            0.0..y_max,
+        )
+        .map_err(|x| e(&x))?;
+    let mut mesh = chart.configure_mesh();
+    if with_text {
+        mesh.x_desc("latency (us, log scale)")
+            .y_desc("share of samples per bin (%)")
+            .label_style(("sans-serif", 16))
+            .x_label_formatter(&|v| format!("{v:.0}"));
+    } else {
+        mesh.x_labels(0).y_labels(0);
+    }
+    mesh.draw().map_err(|x| e(&x))?;
+    let palette = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+    ];
+    for (i, (name, pts)) in curves.iter().enumerate() {
+        let c = palette[i % palette.len()];
+        let s = chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(|x| e(&x))?;
+        if with_text {
+            s.label(*name).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+            });
+        }
+    }
+    if with_text {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 16))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|x| e(&x))?;
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bins_hold_every_sample_once() {
+        let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).unwrap();
+        for v in [1_000u64, 1_100, 10_000, 100_000, 100_000] {
+            h.record(v).unwrap();
+        }
+        let bins = log_bins(&h, 0.0, 3 * BINS_PER_DECADE as usize);
+        let total: f64 = bins.iter().map(|b| b.1).sum();
+        assert!((total - 100.0).abs() < 1e-9, "{total}");
+        // 1 us and 1.1 us share the first bin; 100 us (twice) is 40 %.
+        assert!((bins[0].1 - 40.0).abs() < 1e-9, "{:?}", &bins[..2]);
+        let last = bins.iter().rev().find(|b| b.1 > 0.0).unwrap();
+        assert!((last.1 - 40.0).abs() < 1e-9 && (90.0..120.0).contains(&last.0));
+    }
+
+    #[test]
+    fn draws_a_png_with_and_without_text() {
+        let dir = std::env::temp_dir().join(format!("tdroute-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).unwrap();
+        for v in 1..2000u64 {
+            h.record(v * 37).unwrap();
+        }
+        let font = register_font(None);
+        for text in [false, font.is_some()] {
+            let p = dir.join(format!("t{text}.png"));
+            draw(&p, "test", &[("a", &h)], text).unwrap();
+            let bytes = std::fs::read(&p).unwrap();
+            assert_eq!(&bytes[1..4], b"PNG");
+        }
+        let empty = Histogram::<u64>::new_with_bounds(1, 1000, 3).unwrap();
+        assert!(draw(&dir.join("x.png"), "t", &[("e", &empty)], false).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,250 @@
+//! One row per measured stage, and the three ways they leave the measurement: a table on
+//! stdout, `latency.json` and `latency.csv`.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use hdrhistogram::Histogram;
+use serde_json::{json, Value};
+use tdroute_common::wire::LatencySummary;
+
+/// Who measured a stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The router's HDR histograms, read through its status service.
+    Router,
+    /// This measurement's client, per answer or update.
+    Client,
+    /// The predictor's own summary at exit (p50, p99, max only).
+    Predictor,
+}
+
+impl Source {
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Router => "router",
+            Source::Client => "client",
+            Source::Predictor => "predictor",
+        }
+    }
+}
+
+/// Percentiles of one stage in ns; `None` where the source does not report that percentile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageRow {
+    pub name: String,
+    /// From which stamp to which, in words.
+    pub span: String,
+    pub source: Source,
+    pub count: u64,
+    pub p50_ns: u64,
+    pub p90_ns: Option<u64>,
+    pub p99_ns: u64,
+    pub p999_ns: Option<u64>,
+    pub max_ns: u64,
+}
+
+impl StageRow {
+    pub fn from_summary(name: &str, span: &str, source: Source, s: &LatencySummary) -> Self {
+        StageRow {
+            name: name.into(),
+            span: span.into(),
+            source,
+            count: s.count,
+            p50_ns: s.p50_ns,
+            p90_ns: Some(s.p90_ns),
+            p99_ns: s.p99_ns,
+            p999_ns: Some(s.p999_ns),
+            max_ns: s.max_ns,
+        }
+    }
+
+    pub fn from_hist(name: &str, span: &str, h: &Histogram<u64>) -> Self {
+        let q = |q: f64| {
+            if h.is_empty() {
+                0
+            } else {
+                h.value_at_quantile(q)
+            }
+        };
+        StageRow {
+            name: name.into(),
+            span: span.into(),
+            source: Source::Client,
+            count: h.len(),
+            p50_ns: q(0.5),
+            p90_ns: Some(q(0.9)),
+            p99_ns: q(0.99),
+            p999_ns: Some(q(0.999)),
+            max_ns: if h.is_empty() { 0 } else { h.max() },
+        }
+    }
+
+    fn us(ns: u64) -> f64 {
+        ns as f64 / 1e3
+    }
+
+    pub fn to_json(&self) -> Value {
+        let opt = |v: Option<u64>| v.map_or(Value::Null, |ns| json!(Self::us(ns)));
+        json!({
+            "stage": self.name, "span": self.span, "source": self.source.name(), "count": self.count,
+            "p50_us": Self::us(self.p50_ns), "p90_us": opt(self.p90_ns), "p99_us": Self::us(self.p99_ns),
+            "p999_us": opt(self.p999_ns), "max_us": Self::us(self.max_ns),
+        })
+    }
+}
+
+/// The table printed on stdout.
+pub fn table(rows: &[StageRow]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<22} {:<9} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11}  span",
+        "stage (us)", "source", "count", "p50", "p90", "p99", "p99.9", "max"
+    );
+    let f = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
+    let o = |v: Option<u64>| v.map_or("-".to_string(), f);
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{:<22} {:<9} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11}  {}",
+            r.name,
+            r.source.name(),
+            r.count,
+            f(r.p50_ns),
+            o(r.p90_ns),
+            f(r.p99_ns),
+            o(r.p999_ns),
+            f(r.max_ns),
+            r.span
+        );
+    }
+    s
+}
+
+/// CSV with a header line; empty fields where a percentile is not reported.
+pub fn csv(rows: &[StageRow]) -> String {
+    let mut s = String::from("stage,source,count,p50_us,p90_us,p99_us,p999_us,max_us,span\n");
+    let f = |ns: u64| format!("{:.3}", ns as f64 / 1e3);
+    let o = |v: Option<u64>| v.map_or(String::new(), f);
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},\"{}\"",
+            r.name,
+            r.source.name(),
+            r.count,
+            f(r.p50_ns),
+            o(r.p90_ns),
+            f(r.p99_ns),
+            o(r.p999_ns),
+            f(r.max_ns),
+            r.span.replace('"', "'")
+        );
+    }
+    s
+}
+
+/// Writes `text` to `dir/name` through a temporary file and a rename, so a failed run never
+/// leaves a half-written file.
+pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), String> {
+    let tmp = dir.join(format!(".{name}.tmp"));
+    let path = dir.join(name);
+    std::fs::write(&tmp, bytes).map_err(|e| format!("write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, &path).map_err(|e| format!("rename to {}: {e}", path.display()))
+}
+
+/// The predictor's exit summary (`{"event":"summary", STAGE: {count, p50_ns, p99_ns, max_ns}}`
+/// in its JSON log) as rows; stages it does not report are skipped.
+pub fn predictor_rows(log: &str) -> Vec<StageRow> {
+    let Some(v) = log
+        .lines()
+        .rev()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .find(|v| v["event"] == "summary")
+    else {
+        return Vec::new();
+    };
+    let spans = [
+        ("advance", "simulation advanced to the publish time"),
+        ("rollout", "horizon rolled out into the loaned sample"),
+        ("seal", "checksum computed, producer timestamp taken"),
+        ("send", "producer timestamp -> sent and notified"),
+        ("publish", "whole publish cycle"),
+    ];
+    let mut rows = Vec::new();
+    for (name, span) in spans {
+        let s = &v[name];
+        let (Some(count), Some(p50), Some(p99), Some(max)) = (
+            s["count"].as_u64(),
+            s["p50_ns"].as_u64(),
+            s["p99_ns"].as_u64(),
+            s["max_ns"].as_u64(),
+        ) else {
+            continue;
+        };
+        rows.push(StageRow {
+            name: format!("predictor_{name}"),
+            span: span.into(),
+            source: Source::Predictor,
+            count,
+            p50_ns: p50,
+            p90_ns: None,
+            p99_ns: p99,
+            p999_ns: None,
+            max_ns: max,
+        });
+    }
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_render_in_every_format() {
+        let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).unwrap();
+        for v in 1..=1000u64 {
+            h.record(v * 1000).unwrap();
+        }
+        let a = StageRow::from_hist("round_trip", "sent -> received", &h);
+        assert_eq!(a.count, 1000);
+        assert!((499_000..=501_000).contains(&a.p50_ns), "{a:?}");
+        assert!((989_000..=991_000).contains(&a.p99_ns), "{a:?}");
+        let b = StageRow::from_summary(
+            "replan",
+            "received -> last update",
+            Source::Router,
+            &LatencySummary {
+                count: 3,
+                p50_ns: 2_000,
+                p90_ns: 3_000,
+                p99_ns: 4_000,
+                p999_ns: 5_000,
+                max_ns: 6_000,
+            },
+        );
+        let rows = [a, b];
+        let c = csv(&rows);
+        let lines: Vec<&str> = c.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert!(lines[2].starts_with("replan,router,3,2.000,3.000,4.000,5.000,6.000,"));
+        assert!(table(&rows).lines().nth(2).unwrap().contains("replan"));
+        assert_eq!(rows[1].to_json()["p999_us"], 5.0);
+    }
+
+    #[test]
+    fn predictor_summary_is_parsed_and_missing_stages_skipped() {
+        let log = "publishing ...\n{\"event\":\"publish\",\"sequence\":1}\n\
+                   {\"event\":\"summary\",\"rollout\":{\"count\":4,\"p50_ns\":10,\"p99_ns\":20,\"max_ns\":30}}\n";
+        let rows = predictor_rows(log);
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0].name, "predictor_rollout");
+        assert_eq!(
+            (rows[0].count, rows[0].p99_ns, rows[0].p90_ns),
+            (4, 20, None)
+        );
+        assert!(predictor_rows("no json here").is_empty());
+    }
+}
