@@ -1,0 +1,262 @@
+#!/usr/bin/env python3
+"""Join a running tdroute pipeline from Python with iceoryx2 0.10 (pip install iceoryx2==0.10.0).
+
+Reads the current snapshot (header and a few travel times) from the predictor's snapshot service
+and asks the router for a route over its request-response service. Everything here follows
+docs/WIRE.md: service names, type names, struct layouts and the event-id wake-up protocol.
+
+    python3 tdroute_client.py --network city --from 0 --to 42 [--prefix tdroute] [--json]
+
+Exit status: 0 route found, 1 the router answered with another status, 2 bad arguments,
+3 no snapshot or no answer within --timeout.
+"""
+
+import argparse
+import ctypes
+import json
+import math
+import os
+import sys
+import time
+
+import iceoryx2 as iox2
+
+MAX_PATH_NODES = 2048
+STATUS_NAMES = [
+    "ok", "unknown_node", "unreachable", "no_snapshot", "capacity_full",
+    "bad_request", "internal_error", "path_too_long",
+]
+# Event ids (docs/WIRE.md, "Event ids and the wake-up protocol").
+SNAPSHOT_SAMPLE, SNAPSHOT_HISTORY, SUBSCRIBER_CONNECTED = 1, 2, 3
+REQUEST = 1
+FLAG_DEPART_NOW = 1 << 1
+MODE_FIFO = 0
+
+
+class ModelParams(ctypes.Structure):
+    """tdroute::ModelParams, 56 bytes (part of the snapshot header)."""
+    _fields_ = [
+        ("seed", ctypes.c_uint64), ("alpha", ctypes.c_float), ("beta", ctypes.c_float),
+        ("sim_dt_s", ctypes.c_float), ("n_vehicles", ctypes.c_uint32),
+        ("speed_law", ctypes.c_uint32), ("turn_transform", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32 * 6),
+    ]
+
+
+class SnapshotHeader(ctypes.Structure):
+    """tdroute::SnapshotHeader, 128 bytes: the iceoryx2 user header of a snapshot sample."""
+    _fields_ = [
+        ("magic", ctypes.c_uint8 * 8), ("version", ctypes.c_uint32),
+        ("header_size", ctypes.c_uint32), ("fingerprint", ctypes.c_uint64),
+        ("sequence", ctypes.c_uint64), ("producer_timestamp_ns", ctypes.c_uint64),
+        ("t0_s", ctypes.c_double), ("slot_s", ctypes.c_double), ("n_slots", ctypes.c_uint32),
+        ("n_arcs", ctypes.c_uint32), ("checksum", ctypes.c_uint32), ("flags", ctypes.c_uint32),
+        ("params", ModelParams),
+    ]
+
+    @staticmethod
+    def type_name():
+        return "tdroute::SnapshotHeader"
+
+
+class RouteRequest(ctypes.Structure):
+    """tdroute::RouteRequest, 48 bytes."""
+    _fields_ = [
+        ("request_id", ctypes.c_uint64), ("from_node", ctypes.c_uint32),
+        ("to_node", ctypes.c_uint32), ("departure_s", ctypes.c_double),
+        ("mode", ctypes.c_uint32), ("flags", ctypes.c_uint32), ("client_id", ctypes.c_uint64),
+        ("client_send_ns", ctypes.c_uint64),
+    ]
+
+    @staticmethod
+    def type_name():
+        return "tdroute::RouteRequest"
+
+
+class PathList(ctypes.Structure):
+    """tdroute::PathList, 8200 bytes."""
+    _fields_ = [
+        ("len", ctypes.c_uint32), ("total_len", ctypes.c_uint32),
+        ("nodes", ctypes.c_uint32 * MAX_PATH_NODES),
+    ]
+
+
+class RouteResponse(ctypes.Structure):
+    """tdroute::RouteResponse, 8280 bytes."""
+    _fields_ = [
+        ("request_id", ctypes.c_uint64), ("client_id", ctypes.c_uint64),
+        ("status", ctypes.c_uint32), ("flags", ctypes.c_uint32),
+        ("snapshot_sequence", ctypes.c_uint64), ("departure_s", ctypes.c_double),
+        ("arrival_s", ctypes.c_double), ("travel_time_s", ctypes.c_double),
+        ("compute_ns", ctypes.c_uint64), ("router_received_ns", ctypes.c_uint64),
+        ("router_answered_ns", ctypes.c_uint64), ("path", PathList),
+    ]
+
+    @staticmethod
+    def type_name():
+        return "tdroute::RouteResponse"
+
+
+# The layouts must match docs/WIRE.md byte for byte, or iceoryx2 refuses to connect.
+assert ctypes.sizeof(ModelParams) == 56
+assert ctypes.sizeof(SnapshotHeader) == 128 and ctypes.alignment(SnapshotHeader) == 8
+assert ctypes.sizeof(RouteRequest) == 48 and ctypes.alignment(RouteRequest) == 8
+assert ctypes.sizeof(PathList) == 8200
+assert ctypes.sizeof(RouteResponse) == 8280 and ctypes.alignment(RouteResponse) == 8
+assert RouteResponse.path.offset == 80 and SnapshotHeader.params.offset == 72
+
+
+def now_ns():
+    return time.clock_gettime_ns(time.CLOCK_MONOTONIC)
+
+
+def service(prefix, network, name):
+    return iox2.ServiceName.new(f"{prefix}/{network}/{name}")
+
+
+def wait_for(listener, deadline, ready):
+    """Waits on `listener` (draining every notification) until `ready()` returns a value."""
+    while True:
+        value = ready()
+        if value is not None:
+            return value
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        listener.timed_wait(iox2.Duration.from_secs_f64(min(left, 0.1)))
+
+
+def read_snapshot(node, prefix, network, n_values, timeout_s):
+    """Header fields and the first `n_values` travel times of the current snapshot."""
+    snapshots = (
+        node.service_builder(service(prefix, network, "snapshot"))
+        .publish_subscribe(iox2.Slice[ctypes.c_float])
+        .user_header(SnapshotHeader)
+        .open()
+    )
+    subscriber = snapshots.subscriber_builder().create()
+    events = node.service_builder(service(prefix, network, "snapshot-event")).event().open_or_create()
+    listener = events.listener_builder().create()
+    # Ask the publisher to connect us now: it then delivers the latest snapshot (history 1).
+    events.notifier_builder().create().notify_with_custom_event_id(
+        iox2.EventId.new(SUBSCRIBER_CONNECTED))
+
+    def newest():
+        sample, s = None, subscriber.receive()
+        while s is not None:  # keep only the newest pending sample
+            sample, s = s, subscriber.receive()
+        return sample
+
+    sample = wait_for(listener, time.monotonic() + timeout_s, newest)
+    if sample is None:
+        return None
+    h = sample.user_header().contents
+    payload = sample.payload()
+    values = [payload[i] for i in range(min(n_values, payload.len()))]
+    result = {
+        "magic": bytes(h.magic).rstrip(b"\0").decode("ascii", "replace"),
+        "version": h.version, "fingerprint": f"{h.fingerprint:016x}", "sequence": h.sequence,
+        "t0_s": h.t0_s, "slot_s": h.slot_s, "n_slots": h.n_slots, "n_arcs": h.n_arcs,
+        "payload_len": payload.len(),
+        "age_ms": (now_ns() - h.producer_timestamp_ns) / 1e6,
+        # tt[arc * n_slots + k]: the first values are arc 0's profile.
+        "arc0_tt_s": values,
+    }
+    sample.delete()  # release the sample (the publisher's pool is small)
+    subscriber.delete()
+    return result
+
+
+def ask_route(node, prefix, network, frm, to, timeout_s):
+    """Sends one fifo route request departing now; returns the RouteResponse copy or None."""
+    route = (
+        node.service_builder(service(prefix, network, "route"))
+        .request_response(RouteRequest, RouteResponse)
+        .open()
+    )
+    client = route.client_builder().create()
+    request_event = node.service_builder(service(prefix, network, "request-event")).event().open_or_create()
+    answer_event = node.service_builder(service(prefix, network, "answer-event")).event().open_or_create()
+    listener = answer_event.listener_builder().create()
+    notifier = request_event.notifier_builder().create()
+    req = RouteRequest(
+        request_id=1, from_node=frm, to_node=to, departure_s=math.nan, mode=MODE_FIFO,
+        flags=FLAG_DEPART_NOW, client_id=(os.getpid() << 32) | 0x7079, client_send_ns=now_ns())
+    pending = client.send_copy(req)
+    notifier.notify_with_custom_event_id(iox2.EventId.new(REQUEST))
+
+    def answer():
+        r = pending.receive()
+        if r is None:
+            return None
+        copy = RouteResponse()
+        ctypes.memmove(ctypes.byref(copy), r.payload_ptr, ctypes.sizeof(RouteResponse))
+        r.delete()
+        return copy
+
+    resp = wait_for(listener, time.monotonic() + timeout_s, answer)
+    received = now_ns()
+    return resp, (received - req.client_send_ns)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--network", required=True,
+                    help="network name in the service names (builtin:city -> city, sstd:/x/cal -> cal)")
+    ap.add_argument("--prefix", default=os.environ.get("TDROUTE_PREFIX") or "tdroute")
+    ap.add_argument("--from", dest="frm", type=int, required=True)
+    ap.add_argument("--to", type=int, required=True)
+    ap.add_argument("--values", type=int, default=5, help="travel times to print")
+    ap.add_argument("--timeout", type=float, default=5.0, help="seconds to wait for each answer")
+    ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    a = ap.parse_args()
+    if a.frm < 0 or a.to < 0 or a.frm >= 2**32 or a.to >= 2**32:
+        ap.error("--from/--to: expected node ids in 0..2^32")
+
+    iox2.set_log_level_from_env_or(iox2.LogLevel.Warn)
+    node = iox2.NodeBuilder.new().create(iox2.ServiceType.Ipc)
+    try:
+        snap = read_snapshot(node, a.prefix, a.network, a.values, a.timeout)
+    except Exception as e:  # iceoryx2 raises e.g. PublishSubscribeOpenError.DoesNotExist
+        print(f"error: cannot open the snapshot service of {a.prefix}/{a.network}: {e!r} "
+              "(is tdroute-predictor run running with the same --prefix and network?)",
+              file=sys.stderr)
+        return 3
+    if snap is None:
+        print(f"error: no snapshot within {a.timeout} s", file=sys.stderr)
+        return 3
+    try:
+        got = ask_route(node, a.prefix, a.network, a.frm, a.to, a.timeout)
+    except Exception as e:
+        print(f"error: cannot open the route service of {a.prefix}/{a.network}: {e!r} "
+              "(is tdroute-router run running?)", file=sys.stderr)
+        return 3
+    resp, rtt_ns = got
+    if resp is None:
+        print(f"error: no answer from the router within {a.timeout} s", file=sys.stderr)
+        return 3
+    status = STATUS_NAMES[resp.status] if resp.status < len(STATUS_NAMES) else str(resp.status)
+    path = list(resp.path.nodes[: resp.path.len])
+    route = {
+        "status": status, "snapshot_sequence": resp.snapshot_sequence,
+        "departure_s": resp.departure_s, "arrival_s": resp.arrival_s,
+        "travel_time_s": resp.travel_time_s, "compute_us": resp.compute_ns / 1e3,
+        "round_trip_us": rtt_ns / 1e3, "path_len": resp.path.total_len, "path": path,
+    }
+    if a.json:
+        print(json.dumps({"snapshot": snap, "route": route}))
+    else:
+        print(f"snapshot {snap['sequence']}: {snap['n_arcs']} arcs x {snap['n_slots']} slots of "
+              f"{snap['slot_s']} s from t0 = {snap['t0_s']} s, age {snap['age_ms']:.1f} ms")
+        print(f"  arc 0 travel times (s): {', '.join(f'{v:.2f}' for v in snap['arc0_tt_s'])}")
+        print(f"route {a.frm} -> {a.to}: {status} on snapshot {resp.snapshot_sequence}")
+        if status == "ok":
+            print(f"  depart {resp.departure_s:.1f} s, arrive {resp.arrival_s:.1f} s "
+                  f"({resp.travel_time_s:.1f} s), {resp.path.total_len} nodes: "
+                  f"{' '.join(map(str, path[:12]))}{' ...' if len(path) > 12 else ''}")
+        print(f"  compute {resp.compute_ns / 1e3:.1f} us, round trip {rtt_ns / 1e3:.1f} us")
+    return 0 if status == "ok" else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

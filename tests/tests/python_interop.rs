@@ -1,0 +1,174 @@
+//! Issue 4 item 8: the Python example (`examples/python/tdroute_client.py`, iceoryx2 0.10 from
+//! PyPI) joins a real predictor + router and reads the snapshot and a route.
+//!
+//! The test installs what it needs: a virtual environment under `target/py-iceoryx2-0.10/`
+//! with `pip install iceoryx2==0.10.0`, created on first use and reused afterwards (set
+//! `TDROUTE_PYTHON` to choose the interpreter, default `python3`). A missing interpreter or a
+//! failed install fails the test with the command that failed; nothing is skipped.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+use tdroute_common::{CategoryTable, NetworkSpec};
+use tdroute_router::client::{Query, RouterClient};
+use tdroute_tests::{assert_no_services_left, eventually, prefix, Proc};
+
+const ICEORYX2_PY: &str = "iceoryx2==0.10.0";
+
+/// The workspace's `target/` (the test executable is `target/<profile>/deps/x-hash`).
+fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.ancestors().nth(3).expect("target/").to_path_buf()
+}
+
+fn run(cmd: &mut Command) -> std::process::Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The venv's python, with iceoryx2 0.10 installed (created if missing).
+fn python_with_iceoryx2() -> PathBuf {
+    let venv = target_dir().join("py-iceoryx2-0.10");
+    let py = venv.join("bin/python");
+    let has = |py: &Path| {
+        Command::new(py)
+            .args(["-c", "import iceoryx2"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !has(&py) {
+        let interp = std::env::var("TDROUTE_PYTHON").unwrap_or_else(|_| "python3".into());
+        run(Command::new(&interp).arg("-m").arg("venv").arg(&venv));
+        run(Command::new(&py).args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            ICEORYX2_PY,
+        ]));
+        assert!(has(&py), "iceoryx2 still not importable in {}", venv.display());
+    }
+    py
+}
+
+fn example() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/python/tdroute_client.py")
+}
+
+#[test]
+fn python_example_reads_the_snapshot_and_asks_a_route() {
+    let py = python_with_iceoryx2();
+    let p = prefix("python");
+    let spec = "builtin:city";
+    let net = spec
+        .parse::<NetworkSpec>()
+        .unwrap()
+        .load(&CategoryTable::default())
+        .unwrap();
+    let mut pred = Proc::start(
+        "td-predictor",
+        &[
+            "run",
+            "--network",
+            spec,
+            "--prefix",
+            &p,
+            "--publish-period",
+            "0.5",
+            "--vehicles",
+            "2000",
+            "--quiet",
+        ],
+    );
+    let mut router = Proc::start(
+        "td-router",
+        &["run", "--network", spec, "--prefix", &p, "--period", "0.5"],
+    );
+    tdroute_common::ipc::set_log_level_warn();
+    let mut c = RouterClient::connect(&p, "city").unwrap();
+    c.set_timeout(Duration::from_secs(2));
+    eventually(Duration::from_secs(30), || {
+        c.status().ok().filter(|s| s.has_snapshot == 1)
+    })
+    .expect("router has a snapshot");
+    // A pair the Rust client gets a route for (city is connected: the first pair works).
+    let (from, to) = (3u32, net.n_nodes() as u32 - 5);
+    let rust = c.ask(&Query::new(from, to)).unwrap().response;
+    assert_eq!(rust.status, 0, "Rust client: {rust:?}");
+
+    let out = run(Command::new(&py).arg(example()).args([
+        "--network",
+        "city",
+        "--prefix",
+        &p,
+        "--from",
+        &from.to_string(),
+        "--to",
+        &to.to_string(),
+        "--values",
+        "4",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    println!("python example: {v}");
+    let s = &v["snapshot"];
+    assert!(s["sequence"].as_u64().unwrap() > 0, "{s}");
+    assert_eq!(s["magic"], "TDRSNAP", "{s}");
+    assert_eq!(
+        s["fingerprint"].as_str().unwrap(),
+        format!("{:016x}", net.fingerprint()),
+        "the header Python read is this network's"
+    );
+    assert_eq!(s["n_arcs"].as_u64().unwrap(), net.n_arcs() as u64);
+    let n_slots = s["n_slots"].as_u64().unwrap();
+    assert_eq!(s["payload_len"].as_u64().unwrap(), net.n_arcs() as u64 * n_slots);
+    let tts: Vec<f64> = s["arc0_tt_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(tts.len(), 4);
+    // Predicted times are never below free flow, and finite.
+    let ff = net.free_flow_time_s(0) as f64;
+    assert!(
+        tts.iter().all(|t| t.is_finite() && *t >= ff * 0.999),
+        "arc 0 free flow {ff}, got {tts:?}"
+    );
+    let r = &v["route"];
+    assert_eq!(r["status"], "ok", "{r}");
+    let path: Vec<u64> = r["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    assert_eq!(path.first(), Some(&(from as u64)), "{r}");
+    assert_eq!(path.last(), Some(&(to as u64)), "{r}");
+    assert_eq!(r["path_len"].as_u64().unwrap(), path.len() as u64);
+    assert!(r["snapshot_sequence"].as_u64().unwrap() > 0);
+    assert!(r["arrival_s"].as_f64().unwrap() > r["departure_s"].as_f64().unwrap());
+    // Every step of the path is an arc of the network.
+    for w in path.windows(2) {
+        let (a, b) = (w[0] as u32, w[1] as u32);
+        assert!(
+            net.out_arcs(a).any(|arc| net.head(arc) == b),
+            "{a} -> {b} is not an arc"
+        );
+    }
+    drop(c);
+    assert_eq!(router.terminate(Duration::from_secs(10)), Some(0));
+    assert_eq!(pred.terminate(Duration::from_secs(10)), Some(0));
+    assert_no_services_left(&p, "city");
+}
