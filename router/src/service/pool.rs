@@ -136,6 +136,29 @@ mod tests {
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     #[test]
+    fn the_pool_threads_take_part() {
+        let pool = WorkerPool::new(2);
+        let next = AtomicUsize::new(0);
+        let by = [AtomicUsize::new(0), AtomicUsize::new(0)];
+        pool.run(&|w| {
+            if w == 0 {
+                // Leave the work to the pool thread until it has done some (however loaded the
+                // machine is), then join in.
+                let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+                while by[1].load(Ordering::Relaxed) == 0 && std::time::Instant::now() < until {
+                    std::thread::sleep(std::time::Duration::from_millis(1));
+                }
+            }
+            while next.fetch_add(1, Ordering::Relaxed) < 40 {
+                by[w].fetch_add(1, Ordering::Relaxed);
+            }
+        });
+        let (a, b) = (by[0].load(Ordering::Relaxed), by[1].load(Ordering::Relaxed));
+        assert_eq!(a + b, 40);
+        assert!(b > 0, "the pool thread ran items: {a} {b}");
+    }
+
+    #[test]
     fn every_item_is_done_exactly_once_per_run() {
         for workers in [1, 2, 4] {
             let pool = WorkerPool::new(workers);
