@@ -214,7 +214,8 @@ def main():
         ap.error("--from/--to: expected node ids in 0..2^32")
 
     iox2.set_log_level_from_env_or(iox2.LogLevel.Warn)
-    node = iox2.NodeBuilder.new().create(iox2.ServiceType.Ipc)
+    # iceoryx2's built-in defaults, as the Rust processes use (docs/WIRE.md "Node and config").
+    node = iox2.NodeBuilder.new().config(iox2.config.default()).create(iox2.ServiceType.Ipc)
     try:
         snap = read_snapshot(node, a.prefix, a.network, a.values, a.timeout)
     except Exception as e:  # iceoryx2 raises e.g. PublishSubscribeOpenError.DoesNotExist

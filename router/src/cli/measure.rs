@@ -112,7 +112,11 @@ fn default_network(bench: bool) -> Result<NetworkSpec, String> {
             cal.display()
         ));
     }
-    Ok(NetworkSpec::Sstd(cal))
+    Ok(NetworkSpec::Sstd(
+        cal.parent()
+            .and_then(|d| d.canonicalize().ok())
+            .map_or(cal.clone(), |d| d.join("cal")),
+    ))
 }
 
 fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
