@@ -151,13 +151,17 @@ def read_snapshot(node, prefix, network, n_values, timeout_s):
     if sample is None:
         return None
     h = sample.user_header().contents
-    payload = sample.payload()
-    values = [payload[i] for i in range(min(n_values, payload.len()))]
+    # iceoryx2 0.10's Python `Sample.payload()` builds the `Slice` with the payload size in
+    # *bytes* as its length (266,880 for 66,720 floats), so indexing it could run past the end.
+    # The sample header's `number_of_elements` is the true slice length: build the view from it.
+    n = sample.header.number_of_elements
+    payload = iox2.Slice(sample.payload_ptr, n, ctypes.c_float, owner=sample)
+    values = [payload[i] for i in range(min(n_values, n))]
     result = {
         "magic": bytes(h.magic).rstrip(b"\0").decode("ascii", "replace"),
         "version": h.version, "fingerprint": f"{h.fingerprint:016x}", "sequence": h.sequence,
         "t0_s": h.t0_s, "slot_s": h.slot_s, "n_slots": h.n_slots, "n_arcs": h.n_arcs,
-        "payload_len": payload.len(),
+        "payload_len": n,  # must equal n_arcs * n_slots (docs/WIRE.md, acceptance rules)
         "age_ms": (now_ns() - h.producer_timestamp_ns) / 1e6,
         # tt[arc * n_slots + k]: the first values are arc 0's profile.
         "arc0_tt_s": values,

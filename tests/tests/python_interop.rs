@@ -57,7 +57,11 @@ fn python_with_iceoryx2() -> PathBuf {
             "--disable-pip-version-check",
             ICEORYX2_PY,
         ]));
-        assert!(has(&py), "iceoryx2 still not importable in {}", venv.display());
+        assert!(
+            has(&py),
+            "iceoryx2 still not importable in {}",
+            venv.display()
+        );
     }
     py
 }
@@ -132,7 +136,10 @@ fn python_example_reads_the_snapshot_and_asks_a_route() {
     );
     assert_eq!(s["n_arcs"].as_u64().unwrap(), net.n_arcs() as u64);
     let n_slots = s["n_slots"].as_u64().unwrap();
-    assert_eq!(s["payload_len"].as_u64().unwrap(), net.n_arcs() as u64 * n_slots);
+    assert_eq!(
+        s["payload_len"].as_u64().unwrap(),
+        net.n_arcs() as u64 * n_slots
+    );
     let tts: Vec<f64> = s["arc0_tt_s"]
         .as_array()
         .unwrap()
