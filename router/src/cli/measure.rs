@@ -233,8 +233,12 @@ fn measure(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
     for l in &summary {
         say!("{l}");
     }
+    let unix_time_s = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
     let mut doc = json!({
         "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "finished_unix_time_s": unix_time_s,
         "network": cfg.network.to_string(), "n_nodes": r.n_nodes, "n_arcs": r.n_arcs,
         "prefix": cfg.prefix, "duration_s": cfg.duration.as_secs_f64(), "rate_hz": cfg.rate_hz,
         "track": cfg.track, "publish_period_s": cfg.publish_period, "router_threads": cfg.router_threads,
