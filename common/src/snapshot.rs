@@ -254,6 +254,9 @@ pub fn seal_payload(header: &mut SnapshotHeader, tt: &[f32]) {
     header.checksum = checksum(tt);
 }
 
+/// Values per chunk of the fused checksum + value pass of validation (64 KB: fits in L2).
+const VALIDATE_CHUNK: usize = 16 * 1024;
+
 /// What a router expects of every snapshot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Expected {
@@ -350,15 +353,27 @@ impl<'a> SnapshotView<'a> {
                 found: self.tt.len() * 4,
             });
         }
-        let found = checksum(self.tt);
+        // One pass over the payload for both checks: each chunk is checksummed and then
+        // scanned while it is still in cache (two separate passes over a 40 MB snapshot cost
+        // twice the memory traffic). The checksum verdict still comes first; the slow path only
+        // runs to name the offending value.
+        let mut crc = crc32fast::Hasher::new();
+        let mut values_ok = true;
+        for c in self.tt.chunks(VALIDATE_CHUNK) {
+            crc.update(payload_bytes(c));
+            // No short-circuit: the fold vectorises.
+            values_ok &= c
+                .iter()
+                .fold(true, |ok, &v| ok & (v.is_finite() & (v > 0.0)));
+        }
+        let found = crc.finalize();
         if found != h.checksum {
             return Err(SnapshotError::ChecksumMismatch {
                 expected: h.checksum,
                 found,
             });
         }
-        // One pass; the slow path only runs to name the offending value.
-        if !self.tt.iter().all(|&v| v.is_finite() && v > 0.0) {
+        if !values_ok {
             let k = self.n_slots();
             let i = self
                 .tt
