@@ -7,8 +7,14 @@ use std::sync::Arc;
 use clap::Args;
 use tdroute_common::{NetworkSpec, RoadNetwork};
 
-use super::{load_config, load_network, CliError};
+use super::{load_config, load_network_for, CliError};
 use crate::config::ModelConfig;
+
+/// Most vehicles a run may start with. The structure-of-arrays state is 18 bytes per vehicle
+/// before sort buffers and the room reserved for entering vehicles, so this is a few GB: a
+/// larger number is most likely a typo, and an allocation failure would abort the process
+/// instead of saying so.
+pub const MAX_VEHICLES: usize = 100_000_000;
 
 #[derive(Args, Debug)]
 pub struct SimArgs {
@@ -60,8 +66,11 @@ impl SimArgs {
                 self.warmup
             )));
         }
-        if self.vehicles > u32::MAX as usize / 2 {
-            return Err(CliError(format!("--vehicles {}: too many", self.vehicles)));
+        if self.vehicles > MAX_VEHICLES {
+            return Err(CliError(format!(
+                "--vehicles {}: expected at most {MAX_VEHICLES}",
+                self.vehicles
+            )));
         }
         let cfg = load_config(self.config.as_deref())?;
         if self.slot_seconds < cfg.dt_s {
@@ -70,7 +79,7 @@ impl SimArgs {
                 self.slot_seconds, cfg.dt_s
             )));
         }
-        let net = load_network(&self.network, &cfg)?;
+        let net = load_network_for(&self.network, &cfg, self.config.as_deref())?;
         Ok((cfg, net))
     }
 
