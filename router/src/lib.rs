@@ -11,6 +11,7 @@ pub mod drive;
 pub mod eval;
 pub mod heap;
 pub mod landmarks;
+pub mod measure;
 mod mode;
 pub mod plot;
 mod prepared;

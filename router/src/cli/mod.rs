@@ -16,6 +16,7 @@ macro_rules! say {
 
 pub mod ask;
 pub mod eval;
+pub mod measure;
 pub mod plot;
 pub mod route;
 pub mod run;
@@ -58,6 +59,11 @@ pub enum Command {
     Ask(ask::AskArgs),
     /// Print a running router's status.
     Status(status::StatusArgs),
+    /// Run predictor + router for a set time under load and report every stage's latency.
+    Measure(measure::MeasureArgs),
+    /// (internal) The publisher process of `measure --bench`'s snapshot hand-off.
+    #[command(hide = true)]
+    HandoffChild(measure::HandoffChildArgs),
     /// List the iceoryx2 services of a prefix and network that exist now (exit 1 if any).
     Services(services::ServicesArgs),
     /// Compare static, paper and fifo routing over many pairs (the paper's lambda).
@@ -90,5 +96,7 @@ pub fn main() -> i32 {
         Command::Eval(args) => eval::run(&args),
         Command::Plot(args) => plot::run(&args),
         Command::Subset(args) => subset::run(&args),
+        Command::Measure(args) => measure::run(&args),
+        Command::HandoffChild(args) => measure::handoff_child(&args),
     }
 }

@@ -21,11 +21,18 @@ static REGISTERED: OnceLock<Result<PathBuf, String>> = OnceLock::new();
 
 /// Registers a TTF font as plotters' "sans-serif" (once); returns the file used.
 pub fn ensure() -> Result<PathBuf, String> {
+    ensure_with(None)
+}
+
+/// As [`ensure`], trying `explicit` first. The first call of a process decides the font; later
+/// calls return its result whatever they pass.
+pub fn ensure_with(explicit: Option<&std::path::Path>) -> Result<PathBuf, String> {
     REGISTERED
         .get_or_init(|| {
             let mut tried = Vec::new();
             let env = std::env::var_os("TDROUTE_FONT").map(PathBuf::from);
-            for path in env.into_iter().chain(CANDIDATES.iter().map(PathBuf::from)) {
+            let first = explicit.map(PathBuf::from).into_iter().chain(env);
+            for path in first.chain(CANDIDATES.iter().map(PathBuf::from)) {
                 let Ok(bytes) = std::fs::read(&path) else {
                     tried.push(path.display().to_string());
                     continue;
