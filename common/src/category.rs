@@ -185,6 +185,33 @@ impl CategoryTable {
         Self::from_parts(parsed.classify, parsed.category, origin)
     }
 
+    /// The road tables (`[classify]`, `[[category]]`) of a config file that may hold other
+    /// components' tables too, such as the predictor's model keys: the router reads the same file
+    /// as the predictor, so both agree on free-flow speeds. Only the road tables are read and
+    /// checked here; the other keys are the predictor's to check. Without road tables the result
+    /// is the default table.
+    pub fn from_config_file(path: &Path) -> Result<Self, LoadError> {
+        let text = std::fs::read_to_string(path).map_err(|e| LoadError::io(path, &e))?;
+        let mut table: toml::Table = text
+            .parse()
+            .map_err(|e| LoadError::file(path, format!("invalid TOML: {e}")))?;
+        let classify = match table.remove("classify") {
+            Some(v) => Some(
+                v.try_into::<ClassifyToml>()
+                    .map_err(|e| LoadError::file(path, format!("[classify]: {e}")))?,
+            ),
+            None => None,
+        };
+        let category = match table.remove("category") {
+            Some(v) => Some(
+                v.try_into::<Vec<CategoryToml>>()
+                    .map_err(|e| LoadError::file(path, format!("[[category]]: {e}")))?,
+            ),
+            None => None,
+        };
+        Self::from_parts(classify, category, path)
+    }
+
     /// Checks every speed and threshold; the error names the category and the field.
     pub fn validate(&self, origin: &Path) -> Result<(), LoadError> {
         for (i, c) in self.categories.iter().enumerate() {

@@ -105,3 +105,39 @@ fn bad_tables_name_the_file_and_the_field() {
         assert!(e.contains(want), "{text}: want '{want}' in '{e}'");
     }
 }
+
+#[test]
+fn config_file_road_tables_beside_other_components_tables() {
+    let dir = std::env::temp_dir().join(format!("tdroute-cat-file-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("shared.toml");
+    std::fs::write(
+        &p,
+        "alpha = 0.1\n[inflow]\nmean = 2\n[classify]\nhighway_min_length_m = 3000\n\
+         arterial_min_length_m = 400\n",
+    )
+    .unwrap();
+    let t = CategoryTable::from_config_file(&p).unwrap();
+    assert_eq!(
+        (t.highway_min_length_m, t.arterial_min_length_m),
+        (3000.0, 400.0)
+    );
+    assert_eq!(t.categories, CategoryTable::default().categories);
+    std::fs::write(
+        &p,
+        "[classify]\nhighway_min_length_m = 10\narterial_min_length_m = 400\n",
+    )
+    .unwrap();
+    let e = CategoryTable::from_config_file(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("shared.toml") && e.contains("arterial_min_length_m"),
+        "{e}"
+    );
+    std::fs::write(&p, "[classify\n").unwrap();
+    let e = CategoryTable::from_config_file(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("shared.toml") && e.contains("invalid TOML"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -362,3 +362,64 @@ fn batch_prints_one_object_per_line_and_goes_on() {
         assert!(v[1].get(key).is_some(), "{key}");
     }
 }
+
+#[test]
+fn config_gives_the_road_categories_and_bad_ones_exit_2() {
+    let s = Scratch::new("config");
+    let net = builtin::load("small", &CategoryTable::default()).unwrap();
+    Snapshot::free_flow(&net, 4, 60.0)
+        .write_file(&s.path("good.snap"))
+        .unwrap();
+    let g = s.path("good.snap").display().to_string();
+    let route = |config: &str| {
+        run(&[
+            "route",
+            "--network",
+            "builtin:small",
+            "--snapshot",
+            &g,
+            "--config",
+            config,
+            "--from",
+            "0",
+            "--to",
+            "7",
+            "--json",
+        ])
+    };
+    // The predictor's config file: model keys are left to the predictor, road tables are read.
+    let shared = s.file(
+        "shared.toml",
+        "alpha = 0.2\nbeta = 0.5\n[inflow]\nperiod_s = 60.0\n\
+         [[category]]\nname = 'h'\nfree_flow_kmh = 120\njam_kmh = 10\n\
+         [[category]]\nname = 'a'\nfree_flow_kmh = 50\njam_kmh = 5\n\
+         [[category]]\nname = 'l'\nfree_flow_kmh = 30\njam_kmh = 3\n",
+    );
+    let o = route(&shared);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["path"][0], 0);
+    // A bad category value names the file and the field.
+    let bad = s.file(
+        "bad.toml",
+        "[[category]]\nname = 'h'\nfree_flow_kmh = 50\njam_kmh = 80\n\
+         [[category]]\nname = 'a'\nfree_flow_kmh = 50\njam_kmh = 5\n\
+         [[category]]\nname = 'l'\nfree_flow_kmh = 30\njam_kmh = 3\n",
+    );
+    let o = route(&bad);
+    assert_eq!(code(&o), 2);
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml") && e.contains("jam_kmh"), "{e}");
+    // A category key the road tables do not know.
+    let unknown = s.file(
+        "unknown.toml",
+        "[[category]]\nname = 'h'\nfree_flow_kmh = 50\njam_kmh = 5\nspeed = 3\n",
+    );
+    let o = route(&unknown);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("unknown.toml"), "{}", stderr(&o));
+    // Missing file.
+    let o = route(&s.path("missing.toml").display().to_string());
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
+}

@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use clap::Args;
 use tdroute_common::ipc::{resolve_prefix, set_log_level_warn, ServiceNames};
-use tdroute_common::{CategoryTable, NetworkSpec};
+use tdroute_common::NetworkSpec;
 
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_SERVICE};
 use crate::service::event_loop;
@@ -18,6 +18,10 @@ pub struct RunArgs {
     /// names, see docs/WIRE.md).
     #[arg(long, value_name = "SPEC")]
     pub network: NetworkSpec,
+    /// Config file whose road tables (`[classify]`, `[[category]]`) give the network's
+    /// categories: pass the predictor's `--config` so both use the same free-flow speeds.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<std::path::PathBuf>,
     /// Service-name prefix (default $TDROUTE_PREFIX or `tdroute`).
     #[arg(long, value_name = "P")]
     pub prefix: Option<String>,
@@ -77,7 +81,9 @@ pub fn run(args: &RunArgs) -> i32 {
             return EXIT_BAD_INPUT;
         }
     };
-    let net = match args.network.load(&CategoryTable::default()) {
+    let net = match super::source::categories(args.config.as_deref())
+        .and_then(|cats| args.network.load(&cats).map_err(|e| e.to_string()))
+    {
         Ok(n) => n,
         Err(e) => {
             eprintln!("error: {e}");

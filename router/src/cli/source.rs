@@ -20,6 +20,18 @@ pub struct SourceArgs {
     /// Snapshot file for --network.
     #[arg(long, value_name = "FILE", requires = "network")]
     pub snapshot: Option<PathBuf>,
+    /// Config file whose road tables (`[classify]`, `[[category]]`) give the network's
+    /// categories, e.g. the predictor's config (docs/CONFIG.md); other tables are ignored here.
+    #[arg(long, value_name = "FILE", requires = "network")]
+    pub config: Option<PathBuf>,
+}
+
+/// The road categories of `--config FILE`, or the defaults.
+pub fn categories(config: Option<&std::path::Path>) -> Result<CategoryTable, String> {
+    match config {
+        Some(p) => CategoryTable::from_config_file(p).map_err(|e| e.to_string()),
+        None => Ok(CategoryTable::default()),
+    }
 }
 
 impl SourceArgs {
@@ -31,9 +43,8 @@ impl SourceArgs {
             (net, snap, path.clone())
         } else {
             let spec = self.network.as_ref().ok_or("give --profile or --network")?;
-            let net = spec
-                .load(&CategoryTable::default())
-                .map_err(|e| e.to_string())?;
+            let cats = categories(self.config.as_deref())?;
+            let net = spec.load(&cats).map_err(|e| e.to_string())?;
             let path = self.snapshot.clone().ok_or("--network needs --snapshot")?;
             let snap =
                 Snapshot::read_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
