@@ -153,7 +153,7 @@ mod tests {
 
     #[test]
     fn draws_a_png_with_and_without_text() {
-        let dir = std::env::temp_dir().join(format!("tdroute-plot-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("tdroute-plot-latency-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let mut h = Histogram::<u64>::new_with_bounds(1, 1_000_000_000, 3).unwrap();
         for v in 1..2000u64 {

@@ -125,7 +125,7 @@ mod tests {
 
     #[test]
     fn reads_summary_columns_and_renders() {
-        let dir = std::env::temp_dir().join("tdroute-plot-tests");
+        let dir = std::env::temp_dir().join(format!("tdroute-plot-grid-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let csv = dir.join("grid.csv");
         let mut text = String::from("alpha,beta,lambda_fifo\n");
@@ -144,5 +144,6 @@ mod tests {
         assert!(LambdaGrid::from_summary(&csv, "lambda_x", "t")
             .unwrap_err()
             .contains("no column 'lambda_x'"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

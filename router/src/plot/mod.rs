@@ -86,7 +86,7 @@ mod tests {
 
     #[test]
     fn renders_text_to_png_and_svg() {
-        let dir = std::env::temp_dir().join(format!("tdroute-plot-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("tdroute-plot-render-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let [png, svg] = render(&Probe, &dir.join("probe")).unwrap();
         let img = std::fs::read(&png).unwrap();

@@ -280,9 +280,10 @@ mod tests {
             (worst - 3.0).abs() < 1e-5,
             "a road takes its worse direction"
         );
-        let dir = std::env::temp_dir().join("tdroute-plot-tests");
+        let dir = std::env::temp_dir().join(format!("tdroute-plot-map-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let [png, _] = crate::plot::render(&map, &dir.join("map")).unwrap();
         assert!(std::fs::metadata(&png).unwrap().len() > 2000);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
