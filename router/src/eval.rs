@@ -8,6 +8,14 @@ use tdroute_common::SnapshotView;
 /// Arrival time at the head of `arc` when entering it at `t`.
 pub trait ArcCost {
     fn arrival(&self, arc: usize, t: f64) -> f64;
+
+    /// `Some((from, tails))` if for every entry time `t >= from` each arc costs a fixed `w[arc]`
+    /// (`arrival(arc, t) = t + w[arc]`, up to rounding), with `tails` the chain suffix sums of
+    /// those `w` (`chains.rs`): a chain entered past `from` is crossed in one addition.
+    #[inline]
+    fn static_tail(&self) -> Option<(f64, &[f64])> {
+        None
+    }
 }
 
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
@@ -47,6 +55,16 @@ pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 
     t + rem * tt(k) as f64
 }
 
+/// Start of the last slot: an arc entered at or after it takes its last-slot value (up to the
+/// rounding of [`slot_of`] at the boundary), since beyond the last slot the last value holds.
+#[inline]
+pub fn late_from(snap: &SnapshotView) -> f64 {
+    match snap.n_slots() {
+        0 | 1 => f64::NEG_INFINITY,
+        n => snap.slot_end(n - 2),
+    }
+}
+
 /// Exactly [`SnapshotView::slot_of`] without `f64::floor`, which baseline x86_64 compiles to a
 /// libm call: for a positive quotient truncation is the floor, everything else (including NaN)
 /// maps to slot 0 in both. Equality is property-tested.
@@ -70,9 +88,15 @@ pub struct SlotMajor<'a> {
     pub n_arcs: usize,
 }
 
-/// Fast `fifo` evaluation on the slot-major copy (same result as [`fifo_arrival`]).
-pub struct FifoFast<'a>(pub SlotMajor<'a>);
+/// Fast `fifo` evaluation on the slot-major copy (same result as [`fifo_arrival`]), with the
+/// chain sums of the last slot, whose value holds from its start on.
+pub struct FifoFast<'a>(pub SlotMajor<'a>, pub &'a [f64]);
 impl ArcCost for FifoFast<'_> {
+    #[inline]
+    fn static_tail(&self) -> Option<(f64, &[f64])> {
+        Some((late_from(&self.0.view), self.1))
+    }
+
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
         let s = &self.0;
@@ -97,11 +121,17 @@ impl ArcCost for PaperFast<'_> {
     }
 }
 
-/// Fast `static` evaluation: one slot's contiguous weights.
-pub struct StaticFast<'a>(pub &'a [f32]);
+/// Fast `static` evaluation: one slot's contiguous weights, with their chain sums when the slot
+/// is the last one (the only slot whose sums a snapshot keeps).
+pub struct StaticFast<'a>(pub &'a [f32], pub Option<&'a [f64]>);
 impl ArcCost for StaticFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
         t + self.0[arc] as f64
+    }
+
+    #[inline]
+    fn static_tail(&self) -> Option<(f64, &[f64])> {
+        self.1.map(|tails| (f64::NEG_INFINITY, tails))
     }
 }

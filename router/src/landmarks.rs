@@ -102,6 +102,29 @@ impl Landmarks {
         lm
     }
 
+    /// Landmarks at `nodes` with distances computed elsewhere (node-major, see the type).
+    pub(crate) fn from_distances(nodes: Vec<u32>, fwd: Vec<f64>, bwd: Vec<f64>) -> Self {
+        debug_assert_eq!(fwd.len(), bwd.len());
+        debug_assert!(nodes.is_empty() || fwd.len().is_multiple_of(nodes.len()));
+        Landmarks {
+            k: nodes.len(),
+            nodes,
+            fwd,
+            bwd,
+        }
+    }
+
+    /// `d(L_i, v)` if `forward`, else `d(v, L_i)`.
+    pub fn distance(&self, v: u32, i: usize, forward: bool) -> f64 {
+        let d = if forward { &self.fwd } else { &self.bwd };
+        d[v as usize * self.k + i]
+    }
+
+    /// The node list and the distance arrays, for reuse.
+    pub(crate) fn into_parts(self) -> (Vec<u32>, Vec<f64>, Vec<f64>) {
+        (self.nodes, self.fwd, self.bwd)
+    }
+
     /// Lower bound on `d(v, t)` under the build weights (0 when nothing is known), or
     /// `INFINITY` when the landmarks prove that `v` cannot reach `t` (`t` reaches a landmark that
     /// `v` does not, or a landmark reaches `v` but not `t`). Keeping those cases infinite, rather
@@ -143,7 +166,7 @@ fn farthest(d: &[f64]) -> Option<u32> {
 }
 
 /// Plain Dijkstra from `s`, forward over out-arcs or backward over in-arcs.
-fn sssp(
+pub(crate) fn sssp(
     net: &RoadNetwork,
     rev: &ReverseGraph,
     weight: &[f64],
@@ -151,6 +174,28 @@ fn sssp(
     forward: bool,
     dist: &mut [f64],
     heap: &mut MinHeap,
+) {
+    dijkstra(s, dist, heap, |u, relax| {
+        if forward {
+            for a in net.out_arcs(u) {
+                relax(net.head(a), weight[a]);
+            }
+        } else {
+            let r = rev.first_in[u as usize] as usize..rev.first_in[u as usize + 1] as usize;
+            for &a in &rev.arc[r] {
+                relax(net.tail(a as usize), weight[a as usize]);
+            }
+        }
+    });
+}
+
+/// The static Dijkstra loop behind every landmark distance: from `s`, `expand(u, relax)` calls
+/// `relax(v, w)` for each neighbour `v` of `u` at distance `w`. Leaves `dist[v] = d(s, v)`.
+pub(crate) fn dijkstra(
+    s: u32,
+    dist: &mut [f64],
+    heap: &mut MinHeap,
+    mut expand: impl FnMut(u32, &mut dyn FnMut(u32, f64)),
 ) {
     dist.fill(f64::INFINITY);
     heap.clear();
@@ -160,22 +205,12 @@ fn sssp(
         if d > dist[u as usize] {
             continue;
         }
-        let mut relax = |a: usize, v: u32| {
-            let nd = d + weight[a];
+        expand(u, &mut |v, w| {
+            let nd = d + w;
             if nd < dist[v as usize] {
                 dist[v as usize] = nd;
                 heap.push(nd, v);
             }
-        };
-        if forward {
-            for a in net.out_arcs(u) {
-                relax(a, net.head(a));
-            }
-        } else {
-            let r = rev.first_in[u as usize] as usize..rev.first_in[u as usize + 1] as usize;
-            for &a in &rev.arc[r] {
-                relax(a as usize, net.tail(a as usize));
-            }
-        }
+        });
     }
 }

@@ -4,12 +4,14 @@
 //! one [`Router`] per thread; [`Router::route`] answers a query in one of the three [`Mode`]s
 //! (DESIGN.md section 4) into a reusable [`Route`].
 
+mod chains;
 pub mod cli;
 pub mod client;
 pub mod compare;
 pub mod drive;
 pub mod eval;
 pub mod heap;
+mod horizon;
 pub mod landmarks;
 pub mod measure;
 mod mode;
@@ -19,9 +21,11 @@ mod route;
 mod routing_network;
 mod search;
 pub mod service;
+#[cfg(test)]
+mod test_networks;
 
 pub use mode::Mode;
-pub use prepared::PreparedSnapshot;
+pub use prepared::{PreparedBuffers, PreparedSnapshot};
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};
 pub use search::Router;

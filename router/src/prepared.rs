@@ -2,13 +2,14 @@
 
 use tdroute_common::SnapshotView;
 
+use crate::horizon::HorizonBuffers;
 use crate::landmarks::{Landmarks, DEFAULT_LANDMARKS};
 use crate::routing_network::LowerBoundSource;
 use crate::RoutingNetwork;
 
 /// Relative safety margin on the potential against floating-point rounding in the landmark
 /// distances and the arc evaluation; it keeps the potential strictly on the admissible side.
-const SAFETY: f64 = 1.0 - 1e-9;
+pub(crate) const SAFETY: f64 = 1.0 - 1e-9;
 
 /// A snapshot checked against the network's lower bounds, ready for queries.
 ///
@@ -26,6 +27,24 @@ pub struct PreparedSnapshot<'a> {
     own: Option<Landmarks>,
     /// The payload slot-major: `by_slot[k * n_arcs + arc]` (see [`crate::eval::SlotMajor`]).
     by_slot: Vec<f32>,
+    /// Per position `j` of the network's chain arcs: the sum of the last-slot values from arc
+    /// `j` to the end of its chain, i.e. the time to drive the rest of the chain once past the
+    /// start of the last slot (`chains.rs`).
+    tail: Vec<f64>,
+    /// Landmarks on the last slot's values, for labels past `late_from` (`horizon.rs`).
+    late: Option<Landmarks>,
+    /// Start of the last slot: from here on every arc costs its last-slot value.
+    late_from: f64,
+    horizon: HorizonBuffers,
+}
+
+/// The per-snapshot buffers of a [`PreparedSnapshot`], handed from one snapshot to the next so
+/// a long-running router allocates them once.
+#[derive(Debug, Default)]
+pub struct PreparedBuffers {
+    by_slot: Vec<f32>,
+    tail: Vec<f64>,
+    horizon: HorizonBuffers,
 }
 
 impl<'a> PreparedSnapshot<'a> {
@@ -34,15 +53,19 @@ impl<'a> PreparedSnapshot<'a> {
     /// # Panics
     /// If the snapshot's arc count is not the network's (a validated snapshot never is).
     pub fn new(rn: &'a RoutingNetwork, snap: SnapshotView<'a>) -> Self {
-        Self::new_reusing(rn, snap, Vec::new())
+        Self::new_reusing(rn, snap, PreparedBuffers::default())
     }
 
-    /// Like [`Self::new`], writing the slot-major copy into `buf` (resized, reallocated only if
-    /// its capacity is too small). A long-running router hands the buffer of the previous
+    /// Like [`Self::new`], writing the slot-major copy and the chain sums into `buf` (resized,
+    /// reallocated only if too small). A long-running router hands the buffer of the previous
     /// snapshot back ([`Self::into_buffer`]) so accepting a snapshot allocates nothing on
     /// networks with free-flow landmarks (a [`LowerBoundSource::PerSnapshot`] network builds
     /// landmarks per snapshot, which allocates).
-    pub fn new_reusing(rn: &'a RoutingNetwork, snap: SnapshotView<'a>, buf: Vec<f32>) -> Self {
+    pub fn new_reusing(
+        rn: &'a RoutingNetwork,
+        snap: SnapshotView<'a>,
+        buf: PreparedBuffers,
+    ) -> Self {
         let net = rn.network();
         assert_eq!(
             snap.header.n_arcs as usize,
@@ -55,7 +78,15 @@ impl<'a> PreparedSnapshot<'a> {
                 .iter()
                 .fold(f64::INFINITY, |m, &x| m.min(x as f64))
         };
-        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf);
+        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf.by_slot);
+        let last = &by_slot[(ns - 1) * net.n_arcs()..];
+        let tail = chain_tails(rn, last, buf.tail);
+        let mut horizon = buf.horizon;
+        let late = (!rn.horizon_nodes.is_empty()).then(|| {
+            let (rev, ch) = (&rn.rev, &rn.chains);
+            crate::horizon::build(net, rev, ch, &rn.horizon_nodes, last, &tail, &mut horizon)
+        });
+        let late_from = crate::eval::late_from(&snap);
         match rn.source {
             LowerBoundSource::FreeFlow => {
                 let mut scale = f64::INFINITY;
@@ -73,6 +104,10 @@ impl<'a> PreparedSnapshot<'a> {
                     scale,
                     own: None,
                     by_slot,
+                    tail,
+                    late,
+                    late_from,
+                    horizon,
                 }
             }
             LowerBoundSource::PerSnapshot => {
@@ -84,14 +119,26 @@ impl<'a> PreparedSnapshot<'a> {
                     scale: SAFETY,
                     own: Some(lm),
                     by_slot,
+                    tail,
+                    late,
+                    late_from,
+                    horizon,
                 }
             }
         }
     }
 
-    /// Gives back the slot-major buffer for [`Self::new_reusing`].
-    pub fn into_buffer(self) -> Vec<f32> {
-        self.by_slot
+    /// Gives back the buffers for [`Self::new_reusing`].
+    pub fn into_buffers(self) -> PreparedBuffers {
+        let mut horizon = self.horizon;
+        if let Some(lm) = self.late {
+            horizon.recycle(lm);
+        }
+        PreparedBuffers {
+            by_slot: self.by_slot,
+            tail: self.tail,
+            horizon,
+        }
     }
 
     pub fn view(&self) -> SnapshotView<'a> {
@@ -111,6 +158,16 @@ impl<'a> PreparedSnapshot<'a> {
             by_slot: &self.by_slot,
             n_arcs: self.rn.network().n_arcs(),
         }
+    }
+
+    /// The past-the-horizon landmarks and the time from which they hold.
+    pub(crate) fn late_landmarks(&self) -> Option<(&Landmarks, f64)> {
+        self.late.as_ref().map(|lm| (lm, self.late_from))
+    }
+
+    /// The chain sums of the last slot (see the field's doc).
+    pub(crate) fn chain_tails(&self) -> &[f64] {
+        &self.tail
     }
 
     /// The weights of slot `k` for every arc, contiguous.
@@ -137,6 +194,23 @@ fn transpose(tt: &[f32], n_arcs: usize, n_slots: usize, mut out: Vec<f32>) -> Ve
             for (i, x) in row.iter_mut().enumerate() {
                 *x = tt[(a0 + i) * n_slots + k];
             }
+        }
+    }
+    out
+}
+
+/// For each chain arc position, the last-slot time from there to the chain's end, summed from
+/// the end (so `tail[j] = last[arc_j] + tail[j + 1]` within a chain).
+pub(crate) fn chain_tails(rn: &RoutingNetwork, last: &[f32], mut out: Vec<f64>) -> Vec<f64> {
+    let ch = &rn.chains;
+    out.clear();
+    out.resize(ch.arcs.len(), 0.0);
+    for c in 0..ch.len() {
+        let (lo, hi) = (ch.first[c] as usize, ch.first[c + 1] as usize);
+        let mut sum = 0.0f64;
+        for j in (lo..hi).rev() {
+            sum += last[ch.arcs[j] as usize] as f64;
+            out[j] = sum;
         }
     }
     out

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use tdroute_common::RoadNetwork;
 
+use crate::chains::Chains;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
 
 /// Where the per-arc lower bound for TD-A* comes from.
@@ -36,6 +37,11 @@ pub struct RoutingNetwork {
     /// Walking a chain then reads one small record per step instead of the CSR and flags.
     pub(crate) cont_first: Vec<u32>,
     pub(crate) cont: Vec<Continuation>,
+    /// The runs of interior nodes as shortcuts (see `chains.rs`).
+    pub(crate) chains: Chains,
+    /// Where each snapshot's past-the-horizon landmarks sit (`horizon.rs`); empty for
+    /// [`LowerBoundSource::PerSnapshot`].
+    pub(crate) horizon_nodes: Vec<u32>,
 }
 
 /// One way on from a pass-through node.
@@ -98,7 +104,13 @@ impl RoutingNetwork {
             }
         }
         cont_first.push(cont.len() as u32);
+        let chains = Chains::build(&net, &rev);
+        let horizon_nodes = landmarks
+            .as_ref()
+            .map_or_else(Vec::new, |lm| crate::horizon::landmark_nodes(&chains, lm));
         RoutingNetwork {
+            chains,
+            horizon_nodes,
             net,
             rev,
             pass_through,
@@ -118,5 +130,9 @@ impl RoutingNetwork {
     }
     pub fn lower_bound_source(&self) -> LowerBoundSource {
         self.source
+    }
+    /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
+    pub fn chain_count(&self) -> usize {
+        self.chains.len()
     }
 }

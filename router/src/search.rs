@@ -27,17 +27,27 @@
 //! need leaving the other neighbour before reaching it), so the predecessor arcs stay a path.
 //! `paper` mode does not use chains: Algorithm 1 is not FIFO and is kept literal.
 //!
+//! **Shortcuts**: the regular chains between two core nodes are precomputed (`chains.rs`); from a
+//! settled core node the search relaxes such a chain as one arc to its far end, labelling none of
+//! the nodes in between (the end's predecessor then names the chain, not an arc). Chains running
+//! through the target are walked node by node as above, so the target gets its label. The
+//! per-node walk stays for everything else: runs starting at a pass-through source, dead ends,
+//! runs with a choice.
+//!
 //! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
 //! not O(n), and after warm-up allocates nothing.
 
 use tdroute_common::NodeId;
 
-use crate::eval::{fifo_arrival, ArcCost, FifoFast, PaperFast, StaticFast};
+use crate::chains::NONE;
+use crate::eval::{ArcCost, FifoFast, PaperFast, StaticFast};
 use crate::heap::MinHeap;
 use crate::landmarks::Landmarks;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
 const NO_PRED: u32 = u32::MAX;
+// A predecessor `p < n_arcs` is an arc; `n_arcs + c` is chain `c` (`Chains::build` keeps both
+// below `NO_PRED`).
 
 /// Per-thread query engine; owns every search buffer.
 #[derive(Debug)]
@@ -46,6 +56,8 @@ pub struct Router {
     /// Everything the search keeps per node, in one 32-byte record (one cache line access).
     nodes: Vec<NodeState>,
     heap: MinHeap,
+    /// Per chain: `== generation` if it runs through this query's target (walk it node by node).
+    blocked: Vec<u32>,
     astar: bool,
     chains: bool,
     popped: usize,
@@ -59,27 +71,44 @@ struct NodeState {
     time: f64,
     /// Cached potential, valid iff `pot_at == generation`.
     pot: f64,
+    /// Cached potential past the horizon, valid iff `late_at == generation`.
+    pot_late: f64,
     reached: u32,
     /// Settled iff `settled == generation` (label setting only).
     settled: u32,
     pot_at: u32,
+    late_at: u32,
     pred: u32,
 }
 
 const FRESH: NodeState = NodeState {
     time: f64::INFINITY,
     pot: 0.0,
+    pot_late: 0.0,
     reached: 0,
     settled: 0,
     pot_at: 0,
+    late_at: 0,
     pred: NO_PRED,
 };
 
-/// The potential of one query: a scaled landmark bound towards the target, or none.
+/// The potential of one query: a scaled landmark bound towards the target, or none; for labels
+/// from `late_from` on (past the horizon, where every arc costs its last-slot value) the larger
+/// of that and the bound of the snapshot's own last-slot landmarks (`horizon.rs`).
+///
+/// Why this stays exact: each of the two bounds is a feasible potential for the costs it is
+/// used on (free-flow ALT scaled for every cost, last-slot ALT for last-slot costs), and the
+/// maximum of two feasible potentials is feasible, so keys never decrease along an arc inside
+/// either regime. An arc entered before `late_from` and left after it goes from the early
+/// potential `e` to the late one `max(l, e) >= e`, so its reduced cost is at least the early
+/// regime's, which is non-negative. Labels only go from early to late along a path (time
+/// increases), so no arc goes the other way.
 #[derive(Clone, Copy)]
 struct Potential<'a> {
     lm: Option<&'a Landmarks>,
     scale: f64,
+    late: Option<&'a Landmarks>,
+    late_from: f64,
     target: u32,
 }
 
@@ -89,11 +118,12 @@ impl Router {
             generation: 0,
             nodes: Vec::new(),
             heap: MinHeap::default(),
+            blocked: Vec::new(),
             astar: true,
             chains: true,
             popped: 0,
         };
-        r.ensure(rn.network().n_nodes());
+        r.ensure(rn);
         r
     }
 
@@ -114,9 +144,11 @@ impl Router {
         self.popped
     }
 
-    fn ensure(&mut self, n: usize) {
-        if self.nodes.len() != n {
+    fn ensure(&mut self, rn: &RoutingNetwork) {
+        let (n, c) = (rn.network().n_nodes(), rn.chains.len());
+        if self.nodes.len() != n || self.blocked.len() != c {
             self.nodes = vec![FRESH; n];
+            self.blocked = vec![0; c];
             self.generation = 0;
         }
     }
@@ -126,6 +158,7 @@ impl Router {
         if self.generation == 0 {
             // Wrapped after 4 billion queries: reset once so old stamps cannot alias.
             self.nodes.fill(FRESH);
+            self.blocked.fill(0);
             self.generation = 1;
         }
         self.heap.clear();
@@ -141,15 +174,31 @@ impl Router {
         }
     }
 
+    /// The potential of `v` for a label at `time` (see [`Potential`]).
     #[inline]
-    fn potential(&mut self, p: &Potential, v: u32) -> f64 {
-        let Some(lm) = p.lm else { return 0.0 };
+    fn potential(&mut self, p: &Potential, v: u32, time: f64) -> f64 {
         let i = v as usize;
-        if self.nodes[i].pot_at != self.generation {
-            self.nodes[i].pot_at = self.generation;
-            self.nodes[i].pot = p.scale * lm.bound(v, p.target);
+        let early = match p.lm {
+            None => 0.0,
+            Some(lm) => {
+                if self.nodes[i].pot_at != self.generation {
+                    self.nodes[i].pot_at = self.generation;
+                    self.nodes[i].pot = p.scale * lm.bound(v, p.target);
+                }
+                self.nodes[i].pot
+            }
+        };
+        match p.late {
+            Some(late) if time >= p.late_from => {
+                if self.nodes[i].late_at != self.generation {
+                    self.nodes[i].late_at = self.generation;
+                    let b = crate::prepared::SAFETY * late.bound(v, p.target);
+                    self.nodes[i].pot_late = b.max(early);
+                }
+                self.nodes[i].pot_late
+            }
+            _ => early,
         }
-        self.nodes[i].pot
     }
 
     /// The one search loop. `LITERAL` selects Algorithm 1's policy (see the module doc).
@@ -171,9 +220,14 @@ impl Router {
         self.nodes[from as usize].reached = g;
         self.nodes[from as usize].time = t0;
         self.nodes[from as usize].pred = NO_PRED;
-        let k0 = t0 + self.potential(&pot, from);
+        let k0 = t0 + self.potential(&pot, from, t0);
         if k0.is_finite() {
             self.heap.push(k0, from);
+        }
+        if chains && !LITERAL {
+            for &c in rn.chains.through(to) {
+                self.blocked[c as usize] = g;
+            }
         }
         let mut last_key = f64::NEG_INFINITY;
         while let Some((key, u)) = self.heap.pop() {
@@ -199,6 +253,13 @@ impl Router {
             }
             let tu = self.nodes[ui].time;
             for arc in net.out_arcs(u) {
+                if chains && !LITERAL {
+                    let c = rn.chains.start_of[arc];
+                    if c != NONE && self.blocked[c as usize] != g {
+                        self.relax_chain(rn, cost, &pot, c, tu);
+                        continue;
+                    }
+                }
                 let v = net.head(arc);
                 let vi = v as usize;
                 if !LITERAL && self.nodes[vi].settled == g {
@@ -224,9 +285,34 @@ impl Router {
         }
     }
 
+    /// Relaxes chain `c` entered at `t` as one arc to its end (see the module doc).
+    #[inline]
+    fn relax_chain<C: ArcCost>(
+        &mut self,
+        rn: &RoutingNetwork,
+        cost: &C,
+        pot: &Potential,
+        c: u32,
+        t: f64,
+    ) {
+        let end = rn.chains.end[c as usize];
+        let ei = end as usize;
+        if self.nodes[ei].settled == self.generation {
+            return;
+        }
+        let alt = rn.chains.arrival(cost, c, t);
+        debug_assert!(alt > t, "travel times are positive");
+        if alt < self.time_of(end) {
+            self.nodes[ei].reached = self.generation;
+            self.nodes[ei].time = alt;
+            self.nodes[ei].pred = rn.network().n_arcs() as u32 + c;
+            self.push_settling(pot, end, alt);
+        }
+    }
+
     #[inline]
     fn push_settling(&mut self, pot: &Potential, v: u32, time: f64) {
-        let k = time + self.potential(pot, v);
+        let k = time + self.potential(pot, v, time);
         if k.is_finite() {
             self.heap.push(k, v); // infinite: v provably cannot reach the target
         }
@@ -292,22 +378,32 @@ impl Router {
                 return Err(RouteError::UnknownNode(u));
             }
         }
-        self.ensure(n);
+        self.ensure(snap.rn);
         let view = snap.view();
+        let slot = view.slot_of(depart_s);
+        let astar = self.astar && mode != Mode::Paper;
+        // Past-the-horizon landmarks hold for fifo from the last slot's start, and for static
+        // everywhere if its one slot is the last.
+        let late = snap.late_landmarks().and_then(|(lm, from)| match mode {
+            Mode::Fifo => Some((lm, from)),
+            Mode::Static if slot + 1 == view.n_slots() => Some((lm, f64::NEG_INFINITY)),
+            _ => None,
+        });
         let pot = Potential {
-            lm: if self.astar && mode != Mode::Paper && snap.scale > 0.0 {
+            lm: if astar && snap.scale > 0.0 {
                 snap.landmarks()
             } else {
                 None
             },
             scale: snap.scale,
+            late: late.filter(|_| astar).map(|(lm, _)| lm),
+            late_from: late.map_or(f64::INFINITY, |(_, from)| from),
             target: to,
         };
-        let slot = view.slot_of(depart_s);
         let (rn, chains) = (snap.rn, self.chains);
         match mode {
             Mode::Fifo => {
-                let cost = FifoFast(snap.slot_major());
+                let cost = FifoFast(snap.slot_major(), snap.chain_tails());
                 self.search::<_, false>(rn, chains, &cost, pot, from, to, depart_s)
             }
             Mode::Paper => {
@@ -317,7 +413,10 @@ impl Router {
             Mode::Static => self.search::<_, false>(
                 rn,
                 chains,
-                &StaticFast(snap.slot_weights(slot)),
+                &StaticFast(
+                    snap.slot_weights(slot),
+                    (slot + 1 == view.n_slots()).then(|| snap.chain_tails()),
+                ),
                 pot,
                 from,
                 to,
@@ -333,18 +432,23 @@ impl Router {
         out.from = from;
         out.to = to;
         out.depart = depart_s;
-        // Walk the predecessor arcs back from the target.
+        // Walk the predecessors (arcs, or whole chains) back from the target.
+        let m = net.n_arcs() as u32;
         let mut v = to;
-        out.path.push(v);
         while v != from {
-            let a = self.nodes[v as usize].pred;
-            debug_assert_ne!(a, NO_PRED);
-            out.arcs.push(a);
-            v = net.tail(a as usize);
-            out.path.push(v);
+            let p = self.nodes[v as usize].pred;
+            debug_assert_ne!(p, NO_PRED);
+            if p < m {
+                out.arcs.push(p);
+            } else {
+                out.arcs.extend(snap.rn.chains.arcs_of(p - m).iter().rev());
+            }
+            v = net.tail(*out.arcs.last().expect("a predecessor was pushed") as usize);
         }
-        out.path.reverse();
         out.arcs.reverse();
+        out.path.push(from);
+        out.path
+            .extend(out.arcs.iter().map(|&a| net.head(a as usize)));
         match mode {
             Mode::Paper => {
                 // Algorithm 1's own labels: the time each path node was reached with.
@@ -354,16 +458,20 @@ impl Router {
                 out.arrival = label;
             }
             Mode::Fifo | Mode::Static => {
-                // Drive the path under fifo evaluation.
+                // Drive the path under fifo evaluation, on the slot-major copy (bit-identical to
+                // `fifo_arrival`, and its last slot's row stays in cache from query to query).
+                let fifo = FifoFast(snap.slot_major(), snap.chain_tails());
+                let weights = snap.slot_weights(slot);
                 let mut t = depart_s;
                 let mut planned = 0.0;
                 for &a in &out.arcs {
                     out.entry_times.push(t);
-                    t = fifo_arrival(&view, a as usize, t);
-                    planned += view.profile(a as usize)[slot] as f64;
+                    t = fifo.arrival(a as usize, t);
+                    planned += weights[a as usize] as f64;
                 }
+                // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(
-                    mode != Mode::Fifo || t == label,
+                    mode != Mode::Fifo || (t - label).abs() <= 1e-9 * t.abs().max(1.0),
                     "re-driven arrival {t} != label {label}"
                 );
                 out.arrival = t;
@@ -374,5 +482,83 @@ impl Router {
         }
         out.travel_time = out.arrival - depart_s;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_networks::roads;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use std::sync::Arc;
+    use tdroute_common::Snapshot;
+
+    /// Chain shortcuts, their sums past the horizon and the horizon landmarks against plain
+    /// TD-Dijkstra (no potential, no chains; itself checked against exhaustive search in
+    /// `tests/differential.rs`) on road-like networks, where most nodes are interior, with
+    /// departures before, across and after the start of the last slot.
+    #[test]
+    fn shortcuts_and_horizon_landmarks_match_plain_dijkstra_on_road_networks() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let (mut checked, mut shortcuts) = (0, 0);
+        for case in 0..400 {
+            let net = Arc::new(roads(&mut rng));
+            let rn = RoutingNetwork::new(net.clone());
+            shortcuts += rn.chain_count();
+            let n_slots = rng.gen_range(1..6);
+            let slot_s = rng.gen_range(5.0..120.0);
+            let mut s =
+                Snapshot::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, slot_s, 1.0);
+            let lo = if case % 4 == 0 { 0.5 } else { 1.0 };
+            for a in 0..net.n_arcs() {
+                for k in 0..n_slots {
+                    s.tt[a * n_slots + k] = net.free_flow_time_s(a) * rng.gen_range(lo..3.0f32);
+                }
+            }
+            s.seal();
+            let prep = PreparedSnapshot::new(&rn, s.view());
+            let mut slow = Router::new(&rn);
+            slow.set_astar(false);
+            slow.set_chains(false);
+            let mut fast = Router::new(&rn);
+            let (mut a, mut b) = (Route::default(), Route::default());
+            let n = net.n_nodes() as u32;
+            let horizon = n_slots as f64 * slot_s;
+            for _ in 0..10 {
+                let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
+                let depart = rng.gen_range(-20.0..horizon + 50.0);
+                for mode in [Mode::Fifo, Mode::Static] {
+                    let x = slow.route(&prep, from, to, depart, mode, &mut a);
+                    let y = fast.route(&prep, from, to, depart, mode, &mut b);
+                    assert_eq!(x, y, "case {case} {mode} {from}->{to}");
+                    if x.is_err() {
+                        continue;
+                    }
+                    let close = |p: f64, q: f64| (p - q).abs() <= 1e-9 * p.abs().max(1.0);
+                    let what = format!("case {case} {mode} {from}->{to} at {depart}");
+                    assert!(
+                        close(a.arrival, b.arrival),
+                        "{what}: {} vs {}",
+                        a.arrival,
+                        b.arrival
+                    );
+                    if let (Some(p), Some(q)) = (a.planned_travel_time, b.planned_travel_time) {
+                        assert!(close(p, q), "{what}: planned {p} vs {q}");
+                    }
+                    // The fast route is a real path whose driven arrival is its answer.
+                    assert_eq!((b.path[0], *b.path.last().unwrap()), (from, to), "{what}");
+                    for (i, &arc) in b.arcs.iter().enumerate() {
+                        assert_eq!(net.tail(arc as usize), b.path[i], "{what}");
+                        assert_eq!(net.head(arc as usize), b.path[i + 1], "{what}");
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            checked > 3000 && shortcuts > 1000,
+            "{checked} routes, {shortcuts} chains"
+        );
     }
 }

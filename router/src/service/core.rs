@@ -63,7 +63,7 @@ pub struct RouterCore<'n, H: SnapshotHolder> {
     expected: Expected,
     cfg: ServiceConfig,
     current: Option<Current<'n, H>>,
-    spare: Vec<f32>,
+    spare: crate::PreparedBuffers,
     workers: Vec<Mutex<Worker>>,
     pool: WorkerPool,
     active: ActiveRoutes,
@@ -80,7 +80,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             expected: Expected::of(rn.network()),
             cfg,
             current: None,
-            spare: Vec::new(),
+            spare: crate::PreparedBuffers::default(),
             workers: (0..threads).map(|_| Mutex::new(Worker::new(rn))).collect(),
             pool: WorkerPool::new(threads),
             active: ActiveRoutes::new(cfg.capacity),
@@ -149,7 +149,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             .record(stage::SNAPSHOT_VALIDATE, elapsed_ns(received, now_ns()));
         self.stats.accepted += 1;
         let buf = match self.current.take() {
-            Some(old) => old.into_buffer(),
+            Some(old) => old.into_buffers(),
             None => std::mem::take(&mut self.spare),
         };
         let cur = self.current.insert(Current::new(self.rn, holder, buf));

@@ -3,7 +3,7 @@
 use tdroute_common::SnapshotView;
 
 use super::holder::SnapshotHolder;
-use crate::{PreparedSnapshot, RoutingNetwork};
+use crate::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 /// The accepted snapshot and its preparation. The preparation borrows the holder's bytes; the
 /// borrow is erased to `'n` inside and only handed out for as long as `&self`, and the
@@ -19,8 +19,8 @@ pub struct Current<'n, H: SnapshotHolder> {
 }
 
 impl<'n, H: SnapshotHolder> Current<'n, H> {
-    /// `holder` must be validated for `rn`'s network. `buf` is recycled for the slot-major copy.
-    pub fn new(rn: &'n RoutingNetwork, holder: H, buf: Vec<f32>) -> Self {
+    /// `holder` must be validated for `rn`'s network. `buf` is recycled for the preparation.
+    pub fn new(rn: &'n RoutingNetwork, holder: H, buf: PreparedBuffers) -> Self {
         let view = holder.view();
         // SAFETY: SnapshotHolder guarantees the bytes do not move while `holder` lives; the
         // erased view is only reachable through `&self` (see `prepared`) and dropped first.
@@ -45,12 +45,12 @@ impl<'n, H: SnapshotHolder> Current<'n, H> {
         self.holder.view()
     }
 
-    /// Releases the holder and returns the slot-major buffer for the next snapshot.
-    pub fn into_buffer(self) -> Vec<f32> {
+    /// Releases the holder and returns the preparation's buffers for the next snapshot.
+    pub fn into_buffers(self) -> PreparedBuffers {
         let Current {
             prepared, holder, ..
         } = self;
-        let buf = prepared.into_buffer();
+        let buf = prepared.into_buffers();
         drop(holder);
         buf
     }
