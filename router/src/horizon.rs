@@ -19,7 +19,118 @@ use tdroute_common::RoadNetwork;
 
 use crate::chains::{Chains, NONE};
 use crate::heap::MinHeap;
-use crate::landmarks::{Landmarks, ReverseGraph};
+use crate::landmarks::Landmarks;
+
+/// The core graph of a network, compact (core nodes renumbered `0..n_core`), built once: an
+/// edge per arc between core nodes and per chain. Its weights come from each snapshot.
+#[derive(Debug, Default)]
+pub(crate) struct CoreGraph {
+    /// Core index of each node, or [`NONE`] for interior nodes.
+    index: Vec<u32>,
+    /// Landmarks (core indices), fixed per network, and the same as node ids.
+    landmarks: Vec<u32>,
+    landmark_nodes: Vec<u32>,
+    fwd: Csr,
+    bwd: Csr,
+}
+
+/// Adjacency of the core graph; `src[e] < n_arcs` is an arc, `n_arcs + c` chain `c`.
+#[derive(Debug, Default)]
+struct Csr {
+    first: Vec<u32>,
+    head: Vec<u32>,
+    src: Vec<u32>,
+}
+
+impl Csr {
+    /// `edges` as (from, to, src) in core indices; sorted here.
+    fn of(n_core: usize, mut edges: Vec<(u32, u32, u32)>) -> Self {
+        edges.sort_unstable();
+        let mut first = vec![0u32; n_core + 1];
+        for &(u, _, _) in &edges {
+            first[u as usize + 1] += 1;
+        }
+        for u in 0..n_core {
+            first[u + 1] += first[u];
+        }
+        Csr {
+            first,
+            head: edges.iter().map(|e| e.1).collect(),
+            src: edges.iter().map(|e| e.2).collect(),
+        }
+    }
+
+    /// Snapshot weights of every edge: an arc's last-slot value or a chain's sum.
+    fn weights(&self, m: usize, chains: &Chains, last: &[f32], tails: &[f64], w: &mut Vec<f64>) {
+        w.clear();
+        w.extend(self.src.iter().map(|&s| {
+            let s = s as usize;
+            if s < m {
+                last[s] as f64
+            } else {
+                tails[chains.first[s - m] as usize]
+            }
+        }));
+    }
+}
+
+impl CoreGraph {
+    /// The core graph of `net`, with landmarks at the free-flow landmarks (an interior one
+    /// moved to a chain's start).
+    pub fn build(net: &RoadNetwork, chains: &Chains, free_flow: &Landmarks) -> Self {
+        let (n, m) = (net.n_nodes(), net.n_arcs());
+        let mut index = vec![NONE; n];
+        let mut n_core = 0u32;
+        for (i, &interior) in index.iter_mut().zip(&chains.interior) {
+            if !interior {
+                *i = n_core;
+                n_core += 1;
+            }
+        }
+        let mut edges = Vec::new();
+        for a in 0..m {
+            let (u, v) = (index[net.tail(a) as usize], index[net.head(a) as usize]);
+            if u != NONE && v != NONE {
+                edges.push((u, v, a as u32));
+            }
+        }
+        for c in 0..chains.len() {
+            let (u, v) = (chains.start[c], chains.end[c]);
+            edges.push((index[u as usize], index[v as usize], (m + c) as u32));
+        }
+        let reversed = edges.iter().map(|&(u, v, s)| (v, u, s)).collect();
+        let (mut landmarks, mut landmark_nodes) = (Vec::new(), Vec::new());
+        for &v in &free_flow.nodes {
+            let core = if chains.interior[v as usize] {
+                match chains.through(v).first() {
+                    Some(&c) => chains.start[c as usize],
+                    None => continue, // on a ring no core node reaches: useless as a landmark
+                }
+            } else {
+                v
+            };
+            if !landmark_nodes.contains(&core) {
+                landmark_nodes.push(core);
+                landmarks.push(index[core as usize]);
+            }
+        }
+        CoreGraph {
+            index,
+            landmarks,
+            landmark_nodes,
+            fwd: Csr::of(n_core as usize, edges),
+            bwd: Csr::of(n_core as usize, reversed),
+        }
+    }
+
+    pub fn has_landmarks(&self) -> bool {
+        !self.landmarks.is_empty()
+    }
+
+    fn n_core(&self) -> usize {
+        self.fwd.first.len() - 1
+    }
+}
 
 /// Reused storage for [`build`]: the distance arrays of the last snapshot's landmarks and the
 /// search buffers, so a long-running router allocates them once.
@@ -28,7 +139,9 @@ pub(crate) struct HorizonBuffers {
     nodes: Vec<u32>,
     fwd: Vec<f64>,
     bwd: Vec<f64>,
-    dist: Vec<f64>,
+    /// Core distances, landmark-major: `core[i * n_core + c]`.
+    core: Vec<f64>,
+    weights: Vec<f64>,
     heap: MinHeap,
 }
 
@@ -42,140 +155,98 @@ impl HorizonBuffers {
     }
 }
 
-/// The landmark nodes of a network for [`build`]: core nodes (a chain's start for an interior
-/// free-flow landmark).
-pub(crate) fn landmark_nodes(chains: &Chains, free_flow: &Landmarks) -> Vec<u32> {
-    let mut nodes: Vec<u32> = Vec::with_capacity(free_flow.nodes.len());
-    for &v in &free_flow.nodes {
-        let core = if chains.interior[v as usize] {
-            match chains.through(v).first() {
-                Some(&c) => chains.start[c as usize],
-                None => continue, // on a ring no core node reaches: useless as a landmark
-            }
-        } else {
-            v
-        };
-        if !nodes.contains(&core) {
-            nodes.push(core);
-        }
-    }
-    nodes
-}
-
-/// Landmarks at `nodes` with distances under the per-arc weights `last` (the last slot's values),
-/// `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`).
+/// The network's landmarks with distances under the per-arc weights `last` (the last slot's
+/// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`).
 pub(crate) fn build(
     net: &RoadNetwork,
-    rev: &ReverseGraph,
     chains: &Chains,
-    nodes: &[u32],
+    core: &CoreGraph,
     last: &[f32],
     tails: &[f64],
     buf: &mut HorizonBuffers,
 ) -> Landmarks {
-    let (n, k) = (net.n_nodes(), nodes.len());
+    let (n, m, k, nc) = (
+        net.n_nodes(),
+        net.n_arcs(),
+        core.landmarks.len(),
+        core.n_core(),
+    );
     let mut fwd = std::mem::take(&mut buf.fwd);
     let mut bwd = std::mem::take(&mut buf.bwd);
-    fwd.clear();
-    fwd.resize(n * k, f64::INFINITY);
-    bwd.clear();
-    bwd.resize(n * k, f64::INFINITY);
-    buf.dist.resize(n, f64::INFINITY);
-    let g = CoreGraph {
-        net,
-        rev,
-        chains,
-        last,
-        tails,
-    };
-    for (i, &l) in nodes.iter().enumerate() {
-        debug_assert!(!chains.interior[l as usize], "landmarks are core nodes");
-        g.sssp(l, true, &mut buf.dist, &mut buf.heap);
-        g.extend(true, &mut buf.dist);
-        for (v, &d) in buf.dist.iter().enumerate() {
-            fwd[v * k + i] = d;
+    for (forward, out) in [(true, &mut fwd), (false, &mut bwd)] {
+        let csr = if forward { &core.fwd } else { &core.bwd };
+        csr.weights(m, chains, last, tails, &mut buf.weights);
+        buf.core.clear();
+        buf.core.resize(k * nc, f64::INFINITY);
+        for (i, &l) in core.landmarks.iter().enumerate() {
+            let dist = &mut buf.core[i * nc..(i + 1) * nc];
+            let w = &buf.weights;
+            crate::landmarks::dijkstra(l, dist, &mut buf.heap, |u, relax| {
+                let r = csr.first[u as usize] as usize..csr.first[u as usize + 1] as usize;
+                for e in r {
+                    relax(csr.head[e], w[e]);
+                }
+            });
         }
-        g.sssp(l, false, &mut buf.dist, &mut buf.heap);
-        g.extend(false, &mut buf.dist);
-        for (v, &d) in buf.dist.iter().enumerate() {
-            bwd[v * k + i] = d;
+        out.clear();
+        out.resize(n * k, f64::INFINITY);
+        for v in 0..n {
+            let ci = core.index[v];
+            if ci != NONE {
+                for i in 0..k {
+                    out[v * k + i] = buf.core[i * nc + ci as usize];
+                }
+            }
         }
+        extend(net, chains, core, last, tails, forward, &buf.core, out, k);
     }
     let mut at = std::mem::take(&mut buf.nodes);
     at.clear();
-    at.extend_from_slice(nodes);
+    at.extend_from_slice(&core.landmark_nodes);
     Landmarks::from_distances(at, fwd, bwd)
 }
 
-/// The core graph under one snapshot's last-slot weights, read straight off the network.
-struct CoreGraph<'a> {
-    net: &'a RoadNetwork,
-    rev: &'a ReverseGraph,
-    chains: &'a Chains,
-    last: &'a [f32],
-    tails: &'a [f64],
-}
-
-impl CoreGraph<'_> {
-    /// Length of chain `c`.
-    fn chain_len(&self, c: u32) -> f64 {
-        self.tails[self.chains.first[c as usize] as usize]
-    }
-
-    /// Dijkstra from `s` over core nodes only (forward: distances from `s`; backward: to `s`).
-    fn sssp(&self, s: u32, forward: bool, dist: &mut [f64], heap: &mut MinHeap) {
-        let (net, ch) = (self.net, self.chains);
-        crate::landmarks::dijkstra(s, dist, heap, |u, relax| {
-            if forward {
-                for a in net.out_arcs(u) {
-                    let c = ch.start_of[a];
-                    if c != NONE {
-                        relax(ch.end[c as usize], self.chain_len(c));
-                    } else if !ch.interior[net.head(a) as usize] {
-                        relax(net.head(a), self.last[a] as f64);
-                    }
-                }
-            } else {
-                let r = self.rev.first_in[u as usize] as usize
-                    ..self.rev.first_in[u as usize + 1] as usize;
-                for &a in &self.rev.arc[r] {
-                    let a = a as usize;
-                    let c = ch.end_of[a];
-                    if c != NONE {
-                        relax(ch.start[c as usize], self.chain_len(c));
-                    } else if !ch.interior[net.tail(a) as usize] {
-                        relax(net.tail(a), self.last[a] as f64);
+/// Fills in the interior nodes of `out` (node-major, `k` per node) from their chains' ends: a
+/// path to or from an interior node runs along one of its chains.
+#[allow(clippy::too_many_arguments)]
+fn extend(
+    net: &RoadNetwork,
+    ch: &Chains,
+    core: &CoreGraph,
+    last: &[f32],
+    tails: &[f64],
+    forward: bool,
+    dist: &[f64],
+    out: &mut [f64],
+    k: usize,
+) {
+    let nc = core.n_core();
+    for c in 0..ch.len() {
+        let (lo, hi) = (ch.first[c] as usize, ch.first[c + 1] as usize);
+        if forward {
+            // d(L, x) over this chain: d(L, start) plus the arcs up to x.
+            let s = core.index[ch.start[c] as usize] as usize;
+            let mut acc = 0.0f64;
+            for &a in &ch.arcs[lo..hi - 1] {
+                acc += last[a as usize] as f64;
+                let x = net.head(a as usize) as usize;
+                for i in 0..k {
+                    let d = dist[i * nc + s] + acc;
+                    if d < out[x * k + i] {
+                        out[x * k + i] = d;
                     }
                 }
             }
-        });
-    }
-
-    /// Fills in the interior nodes from their chains' ends (core distances already in `dist`).
-    fn extend(&self, forward: bool, dist: &mut [f64]) {
-        let (net, ch) = (self.net, self.chains);
-        for c in 0..ch.len() {
-            let (lo, hi) = (ch.first[c] as usize, ch.first[c + 1] as usize);
-            if forward {
-                // d(L, x) over this chain: d(L, start) plus the arcs up to x.
-                let mut acc = dist[ch.start[c] as usize];
-                if acc.is_infinite() {
-                    continue;
-                }
-                for &a in &ch.arcs[lo..hi - 1] {
-                    acc += self.last[a as usize] as f64;
-                    let x = net.head(a as usize) as usize;
-                    dist[x] = dist[x].min(acc);
-                }
-            } else {
-                // d(x, L) over this chain: the rest of the chain from x plus d(end, L).
-                let de = dist[ch.end[c] as usize];
-                if de.is_infinite() {
-                    continue;
-                }
-                for j in lo..hi - 1 {
-                    let x = net.head(ch.arcs[j] as usize) as usize;
-                    dist[x] = dist[x].min(self.tails[j + 1] + de);
+        } else {
+            // d(x, L) over this chain: the rest of the chain from x plus d(end, L).
+            let e = core.index[ch.end[c] as usize] as usize;
+            for j in lo..hi - 1 {
+                let x = net.head(ch.arcs[j] as usize) as usize;
+                for i in 0..k {
+                    let d = tails[j + 1] + dist[i * nc + e];
+                    if d < out[x * k + i] {
+                        out[x * k + i] = d;
+                    }
                 }
             }
         }
@@ -203,12 +274,13 @@ mod tests {
                 .map(|a| net.free_flow_time_s(a) * rng.gen_range(0.5..3.0f32))
                 .collect();
             let tails = crate::prepared::chain_tails(&rn, &last, Vec::new());
-            let nodes: Vec<u32> = (0..net.n_nodes() as u32)
-                .filter(|&v| !ch.interior[v as usize])
-                .take(3)
-                .collect();
             let mut buf = HorizonBuffers::default();
-            let lm = build(net, &rn.rev, ch, &nodes, &last, &tails, &mut buf);
+            let lm = build(net, ch, &rn.core, &last, &tails, &mut buf);
+            let nodes = lm.nodes.clone();
+            assert!(
+                nodes.iter().all(|&l| !ch.interior[l as usize]),
+                "core landmarks"
+            );
             let w: Vec<f64> = last.iter().map(|&x| x as f64).collect();
             let (mut dist, mut heap) = (vec![0.0; net.n_nodes()], MinHeap::default());
             for (i, &l) in nodes.iter().enumerate() {

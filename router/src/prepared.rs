@@ -36,6 +36,8 @@ pub struct PreparedSnapshot<'a> {
     /// Start of the last slot: from here on every arc costs its last-slot value.
     late_from: f64,
     horizon: HorizonBuffers,
+    /// Per arc: its smallest value over the slots.
+    mins: Vec<f32>,
 }
 
 /// The per-snapshot buffers of a [`PreparedSnapshot`], handed from one snapshot to the next so
@@ -45,6 +47,7 @@ pub struct PreparedBuffers {
     by_slot: Vec<f32>,
     tail: Vec<f64>,
     horizon: HorizonBuffers,
+    mins: Vec<f32>,
 }
 
 impl<'a> PreparedSnapshot<'a> {
@@ -73,25 +76,21 @@ impl<'a> PreparedSnapshot<'a> {
             "snapshot for another network"
         );
         let ns = snap.n_slots();
-        let min_of = |a: usize| {
-            snap.tt[a * ns..a * ns + ns]
-                .iter()
-                .fold(f64::INFINITY, |m, &x| m.min(x as f64))
-        };
-        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf.by_slot);
+        let mut mins = buf.mins;
+        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf.by_slot, &mut mins);
         let last = &by_slot[(ns - 1) * net.n_arcs()..];
         let tail = chain_tails(rn, last, buf.tail);
         let mut horizon = buf.horizon;
-        let late = (!rn.horizon_nodes.is_empty()).then(|| {
-            let (rev, ch) = (&rn.rev, &rn.chains);
-            crate::horizon::build(net, rev, ch, &rn.horizon_nodes, last, &tail, &mut horizon)
-        });
+        let late = rn
+            .core
+            .has_landmarks()
+            .then(|| crate::horizon::build(net, &rn.chains, &rn.core, last, &tail, &mut horizon));
         let late_from = crate::eval::late_from(&snap);
         match rn.source {
             LowerBoundSource::FreeFlow => {
                 let mut scale = f64::INFINITY;
-                for a in 0..net.n_arcs() {
-                    scale = scale.min(min_of(a) / rn.lower[a]);
+                for (&lo, &l) in mins.iter().zip(&rn.lower) {
+                    scale = scale.min(lo as f64 / l);
                 }
                 let scale = if scale.is_finite() && scale > 0.0 {
                     scale * SAFETY
@@ -108,10 +107,11 @@ impl<'a> PreparedSnapshot<'a> {
                     late,
                     late_from,
                     horizon,
+                    mins,
                 }
             }
             LowerBoundSource::PerSnapshot => {
-                let lower: Vec<f64> = (0..net.n_arcs()).map(min_of).collect();
+                let lower: Vec<f64> = mins.iter().map(|&x| x as f64).collect();
                 let lm = Landmarks::build(net, &rn.rev, &lower, DEFAULT_LANDMARKS);
                 PreparedSnapshot {
                     rn,
@@ -123,6 +123,7 @@ impl<'a> PreparedSnapshot<'a> {
                     late,
                     late_from,
                     horizon,
+                    mins,
                 }
             }
         }
@@ -138,6 +139,7 @@ impl<'a> PreparedSnapshot<'a> {
             by_slot: self.by_slot,
             tail: self.tail,
             horizon,
+            mins: self.mins,
         }
     }
 
@@ -182,17 +184,27 @@ impl<'a> PreparedSnapshot<'a> {
 }
 
 /// Arc-major `[arc][slot]` to slot-major `[slot][arc]`, in blocks of arcs so both sides stay in
-/// cache.
-fn transpose(tt: &[f32], n_arcs: usize, n_slots: usize, mut out: Vec<f32>) -> Vec<f32> {
+/// cache; `mins[arc]` gets the arc's smallest value on the way (one pass over the payload).
+fn transpose(
+    tt: &[f32],
+    n_arcs: usize,
+    n_slots: usize,
+    mut out: Vec<f32>,
+    mins: &mut Vec<f32>,
+) -> Vec<f32> {
     out.clear();
     out.resize(tt.len(), 0.0);
+    mins.clear();
+    mins.resize(n_arcs, f32::INFINITY);
     const B: usize = 64;
     for a0 in (0..n_arcs).step_by(B) {
         let a1 = (a0 + B).min(n_arcs);
+        let lo = &mut mins[a0..a1];
         for k in 0..n_slots {
             let row = &mut out[k * n_arcs + a0..k * n_arcs + a1];
-            for (i, x) in row.iter_mut().enumerate() {
+            for (i, (x, m)) in row.iter_mut().zip(lo.iter_mut()).enumerate() {
                 *x = tt[(a0 + i) * n_slots + k];
+                *m = m.min(*x);
             }
         }
     }

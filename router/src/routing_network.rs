@@ -5,6 +5,7 @@ use std::sync::Arc;
 use tdroute_common::RoadNetwork;
 
 use crate::chains::Chains;
+use crate::horizon::CoreGraph;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
 
 /// Where the per-arc lower bound for TD-A* comes from.
@@ -39,9 +40,9 @@ pub struct RoutingNetwork {
     pub(crate) cont: Vec<Continuation>,
     /// The runs of interior nodes as shortcuts (see `chains.rs`).
     pub(crate) chains: Chains,
-    /// Where each snapshot's past-the-horizon landmarks sit (`horizon.rs`); empty for
-    /// [`LowerBoundSource::PerSnapshot`].
-    pub(crate) horizon_nodes: Vec<u32>,
+    /// The core graph each snapshot's past-the-horizon landmarks are built on (`horizon.rs`);
+    /// without landmarks for [`LowerBoundSource::PerSnapshot`].
+    pub(crate) core: CoreGraph,
 }
 
 /// One way on from a pass-through node.
@@ -105,12 +106,12 @@ impl RoutingNetwork {
         }
         cont_first.push(cont.len() as u32);
         let chains = Chains::build(&net, &rev);
-        let horizon_nodes = landmarks
+        let core = landmarks
             .as_ref()
-            .map_or_else(Vec::new, |lm| crate::horizon::landmark_nodes(&chains, lm));
+            .map_or_else(CoreGraph::default, |lm| CoreGraph::build(&net, &chains, lm));
         RoutingNetwork {
             chains,
-            horizon_nodes,
+            core,
             net,
             rev,
             pass_through,
