@@ -12,11 +12,14 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use tdroute_common::clock::now_ns;
+use tdroute_common::snapshot::Expected;
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{RouteRequest, RouteResponse};
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
-use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
-use tdroute_router::RoutingNetwork;
+use tdroute_router::service::{
+    OwnedSnapshot, RouterCore, ServiceConfig, SnapshotHolder, SnapshotOutcome,
+};
+use tdroute_router::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 const N_SLOTS: usize = 60;
 
@@ -52,6 +55,25 @@ fn main() {
         net.n_arcs()
     );
     let rounds = 12;
+    // The serial part of a pass: accepting the snapshot (validation) and preparing it.
+    let (mut prep_ms, mut check_ms) = (Vec::new(), Vec::new());
+    let mut buf = PreparedBuffers::default();
+    for seq in 2..2 + rounds {
+        let s = snapshot(&net, seq);
+        let view = s.view();
+        let t = Instant::now();
+        view.validate(&Expected::of(&net)).expect("valid");
+        check_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        let p = PreparedSnapshot::new_reusing(&rn, view, buf);
+        prep_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        buf = p.into_buffers();
+    }
+    println!(
+        "per snapshot, serial: validation p50 {:.1} ms, preparation (slot-major copy, chain sums, past-horizon landmarks) p50 {:.1} ms",
+        pct(&mut check_ms, 0.5),
+        pct(&mut prep_ms, 0.5)
+    );
     let mut p50_1 = 0.0;
     for threads in [1, 2] {
         let cfg = ServiceConfig {

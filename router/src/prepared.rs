@@ -192,19 +192,21 @@ fn transpose(
     mut out: Vec<f32>,
     mins: &mut Vec<f32>,
 ) -> Vec<f32> {
-    out.clear();
+    // Same size as last time for a running router: no zero fill of the whole payload.
     out.resize(tt.len(), 0.0);
     mins.clear();
-    mins.resize(n_arcs, f32::INFINITY);
+    // Contiguous per arc, so this vectorises (values are validated: no NaN).
+    mins.extend(tt.chunks_exact(n_slots).map(|p| {
+        p.iter()
+            .fold(f32::INFINITY, |m, &x| if x < m { x } else { m })
+    }));
     const B: usize = 64;
     for a0 in (0..n_arcs).step_by(B) {
         let a1 = (a0 + B).min(n_arcs);
-        let lo = &mut mins[a0..a1];
         for k in 0..n_slots {
             let row = &mut out[k * n_arcs + a0..k * n_arcs + a1];
-            for (i, (x, m)) in row.iter_mut().zip(lo.iter_mut()).enumerate() {
+            for (i, x) in row.iter_mut().enumerate() {
                 *x = tt[(a0 + i) * n_slots + k];
-                *m = m.min(*x);
             }
         }
     }
