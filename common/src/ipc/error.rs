@@ -31,6 +31,18 @@ pub enum IpcError {
         needed_mib: u64,
         available: u64,
     },
+    #[error(
+        "service {service} has no room for another client ({what}): the router takes at most \
+         `tdroute-router run --max-clients` clients at once; wait for one to disconnect or \
+         restart the router with a larger --max-clients"
+    )]
+    Full { service: String, what: String },
+    #[error(
+        "service {service} exists with smaller limits than this process needs ({what}): it was \
+         created by processes started earlier (clients started before the router, or left from \
+         a router with a smaller --max-clients); stop them or use another --prefix"
+    )]
+    TooSmall { service: String, what: String },
     #[error("cannot query free space of {path}: {err}")]
     ShmQuery { path: String, err: String },
     #[error("{op} on {service} failed: {what}")]
@@ -56,11 +68,29 @@ impl IpcError {
         what.contains("InterruptSignal") || what.contains("TerminationRequest")
     }
 
+    /// A port or node limit of the service was reached ([`IpcError::Full`]), or an existing
+    /// service is smaller than requested ([`IpcError::TooSmall`]); iceoryx2 0.10 names these
+    /// `ExceedsMaxSupported*`, `ExceedsMaxNumberOfNodes` and `DoesNotSupportRequested*`.
+    fn classify(service: &str, what: String) -> Option<Self> {
+        let service = service.to_string();
+        if what.contains("ExceedsMaxSupported") || what.contains("ExceedsMaxNumberOfNodes") {
+            Some(IpcError::Full { service, what })
+        } else if what.contains("DoesNotSupportRequested") {
+            Some(IpcError::TooSmall { service, what })
+        } else {
+            None
+        }
+    }
+
     pub(crate) fn port(service: &str, op: &'static str, e: impl std::fmt::Debug) -> Self {
+        let what = format!("{e:?}");
+        if let Some(e) = Self::classify(service, what.clone()) {
+            return e;
+        }
         IpcError::Port {
             service: service.to_string(),
             op,
-            what: format!("{e:?}"),
+            what,
         }
     }
     /// A refused second publisher becomes [`IpcError::PublisherExists`].
@@ -78,10 +108,11 @@ impl IpcError {
         }
     }
     pub(crate) fn service(service: &str, e: impl std::fmt::Debug) -> Self {
-        IpcError::Service {
+        let what = format!("{e:?}");
+        Self::classify(service, what.clone()).unwrap_or(IpcError::Service {
             service: service.to_string(),
-            what: format!("{e:?}"),
-        }
+            what,
+        })
     }
 }
 
@@ -96,5 +127,20 @@ mod tests {
         assert!(IpcError::Wait("TerminationRequest".into()).is_interrupt());
         assert!(!IpcError::port("a/b", "receive", "ConnectionFailure").is_interrupt());
         assert!(!IpcError::BadName("InterruptSignal".into()).is_interrupt());
+    }
+
+    #[test]
+    fn limits_become_full_or_too_small() {
+        let e = IpcError::port("p/n/replan", "create subscriber", "ExceedsMaxSupportedSubscribers");
+        assert!(matches!(e, IpcError::Full { .. }), "{e:?}");
+        assert!(e.to_string().contains("--max-clients"), "{e}");
+        let e = IpcError::service("p/n/route", "RequestResponseOpenError(ExceedsMaxNumberOfNodes)");
+        assert!(matches!(e, IpcError::Full { .. }), "{e:?}");
+        let e = IpcError::service("p/n/replan", "DoesNotSupportRequestedAmountOfSubscribers");
+        assert!(matches!(e, IpcError::TooSmall { .. }), "{e:?}");
+        assert!(matches!(
+            IpcError::service("p/n/route", "IncompatibleTypes"),
+            IpcError::Service { .. }
+        ));
     }
 }

@@ -8,6 +8,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::*;
 
+use super::clients::{EventQos, Side};
 use super::names::service_name;
 use super::{IpcError, IpcNode};
 
@@ -45,7 +46,8 @@ pub(crate) struct EventPair {
 }
 
 impl EventPair {
-    /// Opens (or creates) event service `name`, with a listener and/or a notifier.
+    /// Opens (or creates, with iceoryx2's default limits) event service `name`, with a
+    /// listener and/or a notifier.
     pub fn open(
         node: &IpcNode,
         name: &str,
@@ -57,6 +59,45 @@ impl EventPair {
             .event()
             .open_or_create()
             .map_err(|e| IpcError::service(name, e))?;
+        Self::with_ports(svc, name, listener, notifier)
+    }
+
+    /// Opens one of the router's event services: the router creates it with `qos`, a client
+    /// opens it with whatever limits it has (creating it with `qos` only if it is missing);
+    /// see [`super::clients`].
+    pub fn open_sized(
+        node: &IpcNode,
+        name: &str,
+        listener: bool,
+        notifier: bool,
+        qos: &EventQos,
+        side: Side,
+    ) -> Result<Self, IpcError> {
+        let sname = service_name(name)?;
+        if side == Side::Client {
+            match node.service_builder(&sname).event().open() {
+                Ok(svc) => return Self::with_ports(svc, name, listener, notifier),
+                Err(iceoryx2::service::builder::event::EventOpenError::DoesNotExist) => {}
+                Err(e) => return Err(IpcError::service(name, e)),
+            }
+        }
+        let svc = node
+            .service_builder(&sname)
+            .event()
+            .max_listeners(qos.max_listeners)
+            .max_notifiers(qos.max_notifiers)
+            .max_nodes(qos.max_nodes)
+            .open_or_create()
+            .map_err(|e| IpcError::service(name, e))?;
+        Self::with_ports(svc, name, listener, notifier)
+    }
+
+    fn with_ports(
+        svc: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+        name: &str,
+        listener: bool,
+        notifier: bool,
+    ) -> Result<Self, IpcError> {
         let listener = if listener {
             Some(
                 svc.listener_builder()

@@ -15,6 +15,7 @@
 //! Every service name comes from [`ServiceNames`] (prefix + network). All ports are for
 //! `ipc::Service` (single-threaded ports: keep them on the thread that created them).
 
+pub mod clients;
 pub mod error;
 pub mod events;
 pub mod handoff;
@@ -29,6 +30,7 @@ pub mod snapshot_sub;
 pub mod wait;
 
 pub use crate::clock::now_ns;
+pub use clients::{EventQos, Side, DEFAULT_MAX_CLIENTS, MAX_CLIENTS_LIMIT};
 pub use error::IpcError;
 pub use names::{resolve_prefix, ServiceNames, DEFAULT_PREFIX, PREFIX_ENV};
 pub use node::{cleanup_dead_nodes, create_node, existing_services, set_log_level_warn, IpcNode};

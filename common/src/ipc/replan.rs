@@ -12,6 +12,7 @@ use iceoryx2::sample::Sample;
 use iceoryx2::sample_mut::SampleMut;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
+use super::clients::{EventQos, Side, DEFAULT_MAX_CLIENTS, SPARE_NODES};
 use super::events::{answer_event, EventPair};
 use super::names::{service_name, ServiceNames};
 use super::{shm, IpcError, IpcNode};
@@ -21,20 +22,31 @@ use crate::wire::ReplanUpdate;
 /// QoS of the `replan` service.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ReplanQos {
+    /// Clients that may track routes at once (one subscriber each).
     pub max_subscribers: usize,
     /// Updates a subscriber buffers; with safe overflow the oldest are dropped when a client
     /// falls further behind (the router never blocks on a client).
     pub subscriber_buffer: usize,
     pub max_nodes: usize,
+    /// Limits of `answer-event` (shared with the route and status services).
+    pub events: EventQos,
+}
+
+impl ReplanQos {
+    /// Room for `clients` tracking clients (`tdroute-router run --max-clients`).
+    pub fn for_clients(clients: usize) -> Self {
+        ReplanQos {
+            max_subscribers: clients,
+            subscriber_buffer: 1024,
+            max_nodes: clients + SPARE_NODES,
+            events: EventQos::for_clients(clients),
+        }
+    }
 }
 
 impl Default for ReplanQos {
     fn default() -> Self {
-        ReplanQos {
-            max_subscribers: 8,
-            subscriber_buffer: 1024,
-            max_nodes: 40,
-        }
+        Self::for_clients(DEFAULT_MAX_CLIENTS)
     }
 }
 
@@ -42,7 +54,9 @@ const BORROWED: usize = 2;
 const LOANED: usize = 2;
 
 impl ReplanQos {
-    /// Upper bound of the publisher's shared memory.
+    /// Upper bound of the publisher's shared memory: every subscriber's buffer and borrowed
+    /// samples (1026 updates of 8264 bytes plus iceoryx2's header, about 8.7 MB per
+    /// subscriber) plus the loans and 1 MiB of management data.
     pub fn worst_case_bytes(&self) -> u64 {
         let samples = self.max_subscribers * (self.subscriber_buffer + BORROWED) + LOANED;
         samples as u64 * (std::mem::size_of::<ReplanUpdate>() as u64 + 256) + (1 << 20)
@@ -52,8 +66,23 @@ impl ReplanQos {
         &self,
         node: &IpcNode,
         name: &str,
+        side: Side,
     ) -> Result<PortFactory<ipc::Service, ReplanUpdate, ()>, IpcError> {
-        node.service_builder(&service_name(name)?)
+        let sname = service_name(name)?;
+        if side == Side::Client {
+            // As the router created it (no limits checked); see `super::clients`.
+            use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenError as E;
+            match node
+                .service_builder(&sname)
+                .publish_subscribe::<ReplanUpdate>()
+                .open()
+            {
+                Ok(f) => return Ok(f),
+                Err(E::DoesNotExist) => {}
+                Err(e) => return Err(IpcError::service(name, e)),
+            }
+        }
+        node.service_builder(&sname)
             .publish_subscribe::<ReplanUpdate>()
             .history_size(0)
             .subscriber_max_buffer_size(self.subscriber_buffer)
@@ -90,14 +119,21 @@ impl ReplanPublisher {
     pub fn create(node: &IpcNode, names: &ServiceNames, qos: &ReplanQos) -> Result<Self, IpcError> {
         let service = names.replan();
         shm::check_space(shm::SHM_PATH, &service, qos.worst_case_bytes())?;
-        let factory = qos.open_or_create(node, &service)?;
+        let factory = qos.open_or_create(node, &service, Side::Router)?;
         let publisher = factory
             .publisher_builder()
             .max_loaned_samples(LOANED)
             .create()
             .map_err(|e| IpcError::publisher(&service, e))?;
         Ok(ReplanPublisher {
-            answers: EventPair::open(node, &names.answer_event(), false, true)?,
+            answers: EventPair::open_sized(
+                node,
+                &names.answer_event(),
+                false,
+                true,
+                &qos.events,
+                Side::Router,
+            )?,
             service,
             publisher,
             _factory: factory,
@@ -156,13 +192,20 @@ pub struct ReplanSubscriber {
 impl ReplanSubscriber {
     pub fn open(node: &IpcNode, names: &ServiceNames, qos: &ReplanQos) -> Result<Self, IpcError> {
         let service = names.replan();
-        let factory = qos.open_or_create(node, &service)?;
+        let factory = qos.open_or_create(node, &service, Side::Client)?;
         let subscriber = factory
             .subscriber_builder()
             .create()
             .map_err(|e| IpcError::port(&service, "create subscriber", e))?;
         Ok(ReplanSubscriber {
-            answers: EventPair::open(node, &names.answer_event(), true, false)?,
+            answers: EventPair::open_sized(
+                node,
+                &names.answer_event(),
+                true,
+                false,
+                &qos.events,
+                Side::Client,
+            )?,
             service,
             subscriber,
             _factory: factory,

@@ -15,6 +15,7 @@ use iceoryx2::response::Response;
 use iceoryx2::service::port_factory::request_response::PortFactory;
 use iceoryx2::service::port_factory::PortFactory as _;
 
+use super::clients::{EventQos, Side, DEFAULT_MAX_CLIENTS, SPARE_NODES};
 use super::events::{answer_event, request_event, EventPair};
 use super::names::service_name;
 use super::{IpcError, IpcNode};
@@ -33,7 +34,7 @@ unsafe impl ZeroValid for RouterStatus {}
 unsafe impl ZeroValid for RouteRequest {}
 unsafe impl ZeroValid for StatusRequest {}
 
-/// QoS of the request-response services.
+/// QoS of the request-response services (and of their event services).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RpcQos {
     /// Clients at once (CLI invocations, load-test processes, ...).
@@ -42,15 +43,25 @@ pub struct RpcQos {
     /// server's buffer per client has this size, so requests are never dropped for lack of room.
     pub max_active_requests_per_client: usize,
     pub max_nodes: usize,
+    /// Limits of `request-event` and `answer-event`.
+    pub events: EventQos,
+}
+
+impl RpcQos {
+    /// Room for `clients` clients at once (`tdroute-router run --max-clients`).
+    pub fn for_clients(clients: usize) -> Self {
+        RpcQos {
+            max_clients: clients,
+            max_active_requests_per_client: 16,
+            max_nodes: clients + SPARE_NODES,
+            events: EventQos::for_clients(clients),
+        }
+    }
 }
 
 impl Default for RpcQos {
     fn default() -> Self {
-        RpcQos {
-            max_clients: 32,
-            max_active_requests_per_client: 16,
-            max_nodes: 40,
-        }
+        Self::for_clients(DEFAULT_MAX_CLIENTS)
     }
 }
 
@@ -60,8 +71,23 @@ fn open_service<Req: ZeroValid, Resp: ZeroValid>(
     node: &IpcNode,
     name: &str,
     qos: &RpcQos,
+    side: Side,
 ) -> Result<Factory<Req, Resp>, IpcError> {
-    node.service_builder(&service_name(name)?)
+    let sname = service_name(name)?;
+    if side == Side::Client {
+        // As the router created it (no limits checked); see `super::clients`.
+        use iceoryx2::service::builder::request_response::RequestResponseOpenError as E;
+        match node
+            .service_builder(&sname)
+            .request_response::<Req, Resp>()
+            .open()
+        {
+            Ok(f) => return Ok(f),
+            Err(E::DoesNotExist) => {}
+            Err(e) => return Err(IpcError::service(name, e)),
+        }
+    }
+    node.service_builder(&sname)
         .request_response::<Req, Resp>()
         // Exactly one server: a request goes to every server, so two routers would answer twice.
         .max_servers(1)
@@ -87,10 +113,12 @@ fn open_ends<Req: ZeroValid, Resp: ZeroValid>(
     qos: &RpcQos,
     server: bool,
 ) -> Result<(Factory<Req, Resp>, EventPair, EventPair), IpcError> {
+    let side = if server { Side::Router } else { Side::Client };
+    let ev = &qos.events;
     Ok((
-        open_service::<Req, Resp>(node, name, qos)?,
-        EventPair::open(node, request_event, server, !server)?,
-        EventPair::open(node, answer_event, !server, server)?,
+        open_service::<Req, Resp>(node, name, qos, side)?,
+        EventPair::open_sized(node, request_event, server, !server, ev, side)?,
+        EventPair::open_sized(node, answer_event, !server, server, ev, side)?,
     ))
 }
 
@@ -117,6 +145,11 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcRequest<Req, Resp> {
     /// CLOCK_MONOTONIC (ns) when the server took the request.
     pub fn received_ns(&self) -> u64 {
         self.received_ns
+    }
+    /// The client port that sent the request (iceoryx2 `UniqueClientId`, never 0); see
+    /// [`RpcServer::has_client`].
+    pub fn origin(&self) -> u128 {
+        self.active.origin().value()
     }
 }
 
@@ -151,6 +184,27 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcServer<Req, Resp> {
 
     pub fn service(&self) -> &str {
         &self.service
+    }
+
+    /// Client ports connected to the service now.
+    pub fn connected_clients(&self) -> usize {
+        self._factory.dynamic_config().number_of_clients()
+    }
+
+    /// Whether client port `origin` ([`RpcRequest::origin`]) is still connected. A client
+    /// that dropped its port is gone at once; one whose process died stays listed until dead
+    /// nodes are cleaned up ([`super::cleanup_dead_nodes`]). Does not allocate.
+    pub fn has_client(&self, origin: u128) -> bool {
+        let mut found = false;
+        self._factory.dynamic_config().list_clients(|c| {
+            if c.client_id.value() == origin {
+                found = true;
+                CallbackProgression::Stop
+            } else {
+                CallbackProgression::Continue
+            }
+        });
+        found
     }
 
     /// Fires when a client sent a request (shared by all services on the same request event).

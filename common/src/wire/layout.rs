@@ -192,7 +192,14 @@ pub fn all() -> Vec<Layout> {
             updates_published,
             deadline_ns,
             deadline_misses,
-            latency
+            latency,
+            stale_events,
+            publish_failures,
+            routes_cancelled,
+            routes_expired,
+            routes_finished,
+            max_clients,
+            connected_clients
         }),
     ]
 }

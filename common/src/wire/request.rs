@@ -21,8 +21,14 @@ pub mod flags {
     pub const KEEP_ACTIVE: u32 = 1 << 0;
     /// Depart "now" (the router's current simulation time); `departure_s` is ignored.
     pub const DEPART_NOW: u32 = 1 << 1;
+    /// Stop tracking a route: `request_id` names the route (the `request_id` of the request
+    /// that asked to keep it active, the updates' `route_id`) and `client_id` must be the one
+    /// that request carried. `from`, `to`, `departure_s`, `mode` and the other bits are
+    /// ignored, except that `KEEP_ACTIVE` with `CANCEL` is `BAD_REQUEST`. Answered `OK` (the
+    /// slot is free, no update for that route follows), `NOT_FOUND` or `NOT_OWNER`.
+    pub const CANCEL: u32 = 1 << 2;
     /// Every bit a request may set; others make the request `BAD_REQUEST`.
-    pub const ALL: u32 = KEEP_ACTIVE | DEPART_NOW;
+    pub const ALL: u32 = KEEP_ACTIVE | DEPART_NOW | CANCEL;
 }
 
 /// A route request. 48 bytes, no implicit padding.
@@ -76,13 +82,33 @@ impl RouteRequest {
         self.flags & flags::KEEP_ACTIVE != 0
     }
 
-    /// Checks that need no network: known mode, known flags, finite departure unless "now".
-    pub fn check_fields(&self) -> Result<(), &'static str> {
-        if self.mode > mode::MAX {
-            return Err("unknown mode");
+    /// A request to stop tracking route `route_id` of client `client_id` ([`flags::CANCEL`]).
+    pub fn cancel(request_route_id: u64, client_id: u64) -> Self {
+        RouteRequest {
+            flags: flags::CANCEL,
+            ..RouteRequest::new(request_route_id, client_id, 0, 0)
         }
+    }
+
+    /// Whether this request cancels a tracked route instead of asking one.
+    pub fn cancels(&self) -> bool {
+        self.flags & flags::CANCEL != 0
+    }
+
+    /// Checks that need no network: known mode, known flags, finite departure unless "now".
+    /// A cancel request is only checked for its flags.
+    pub fn check_fields(&self) -> Result<(), &'static str> {
         if self.flags & !flags::ALL != 0 {
             return Err("unknown flag bits");
+        }
+        if self.cancels() {
+            if self.keep_active() {
+                return Err("CANCEL together with KEEP_ACTIVE");
+            }
+            return Ok(());
+        }
+        if self.mode > mode::MAX {
+            return Err("unknown mode");
         }
         if !self.departs_now() && !self.departure_s.is_finite() {
             return Err("departure is not finite");
@@ -127,5 +153,19 @@ mod tests {
         assert_eq!(r.check_fields(), Err("unknown flag bits"));
         r.flags = flags::KEEP_ACTIVE;
         assert!(r.keep_active());
+        assert!(!r.cancels());
+    }
+
+    #[test]
+    fn cancel_requests_name_the_route_and_skip_route_checks() {
+        let mut c = RouteRequest::cancel(7, 9);
+        assert!(c.cancels() && !c.keep_active());
+        assert_eq!((c.request_id, c.client_id), (7, 9));
+        c.mode = 99; // ignored for a cancel
+        assert!(c.check_fields().is_ok());
+        c.flags |= flags::KEEP_ACTIVE;
+        assert_eq!(c.check_fields(), Err("CANCEL together with KEEP_ACTIVE"));
+        c.flags = flags::CANCEL | 1 << 9;
+        assert_eq!(c.check_fields(), Err("unknown flag bits"));
     }
 }

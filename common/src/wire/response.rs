@@ -24,6 +24,11 @@ pub mod status {
     /// [`crate::wire::MAX_PATH_NODES`] nodes, too many to track; the route fields are valid
     /// (path truncated), the route is not kept active.
     pub const PATH_TOO_LONG: u32 = 7;
+    /// (`CANCEL`) no route with that id is tracked: never tracked, already finished,
+    /// cancelled or expired.
+    pub const NOT_FOUND: u32 = 8;
+    /// (`CANCEL`) the route is tracked for another `client_id`; nothing changed.
+    pub const NOT_OWNER: u32 = 9;
 
     /// Stable short name of a status, e.g. for the CLI's JSON output.
     pub fn name(status: u32) -> &'static str {
@@ -36,6 +41,8 @@ pub mod status {
             BAD_REQUEST => "bad_request",
             INTERNAL_ERROR => "internal_error",
             PATH_TOO_LONG => "path_too_long",
+            NOT_FOUND => "not_found",
+            NOT_OWNER => "not_owner",
             _ => "unknown_status",
         }
     }

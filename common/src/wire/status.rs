@@ -53,7 +53,8 @@ pub struct LatencySummary {
     pub max_ns: u64,
 }
 
-/// The router's state. 528 bytes, no implicit padding.
+/// The router's state. 576 bytes, no implicit padding. Fields are only ever appended (the
+/// first 528 bytes are the original layout), so offsets never move.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
 #[type_name("tdroute::RouterStatus")]
@@ -92,10 +93,26 @@ pub struct RouterStatus {
     pub deadline_misses: u64,
     /// Latency percentiles per [`stage`]; entries `stage::COUNT..` are zero.
     pub latency: [LatencySummary; MAX_STAGES],
+    /// Times the snapshot in use turned stale (one per stale period, not per request).
+    pub stale_events: u64,
+    /// Replan updates that could not be published (loan or send failed); the route stays
+    /// tracked and its next change is published.
+    pub publish_failures: u64,
+    /// Tracked routes cancelled by their client (`CANCEL` answered `OK`).
+    pub routes_cancelled: u64,
+    /// Tracked routes dropped because the client that asked for them disconnected (its
+    /// route-service port is gone: the process ended or died).
+    pub routes_expired: u64,
+    /// Tracked routes that ended on their own: arrived (`FINISHED`) or no longer computable.
+    pub routes_finished: u64,
+    /// Most clients connected at once (`tdroute-router run --max-clients`).
+    pub max_clients: u32,
+    /// Clients connected to the route service when this status was filled.
+    pub connected_clients: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<LatencySummary>() == 48);
-const _: () = assert!(std::mem::size_of::<RouterStatus>() == 528);
+const _: () = assert!(std::mem::size_of::<RouterStatus>() == 576);
 
 impl RouterStatus {
     /// Rejections counted for `reason`.
@@ -120,5 +137,20 @@ mod tests {
         s.snapshots_rejected[Reason::Checksum as usize] = 3;
         assert_eq!(s.rejected(Reason::Checksum), 3);
         assert_eq!(s.rejected(Reason::Values), 0);
+    }
+
+    #[test]
+    fn appended_counters_keep_the_original_offsets() {
+        use std::mem::offset_of;
+        // The first 528 bytes are the original layout: these never move.
+        assert_eq!(offset_of!(RouterStatus, deadline_misses), 136);
+        assert_eq!(offset_of!(RouterStatus, latency), 144);
+        assert_eq!(offset_of!(RouterStatus, stale_events), 528);
+        assert_eq!(offset_of!(RouterStatus, publish_failures), 536);
+        assert_eq!(offset_of!(RouterStatus, routes_cancelled), 544);
+        assert_eq!(offset_of!(RouterStatus, routes_expired), 552);
+        assert_eq!(offset_of!(RouterStatus, routes_finished), 560);
+        assert_eq!(offset_of!(RouterStatus, max_clients), 568);
+        assert_eq!(offset_of!(RouterStatus, connected_clients), 572);
     }
 }

@@ -46,6 +46,10 @@ pub struct AskArgs {
     /// How long to wait for the router (ms).
     #[arg(long, value_name = "MS", default_value_t = 2000)]
     pub timeout_ms: u64,
+    /// Client id to send (default: one derived from the process id and the clock); another
+    /// process can cancel a tracked route with the same id (`tdroute-router cancel`).
+    #[arg(long, value_name = "ID")]
+    pub client_id: Option<u64>,
 }
 
 /// JSON of an answer; the first seven fields are those of `route --json`.
@@ -75,6 +79,7 @@ pub fn answer_json(r: &RouteResponse, mode: Mode, from: NodeId, to: NodeId, rtt_
     }
     if r.flags & flags::TRACKED != 0 {
         v["route_id"] = json!(r.request_id);
+        v["client_id"] = json!(r.client_id);
     }
     v
 }
@@ -113,6 +118,12 @@ fn print_answer(a: &RouteResponse, args: &AskArgs, rtt: u64) {
         );
         let p: Vec<String> = a.path.as_slice().iter().map(|u| u.to_string()).collect();
         say!("path: {}", p.join(" "));
+    }
+    if a.flags & flags::TRACKED != 0 {
+        say!(
+            "tracked: route {} of client {} (stop with `tdroute-router cancel --route {} --client-id {}`)",
+            a.request_id, a.client_id, a.request_id, a.client_id
+        );
     }
 }
 
@@ -173,6 +184,9 @@ pub fn run(args: &AskArgs) -> i32 {
         }
     };
     c.set_timeout(Duration::from_millis(args.timeout_ms));
+    if let Some(id) = args.client_id {
+        c.set_client_id(id);
+    }
     let q = Query {
         from: args.from,
         to: args.to,

@@ -15,6 +15,7 @@ macro_rules! say {
 }
 
 pub mod ask;
+pub mod cancel;
 pub mod eval;
 pub mod measure;
 pub mod plot;
@@ -57,6 +58,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Ask a running router for a route (optionally tracked).
     Ask(ask::AskArgs),
+    /// Stop tracking a route (one a client asked to keep active).
+    Cancel(cancel::CancelArgs),
     /// Print a running router's status.
     Status(status::StatusArgs),
     /// Run predictor + router for a set time under load and report every stage's latency.
@@ -91,6 +94,7 @@ pub fn main() -> i32 {
         Command::Route(args) => route::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Ask(args) => ask::run(&args),
+        Command::Cancel(args) => cancel::run(&args),
         Command::Status(args) => status::run(&args),
         Command::Services(args) => services::run(&args),
         Command::Eval(args) => eval::run(&args),

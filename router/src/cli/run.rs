@@ -40,6 +40,10 @@ pub struct RunArgs {
     /// Replanning workers (including the event-loop thread).
     #[arg(long, value_name = "T", default_value_t = 2)]
     pub threads: usize,
+    /// Clients connected at once, each may track routes (sizes the services; about 8.7 MB of
+    /// /dev/shm per client for replan updates).
+    #[arg(long, value_name = "N", default_value_t = ServiceConfig::default().max_clients)]
+    pub max_clients: usize,
     /// Log events as JSON lines on stderr.
     #[arg(long)]
     pub json_log: bool,
@@ -63,6 +67,7 @@ pub fn run(args: &RunArgs) -> i32 {
             stale_after: args.stale_after,
             deadline: secs("--deadline-ms", args.deadline_ms / 1000.0)?,
             threads: args.threads,
+            max_clients: args.max_clients,
         };
         cfg.check()?;
         Ok(cfg)

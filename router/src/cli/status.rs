@@ -57,6 +57,13 @@ pub fn status_json(s: &RouterStatus) -> Value {
         "deadline_ms": s.deadline_ns as f64 / 1e6,
         "deadline_misses": s.deadline_misses,
         "latency": latency,
+        "stale_events": s.stale_events,
+        "publish_failures": s.publish_failures,
+        "routes_cancelled": s.routes_cancelled,
+        "routes_expired": s.routes_expired,
+        "routes_finished": s.routes_finished,
+        "max_clients": s.max_clients,
+        "connected_clients": s.connected_clients,
     })
 }
 
@@ -67,10 +74,11 @@ fn print_human(s: &RouterStatus) {
         format!("{:.1} ms", s.snapshot_age_ns as f64 / 1e6)
     };
     say!(
-        "snapshot: {} (sequence {}, age {age}{})",
+        "snapshot: {} (sequence {}, age {age}{}), turned stale {} times",
         if s.has_snapshot != 0 { "yes" } else { "none" },
         s.snapshot_sequence,
-        if s.stale != 0 { ", STALE" } else { "" }
+        if s.stale != 0 { ", STALE" } else { "" },
+        s.stale_events
     );
     let rej: Vec<String> = Reason::ALL
         .iter()
@@ -90,6 +98,15 @@ fn print_human(s: &RouterStatus) {
         s.updates_published,
         s.deadline_ns as f64 / 1e6,
         s.deadline_misses
+    );
+    say!(
+        "tracked routes ended: finished {}, cancelled {}, expired {}; updates not published {}; clients {}/{}",
+        s.routes_finished,
+        s.routes_cancelled,
+        s.routes_expired,
+        s.publish_failures,
+        s.connected_clients,
+        s.max_clients
     );
     say!(
         "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",

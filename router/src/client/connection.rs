@@ -1,5 +1,6 @@
 //! A connection to one router (prefix + network).
 
+use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
@@ -7,7 +8,10 @@ use tdroute_common::ipc::{
     create_node, IpcError, IpcNode, ReplanQos, ReplanSubscriber, RouteClient, RpcQos, ServiceNames,
     StatusClient,
 };
-use tdroute_common::wire::{ReplanUpdate, RouteResponse, RouterStatus, StatusRequest};
+use tdroute_common::wire::response::status;
+use tdroute_common::wire::{
+    ReplanUpdate, RouteRequest, RouteResponse, RouterStatus, StatusRequest,
+};
 
 use super::{ClientError, Query};
 
@@ -41,6 +45,22 @@ pub struct RouterClient {
     client_id: u64,
     next_id: u64,
     timeout: Duration,
+    /// Updates taken off the subscriber by [`RouterClient::cancel`] that belong to routes still
+    /// tracked; [`RouterClient::next_update`] returns them first.
+    held: VecDeque<Update>,
+}
+
+/// How a cancel request ended (the router answered; transport failures are errors).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CancelOutcome {
+    /// The route is no longer tracked; no update for it follows.
+    Cancelled,
+    /// No route with that id is tracked (never, finished, cancelled or expired already).
+    NotFound,
+    /// The route is tracked for another client id; nothing changed.
+    NotOwner,
+    /// Another status (e.g. `bad_request`); the raw value.
+    Other(u32),
 }
 
 impl RouterClient {
@@ -64,12 +84,19 @@ impl RouterClient {
             client_id: (pid << 32) ^ (now_ns() & 0xFFFF_FFFF),
             next_id: 1,
             timeout: DEFAULT_TIMEOUT,
+            held: VecDeque::new(),
         })
     }
 
     /// This client's id (in every request; updates for its routes carry it).
     pub fn client_id(&self) -> u64 {
         self.client_id
+    }
+
+    /// Uses `id` as client id from now on, e.g. to cancel a route another process tracked
+    /// under that id (the id is a label, not a credential: see docs/WIRE.md).
+    pub fn set_client_id(&mut self, id: u64) {
+        self.client_id = id;
     }
 
     pub fn set_timeout(&mut self, t: Duration) {
@@ -161,8 +188,50 @@ impl RouterClient {
         })
     }
 
+    /// Stops tracking `route_id` (the `request_id` of the [`Self::track`] answer, the updates'
+    /// `route_id`) of this client id. Once it returns [`CancelOutcome::Cancelled`],
+    /// [`Self::next_update`] returns no update of that route: the router publishes none after
+    /// answering, and the ones it published before are dropped here.
+    pub fn cancel(&mut self, route_id: u64) -> Result<CancelOutcome, ClientError> {
+        let mut req = RouteRequest::cancel(route_id, self.client_id);
+        req.client_send_ns = now_ns();
+        let reply = self.route.call(req, self.timeout)?;
+        let reply = reply.ok_or_else(|| self.no_router(self.route.service().to_string()))?;
+        let outcome = match reply.status {
+            status::OK => CancelOutcome::Cancelled,
+            status::NOT_FOUND => CancelOutcome::NotFound,
+            status::NOT_OWNER => CancelOutcome::NotOwner,
+            s => CancelOutcome::Other(s),
+        };
+        if outcome == CancelOutcome::Cancelled {
+            self.drop_buffered(route_id)?;
+        }
+        Ok(outcome)
+    }
+
+    /// Takes every update already delivered to the subscriber (the router published them
+    /// before it answered the cancel), keeping those of other routes of this client.
+    fn drop_buffered(&mut self, route_id: u64) -> Result<(), ClientError> {
+        self.held.retain(|u| u.update.route_id != route_id);
+        let Some(sub) = self.replan.as_ref() else {
+            return Ok(());
+        };
+        while let Some(s) = sub.receive()? {
+            if s.client_id == self.client_id && s.route_id != route_id {
+                self.held.push_back(Update {
+                    update: *s,
+                    received_ns: s.received_ns,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The next update for this client's routes, waiting up to `timeout` (no polling).
     pub fn next_update(&mut self, timeout: Duration) -> Result<Option<Update>, ClientError> {
+        if let Some(u) = self.held.pop_front() {
+            return Ok(Some(u));
+        }
         self.subscribe()?;
         let sub = self.replan.as_ref().expect("subscribed");
         let deadline = Instant::now() + timeout;

@@ -1,5 +1,5 @@
 //! Client library of a running router (`tdroute-router run`): connect, ask, track (keep a route
-//! active), receive replan updates, status. The CLI's `ask` and `status` are thin layers over it.
+//! active), receive replan updates, cancel a tracked route, status. The CLI's `ask` and `status` are thin layers over it.
 //!
 //! ```no_run
 //! use tdroute_router::client::{Query, RouterClient};
@@ -12,6 +12,6 @@ mod connection;
 mod error;
 mod query;
 
-pub use connection::{Answer, RouterClient, Update, DEFAULT_TIMEOUT};
+pub use connection::{Answer, CancelOutcome, RouterClient, Update, DEFAULT_TIMEOUT};
 pub use error::ClientError;
 pub use query::Query;

@@ -43,6 +43,9 @@ pub struct Slot {
     pub used: bool,
     pub route_id: u64,
     pub client_id: u64,
+    /// The transport port the tracking request came from (iceoryx2 `UniqueClientId`), 0 if
+    /// unknown; the route expires when that port disconnects ([`ActiveRoutes::expire`]).
+    pub origin: u128,
     pub to: NodeId,
     pub mode: Mode,
     /// The remaining plan: `path[i]` is reached at `times[i]`; the last time is the arrival.
@@ -59,6 +62,7 @@ impl Slot {
             used: false,
             route_id: 0,
             client_id: 0,
+            origin: 0,
             to: 0,
             mode: Mode::Fifo,
             path: Vec::with_capacity(MAX_PATH_NODES),
@@ -132,6 +136,17 @@ impl Slot {
     }
 }
 
+/// What a cancel request found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cancelled {
+    /// The route was tracked for that client and its slot is free now.
+    Ok,
+    /// No tracked route has that id.
+    NotFound,
+    /// Routes with that id are tracked, but none for that client; nothing changed.
+    NotOwner,
+}
+
 /// The slots, a free list and a count.
 pub struct ActiveRoutes {
     pub slots: Vec<Mutex<Slot>>,
@@ -164,6 +179,11 @@ impl ActiveRoutes {
 
     /// Keeps `r` active; `false` if every slot is taken.
     pub fn insert(&mut self, route_id: u64, client_id: u64, r: &Route) -> bool {
+        self.insert_from(route_id, client_id, 0, r)
+    }
+
+    /// [`Self::insert`] recording the transport port `origin` the request came from.
+    pub fn insert_from(&mut self, route_id: u64, client_id: u64, origin: u128, r: &Route) -> bool {
         let Some(i) = self.free.pop() else {
             return false;
         };
@@ -173,12 +193,48 @@ impl ActiveRoutes {
         s.used = true;
         s.route_id = route_id;
         s.client_id = client_id;
+        s.origin = origin;
         s.to = r.to;
         s.mode = r.mode;
         s.old_arrival = r.arrival;
         s.outcome = Outcome::Unchanged;
         s.set_plan(r);
         true
+    }
+
+    /// Stops tracking route `route_id` of `client_id` (every slot with both, should a client
+    /// have reused an id). Only the owner may cancel: a route id tracked for other clients
+    /// only is [`Cancelled::NotOwner`]. A linear scan: no index to keep, no allocation, a few
+    /// microseconds for thousands of slots.
+    pub fn cancel(&mut self, route_id: u64, client_id: u64) -> Cancelled {
+        let mut outcome = Cancelled::NotFound;
+        for i in 0..self.slots.len() {
+            let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
+            if !s.used || s.route_id != route_id {
+                continue;
+            }
+            if s.client_id == client_id {
+                self.remove(i);
+                outcome = Cancelled::Ok;
+            } else if outcome == Cancelled::NotFound {
+                outcome = Cancelled::NotOwner;
+            }
+        }
+        outcome
+    }
+
+    /// Frees every slot whose `origin` is known (non-zero) and not `connected`; returns how
+    /// many were freed.
+    pub fn expire(&mut self, mut connected: impl FnMut(u128) -> bool) -> usize {
+        let mut n = 0;
+        for i in 0..self.slots.len() {
+            let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
+            if s.used && s.origin != 0 && !connected(s.origin) {
+                self.remove(i);
+                n += 1;
+            }
+        }
+        n
     }
 
     /// Frees slot `i`.
@@ -188,5 +244,61 @@ impl ActiveRoutes {
             s.used = false;
             self.free.push(i as u32);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn route(to: NodeId) -> Route {
+        Route {
+            to,
+            path: vec![0, to],
+            entry_times: vec![0.0],
+            arrival: 10.0,
+            ..Route::default()
+        }
+    }
+
+    #[test]
+    fn only_the_owner_cancels_and_the_slot_is_free_again() {
+        let mut a = ActiveRoutes::new(2);
+        assert!(a.insert(1, 100, &route(3)));
+        assert!(a.insert(2, 200, &route(4)));
+        assert!(a.is_full());
+        assert!(!a.insert(3, 100, &route(5)), "full");
+        assert_eq!(a.cancel(1, 200), Cancelled::NotOwner);
+        assert_eq!(a.len(), 2, "a refused cancel changes nothing");
+        assert_eq!(a.cancel(9, 100), Cancelled::NotFound);
+        assert_eq!(a.cancel(1, 100), Cancelled::Ok);
+        assert_eq!(a.len(), 1);
+        assert_eq!(a.cancel(1, 100), Cancelled::NotFound, "already cancelled");
+        assert!(a.insert(3, 100, &route(5)), "the freed slot takes a new route");
+        assert!(a.is_full());
+    }
+
+    #[test]
+    fn the_same_id_for_two_clients_is_told_apart() {
+        let mut a = ActiveRoutes::new(3);
+        a.insert(1, 100, &route(3));
+        a.insert(1, 200, &route(4));
+        assert_eq!(a.cancel(1, 200), Cancelled::Ok);
+        assert_eq!(a.len(), 1);
+        let s = a.slots.iter().find(|s| s.lock().unwrap().used).unwrap();
+        assert_eq!(s.lock().unwrap().client_id, 100, "the other client's route stays");
+    }
+
+    #[test]
+    fn expire_frees_routes_of_disconnected_ports_only() {
+        let mut a = ActiveRoutes::new(4);
+        a.insert_from(1, 100, 7, &route(3));
+        a.insert_from(2, 100, 8, &route(3));
+        a.insert(3, 100, &route(3)); // origin unknown: never expires
+        assert_eq!(a.expire(|o| o == 8), 1);
+        assert_eq!(a.len(), 2);
+        assert_eq!(a.cancel(1, 100), Cancelled::NotFound, "expired");
+        assert_eq!(a.expire(|_| false), 1, "only the one with a known origin left");
+        assert_eq!(a.len(), 1);
     }
 }

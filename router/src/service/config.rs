@@ -15,6 +15,9 @@ pub struct ServiceConfig {
     pub deadline: Duration,
     /// Replanning workers (the event-loop thread is worker 0; `threads - 1` are spawned once).
     pub threads: usize,
+    /// Clients connected at once, each allowed to track routes: sizes the route, status and
+    /// replan services and their events (docs/WIRE.md, QoS).
+    pub max_clients: usize,
 }
 
 impl Default for ServiceConfig {
@@ -25,6 +28,7 @@ impl Default for ServiceConfig {
             stale_after: 3.0,
             deadline: Duration::from_millis(50),
             threads: 2,
+            max_clients: tdroute_common::ipc::DEFAULT_MAX_CLIENTS,
         }
     }
 }
@@ -50,6 +54,13 @@ impl ServiceConfig {
             return Err(format!(
                 "--stale-after {}: expected a positive number",
                 self.stale_after
+            ));
+        }
+        let max = tdroute_common::ipc::MAX_CLIENTS_LIMIT;
+        if self.max_clients == 0 || self.max_clients > max {
+            return Err(format!(
+                "--max-clients {}: expected 1..={max}",
+                self.max_clients
             ));
         }
         if self.threads == 0 || self.threads > 64 {

@@ -17,7 +17,7 @@ use tdroute_common::wire::{
     ReplanUpdate, RouteRequest, RouteResponse, RouterStatus, MAX_PATH_NODES,
 };
 
-use super::active::{ActiveRoutes, Outcome, Slot};
+use super::active::{ActiveRoutes, Cancelled, Outcome, Slot};
 use super::config::ServiceConfig;
 use super::current::Current;
 use super::holder::SnapshotHolder;
@@ -69,6 +69,8 @@ pub struct RouterCore<'n, H: SnapshotHolder> {
     active: ActiveRoutes,
     pub stats: Stats,
     stale: bool,
+    /// Transport port of the request being answered (see `handle_request_from`).
+    origin: u128,
 }
 
 impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
@@ -86,6 +88,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             active: ActiveRoutes::new(cfg.capacity),
             stats: Stats::new(),
             stale: false,
+            origin: 0,
         }
     }
 
@@ -202,6 +205,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             };
             if matches!(outcome, Outcome::Finished | Outcome::Failed) {
                 self.active.remove(i);
+                self.stats.routes_finished += 1;
             }
         }
         let took = elapsed_ns(received, now_ns());
@@ -224,6 +228,20 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         received_ns: u64,
         out: &mut RouteResponse,
     ) {
+        self.handle_request_from(req, 0, received_ns, out)
+    }
+
+    /// [`Self::handle_request`] for a request sent by transport port `origin` (iceoryx2
+    /// `UniqueClientId`; 0: unknown). A route it keeps active expires when `origin`
+    /// disconnects ([`Self::expire_routes`]).
+    pub fn handle_request_from(
+        &mut self,
+        req: &RouteRequest,
+        origin: u128,
+        received_ns: u64,
+        out: &mut RouteResponse,
+    ) {
+        self.origin = origin;
         out.reset_for(req, status::OK);
         out.router_received_ns = received_ns;
         if req.client_send_ns != 0 {
@@ -243,6 +261,9 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     fn answer(&mut self, req: &RouteRequest, out: &mut RouteResponse) -> u32 {
         if req.check_fields().is_err() {
             return status::BAD_REQUEST;
+        }
+        if req.cancels() {
+            return self.cancel(req.request_id, req.client_id);
         }
         let Some(cur) = &self.current else {
             return status::NO_SNAPSHOT;
@@ -286,11 +307,33 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             if route.path.len() > MAX_PATH_NODES {
                 return status::PATH_TOO_LONG;
             }
-            let inserted = self.active.insert(req.request_id, req.client_id, route);
+            let inserted =
+                self.active
+                    .insert_from(req.request_id, req.client_id, self.origin, route);
             debug_assert!(inserted, "capacity was checked above");
             out.flags |= flags::TRACKED;
         }
         status::OK
+    }
+
+    /// Stops tracking `route_id` for `client_id` (a `CANCEL` request); needs no snapshot.
+    fn cancel(&mut self, route_id: u64, client_id: u64) -> u32 {
+        match self.active.cancel(route_id, client_id) {
+            Cancelled::Ok => {
+                self.stats.routes_cancelled += 1;
+                status::OK
+            }
+            Cancelled::NotFound => status::NOT_FOUND,
+            Cancelled::NotOwner => status::NOT_OWNER,
+        }
+    }
+
+    /// Drops the tracked routes whose request came from a transport port that is no longer
+    /// `connected` (its client ended or died); returns how many.
+    pub fn expire_routes(&mut self, connected: impl FnMut(u128) -> bool) -> usize {
+        let n = self.active.expire(connected);
+        self.stats.routes_expired += n as u64;
+        n
     }
 
     /// Records the service time of an answer that was sent at `sent_ns`.
@@ -316,6 +359,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         out.active_routes = self.active.len() as u32;
         out.active_capacity = self.active.capacity() as u32;
         out.deadline_ns = self.cfg.deadline.as_nanos() as u64;
+        out.max_clients = self.cfg.max_clients as u32;
         self.stats.fill(out);
     }
 }

@@ -6,7 +6,7 @@
 //! `Vec` per wake-up with events (measured by `common/tests/ipc_alloc.rs`). Those are the only
 //! exceptions.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use tdroute_common::clock::now_ns;
 use tdroute_common::ipc::{
@@ -30,15 +30,20 @@ pub struct RouterPorts {
     pub node: IpcNode,
 }
 
+/// How often the router looks for tracked routes whose client is gone (and first removes what
+/// dead processes left, so a killed client's port disappears).
+pub const CLIENT_SWEEP: Duration = Duration::from_secs(2);
+
 impl RouterPorts {
-    /// Creates the node and every port; refuses if another router serves `names`.
-    pub fn open(names: &ServiceNames) -> Result<Self, IpcError> {
+    /// Creates the node and every port, sized for `max_clients` clients at once; refuses if
+    /// another router serves `names`.
+    pub fn open(names: &ServiceNames, max_clients: usize) -> Result<Self, IpcError> {
         let node = create_node(&format!("tdroute-router-{}", std::process::id()))?;
-        let rpc = RpcQos::default();
+        let rpc = RpcQos::for_clients(max_clients);
         Ok(RouterPorts {
             route: RouteServer::create_route(&node, names, &rpc)?,
             status: StatusServer::create_status(&node, names, &rpc)?,
-            replan: ReplanPublisher::create(&node, names, &ReplanQos::default())?,
+            replan: ReplanPublisher::create(&node, names, &ReplanQos::for_clients(max_clients))?,
             snapshots: SnapshotSubscriber::open(&node, names, &SnapshotQos::default())?,
             node,
         })
@@ -52,13 +57,14 @@ pub fn run(
     cfg: ServiceConfig,
     log: &Log,
 ) -> Result<(), IpcError> {
-    let ports = RouterPorts::open(names)?;
+    let ports = RouterPorts::open(names, cfg.max_clients)?;
     let mut core: RouterCore<'_, SnapshotSample> = RouterCore::new(rn, cfg);
     log.event("started", &[("services", names.route().as_str())]);
     // The status server's listener sits on the same request event as the route server's:
     // one attachment wakes for both.
     let waiter = Waiter::new(&[ports.snapshots.listener(), ports.route.listener()])?;
     let mut status_buf = tdroute_common::wire::RouterStatus::default();
+    let mut last_sweep = Instant::now();
     loop {
         let now = now_ns();
         let timeout = core
@@ -98,14 +104,25 @@ pub fn run(
         ports.status.drain_events()?;
         while let Some(req) = ports.route.receive()? {
             let received = req.received_ns();
-            let sent = ports
-                .route
-                .respond(req, |r, out| core.handle_request(r, received, out))?;
+            let origin = req.origin();
+            let sent = ports.route.respond(req, |r, out| {
+                core.handle_request_from(r, origin, received, out)
+            })?;
             core.record_answered(received, sent);
         }
         while let Some(req) = ports.status.receive()? {
             core.status(req.payload().request_id, now_ns(), &mut status_buf);
+            status_buf.connected_clients = ports.route.connected_clients() as u32;
             ports.status.respond(req, |_, out| *out = status_buf)?;
+        }
+        if core.active_routes() > 0 && last_sweep.elapsed() >= CLIENT_SWEEP {
+            // Tracked routes of clients that disconnected (or died: cleaned up first) expire.
+            last_sweep = Instant::now();
+            cleanup_dead_nodes(&ports.node);
+            let expired = core.expire_routes(|origin| ports.route.has_client(origin));
+            if expired > 0 {
+                log.event("routes_expired", &[("routes", &expired.to_string())]);
+            }
         }
         if core.tick(now_ns()) {
             // The predictor may have died: free what it left so a new one starts cleanly.

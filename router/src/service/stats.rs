@@ -20,6 +20,12 @@ pub struct Stats {
     pub deadline_misses: u64,
     /// Times the snapshot in use turned stale.
     pub stale_events: u64,
+    /// Tracked routes cancelled by their owner.
+    pub routes_cancelled: u64,
+    /// Tracked routes dropped because their client disconnected.
+    pub routes_expired: u64,
+    /// Tracked routes that finished (arrived) or could no longer be computed.
+    pub routes_finished: u64,
 }
 
 impl Default for Stats {
@@ -43,6 +49,9 @@ impl Stats {
             publish_failures: 0,
             deadline_misses: 0,
             stale_events: 0,
+            routes_cancelled: 0,
+            routes_expired: 0,
+            routes_finished: 0,
         }
     }
 
@@ -78,6 +87,11 @@ impl Stats {
         out.requests_failed = self.requests_failed;
         out.updates_published = self.updates_published;
         out.deadline_misses = self.deadline_misses;
+        out.stale_events = self.stale_events;
+        out.publish_failures = self.publish_failures;
+        out.routes_cancelled = self.routes_cancelled;
+        out.routes_expired = self.routes_expired;
+        out.routes_finished = self.routes_finished;
         for s in 0..stage::COUNT {
             out.latency[s] = self.summary(s);
         }
@@ -103,8 +117,15 @@ mod tests {
         assert!(s.max_ns >= MAX_NS - MAX_NS / 500, "{s:?}");
         let mut out = RouterStatus::default();
         st.reject(Reason::Checksum);
+        (st.stale_events, st.publish_failures, st.routes_cancelled) = (2, 3, 4);
+        (st.routes_expired, st.routes_finished) = (5, 6);
         st.fill(&mut out);
         assert_eq!(out.rejected(Reason::Checksum), 1);
+        assert_eq!(
+            (out.stale_events, out.publish_failures, out.routes_cancelled),
+            (2, 3, 4)
+        );
+        assert_eq!((out.routes_expired, out.routes_finished), (5, 6));
         assert_eq!(out.latency[stage::REPLAN], s);
     }
 }
