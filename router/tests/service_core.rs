@@ -249,3 +249,115 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
     assert!(finished > 0, "some routes finished and freed their slots");
     assert!(core.active_routes() < tracked);
 }
+
+/// Cancel: only the owner, unknown ids and finished routes are `not_found`, the slot is free
+/// again, the counters say so, and a cancelled route gets no more updates.
+#[test]
+fn cancel_frees_the_slot_for_the_owner_only() {
+    let net = city();
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(2));
+    let mut resp: Box<RouteResponse> = zeroed();
+    let mut st = RouterStatus::default();
+    let now = tdroute_common::clock::now_ns;
+    let cancel = |core: &mut RouterCore<'_, OwnedSnapshot>, resp: &mut RouteResponse, id, cid| {
+        core.handle_request(&RouteRequest::cancel(id, cid), now(), resp);
+        assert_eq!((resp.request_id, resp.client_id), (id, cid), "echoed");
+        resp.status
+    };
+    // No snapshot yet: nothing is tracked, a cancel still gets its own answer.
+    assert_eq!(cancel(&mut core, &mut resp, 1, 5), status::NOT_FOUND);
+    core.handle_snapshot(owned(&snap(&net, 1, 0.0)), |_| true);
+    let track =
+        |core: &mut RouterCore<'_, OwnedSnapshot>, resp: &mut RouteResponse, id, cid, depart| {
+            let mut req = RouteRequest::new(id, cid, 0, 288);
+            req.flags = rflags::KEEP_ACTIVE;
+            req.departure_s = depart;
+            core.handle_request(&req, now(), resp);
+            resp.status
+        };
+    // Route 1 departs far ahead (replanned every snapshot); route 2 arrives before t0 = 1e5.
+    assert_eq!(track(&mut core, &mut resp, 1, 5, 1e6), status::OK);
+    assert_eq!(track(&mut core, &mut resp, 2, 5, 0.0), status::OK);
+    assert_eq!(
+        track(&mut core, &mut resp, 3, 6, 1e6),
+        status::CAPACITY_FULL
+    );
+
+    assert_eq!(cancel(&mut core, &mut resp, 1, 6), status::NOT_OWNER);
+    assert_eq!(cancel(&mut core, &mut resp, 77, 5), status::NOT_FOUND);
+    assert_eq!(core.active_routes(), 2, "refused cancels change nothing");
+
+    // Route 2 finishes with this snapshot; route 1 gets an update.
+    let mut ups = Vec::new();
+    core.handle_snapshot(owned(&snap(&net, 2, 1e5)), |src| {
+        ups.push(src.route_id());
+        true
+    });
+    ups.sort();
+    assert_eq!(ups, vec![1, 2]);
+    assert_eq!(core.active_routes(), 1);
+    assert_eq!(
+        cancel(&mut core, &mut resp, 2, 5),
+        status::NOT_FOUND,
+        "after it finished"
+    );
+
+    assert_eq!(cancel(&mut core, &mut resp, 1, 5), status::OK);
+    assert_eq!(core.active_routes(), 0);
+    assert_eq!(
+        cancel(&mut core, &mut resp, 1, 5),
+        status::NOT_FOUND,
+        "twice"
+    );
+    let mut after = 0;
+    core.handle_snapshot(owned(&snap(&net, 3, 2e5)), |_| {
+        after += 1;
+        true
+    });
+    assert_eq!(after, 0, "a cancelled route gets no more updates");
+
+    // Both slots are free again.
+    assert_eq!(track(&mut core, &mut resp, 3, 6, 1e6), status::OK);
+    assert_eq!(track(&mut core, &mut resp, 4, 6, 1e6), status::OK);
+    // Cancel with KEEP_ACTIVE is malformed.
+    let mut bad = RouteRequest::cancel(3, 6);
+    bad.flags |= rflags::KEEP_ACTIVE;
+    core.handle_request(&bad, now(), &mut resp);
+    assert_eq!(resp.status, status::BAD_REQUEST);
+    assert_eq!(core.active_routes(), 2);
+
+    core.status(9, now(), &mut st);
+    assert_eq!(st.routes_cancelled, 1);
+    assert_eq!(st.routes_finished, 1);
+    assert_eq!(st.routes_expired, 0);
+    assert_eq!(
+        st.max_clients as usize,
+        ServiceConfig::default().max_clients
+    );
+}
+
+/// Routes expire when the transport port that asked for them is gone; others stay.
+#[test]
+fn routes_of_disconnected_clients_expire() {
+    let net = city();
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(4));
+    let mut resp: Box<RouteResponse> = zeroed();
+    let now = tdroute_common::clock::now_ns;
+    core.handle_snapshot(owned(&snap(&net, 1, 0.0)), |_| true);
+    for (id, origin) in [(1u64, 11u128), (2, 22), (3, 22)] {
+        let mut req = RouteRequest::new(id, 5, 0, 288);
+        req.flags = rflags::KEEP_ACTIVE;
+        core.handle_request_from(&req, origin, now(), &mut resp);
+        assert_eq!(resp.status, status::OK);
+    }
+    assert_eq!(core.expire_routes(|o| o == 11 || o == 22), 0);
+    assert_eq!(core.expire_routes(|o| o == 11), 2);
+    assert_eq!(core.active_routes(), 1);
+    core.handle_request(&RouteRequest::cancel(2, 5), now(), &mut resp);
+    assert_eq!(resp.status, status::NOT_FOUND, "expired routes are gone");
+    let mut st = RouterStatus::default();
+    core.status(1, now(), &mut st);
+    assert_eq!((st.routes_expired, st.active_routes), (2, 1));
+}

@@ -131,10 +131,17 @@ mod tests {
 
     #[test]
     fn limits_become_full_or_too_small() {
-        let e = IpcError::port("p/n/replan", "create subscriber", "ExceedsMaxSupportedSubscribers");
+        let e = IpcError::port(
+            "p/n/replan",
+            "create subscriber",
+            "ExceedsMaxSupportedSubscribers",
+        );
         assert!(matches!(e, IpcError::Full { .. }), "{e:?}");
         assert!(e.to_string().contains("--max-clients"), "{e}");
-        let e = IpcError::service("p/n/route", "RequestResponseOpenError(ExceedsMaxNumberOfNodes)");
+        let e = IpcError::service(
+            "p/n/route",
+            "RequestResponseOpenError(ExceedsMaxNumberOfNodes)",
+        );
         assert!(matches!(e, IpcError::Full { .. }), "{e:?}");
         let e = IpcError::service("p/n/replan", "DoesNotSupportRequestedAmountOfSubscribers");
         assert!(matches!(e, IpcError::TooSmall { .. }), "{e:?}");

@@ -186,6 +186,12 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcServer<Req, Resp> {
         &self.service
     }
 
+    /// Most client ports the service takes: what the router asked for, or more if clients
+    /// created the service before the router started (see [`super::clients`]).
+    pub fn max_clients(&self) -> usize {
+        self._factory.static_config().max_clients()
+    }
+
     /// Client ports connected to the service now.
     pub fn connected_clients(&self) -> usize {
         self._factory.dynamic_config().number_of_clients()

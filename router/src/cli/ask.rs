@@ -184,6 +184,12 @@ pub fn run(args: &AskArgs) -> i32 {
         }
     };
     c.set_timeout(Duration::from_millis(args.timeout_ms));
+    // iceoryx2 installs its SIGINT/SIGTERM handler on the first signal check, not when the node
+    // is created: check once now, so a signal that arrives before the first update is caught
+    // (exit 0, shared memory removed) instead of killing the process with its ports in place.
+    if c.node().wait(Duration::ZERO).is_err() {
+        return EXIT_OK;
+    }
     if let Some(id) = args.client_id {
         c.set_client_id(id);
     }

@@ -73,7 +73,9 @@ pub fn run(args: &CancelArgs) -> i32 {
     }
     if code != EXIT_OK {
         let why = match o {
-            CancelOutcome::NotFound => "no such route is tracked (never tracked, finished, cancelled or expired)",
+            CancelOutcome::NotFound => {
+                "no such route is tracked (never tracked, finished, cancelled or expired)"
+            }
             CancelOutcome::NotOwner => "the route is tracked for another client id",
             _ => "the router refused the request",
         };

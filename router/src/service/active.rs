@@ -274,7 +274,10 @@ mod tests {
         assert_eq!(a.cancel(1, 100), Cancelled::Ok);
         assert_eq!(a.len(), 1);
         assert_eq!(a.cancel(1, 100), Cancelled::NotFound, "already cancelled");
-        assert!(a.insert(3, 100, &route(5)), "the freed slot takes a new route");
+        assert!(
+            a.insert(3, 100, &route(5)),
+            "the freed slot takes a new route"
+        );
         assert!(a.is_full());
     }
 
@@ -286,7 +289,11 @@ mod tests {
         assert_eq!(a.cancel(1, 200), Cancelled::Ok);
         assert_eq!(a.len(), 1);
         let s = a.slots.iter().find(|s| s.lock().unwrap().used).unwrap();
-        assert_eq!(s.lock().unwrap().client_id, 100, "the other client's route stays");
+        assert_eq!(
+            s.lock().unwrap().client_id,
+            100,
+            "the other client's route stays"
+        );
     }
 
     #[test]
@@ -298,7 +305,11 @@ mod tests {
         assert_eq!(a.expire(|o| o == 8), 1);
         assert_eq!(a.len(), 2);
         assert_eq!(a.cancel(1, 100), Cancelled::NotFound, "expired");
-        assert_eq!(a.expire(|_| false), 1, "only the one with a known origin left");
+        assert_eq!(
+            a.expire(|_| false),
+            1,
+            "only the one with a known origin left"
+        );
         assert_eq!(a.len(), 1);
     }
 }

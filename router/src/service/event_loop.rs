@@ -113,6 +113,7 @@ pub fn run(
         while let Some(req) = ports.status.receive()? {
             core.status(req.payload().request_id, now_ns(), &mut status_buf);
             status_buf.connected_clients = ports.route.connected_clients() as u32;
+            status_buf.max_clients = ports.route.max_clients() as u32;
             ports.status.respond(req, |_, out| *out = status_buf)?;
         }
         if core.active_routes() > 0 && last_sweep.elapsed() >= CLIENT_SWEEP {
