@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Join a running tdroute pipeline from Python with iceoryx2 0.10 (pip install iceoryx2==0.10.0).
 
-Reads the current snapshot (header and a few travel times) from the predictor's snapshot service
-and asks the router for a route over its request-response service. Everything here follows
+Reads the current snapshot (header and a few travel times) from the predictor's snapshot service,
+asks the router for a route over its request-response service and reads the router's status. Everything here follows
 docs/WIRE.md: service names, type names, struct layouts and the event-id wake-up protocol.
 
     python3 tdroute_client.py --network city --from 0 --to 42 [--prefix tdroute] [--json]
@@ -24,13 +24,14 @@ import iceoryx2 as iox2
 MAX_PATH_NODES = 2048
 STATUS_NAMES = [
     "ok", "unknown_node", "unreachable", "no_snapshot", "capacity_full",
-    "bad_request", "internal_error", "path_too_long",
+    "bad_request", "internal_error", "path_too_long", "not_found", "not_owner",
 ]
 # Event ids (docs/WIRE.md, "Event ids and the wake-up protocol").
 SNAPSHOT_SAMPLE, SNAPSHOT_HISTORY, SUBSCRIBER_CONNECTED = 1, 2, 3
 REQUEST = 1
-FLAG_DEPART_NOW = 1 << 1
+FLAG_KEEP_ACTIVE, FLAG_DEPART_NOW, FLAG_CANCEL = 1 << 0, 1 << 1, 1 << 2
 MODE_FIFO = 0
+N_REASONS, MAX_STAGES = 6, 8
 
 
 class ModelParams(ctypes.Structure):
@@ -97,6 +98,44 @@ class RouteResponse(ctypes.Structure):
         return "tdroute::RouteResponse"
 
 
+class StatusRequest(ctypes.Structure):
+    """tdroute::StatusRequest, 16 bytes."""
+    _fields_ = [("request_id", ctypes.c_uint64), ("client_send_ns", ctypes.c_uint64)]
+
+    @staticmethod
+    def type_name():
+        return "tdroute::StatusRequest"
+
+
+class LatencySummary(ctypes.Structure):
+    """tdroute::LatencySummary, 48 bytes (part of RouterStatus)."""
+    _fields_ = [(n, ctypes.c_uint64) for n in
+                ("count", "p50_ns", "p90_ns", "p99_ns", "p999_ns", "max_ns")]
+
+
+class RouterStatus(ctypes.Structure):
+    """tdroute::RouterStatus, 576 bytes (fields from offset 528 on were appended later)."""
+    _fields_ = [
+        ("request_id", ctypes.c_uint64), ("router_timestamp_ns", ctypes.c_uint64),
+        ("snapshot_sequence", ctypes.c_uint64), ("snapshot_age_ns", ctypes.c_uint64),
+        ("has_snapshot", ctypes.c_uint32), ("stale", ctypes.c_uint32),
+        ("snapshots_accepted", ctypes.c_uint64),
+        ("snapshots_rejected", ctypes.c_uint64 * N_REASONS),
+        ("active_routes", ctypes.c_uint32), ("active_capacity", ctypes.c_uint32),
+        ("requests_answered", ctypes.c_uint64), ("requests_failed", ctypes.c_uint64),
+        ("updates_published", ctypes.c_uint64), ("deadline_ns", ctypes.c_uint64),
+        ("deadline_misses", ctypes.c_uint64), ("latency", LatencySummary * MAX_STAGES),
+        ("stale_events", ctypes.c_uint64), ("publish_failures", ctypes.c_uint64),
+        ("routes_cancelled", ctypes.c_uint64), ("routes_expired", ctypes.c_uint64),
+        ("routes_finished", ctypes.c_uint64), ("max_clients", ctypes.c_uint32),
+        ("connected_clients", ctypes.c_uint32),
+    ]
+
+    @staticmethod
+    def type_name():
+        return "tdroute::RouterStatus"
+
+
 # The layouts must match docs/WIRE.md byte for byte, or iceoryx2 refuses to connect.
 assert ctypes.sizeof(ModelParams) == 56
 assert ctypes.sizeof(SnapshotHeader) == 128 and ctypes.alignment(SnapshotHeader) == 8
@@ -104,6 +143,10 @@ assert ctypes.sizeof(RouteRequest) == 48 and ctypes.alignment(RouteRequest) == 8
 assert ctypes.sizeof(PathList) == 8200
 assert ctypes.sizeof(RouteResponse) == 8280 and ctypes.alignment(RouteResponse) == 8
 assert RouteResponse.path.offset == 80 and SnapshotHeader.params.offset == 72
+assert ctypes.sizeof(StatusRequest) == 16 and ctypes.sizeof(LatencySummary) == 48
+assert ctypes.sizeof(RouterStatus) == 576 and ctypes.alignment(RouterStatus) == 8
+assert RouterStatus.latency.offset == 144 and RouterStatus.stale_events.offset == 528
+assert RouterStatus.routes_finished.offset == 560 and RouterStatus.connected_clients.offset == 572
 
 
 def now_ns():
@@ -203,6 +246,33 @@ def ask_route(node, prefix, network, frm, to, timeout_s):
     return resp, (received - req.client_send_ns)
 
 
+def ask_status(node, prefix, network, timeout_s):
+    """The router's status (a RouterStatus copy) or None; same protocol as a route request."""
+    svc = (
+        node.service_builder(service(prefix, network, "status"))
+        .request_response(StatusRequest, RouterStatus)
+        .open()
+    )
+    client = svc.client_builder().create()
+    request_event = node.service_builder(service(prefix, network, "request-event")).event().open_or_create()
+    answer_event = node.service_builder(service(prefix, network, "answer-event")).event().open_or_create()
+    listener = answer_event.listener_builder().create()
+    notifier = request_event.notifier_builder().create()
+    pending = client.send_copy(StatusRequest(request_id=2, client_send_ns=now_ns()))
+    notifier.notify_with_custom_event_id(iox2.EventId.new(REQUEST))
+
+    def answer():
+        r = pending.receive()
+        if r is None:
+            return None
+        copy = RouterStatus()
+        ctypes.memmove(ctypes.byref(copy), r.payload_ptr, ctypes.sizeof(RouterStatus))
+        r.delete()
+        return copy
+
+    return wait_for(listener, time.monotonic() + timeout_s, answer)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--network", required=True,
@@ -240,6 +310,20 @@ def main():
     if resp is None:
         print(f"error: no answer from the router within {a.timeout} s", file=sys.stderr)
         return 3
+    try:
+        st = ask_status(node, a.prefix, a.network, a.timeout)
+    except Exception as e:
+        print(f"error: cannot open the status service of {a.prefix}/{a.network}: {e!r}",
+              file=sys.stderr)
+        return 3
+    if st is None:
+        print(f"error: no status from the router within {a.timeout} s", file=sys.stderr)
+        return 3
+    router = {k: getattr(st, k) for k in (
+        "snapshot_sequence", "has_snapshot", "stale", "snapshots_accepted", "active_routes",
+        "active_capacity", "requests_answered", "requests_failed", "updates_published",
+        "stale_events", "publish_failures", "routes_cancelled", "routes_expired",
+        "routes_finished", "max_clients", "connected_clients")}
     status = STATUS_NAMES[resp.status] if resp.status < len(STATUS_NAMES) else str(resp.status)
     path = list(resp.path.nodes[: resp.path.len])
     route = {
@@ -249,7 +333,7 @@ def main():
         "round_trip_us": rtt_ns / 1e3, "path_len": resp.path.total_len, "path": path,
     }
     if a.json:
-        print(json.dumps({"snapshot": snap, "route": route}))
+        print(json.dumps({"snapshot": snap, "route": route, "router": router}))
     else:
         print(f"snapshot {snap['sequence']}: {snap['n_arcs']} arcs x {snap['n_slots']} slots of "
               f"{snap['slot_s']} s from t0 = {snap['t0_s']} s, age {snap['age_ms']:.1f} ms")
@@ -260,6 +344,9 @@ def main():
                   f"({resp.travel_time_s:.1f} s), {resp.path.total_len} nodes: "
                   f"{' '.join(map(str, path[:12]))}{' ...' if len(path) > 12 else ''}")
         print(f"  compute {resp.compute_ns / 1e3:.1f} us, round trip {rtt_ns / 1e3:.1f} us")
+        print(f"router: snapshot {st.snapshot_sequence}, {st.requests_answered} requests answered, "
+              f"{st.active_routes}/{st.active_capacity} routes tracked, "
+              f"clients {st.connected_clients}/{st.max_clients}")
     return 0 if status == "ok" else 1
 
 

@@ -423,3 +423,61 @@ fn config_gives_the_road_categories_and_bad_ones_exit_2() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("missing.toml"), "{}", stderr(&o));
 }
+
+#[test]
+fn cancel_and_max_clients_bad_input_exits_2() {
+    let net = ["--network", "builtin"];
+    // cancel: missing or malformed ids (clap names the option).
+    for (args, what) in [
+        (vec!["cancel", "--route", "7"], "--client-id"),
+        (vec!["cancel", "--client-id", "7"], "--route"),
+        (vec!["cancel", "--route", "abc", "--client-id", "7"], "abc"),
+        (
+            vec!["cancel", "--route", "-1", "--client-id", "7"],
+            "--route",
+        ),
+        (vec!["cancel", "--route", "1", "--client-id", "1e3"], "1e3"),
+    ] {
+        let o = run(&[&args[..], &net[..]].concat());
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+    }
+    let o = run(&[
+        "ask",
+        "--from",
+        "0",
+        "--to",
+        "1",
+        "--client-id",
+        "x",
+        "--network",
+        "builtin",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    // No router on this prefix: exit 3 with the usual message, not a hang.
+    let o = run(&[
+        "cancel",
+        "--network",
+        "builtin",
+        "--prefix",
+        "tdtest/nobody/cancel",
+        "--route",
+        "1",
+        "--client-id",
+        "2",
+        "--timeout-ms",
+        "200",
+    ]);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(stderr(&o).contains("no router answered"), "{}", stderr(&o));
+    // run --max-clients out of range, before anything is loaded or created.
+    for n in ["0", "257"] {
+        let o = run(&["run", "--network", "builtin", "--max-clients", n]);
+        assert_eq!(code(&o), 2, "{n}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("--max-clients {n}: expected 1..=256")),
+            "{}",
+            stderr(&o)
+        );
+    }
+}
