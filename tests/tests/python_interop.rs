@@ -183,13 +183,18 @@ fn python_example_reads_the_snapshot_and_asks_a_route() {
         st["requests_answered"].as_u64().unwrap() >= 2,
         "the Rust and the Python route requests: {st}"
     );
-    assert_eq!(st["max_clients"].as_u64().unwrap(), rs.max_clients as u64, "{st}");
-    assert!(rs.max_clients > 0);
-    assert!(
-        st["connected_clients"].as_u64().unwrap() >= 2,
-        "the Rust client and Python itself: {st}"
+    assert_eq!(
+        st["max_clients"].as_u64().unwrap(),
+        rs.max_clients as u64,
+        "{st}"
     );
-    assert_eq!(st["active_capacity"].as_u64().unwrap(), rs.active_capacity as u64);
+    assert!(rs.max_clients > 0);
+    // Route-service clients: the Rust one (Python's route port closed when `ask_route` returned).
+    assert!(st["connected_clients"].as_u64().unwrap() >= 1, "{st}");
+    assert_eq!(
+        st["active_capacity"].as_u64().unwrap(),
+        rs.active_capacity as u64
+    );
     assert_eq!(st["routes_cancelled"], 0, "{st}");
     drop(c);
     assert_eq!(router.terminate(Duration::from_secs(10)), Some(0));
