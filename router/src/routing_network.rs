@@ -4,6 +4,8 @@ use std::sync::Arc;
 
 use tdroute_common::RoadNetwork;
 
+use crate::chains::Chains;
+use crate::horizon::CoreGraph;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
 
 /// Where the per-arc lower bound for TD-A* comes from.
@@ -36,6 +38,11 @@ pub struct RoutingNetwork {
     /// Walking a chain then reads one small record per step instead of the CSR and flags.
     pub(crate) cont_first: Vec<u32>,
     pub(crate) cont: Vec<Continuation>,
+    /// The runs of interior nodes as shortcuts (see `chains.rs`).
+    pub(crate) chains: Chains,
+    /// The core graph each snapshot's past-the-horizon landmarks are built on (`horizon.rs`);
+    /// without landmarks for [`LowerBoundSource::PerSnapshot`].
+    pub(crate) core: CoreGraph,
 }
 
 /// One way on from a pass-through node.
@@ -98,7 +105,13 @@ impl RoutingNetwork {
             }
         }
         cont_first.push(cont.len() as u32);
+        let chains = Chains::build(&net, &rev);
+        let core = landmarks
+            .as_ref()
+            .map_or_else(CoreGraph::default, |lm| CoreGraph::build(&net, &chains, lm));
         RoutingNetwork {
+            chains,
+            core,
             net,
             rev,
             pass_through,
@@ -118,5 +131,9 @@ impl RoutingNetwork {
     }
     pub fn lower_bound_source(&self) -> LowerBoundSource {
         self.source
+    }
+    /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
+    pub fn chain_count(&self) -> usize {
+        self.chains.len()
     }
 }

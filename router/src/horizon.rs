@@ -1,0 +1,307 @@
+//! Landmarks for the part of a route past the snapshot's horizon, built per snapshot.
+//!
+//! From the start of a snapshot's last slot on, every arc costs its last-slot value, whatever the
+//! time (the last value holds). A route longer than the horizon (on cal, random routes take hours
+//! and the horizon is an hour) spends most of its search there, and in that regime the exact
+//! costs are static: ALT landmarks built on the last slot's values give a bound that is tight
+//! for them, where the free-flow landmarks of [`crate::RoutingNetwork`] only know that a road is
+//! never faster than free flow. The search uses them for labels past the horizon only
+//! (`search.rs` explains why that keeps it exact).
+//!
+//! Building them is 2 x k Dijkstra runs, so they run on the **core graph** (`chains.rs`: the
+//! nodes that are not interior, joined by arcs and whole chains, a tenth of cal's nodes) and are
+//! then extended to every interior node along its chains, which is exact: a path to or from an
+//! interior node runs along one of its chains to the chain's ends. The landmark nodes are fixed
+//! per network (the free-flow landmarks, moved to a core node), so nothing is chosen per
+//! snapshot.
+
+use tdroute_common::RoadNetwork;
+
+use crate::chains::{Chains, NONE};
+use crate::heap::MinHeap;
+use crate::landmarks::Landmarks;
+
+/// The core graph of a network, compact (core nodes renumbered `0..n_core`), built once: an
+/// edge per arc between core nodes and per chain. Its weights come from each snapshot.
+#[derive(Debug, Default)]
+pub(crate) struct CoreGraph {
+    /// Core index of each node, or [`NONE`] for interior nodes.
+    index: Vec<u32>,
+    /// Landmarks (core indices), fixed per network, and the same as node ids.
+    landmarks: Vec<u32>,
+    landmark_nodes: Vec<u32>,
+    fwd: Csr,
+    bwd: Csr,
+}
+
+/// Adjacency of the core graph; `src[e] < n_arcs` is an arc, `n_arcs + c` chain `c`.
+#[derive(Debug, Default)]
+struct Csr {
+    first: Vec<u32>,
+    head: Vec<u32>,
+    src: Vec<u32>,
+}
+
+impl Csr {
+    /// `edges` as (from, to, src) in core indices; sorted here.
+    fn of(n_core: usize, mut edges: Vec<(u32, u32, u32)>) -> Self {
+        edges.sort_unstable();
+        let mut first = vec![0u32; n_core + 1];
+        for &(u, _, _) in &edges {
+            first[u as usize + 1] += 1;
+        }
+        for u in 0..n_core {
+            first[u + 1] += first[u];
+        }
+        Csr {
+            first,
+            head: edges.iter().map(|e| e.1).collect(),
+            src: edges.iter().map(|e| e.2).collect(),
+        }
+    }
+
+    /// Snapshot weights of every edge: an arc's last-slot value or a chain's sum.
+    fn weights(&self, m: usize, chains: &Chains, last: &[f32], tails: &[f64], w: &mut Vec<f64>) {
+        w.clear();
+        w.extend(self.src.iter().map(|&s| {
+            let s = s as usize;
+            if s < m {
+                last[s] as f64
+            } else {
+                tails[chains.first[s - m] as usize]
+            }
+        }));
+    }
+}
+
+impl CoreGraph {
+    /// The core graph of `net`, with landmarks at the free-flow landmarks (an interior one
+    /// moved to a chain's start).
+    pub fn build(net: &RoadNetwork, chains: &Chains, free_flow: &Landmarks) -> Self {
+        let (n, m) = (net.n_nodes(), net.n_arcs());
+        let mut index = vec![NONE; n];
+        let mut n_core = 0u32;
+        for (i, &interior) in index.iter_mut().zip(&chains.interior) {
+            if !interior {
+                *i = n_core;
+                n_core += 1;
+            }
+        }
+        let mut edges = Vec::new();
+        for a in 0..m {
+            let (u, v) = (index[net.tail(a) as usize], index[net.head(a) as usize]);
+            if u != NONE && v != NONE {
+                edges.push((u, v, a as u32));
+            }
+        }
+        for c in 0..chains.len() {
+            let (u, v) = (chains.start[c], chains.end[c]);
+            edges.push((index[u as usize], index[v as usize], (m + c) as u32));
+        }
+        let reversed = edges.iter().map(|&(u, v, s)| (v, u, s)).collect();
+        let (mut landmarks, mut landmark_nodes) = (Vec::new(), Vec::new());
+        for &v in &free_flow.nodes {
+            let core = if chains.interior[v as usize] {
+                match chains.through(v).first() {
+                    Some(&c) => chains.start[c as usize],
+                    None => continue, // on a ring no core node reaches: useless as a landmark
+                }
+            } else {
+                v
+            };
+            if !landmark_nodes.contains(&core) {
+                landmark_nodes.push(core);
+                landmarks.push(index[core as usize]);
+            }
+        }
+        CoreGraph {
+            index,
+            landmarks,
+            landmark_nodes,
+            fwd: Csr::of(n_core as usize, edges),
+            bwd: Csr::of(n_core as usize, reversed),
+        }
+    }
+
+    pub fn has_landmarks(&self) -> bool {
+        !self.landmarks.is_empty()
+    }
+
+    fn n_core(&self) -> usize {
+        self.fwd.first.len() - 1
+    }
+}
+
+/// Reused storage for [`build`]: the distance arrays of the last snapshot's landmarks and the
+/// search buffers, so a long-running router allocates them once.
+#[derive(Debug, Default)]
+pub(crate) struct HorizonBuffers {
+    nodes: Vec<u32>,
+    fwd: Vec<f64>,
+    bwd: Vec<f64>,
+    /// Core distances, landmark-major: `core[i * n_core + c]`.
+    core: Vec<f64>,
+    weights: Vec<f64>,
+    heap: MinHeap,
+}
+
+impl HorizonBuffers {
+    /// Takes back a finished snapshot's landmarks.
+    pub fn recycle(&mut self, lm: Landmarks) {
+        let (nodes, fwd, bwd) = lm.into_parts();
+        self.nodes = nodes;
+        self.fwd = fwd;
+        self.bwd = bwd;
+    }
+}
+
+/// The network's landmarks with distances under the per-arc weights `last` (the last slot's
+/// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`).
+pub(crate) fn build(
+    net: &RoadNetwork,
+    chains: &Chains,
+    core: &CoreGraph,
+    last: &[f32],
+    tails: &[f64],
+    buf: &mut HorizonBuffers,
+) -> Landmarks {
+    let (n, m, k, nc) = (
+        net.n_nodes(),
+        net.n_arcs(),
+        core.landmarks.len(),
+        core.n_core(),
+    );
+    let mut fwd = std::mem::take(&mut buf.fwd);
+    let mut bwd = std::mem::take(&mut buf.bwd);
+    for (forward, out) in [(true, &mut fwd), (false, &mut bwd)] {
+        let csr = if forward { &core.fwd } else { &core.bwd };
+        csr.weights(m, chains, last, tails, &mut buf.weights);
+        buf.core.clear();
+        buf.core.resize(k * nc, f64::INFINITY);
+        for (i, &l) in core.landmarks.iter().enumerate() {
+            let dist = &mut buf.core[i * nc..(i + 1) * nc];
+            let w = &buf.weights;
+            crate::landmarks::dijkstra(l, dist, &mut buf.heap, |u, relax| {
+                let r = csr.first[u as usize] as usize..csr.first[u as usize + 1] as usize;
+                for e in r {
+                    relax(csr.head[e], w[e]);
+                }
+            });
+        }
+        out.clear();
+        out.resize(n * k, f64::INFINITY);
+        for v in 0..n {
+            let ci = core.index[v];
+            if ci != NONE {
+                for i in 0..k {
+                    out[v * k + i] = buf.core[i * nc + ci as usize];
+                }
+            }
+        }
+        extend(net, chains, core, last, tails, forward, &buf.core, out, k);
+    }
+    let mut at = std::mem::take(&mut buf.nodes);
+    at.clear();
+    at.extend_from_slice(&core.landmark_nodes);
+    Landmarks::from_distances(at, fwd, bwd)
+}
+
+/// Fills in the interior nodes of `out` (node-major, `k` per node) from their chains' ends: a
+/// path to or from an interior node runs along one of its chains.
+#[allow(clippy::too_many_arguments)]
+fn extend(
+    net: &RoadNetwork,
+    ch: &Chains,
+    core: &CoreGraph,
+    last: &[f32],
+    tails: &[f64],
+    forward: bool,
+    dist: &[f64],
+    out: &mut [f64],
+    k: usize,
+) {
+    let nc = core.n_core();
+    for c in 0..ch.len() {
+        let (lo, hi) = (ch.first[c] as usize, ch.first[c + 1] as usize);
+        if forward {
+            // d(L, x) over this chain: d(L, start) plus the arcs up to x.
+            let s = core.index[ch.start[c] as usize] as usize;
+            let mut acc = 0.0f64;
+            for &a in &ch.arcs[lo..hi - 1] {
+                acc += last[a as usize] as f64;
+                let x = net.head(a as usize) as usize;
+                for i in 0..k {
+                    let d = dist[i * nc + s] + acc;
+                    if d < out[x * k + i] {
+                        out[x * k + i] = d;
+                    }
+                }
+            }
+        } else {
+            // d(x, L) over this chain: the rest of the chain from x plus d(end, L).
+            let e = core.index[ch.end[c] as usize] as usize;
+            for j in lo..hi - 1 {
+                let x = net.head(ch.arcs[j] as usize) as usize;
+                for i in 0..k {
+                    let d = tails[j + 1] + dist[i * nc + e];
+                    if d < out[x * k + i] {
+                        out[x * k + i] = d;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_networks::roads;
+    use crate::RoutingNetwork;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use std::sync::Arc;
+
+    #[test]
+    fn core_graph_distances_equal_dijkstra_on_the_whole_network() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut checked = 0;
+        for case in 0..300 {
+            let net = roads(&mut rng);
+            let rn = RoutingNetwork::new(Arc::new(net));
+            let (net, ch) = (rn.network(), &rn.chains);
+            let last: Vec<f32> = (0..net.n_arcs())
+                .map(|a| net.free_flow_time_s(a) * rng.gen_range(0.5..3.0f32))
+                .collect();
+            let tails = crate::prepared::chain_tails(&rn, &last, Vec::new());
+            let mut buf = HorizonBuffers::default();
+            let lm = build(net, ch, &rn.core, &last, &tails, &mut buf);
+            let nodes = lm.nodes.clone();
+            assert!(
+                nodes.iter().all(|&l| !ch.interior[l as usize]),
+                "core landmarks"
+            );
+            let w: Vec<f64> = last.iter().map(|&x| x as f64).collect();
+            let (mut dist, mut heap) = (vec![0.0; net.n_nodes()], MinHeap::default());
+            for (i, &l) in nodes.iter().enumerate() {
+                for forward in [true, false] {
+                    crate::landmarks::sssp(net, &rn.rev, &w, l, forward, &mut dist, &mut heap);
+                    for (v, &want) in dist.iter().enumerate() {
+                        let got = lm.distance(v as u32, i, forward);
+                        let ok = if want.is_finite() {
+                            (got - want).abs() <= 1e-9 * want.max(1.0)
+                        } else {
+                            got.is_infinite()
+                        };
+                        assert!(
+                            ok,
+                            "case {case}, landmark {l}, node {v}, fwd {forward}: {got} vs {want}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
+    }
+}
