@@ -237,3 +237,47 @@ fn a_client_beyond_max_clients_is_refused_with_a_clear_error() {
     assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
     assert_no_services_left(&p, "city");
 }
+
+/// Services a client created before the router keep the client's default size: a router that
+/// needs more refuses to start with a clear message; one that needs less runs with that size.
+#[test]
+fn services_created_by_an_early_client_keep_their_size() {
+    let p = prefix("early");
+    let mut early = client(&p); // creates route, status and the events with the default limits
+    let mut big = std::process::Command::new(bin("td-router"))
+        .args([
+            "run",
+            "--network",
+            NET,
+            "--prefix",
+            &p,
+            "--max-clients",
+            "32",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let code = eventually(Duration::from_secs(20), || big.try_wait().unwrap());
+    let Some(code) = code else {
+        let _ = big.kill();
+        let _ = big.wait();
+        panic!("a router needing more than the existing services started");
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut big.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(code.code(), Some(3), "{err}");
+    assert!(err.contains("smaller limits"), "{err}");
+
+    let (mut pb, mut r) = pipeline(&p, &["--max-clients", "4"]);
+    wait_snapshot(&mut early);
+    let s = early.status().unwrap();
+    assert_eq!(
+        s.max_clients as usize,
+        tdroute_common::ipc::DEFAULT_MAX_CLIENTS,
+        "the limit in force is the existing services' one"
+    );
+    drop(early);
+    pb.terminate(Duration::from_secs(5));
+    assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
+    assert_no_services_left(&p, "city");
+}
