@@ -5,7 +5,8 @@
 //!   [`crate::SnapshotHeader`] as user header, written and read in place.
 //! - [`RouteServer`] / [`RouteClient`], [`StatusServer`] / [`StatusClient`]: request-response.
 //! - [`ReplanPublisher`] / [`ReplanSubscriber`]: replan updates of tracked routes.
-//! - [`Waiter`]: WaitSet over event listeners with a timeout.
+//! - [`Waiter`]: WaitSet over event listeners with a timeout, optionally plus a [`WakeReceiver`]
+//!   that threads of this process wake it with (`wakeup.rs`).
 //!
 //! Allocation (measured by `tests/ipc_alloc.rs`): receiving, draining events and notifying do
 //! not allocate; each loan (snapshot, replan update, request, response) and each request a
@@ -27,6 +28,7 @@ pub mod snapshot_pub;
 pub mod snapshot_qos;
 pub mod snapshot_sub;
 pub mod wait;
+pub mod wakeup;
 
 pub use crate::clock::now_ns;
 pub use error::IpcError;
@@ -41,3 +43,4 @@ pub use snapshot_pub::{Published, SnapshotLoan, SnapshotPublisher};
 pub use snapshot_qos::SnapshotQos;
 pub use snapshot_sub::{SnapshotSample, SnapshotSubscriber};
 pub use wait::{Waiter, Wake};
+pub use wakeup::{wake_pair, WakeReceiver, WakeSender};

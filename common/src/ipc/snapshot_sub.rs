@@ -96,6 +96,14 @@ impl SnapshotSubscriber {
         self.events.drain(|_| {})
     }
 
+    /// Whether a sample is waiting to be taken (does not take it). A router that holds two
+    /// samples (the current one and a pending one) releases one before taking a newer.
+    pub fn has_new(&self) -> Result<bool, IpcError> {
+        self.subscriber
+            .has_samples()
+            .map_err(|e| IpcError::port(&self.service, "receive", e))
+    }
+
     /// Drains notifications and receives every pending sample, returning only the newest
     /// (older ones are released at once). `None` if nothing new arrived.
     pub fn latest(&self) -> Result<Option<SnapshotSample>, IpcError> {

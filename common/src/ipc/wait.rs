@@ -7,6 +7,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
 
+use super::wakeup::{Attachable, WakeReceiver};
 use super::IpcError;
 
 /// Why [`Waiter::wait`] returned.
@@ -38,10 +39,42 @@ pub struct Waiter<'l> {
 
 impl<'l> Waiter<'l> {
     pub fn new(listeners: &[&'l Listener<ipc::Service>]) -> Result<Self, IpcError> {
-        if listeners.is_empty() || listeners.len() > 32 {
+        let mut all: [Option<&'l dyn Attachable>; 32] = [None; 32];
+        for (a, l) in all.iter_mut().zip(listeners) {
+            *a = Some(*l);
+        }
+        Self::attach_all(&all[..listeners.len().min(32)], listeners.len())
+    }
+
+    /// Like [`Self::new`], plus `wake` attached last: its bit in `fired` is
+    /// `1 << listeners.len()`. Threads of this process wake the waiter through the paired
+    /// [`super::wakeup::WakeSender`]; the caller drains `wake` after such a wake-up.
+    pub fn with_wakeup(
+        listeners: &[&'l Listener<ipc::Service>],
+        wake: &'l WakeReceiver,
+    ) -> Result<Self, IpcError> {
+        let mut all: [Option<&'l dyn Attachable>; 32] = [None; 32];
+        let n = listeners.len();
+        if n >= 32 {
             return Err(IpcError::Wait(format!(
-                "need 1..=32 listeners, got {}",
-                listeners.len()
+                "need 1..=31 listeners besides the wake-up, got {n}"
+            )));
+        }
+        for (a, l) in all.iter_mut().zip(listeners) {
+            *a = Some(*l);
+        }
+        all[n] = Some(wake);
+        Self::attach_all(&all[..n + 1], n + usize::from(n > 0))
+    }
+
+    /// `n_listeners` is what the caller asked for (checked here, so `new(&[])` is refused).
+    fn attach_all(
+        items: &[Option<&'l dyn Attachable>],
+        n_listeners: usize,
+    ) -> Result<Self, IpcError> {
+        if n_listeners == 0 || n_listeners > 32 {
+            return Err(IpcError::Wait(format!(
+                "need 1..=32 listeners, got {n_listeners}"
             )));
         }
         let waitset = Box::new(
@@ -53,10 +86,10 @@ impl<'l> Waiter<'l> {
         // every guard (field order), so extending the borrow to 'static for the guards is sound.
         let ws: &'static WaitSet<ipc::Service> =
             unsafe { &*(waitset.as_ref() as *const WaitSet<ipc::Service>) };
-        let mut guards = Vec::with_capacity(listeners.len());
-        for l in listeners {
+        let mut guards = Vec::with_capacity(items.len());
+        for a in items.iter().flatten() {
             guards.push(
-                ws.attach_notification(*l)
+                ws.attach_notification(*a)
                     .map_err(|e| IpcError::Wait(format!("attach listener: {e:?}")))?,
             );
         }

@@ -14,7 +14,7 @@
 //! An update is published when the remaining path or the arrival changed (by more than
 //! [`ARRIVAL_EPS_S`]).
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use tdroute_common::wire::MAX_PATH_NODES;
 use tdroute_common::NodeId;
@@ -51,6 +51,9 @@ pub struct Slot {
     /// Arrival before the last replanning (what the client was told).
     pub old_arrival: f64,
     pub outcome: Outcome,
+    /// The replanning pass ([`ActiveRoutes::epoch`]) during which the route was inserted: it
+    /// was planned on that pass's snapshot, so that pass leaves it alone.
+    pub planned_in: u64,
 }
 
 impl Slot {
@@ -65,6 +68,7 @@ impl Slot {
             times: Vec::with_capacity(MAX_PATH_NODES),
             old_arrival: f64::NAN,
             outcome: Outcome::Unchanged,
+            planned_in: 0,
         }
     }
 
@@ -133,9 +137,16 @@ impl Slot {
 }
 
 /// The slots, a free list and a count.
+///
+/// The slots are shared (`Arc`) with the replanning workers, which lock one slot at a time
+/// while a pass runs; the free list belongs to the event-loop thread alone. A slot is freed
+/// only after the pass is done with it (see `core.rs`), and a route inserted while a pass runs
+/// carries that pass's [`Self::epoch`] so the pass skips it.
 pub struct ActiveRoutes {
-    pub slots: Vec<Mutex<Slot>>,
+    pub slots: Arc<[Mutex<Slot>]>,
     free: Vec<u32>,
+    /// The current (or last) replanning pass; stamped on inserted slots.
+    pub epoch: u64,
 }
 
 impl ActiveRoutes {
@@ -143,6 +154,7 @@ impl ActiveRoutes {
         ActiveRoutes {
             slots: (0..capacity).map(|_| Mutex::new(Slot::new())).collect(),
             free: (0..capacity as u32).rev().collect(),
+            epoch: 0,
         }
     }
 
@@ -167,10 +179,11 @@ impl ActiveRoutes {
         let Some(i) = self.free.pop() else {
             return false;
         };
-        let s = self.slots[i as usize]
-            .get_mut()
+        let mut s = self.slots[i as usize]
+            .lock()
             .unwrap_or_else(|e| e.into_inner());
         s.used = true;
+        s.planned_in = self.epoch;
         s.route_id = route_id;
         s.client_id = client_id;
         s.to = r.to;
@@ -183,7 +196,7 @@ impl ActiveRoutes {
 
     /// Frees slot `i`.
     pub fn remove(&mut self, i: usize) {
-        let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
+        let mut s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
         if s.used {
             s.used = false;
             self.free.push(i as u32);

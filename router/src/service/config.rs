@@ -13,7 +13,8 @@ pub struct ServiceConfig {
     pub stale_after: f64,
     /// Replanning deadline: snapshot received -> last replan update published.
     pub deadline: Duration,
-    /// Replanning workers (the event-loop thread is worker 0; `threads - 1` are spawned once).
+    /// Replanning worker threads, spawned once at start. The event-loop thread is not one of
+    /// them: it answers requests while they replan.
     pub threads: usize,
 }
 

@@ -5,9 +5,25 @@
 //! After warm-up none of these functions allocates (shown by `tests/service_alloc.rs`): every
 //! buffer (active-route slots, search state, the slot-major snapshot copy, histograms) is
 //! allocated at start or recycled.
+//!
+//! **Replanning runs beside requests.** An accepted snapshot starts a *pass*: the pool's
+//! worker threads replan every active route, chunk by chunk, while the caller (the event-loop
+//! thread) goes on answering route and status requests on that same, newly accepted snapshot.
+//! The caller publishes the updates ([`RouterCore::poll_pass`]) of chunks the workers have
+//! finished whenever it runs, and the rest once the pass ends (the last worker wakes it, see
+//! `pool.rs`). Consistency during a pass:
+//! - a route tracked during the pass was planned on the pass's snapshot: it carries the pass's
+//!   epoch, the workers leave it alone, and it gets no update from this pass;
+//! - a slot is freed (finished or failed route) only after its chunk is done and published, so
+//!   no worker touches it again in this pass, and a route that reuses it is left alone too;
+//! - a snapshot arriving while a pass runs is validated at once and kept pending; when the pass
+//!   ends it becomes current and its own pass starts. If a newer one arrives first, the pending
+//!   one is dropped (latest wins: only the newest matters) and counted as *superseded* and as a
+//!   deadline miss, since its updates were never published. The pass in progress is never
+//!   aborted, so updates keep coming even when passes take longer than the snapshot period.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
 use tdroute_common::snapshot::{Expected, Reason};
@@ -19,11 +35,12 @@ use tdroute_common::wire::{
 
 use super::active::{ActiveRoutes, Outcome, Slot};
 use super::config::ServiceConfig;
-use super::current::Current;
+use super::current::{Current, SharedPrepared};
 use super::holder::SnapshotHolder;
-use super::pool::WorkerPool;
+use super::pool::{Job, WorkerPool};
 use super::stats::Stats;
 use crate::{Mode, Route, RouteError, Router, RoutingNetwork};
+use tdroute_common::ipc::WakeSender;
 
 /// Routes handed to a worker at a time while replanning.
 const CHUNK: usize = 8;
@@ -57,35 +74,144 @@ pub enum SnapshotOutcome {
     Rejected(Reason),
 }
 
+/// What [`RouterCore::offer_snapshot`] did with a snapshot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SnapshotOffer {
+    /// Valid; now current, and its replanning pass started.
+    Accepted,
+    /// Valid, but a pass is running: kept pending until it ends. `superseded`: an older
+    /// pending snapshot was dropped for it.
+    Queued {
+        superseded: bool,
+    },
+    Rejected(Reason),
+}
+
+/// A replanning pass that ended (see [`RouterCore::poll_pass`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PassEnd {
+    /// The snapshot it replanned on.
+    pub sequence: u64,
+    pub updates: usize,
+    /// Snapshot received -> last update published took longer than the deadline.
+    pub deadline_missed: bool,
+}
+
+/// What the replanning workers share with the event-loop thread. Set by the event loop
+/// before a pass starts, read-only (or behind the slot locks) while it runs.
+struct PassShared<'n> {
+    prepared: SharedPrepared<'n>,
+    slots: Arc<[Mutex<Slot>]>,
+    workers: Box<[Mutex<Worker>]>,
+    /// Next chunk to claim.
+    next: AtomicUsize,
+    /// Per chunk: the workers are done with it in this pass.
+    done: Box<[AtomicBool]>,
+    t0_bits: AtomicU64,
+    epoch: AtomicU64,
+}
+
+impl Job for PassShared<'_> {
+    fn work(&self, w: usize) {
+        let prep = self.prepared.read().unwrap_or_else(|e| e.into_inner());
+        let Some(prep) = prep.as_ref() else {
+            return;
+        };
+        let t0 = f64::from_bits(self.t0_bits.load(Ordering::Relaxed));
+        let epoch = self.epoch.load(Ordering::Relaxed);
+        let mut wk = self.workers[w].lock().unwrap_or_else(|e| e.into_inner());
+        let Worker { router, route } = &mut *wk;
+        loop {
+            let c = self.next.fetch_add(1, Ordering::Relaxed);
+            if c >= self.done.len() {
+                break;
+            }
+            for s in chunk(&self.slots, c) {
+                let mut s = s.lock().unwrap_or_else(|e| e.into_inner());
+                if s.planned_in == epoch {
+                    // Tracked during this pass, on this pass's snapshot: nothing to redo.
+                    s.outcome = Outcome::Unchanged;
+                    continue;
+                }
+                s.replan(prep, t0, router, route);
+            }
+            self.done[c].store(true, Ordering::Release);
+        }
+    }
+}
+
+fn chunk<T>(slots: &[T], c: usize) -> &[T] {
+    &slots[c * CHUNK..((c + 1) * CHUNK).min(slots.len())]
+}
+
+/// The pass in flight.
+#[derive(Debug, Clone, Copy)]
+struct Running {
+    sequence: u64,
+    received_ns: u64,
+    /// Chunks before this one are published.
+    cursor: usize,
+    updates: usize,
+    /// Workers were started (an empty pass has nothing to run).
+    started: bool,
+}
+
 /// The router without its transport.
 pub struct RouterCore<'n, H: SnapshotHolder> {
-    rn: &'n RoutingNetwork,
     expected: Expected,
     cfg: ServiceConfig,
-    current: Option<Current<'n, H>>,
-    spare: Vec<f32>,
-    workers: Vec<Mutex<Worker>>,
+    current: Current<'n, H>,
+    pass: Arc<PassShared<'n>>,
+    /// The caller's own search engine, for requests (the workers' may be busy).
+    request: Worker,
     pool: WorkerPool,
     active: ActiveRoutes,
     pub stats: Stats,
     stale: bool,
+    running: Option<Running>,
+    /// A validated snapshot that arrived while a pass runs.
+    pending: Option<H>,
 }
 
 impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     /// Allocates everything: `cfg.capacity` slots, `cfg.threads` workers (threads spawned now).
     pub fn new(rn: &'n RoutingNetwork, cfg: ServiceConfig) -> Self {
+        Self::with_waker(rn, cfg, None)
+    }
+
+    /// Like [`Self::new`]; `waker` is woken each time the workers finish a pass (the event
+    /// loop's WaitSet watches its receiver, so it needs no polling to learn of it).
+    pub fn with_waker(
+        rn: &'n RoutingNetwork,
+        cfg: ServiceConfig,
+        waker: Option<WakeSender>,
+    ) -> Self {
         let threads = cfg.threads.max(1);
+        let current = Current::new(rn);
+        let active = ActiveRoutes::new(cfg.capacity);
+        let pass = Arc::new(PassShared {
+            prepared: current.shared(),
+            slots: active.slots.clone(),
+            workers: (0..threads).map(|_| Mutex::new(Worker::new(rn))).collect(),
+            next: AtomicUsize::new(0),
+            done: (0..cfg.capacity.div_ceil(CHUNK))
+                .map(|_| AtomicBool::new(false))
+                .collect(),
+            t0_bits: AtomicU64::new(0),
+            epoch: AtomicU64::new(0),
+        });
         RouterCore {
-            rn,
             expected: Expected::of(rn.network()),
             cfg,
-            current: None,
-            spare: Vec::new(),
-            workers: (0..threads).map(|_| Mutex::new(Worker::new(rn))).collect(),
-            pool: WorkerPool::new(threads),
-            active: ActiveRoutes::new(cfg.capacity),
+            current,
+            pass,
+            request: Worker::new(rn),
+            pool: WorkerPool::new(threads, waker),
+            active,
             stats: Stats::new(),
             stale: false,
+            running: None,
+            pending: None,
         }
     }
 
@@ -93,10 +219,32 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         &self.cfg
     }
     pub fn has_snapshot(&self) -> bool {
-        self.current.is_some()
+        self.current.meta().is_some()
     }
     pub fn snapshot_sequence(&self) -> u64 {
-        self.current.as_ref().map_or(0, |c| c.sequence)
+        self.current.meta().map_or(0, |c| c.sequence)
+    }
+    /// A replanning pass is in flight (started and not yet ended by [`Self::poll_pass`]).
+    pub fn replanning(&self) -> bool {
+        self.running.is_some()
+    }
+    /// A validated snapshot waits for the running pass to end.
+    pub fn has_pending(&self) -> bool {
+        self.pending.is_some()
+    }
+    /// For tests: the slot locks the workers take. Holding one stalls a pass at that slot,
+    /// which makes "a request while a pass runs" deterministic.
+    #[doc(hidden)]
+    pub fn slot_locks(&self) -> Arc<[Mutex<Slot>]> {
+        self.active.slots.clone()
+    }
+
+    /// The newest validated snapshot's receive time (pending or current).
+    fn newest_received_ns(&self) -> Option<u64> {
+        match &self.pending {
+            Some(p) => Some(p.received_ns()),
+            None => self.current.meta().map(|m| m.received_ns),
+        }
     }
     pub fn active_routes(&self) -> usize {
         self.active.len()
@@ -107,8 +255,8 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
 
     /// Re-evaluates staleness at `now`; returns true if the snapshot just turned stale.
     pub fn tick(&mut self, now: u64) -> bool {
-        let stale = match &self.current {
-            Some(c) => elapsed_ns(c.received_ns, now) > self.cfg.stale_ns(),
+        let stale = match self.newest_received_ns() {
+            Some(r) => elapsed_ns(r, now) > self.cfg.stale_ns(),
             None => false,
         };
         let turned = stale && !self.stale;
@@ -121,19 +269,42 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
 
     /// Nanoseconds until the snapshot in use turns stale (None: no snapshot or already stale).
     pub fn ns_until_stale(&self, now: u64) -> Option<u64> {
-        let c = self.current.as_ref()?;
-        let age = elapsed_ns(c.received_ns, now);
+        let age = elapsed_ns(self.newest_received_ns()?, now);
         (!self.stale).then(|| self.cfg.stale_ns().saturating_sub(age) + 1)
     }
 
     /// Validates `holder`; if good, makes it current (the previous one is released), replans
     /// every active route and calls `publish` for each update (the transport loans, fills
     /// with [`UpdateSource::fill`] and sends). `publish` returns false if sending failed.
+    ///
+    /// Blocking: a pass still running is finished first, and this returns when the snapshot's
+    /// own pass has ended (tests and benches; the event loop uses [`Self::offer_snapshot`]
+    /// and [`Self::poll_pass`] to go on answering requests meanwhile).
     pub fn handle_snapshot(
         &mut self,
         holder: H,
         mut publish: impl FnMut(&UpdateSource) -> bool,
     ) -> SnapshotOutcome {
+        self.finish_pass(&mut publish);
+        match self.offer_snapshot(holder) {
+            SnapshotOffer::Rejected(r) => SnapshotOutcome::Rejected(r),
+            SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {
+                let end = self
+                    .finish_pass(&mut publish)
+                    .expect("an accepted snapshot runs a pass");
+                SnapshotOutcome::Accepted {
+                    updates: end.updates,
+                    deadline_missed: end.deadline_missed,
+                }
+            }
+        }
+    }
+
+    /// Validates `holder`. If good and no pass runs, makes it current and starts its
+    /// replanning pass on the workers (returns at once); if a pass runs, keeps it pending
+    /// (replacing, and counting as superseded, an older pending one). Call
+    /// [`Self::poll_pass`] afterwards and whenever the workers signal the end of a pass.
+    pub fn offer_snapshot(&mut self, holder: H) -> SnapshotOffer {
         let received = holder.received_ns();
         let header = *holder.view().header;
         self.stats.record(
@@ -143,54 +314,137 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         if let Err(e) = holder.view().validate(&self.expected) {
             let r = e.reason();
             self.stats.reject(r);
-            return SnapshotOutcome::Rejected(r);
+            return SnapshotOffer::Rejected(r);
         }
         self.stats
             .record(stage::SNAPSHOT_VALIDATE, elapsed_ns(received, now_ns()));
         self.stats.accepted += 1;
-        let buf = match self.current.take() {
-            Some(old) => old.into_buffer(),
-            None => std::mem::take(&mut self.spare),
-        };
-        let cur = self.current.insert(Current::new(self.rn, holder, buf));
         self.stale = false;
-
-        // Replan every slot on all workers.
-        let (prep, t0) = (cur.prepared(), cur.t0_s);
-        let (slots, workers) = (&self.active.slots, &self.workers);
-        let next = AtomicUsize::new(0);
-        if !self.active.is_empty() {
-            self.pool.run(&|w| {
-                let mut wk = workers[w].lock().unwrap_or_else(|e| e.into_inner());
-                let Worker { router, route } = &mut *wk;
-                loop {
-                    let i = next.fetch_add(CHUNK, Ordering::Relaxed);
-                    if i >= slots.len() {
-                        break;
-                    }
-                    for s in &slots[i..(i + CHUNK).min(slots.len())] {
-                        let mut s = s.lock().unwrap_or_else(|e| e.into_inner());
-                        s.replan(prep, t0, router, route);
-                    }
-                }
-            });
+        if self.running.is_some() {
+            let superseded = self.release_pending().is_some();
+            self.pending = Some(holder);
+            return SnapshotOffer::Queued { superseded };
         }
-        // Publish on this thread (ports are single-threaded), free finished slots.
-        let (seq, stale) = (cur.sequence, false);
+        self.current.install(holder);
+        self.start_pass();
+        SnapshotOffer::Accepted
+    }
+
+    /// Drops the pending snapshot (if any) and counts it as superseded and as a deadline
+    /// miss; returns its sequence. The event loop calls this before taking a newer sample
+    /// (it may hold only two: the current one and one more).
+    pub fn release_pending(&mut self) -> Option<u64> {
+        let p = self.pending.take()?;
+        self.stats.superseded += 1;
+        self.stats.deadline_misses += 1;
+        Some(p.view().header.sequence)
+    }
+
+    fn start_pass(&mut self) {
+        let meta = *self.current.meta().expect("a snapshot is installed");
+        debug_assert!(self.running.is_none() && self.pool.is_idle());
+        self.active.epoch += 1;
+        let p = &self.pass;
+        p.epoch.store(self.active.epoch, Ordering::Relaxed);
+        p.t0_bits.store(meta.t0_s.to_bits(), Ordering::Relaxed);
+        p.next.store(0, Ordering::Relaxed);
+        for d in p.done.iter() {
+            d.store(false, Ordering::Relaxed);
+        }
+        let started = !self.active.is_empty();
+        if started {
+            let job: *const PassShared<'n> = Arc::as_ptr(&self.pass);
+            let job: *const (dyn Job + 'n) = job;
+            // SAFETY: `self.pass` lives as long as `self`, whose Drop waits for the pool to be
+            // idle; while the pass runs its state is touched only through atomics and locks
+            // (the pool's start is a lock release: the stores above happen before).
+            unsafe { self.pool.start(job) };
+        }
+        self.running = Some(Running {
+            sequence: meta.sequence,
+            received_ns: meta.received_ns,
+            cursor: 0,
+            updates: 0,
+            started,
+        });
+    }
+
+    /// Publishes (through `publish`, as in [`Self::handle_snapshot`]) the updates of every
+    /// chunk the workers have finished. If the pass has ended, records its REPLAN time and
+    /// deadline, returns it, and starts the pending snapshot's pass if there is one (so call
+    /// this again while it returns `Some`). Never blocks.
+    pub fn poll_pass(&mut self, publish: &mut dyn FnMut(&UpdateSource) -> bool) -> Option<PassEnd> {
+        let mut run = self.running?;
+        // Decided before publishing: once idle, no worker touches any slot of this pass.
+        let ended = !run.started || self.pool.is_idle();
+        let n_chunks = self.pass.done.len();
+        while run.cursor < n_chunks && (ended || self.pass.done[run.cursor].load(Ordering::Acquire))
+        {
+            run.updates += self.publish_chunk(run.cursor, run.sequence, run.received_ns, publish);
+            run.cursor += 1;
+        }
+        if !ended {
+            self.running = Some(run);
+            return None;
+        }
+        self.running = None;
+        let took = elapsed_ns(run.received_ns, now_ns());
+        self.stats.record(stage::REPLAN, took);
+        let missed = took > self.cfg.deadline.as_nanos() as u64;
+        if missed {
+            self.stats.deadline_misses += 1;
+        }
+        if let Some(next) = self.pending.take() {
+            self.current.install(next);
+            self.start_pass();
+        }
+        Some(PassEnd {
+            sequence: run.sequence,
+            updates: run.updates,
+            deadline_missed: missed,
+        })
+    }
+
+    /// Waits (blocking, no spinning) for the running pass, and any pending snapshot's pass
+    /// after it, to end, publishing their updates; returns the last one that ended.
+    pub fn finish_pass(
+        &mut self,
+        publish: &mut dyn FnMut(&UpdateSource) -> bool,
+    ) -> Option<PassEnd> {
+        let mut last = None;
+        while self.running.is_some() {
+            self.pool.wait_idle();
+            if let Some(end) = self.poll_pass(publish) {
+                last = Some(end);
+            }
+        }
+        last
+    }
+
+    /// Publishes the updates of chunk `c` (its workers are done with it) on this thread
+    /// (ports are single-threaded) and frees finished slots.
+    fn publish_chunk(
+        &mut self,
+        c: usize,
+        seq: u64,
+        received: u64,
+        publish: &mut dyn FnMut(&UpdateSource) -> bool,
+    ) -> usize {
+        let first = c * CHUNK;
         let mut updates = 0;
-        for i in 0..self.active.slots.len() {
+        for i in first..(first + CHUNK).min(self.active.slots.len()) {
             let outcome = {
-                let s = self.active.slots[i]
-                    .get_mut()
+                let mut s = self.active.slots[i]
+                    .lock()
                     .unwrap_or_else(|e| e.into_inner());
                 if !s.used || s.outcome == Outcome::Unchanged {
                     continue;
                 }
                 let src = UpdateSource {
-                    slot: s,
+                    slot: &s,
                     snapshot_sequence: seq,
                     snapshot_received_ns: received,
-                    stale,
+                    stale: false,
                 };
                 if publish(&src) {
                     self.stats.updates_published += 1;
@@ -198,22 +452,14 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
                 } else {
                     self.stats.publish_failures += 1;
                 }
-                s.outcome
+                // Published once: a later pass that skips the slot must not send it again.
+                std::mem::replace(&mut s.outcome, Outcome::Unchanged)
             };
             if matches!(outcome, Outcome::Finished | Outcome::Failed) {
                 self.active.remove(i);
             }
         }
-        let took = elapsed_ns(received, now_ns());
-        self.stats.record(stage::REPLAN, took);
-        let missed = took > self.cfg.deadline.as_nanos() as u64;
-        if missed {
-            self.stats.deadline_misses += 1;
-        }
-        SnapshotOutcome::Accepted {
-            updates,
-            deadline_missed: missed,
-        }
+        updates
     }
 
     /// Answers `req` (taken at `received_ns`) into `out`, which arrives zeroed or stale: every
@@ -244,7 +490,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         if req.check_fields().is_err() {
             return status::BAD_REQUEST;
         }
-        let Some(cur) = &self.current else {
+        let Some(cur) = self.current.meta().copied() else {
             return status::NO_SNAPSHOT;
         };
         if self.stale {
@@ -265,10 +511,12 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             tdroute_common::wire::request::mode::STATIC => Mode::Static,
             _ => Mode::Fifo,
         };
-        let mut wk = self.workers[0].lock().unwrap_or_else(|e| e.into_inner());
-        let Worker { router, route } = &mut *wk;
+        // The request thread's own engine: the workers may be replanning on this snapshot.
+        let Worker { router, route } = &mut self.request;
+        let prep = self.current.read();
+        let prep = prep.as_ref().expect("a snapshot is installed");
         let t = now_ns();
-        let r = router.route(cur.prepared(), req.from, req.to, depart, mode, route);
+        let r = router.route(prep, req.from, req.to, depart, mode, route);
         out.compute_ns = elapsed_ns(t, now_ns());
         self.stats
             .record(stage::ROUTE_COMPUTE, out.compute_ns.max(1));
@@ -304,7 +552,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         *out = RouterStatus::default();
         out.request_id = request_id;
         out.router_timestamp_ns = now;
-        match &self.current {
+        match self.current.meta() {
             Some(c) => {
                 out.has_snapshot = 1;
                 out.snapshot_sequence = c.sequence;
@@ -317,6 +565,13 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         out.active_capacity = self.active.capacity() as u32;
         out.deadline_ns = self.cfg.deadline.as_nanos() as u64;
         self.stats.fill(out);
+    }
+}
+
+impl<H: SnapshotHolder> Drop for RouterCore<'_, H> {
+    fn drop(&mut self) {
+        // No worker may outlive what the running pass points at.
+        self.pool.wait_idle();
     }
 }
 

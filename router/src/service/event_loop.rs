@@ -1,6 +1,12 @@
 //! The running router: iceoryx2 ports around a [`RouterCore`], one WaitSet, one thread (plus
 //! the replanning workers).
 //!
+//! The loop thread owns every port and never replans: an accepted snapshot starts a pass on
+//! the workers and the loop goes back to waiting, answering requests meanwhile. It publishes
+//! the updates of finished chunks each time it wakes, and all remaining ones when the workers
+//! signal the end of the pass through a wake-up socket attached to the same WaitSet (no
+//! polling, no timeout while a pass runs; `tdroute_common::ipc::wakeup`).
+//!
 //! Allocation in the loop: none of tdroute's own (see `core.rs`); iceoryx2 0.10 makes one small
 //! `Arc` per loan (each response, each replan update) and per request taken, and the WaitSet one
 //! `Vec` per wake-up with events (measured by `common/tests/ipc_alloc.rs`). Those are the only
@@ -12,11 +18,11 @@ use tdroute_common::clock::now_ns;
 use tdroute_common::ipc::{
     cleanup_dead_nodes, create_node, IpcError, IpcNode, ReplanPublisher, ReplanQos, RouteServer,
     RpcQos, ServiceNames, SnapshotQos, SnapshotSample, SnapshotSubscriber, StatusServer, Waiter,
-    Wake,
+    Wake, WakeReceiver,
 };
 
 use super::config::ServiceConfig;
-use super::core::{RouterCore, SnapshotOutcome};
+use super::core::{PassEnd, RouterCore, SnapshotOffer, UpdateSource};
 use super::log::Log;
 use crate::RoutingNetwork;
 
@@ -53,11 +59,15 @@ pub fn run(
     log: &Log,
 ) -> Result<(), IpcError> {
     let ports = RouterPorts::open(names)?;
-    let mut core: RouterCore<'_, SnapshotSample> = RouterCore::new(rn, cfg);
+    let (wake_tx, wake_rx): (_, WakeReceiver) = tdroute_common::ipc::wake_pair()?;
+    let mut core: RouterCore<'_, SnapshotSample> = RouterCore::with_waker(rn, cfg, Some(wake_tx));
     log.event("started", &[("services", names.route().as_str())]);
     // The status server's listener sits on the same request event as the route server's:
-    // one attachment wakes for both.
-    let waiter = Waiter::new(&[ports.snapshots.listener(), ports.route.listener()])?;
+    // one attachment wakes for both. The wake-up (bit 2) is the workers' "pass done".
+    let waiter = Waiter::with_wakeup(
+        &[ports.snapshots.listener(), ports.route.listener()],
+        &wake_rx,
+    )?;
     let mut status_buf = tdroute_common::wire::RouterStatus::default();
     loop {
         let now = now_ns();
@@ -66,34 +76,27 @@ pub fn run(
             .map_or(cfg.period, |ns| Duration::from_nanos(ns).min(cfg.period));
         if waiter.wait(Some(timeout))? == Wake::Shutdown {
             log.event("shutdown", &[]);
-            return Ok(());
+            return Ok(()); // dropping the core waits for a running pass
+        }
+        wake_rx.drain();
+        // At most two samples may be borrowed: the current one and one more. A pending one is
+        // released (superseded: latest wins) before a newer one is taken.
+        if core.has_pending() && ports.snapshots.has_new()? {
+            if let Some(seq) = core.release_pending() {
+                log.event("snapshot_superseded", &[("sequence", &seq.to_string())]);
+            }
         }
         if let Some(sample) = ports.snapshots.latest()? {
             let seq = sample.header().sequence;
-            let replan = &ports.replan;
-            let outcome = core.handle_snapshot(sample, |src| {
-                let Ok(mut loan) = replan.loan() else {
-                    return false;
-                };
-                src.fill(loan.update_mut());
-                replan.publish(loan).is_ok()
-            });
-            match outcome {
-                SnapshotOutcome::Accepted {
-                    updates,
-                    deadline_missed,
-                } => {
-                    if updates > 0 {
-                        ports.replan.notify()?;
-                    }
-                    log.snapshot_accepted(seq, updates, deadline_missed);
-                }
-                SnapshotOutcome::Rejected(r) => log.event(
+            match core.offer_snapshot(sample) {
+                SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {}
+                SnapshotOffer::Rejected(r) => log.event(
                     "snapshot_rejected",
                     &[("sequence", &seq.to_string()), ("reason", r.name())],
                 ),
             }
         }
+        publish_ready(&mut core, &ports, log)?;
         ports.route.drain_events()?;
         ports.status.drain_events()?;
         while let Some(req) = ports.route.receive()? {
@@ -119,4 +122,39 @@ pub fn run(
             );
         }
     }
+}
+
+/// Publishes the updates the workers have finished and logs each pass that ended (a pass may
+/// end at once, e.g. with no routes tracked, and start the pending snapshot's).
+fn publish_ready(
+    core: &mut RouterCore<'_, SnapshotSample>,
+    ports: &RouterPorts,
+    log: &Log,
+) -> Result<(), IpcError> {
+    let replan = &ports.replan;
+    let mut sent = false;
+    let mut publish = |src: &UpdateSource| {
+        let Ok(mut loan) = replan.loan() else {
+            return false;
+        };
+        src.fill(loan.update_mut());
+        let ok = replan.publish(loan).is_ok();
+        sent |= ok;
+        ok
+    };
+    while core.replanning() {
+        let Some(PassEnd {
+            sequence,
+            updates,
+            deadline_missed,
+        }) = core.poll_pass(&mut publish)
+        else {
+            break;
+        };
+        log.snapshot_accepted(sequence, updates, deadline_missed);
+    }
+    if sent {
+        ports.replan.notify()?;
+    }
+    Ok(())
 }

@@ -1,7 +1,8 @@
 //! `tdroute-router run`: the route service (docs/CLI.md, docs/WIRE.md).
 //!
 //! - [`RouterCore`]: snapshot validation and hand-over, route answers, active routes and their
-//!   replanning on a [`pool::WorkerPool`], status — no transport, no allocation after warm-up.
+//!   replanning on a [`pool::WorkerPool`] (beside the requests, see `core.rs`), status — no
+//!   transport, no allocation after warm-up.
 //! - [`event_loop::run`]: the iceoryx2 ports and the WaitSet loop around it.
 //!
 //! Time: a request that departs "now" departs at the current snapshot's `t0` (the predictor's
@@ -18,6 +19,6 @@ pub mod log;
 pub mod pool;
 pub mod stats;
 
-pub use self::core::{RouterCore, SnapshotOutcome, UpdateSource};
+pub use self::core::{PassEnd, RouterCore, SnapshotOffer, SnapshotOutcome, UpdateSource};
 pub use config::ServiceConfig;
 pub use holder::{OwnedSnapshot, SnapshotHolder};

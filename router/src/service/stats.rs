@@ -18,6 +18,9 @@ pub struct Stats {
     pub updates_published: u64,
     pub publish_failures: u64,
     pub deadline_misses: u64,
+    /// Valid snapshots dropped, before their replanning pass started, for a newer one (also
+    /// counted in `deadline_misses`; see `core.rs`). Logged, not in the wire status.
+    pub superseded: u64,
     /// Times the snapshot in use turned stale.
     pub stale_events: u64,
 }
@@ -42,6 +45,7 @@ impl Stats {
             updates_published: 0,
             publish_failures: 0,
             deadline_misses: 0,
+            superseded: 0,
             stale_events: 0,
         }
     }
