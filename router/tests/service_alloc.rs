@@ -1,6 +1,8 @@
 //! The router's steady-state work allocates nothing (issue 4): accepting a snapshot (validate,
 //! prepare, replan every active route on all workers, build the updates) and answering route
-//! and status requests, counted with a global counting allocator over every thread.
+//! and status requests, also while a replanning pass runs (every other round stalls the pass
+//! by holding a slot's lock and answers the requests meanwhile), counted with a global
+//! counting allocator over every thread.
 //!
 //! Warm-up first: the search buffers of each worker grow to the network once. The iceoryx2
 //! loans around these calls (one small Arc each) are measured by `common/tests/ipc_alloc.rs`.
@@ -11,7 +13,9 @@ use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
 use tdroute_common::{CategoryTable, NetworkSpec, Snapshot};
-use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
+use tdroute_router::service::{
+    OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOffer, SnapshotOutcome,
+};
 use tdroute_router::RoutingNetwork;
 
 #[global_allocator]
@@ -46,14 +50,25 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
     let mut update = Box::new(unsafe { std::mem::zeroed::<ReplanUpdate>() });
     let n = net.n_nodes() as u32;
     let mut updates = 0u64;
+    let mut during_pass = 0u64;
     let mut run = |core: &mut RouterCore<'_, OwnedSnapshot>, round: u64| {
         let s = snaps.next().unwrap();
-        let out = core.handle_snapshot(s, |src| {
+        let mut publish = |src: &tdroute_router::service::UpdateSource| {
             src.fill(&mut update);
             updates += 1;
             true
-        });
-        assert!(matches!(out, SnapshotOutcome::Accepted { .. }), "{out:?}");
+        };
+        // Odd rounds: the pass is stalled at slot 0 (a tracked route's) while we answer.
+        let locks = core.slot_locks();
+        let stall = round % 2 == 1 && core.active_routes() > 0;
+        let gate = stall.then(|| locks[0].lock().unwrap());
+        if stall {
+            assert_eq!(core.offer_snapshot(s), SnapshotOffer::Accepted);
+            assert!(core.replanning());
+        } else {
+            let out = core.handle_snapshot(s, &mut publish);
+            assert!(matches!(out, SnapshotOutcome::Accepted { .. }), "{out:?}");
+        }
         for i in 0..20u64 {
             let mut req = RouteRequest::new(
                 round * 100 + i,
@@ -69,8 +84,13 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
             };
             core.handle_request(&req, tdroute_common::clock::now_ns(), &mut resp);
             assert_eq!(resp.status, 0, "{req:?}");
+            during_pass += core.replanning() as u64;
         }
         core.status(round, tdroute_common::clock::now_ns(), &mut status);
+        drop(gate);
+        if stall {
+            assert!(core.finish_pass(&mut publish).is_some());
+        }
     };
     for round in 0..10 {
         run(&mut core, round);
@@ -88,6 +108,10 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
         .unwrap();
     assert!(alloc_count::all_threads() > after, "counter works");
     assert!(updates > 0, "replanning produced updates");
+    assert!(
+        during_pass >= 200,
+        "requests answered during a pass: {during_pass}"
+    );
     assert_eq!(allocs, 0, "allocations in 20 steady-state rounds");
     assert_eq!(core.active_routes(), 20);
 }

@@ -109,6 +109,8 @@ struct PassShared<'n> {
     done: Box<[AtomicBool]>,
     t0_bits: AtomicU64,
     epoch: AtomicU64,
+    /// Routes the running (or last) pass replanned.
+    replanned: AtomicUsize,
 }
 
 impl Job for PassShared<'_> {
@@ -129,9 +131,13 @@ impl Job for PassShared<'_> {
             for s in chunk(&self.slots, c) {
                 let mut s = s.lock().unwrap_or_else(|e| e.into_inner());
                 if s.planned_in == epoch {
-                    // Tracked during this pass, on this pass's snapshot: nothing to redo.
+                    // Tracked during this pass, on this pass's snapshot: a search would only
+                    // find the same plan again.
                     s.outcome = Outcome::Unchanged;
                     continue;
+                }
+                if s.used {
+                    self.replanned.fetch_add(1, Ordering::Relaxed);
                 }
                 s.replan(prep, t0, router, route);
             }
@@ -199,6 +205,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
                 .collect(),
             t0_bits: AtomicU64::new(0),
             epoch: AtomicU64::new(0),
+            replanned: AtomicUsize::new(0),
         });
         RouterCore {
             expected: Expected::of(rn.network()),
@@ -237,6 +244,11 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     #[doc(hidden)]
     pub fn slot_locks(&self) -> Arc<[Mutex<Slot>]> {
         self.active.slots.clone()
+    }
+
+    /// Routes the running or last pass replanned (routes tracked during a pass are not).
+    pub fn last_pass_replanned(&self) -> usize {
+        self.pass.replanned.load(Ordering::Relaxed)
     }
 
     /// The newest validated snapshot's receive time (pending or current).
@@ -348,6 +360,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         p.epoch.store(self.active.epoch, Ordering::Relaxed);
         p.t0_bits.store(meta.t0_s.to_bits(), Ordering::Relaxed);
         p.next.store(0, Ordering::Relaxed);
+        p.replanned.store(0, Ordering::Relaxed);
         for d in p.done.iter() {
             d.store(false, Ordering::Relaxed);
         }
@@ -621,3 +634,7 @@ impl UpdateSource<'_> {
         self.slot.route_id
     }
 }
+
+#[cfg(test)]
+#[path = "core_tests.rs"]
+mod tests;
