@@ -37,7 +37,8 @@ pub struct RunArgs {
     /// Replanning deadline, snapshot received -> last update published (ms).
     #[arg(long, value_name = "D", default_value_t = 50.0)]
     pub deadline_ms: f64,
-    /// Replanning workers (including the event-loop thread).
+    /// Replanning worker threads (the event-loop thread answers requests meanwhile, it does not
+    /// replan).
     #[arg(long, value_name = "T", default_value_t = 2)]
     pub threads: usize,
     /// Log events as JSON lines on stderr.
