@@ -46,7 +46,7 @@ impl<'l> Waiter<'l> {
         Self::attach_all(&all[..listeners.len().min(32)], listeners.len())
     }
 
-    /// Like [`Self::new`], plus `wake` attached last: its bit in `fired` is
+    /// Like [`Self::new`] (0 to 31 listeners), plus `wake` attached last: its bit in `fired` is
     /// `1 << listeners.len()`. Threads of this process wake the waiter through the paired
     /// [`super::wakeup::WakeSender`]; the caller drains `wake` after such a wake-up.
     pub fn with_wakeup(
@@ -64,7 +64,7 @@ impl<'l> Waiter<'l> {
             *a = Some(*l);
         }
         all[n] = Some(wake);
-        Self::attach_all(&all[..n + 1], n + usize::from(n > 0))
+        Self::attach_all(&all[..n + 1], n + 1)
     }
 
     /// `n_listeners` is what the caller asked for (checked here, so `new(&[])` is refused).

@@ -84,4 +84,28 @@ mod tests {
         assert_eq!(rx.drain(), 3);
         assert_eq!(rx.drain(), 0);
     }
+
+    /// A WaitSet wakes on a wake-up sent from another thread, and not before.
+    #[test]
+    fn a_waiter_wakes_on_a_thread_s_wake_up() {
+        use super::super::{Wake, Waiter};
+        use std::time::{Duration, Instant};
+        let (tx, rx) = wake_pair().unwrap();
+        let waiter = Waiter::with_wakeup(&[], &rx).unwrap();
+        assert_eq!(
+            waiter.wait(Some(Duration::from_millis(20))).unwrap(),
+            Wake::Timeout
+        );
+        let t = Instant::now();
+        let h = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(50));
+            tx.wake();
+            tx
+        });
+        let w = waiter.wait(Some(Duration::from_secs(30))).unwrap();
+        assert_eq!(w, Wake::Events { fired: 1 });
+        assert!(t.elapsed() < Duration::from_secs(30));
+        assert_eq!(rx.drain(), 1);
+        drop(h.join().unwrap());
+    }
 }
