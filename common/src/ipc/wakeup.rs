@@ -88,7 +88,7 @@ mod tests {
     /// A WaitSet wakes on a wake-up sent from another thread, and not before.
     #[test]
     fn a_waiter_wakes_on_a_thread_s_wake_up() {
-        use super::super::{Wake, Waiter};
+        use super::super::{Waiter, Wake};
         use std::time::{Duration, Instant};
         let (tx, rx) = wake_pair().unwrap();
         let waiter = Waiter::with_wakeup(&[], &rx).unwrap();

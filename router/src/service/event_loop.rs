@@ -79,14 +79,24 @@ pub fn run(
             return Ok(()); // dropping the core waits for a running pass
         }
         wake_rx.drain();
-        // At most two samples may be borrowed: the current one and one more. A pending one is
-        // released (superseded: latest wins) before a newer one is taken.
-        if core.has_pending() && ports.snapshots.has_new()? {
+        // At most two samples may be borrowed: the current one and one more. While one is
+        // pending, a newer one is taken only after the pending one is released (superseded:
+        // latest wins). Events are drained before looking, so a sample that arrives after the
+        // look leaves its event pending and wakes us again.
+        let take = !core.has_pending() || {
+            ports.snapshots.drain_events()?;
+            ports.snapshots.has_new()?
+        };
+        if take {
             if let Some(seq) = core.release_pending() {
                 log.event("snapshot_superseded", &[("sequence", &seq.to_string())]);
             }
         }
-        if let Some(sample) = ports.snapshots.latest()? {
+        if let Some(sample) = take
+            .then(|| ports.snapshots.latest())
+            .transpose()?
+            .flatten()
+        {
             let seq = sample.header().sequence;
             match core.offer_snapshot(sample) {
                 SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {}
