@@ -1,7 +1,9 @@
 //! Replanning bench (issue 4): 1,000 active routes on `cal`, time from a snapshot's arrival to
 //! the last replan update built, with 1 and 2 workers in the same run (the 1-worker run is the
-//! baseline of the ratio). The transport's part (loaning and sending ~1,000 updates) is not in
-//! here; it is a few microseconds per update (common/tests/ipc_*).
+//! baseline of the ratio). The workers are threads of the pool; the calling thread only waits
+//! (`RouterCore::handle_snapshot`), as the router's event loop answers requests meanwhile
+//! (docs/CLI.md "Replanning beside requests"). The transport's part (loaning and sending ~1,000
+//! updates) is not in here; it is a few microseconds per update (common/tests/ipc_*).
 //!
 //! `cargo bench -p tdroute-router --bench replan`. `TDROUTE_BENCH_NETWORK=SPEC` runs it on
 //! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count.

@@ -130,7 +130,7 @@ pub fn rows(status: &RouterStatus, l: &LoadOutcome, predictor_log: &str) -> Vec<
         ),
         StageRow::from_hist(
             "c_update_delivery",
-            "replan update published -> client received (one notify after the whole batch)",
+            "replan update published -> client received (one notify per batch the router publishes)",
             &h.update_delivery,
         ),
     ]);
