@@ -10,7 +10,7 @@ use std::sync::{Arc, RwLock, RwLockReadGuard};
 use tdroute_common::SnapshotView;
 
 use super::holder::SnapshotHolder;
-use crate::{PreparedSnapshot, RoutingNetwork};
+use crate::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 /// The preparation of the held snapshot, shared with the replanning workers. Its `'n` is
 /// partly nominal: the view inside borrows the holder kept in [`Current`], which clears the
@@ -30,8 +30,8 @@ pub struct Meta {
 pub struct Current<'n, H: SnapshotHolder> {
     rn: &'n RoutingNetwork,
     prepared: SharedPrepared<'n>,
-    /// The slot-major buffer of the previous preparation, recycled by the next.
-    spare: Vec<f32>,
+    /// The buffers of the previous preparation, recycled by the next.
+    spare: PreparedBuffers,
     held: Option<(H, Meta)>,
 }
 
@@ -40,7 +40,7 @@ impl<'n, H: SnapshotHolder> Current<'n, H> {
         Current {
             rn,
             prepared: Arc::new(RwLock::new(None)),
-            spare: Vec::new(),
+            spare: PreparedBuffers::default(),
             held: None,
         }
     }
@@ -70,7 +70,7 @@ impl<'n, H: SnapshotHolder> Current<'n, H> {
         let mut cell = self.prepared.write().unwrap_or_else(|e| e.into_inner());
         // The old preparation borrows the old holder: drop it first.
         if let Some(old) = cell.take() {
-            self.spare = old.into_buffer();
+            self.spare = old.into_buffers();
         }
         drop(self.held.take());
         let view = holder.view();
