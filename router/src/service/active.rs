@@ -14,7 +14,7 @@
 //! An update is published when the remaining path or the arrival changed (by more than
 //! [`ARRIVAL_EPS_S`]).
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use tdroute_common::wire::MAX_PATH_NODES;
 use tdroute_common::NodeId;
@@ -54,6 +54,9 @@ pub struct Slot {
     /// Arrival before the last replanning (what the client was told).
     pub old_arrival: f64,
     pub outcome: Outcome,
+    /// The replanning pass ([`ActiveRoutes::epoch`]) during which the route was inserted: it
+    /// was planned on that pass's snapshot, so that pass leaves it alone.
+    pub planned_in: u64,
 }
 
 impl Slot {
@@ -69,6 +72,7 @@ impl Slot {
             times: Vec::with_capacity(MAX_PATH_NODES),
             old_arrival: f64::NAN,
             outcome: Outcome::Unchanged,
+            planned_in: 0,
         }
     }
 
@@ -148,9 +152,16 @@ pub enum Cancelled {
 }
 
 /// The slots, a free list and a count.
+///
+/// The slots are shared (`Arc`) with the replanning workers, which lock one slot at a time
+/// while a pass runs; the free list belongs to the event-loop thread alone. A slot is freed
+/// only after the pass is done with it (see `core.rs`), and a route inserted while a pass runs
+/// carries that pass's [`Self::epoch`] so the pass skips it.
 pub struct ActiveRoutes {
-    pub slots: Vec<Mutex<Slot>>,
+    pub slots: Arc<[Mutex<Slot>]>,
     free: Vec<u32>,
+    /// The current (or last) replanning pass; stamped on inserted slots.
+    pub epoch: u64,
 }
 
 impl ActiveRoutes {
@@ -158,6 +169,7 @@ impl ActiveRoutes {
         ActiveRoutes {
             slots: (0..capacity).map(|_| Mutex::new(Slot::new())).collect(),
             free: (0..capacity as u32).rev().collect(),
+            epoch: 0,
         }
     }
 
@@ -187,10 +199,11 @@ impl ActiveRoutes {
         let Some(i) = self.free.pop() else {
             return false;
         };
-        let s = self.slots[i as usize]
-            .get_mut()
+        let mut s = self.slots[i as usize]
+            .lock()
             .unwrap_or_else(|e| e.into_inner());
         s.used = true;
+        s.planned_in = self.epoch;
         s.route_id = route_id;
         s.client_id = client_id;
         s.origin = origin;
@@ -209,11 +222,14 @@ impl ActiveRoutes {
     pub fn cancel(&mut self, route_id: u64, client_id: u64) -> Cancelled {
         let mut outcome = Cancelled::NotFound;
         for i in 0..self.slots.len() {
-            let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
-            if !s.used || s.route_id != route_id {
+            let (used, rid, cid) = {
+                let s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
+                (s.used, s.route_id, s.client_id)
+            };
+            if !used || rid != route_id {
                 continue;
             }
-            if s.client_id == client_id {
+            if cid == client_id {
                 self.remove(i);
                 outcome = Cancelled::Ok;
             } else if outcome == Cancelled::NotFound {
@@ -228,8 +244,11 @@ impl ActiveRoutes {
     pub fn expire(&mut self, mut connected: impl FnMut(u128) -> bool) -> usize {
         let mut n = 0;
         for i in 0..self.slots.len() {
-            let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
-            if s.used && s.origin != 0 && !connected(s.origin) {
+            let (used, origin) = {
+                let s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
+                (s.used, s.origin)
+            };
+            if used && origin != 0 && !connected(origin) {
                 self.remove(i);
                 n += 1;
             }
@@ -239,7 +258,7 @@ impl ActiveRoutes {
 
     /// Frees slot `i`.
     pub fn remove(&mut self, i: usize) {
-        let s = self.slots[i].get_mut().unwrap_or_else(|e| e.into_inner());
+        let mut s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
         if s.used {
             s.used = false;
             self.free.push(i as u32);
