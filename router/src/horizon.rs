@@ -20,6 +20,8 @@ use tdroute_common::RoadNetwork;
 use crate::chains::{Chains, NONE};
 use crate::heap::MinHeap;
 use crate::landmarks::Landmarks;
+use crate::prepared::{parts, Parallel};
+use std::sync::Mutex;
 
 /// The core graph of a network, compact (core nodes renumbered `0..n_core`), built once: an
 /// edge per arc between core nodes and per chain. Its weights come from each snapshot.
@@ -139,10 +141,11 @@ pub(crate) struct HorizonBuffers {
     nodes: Vec<u32>,
     fwd: Vec<f64>,
     bwd: Vec<f64>,
-    /// Core distances, landmark-major: `core[i * n_core + c]`.
-    core: Vec<f64>,
-    weights: Vec<f64>,
-    heap: MinHeap,
+    /// Core distances per direction, landmark-major: `core[i * n_core + c]`.
+    core: [Vec<f64>; 2],
+    weights: [Vec<f64>; 2],
+    /// One heap per worker.
+    heaps: Vec<Mutex<MinHeap>>,
 }
 
 impl HorizonBuffers {
@@ -155,8 +158,12 @@ impl HorizonBuffers {
     }
 }
 
+/// Dijkstra runs of one build at most (forward and backward per landmark).
+const MAX_TASKS: usize = 32;
+
 /// The network's landmarks with distances under the per-arc weights `last` (the last slot's
-/// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`).
+/// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`). The
+/// 2 x k core Dijkstra runs, then the two directions' fill-in, are spread over `par`.
 pub(crate) fn build(
     net: &RoadNetwork,
     chains: &Chains,
@@ -164,6 +171,7 @@ pub(crate) fn build(
     last: &[f32],
     tails: &[f64],
     buf: &mut HorizonBuffers,
+    par: &dyn Parallel,
 ) -> Landmarks {
     let (n, m, k, nc) = (
         net.n_nodes(),
@@ -171,34 +179,64 @@ pub(crate) fn build(
         core.landmarks.len(),
         core.n_core(),
     );
+    assert!(2 * k <= MAX_TASKS, "at most {} landmarks", MAX_TASKS / 2);
+    let workers = par.workers().max(1);
+    if buf.heaps.len() < workers {
+        buf.heaps.resize_with(workers, Default::default);
+    }
+    let csrs = [&core.fwd, &core.bwd];
+    for (csr, w) in csrs.iter().zip(buf.weights.iter_mut()) {
+        csr.weights(m, chains, last, tails, w);
+    }
+    for d in buf.core.iter_mut() {
+        d.clear();
+        d.resize(k * nc, f64::INFINITY);
+    }
+    {
+        // Task t: landmark t % k, forward if t < k.
+        let [cf, cb] = &mut buf.core;
+        let dists = parts::<MAX_TASKS, _>(cf.chunks_mut(nc.max(1)).chain(cb.chunks_mut(nc.max(1))));
+        let (heaps, weights) = (&buf.heaps, &buf.weights);
+        par.run(&|me| {
+            let mut heap = heaps[me].lock().unwrap_or_else(|e| e.into_inner());
+            for t in (me..2 * k).step_by(workers) {
+                let dir = usize::from(t >= k);
+                let (csr, w) = (csrs[dir], &weights[dir]);
+                let mut dist = dists[t].lock().unwrap_or_else(|e| e.into_inner());
+                let Some(dist) = dist.as_deref_mut() else {
+                    continue;
+                };
+                crate::landmarks::dijkstra(core.landmarks[t % k], dist, &mut heap, |u, relax| {
+                    let r = csr.first[u as usize] as usize..csr.first[u as usize + 1] as usize;
+                    for e in r {
+                        relax(csr.head[e], w[e]);
+                    }
+                });
+            }
+        });
+    }
     let mut fwd = std::mem::take(&mut buf.fwd);
     let mut bwd = std::mem::take(&mut buf.bwd);
-    for (forward, out) in [(true, &mut fwd), (false, &mut bwd)] {
-        let csr = if forward { &core.fwd } else { &core.bwd };
-        csr.weights(m, chains, last, tails, &mut buf.weights);
-        buf.core.clear();
-        buf.core.resize(k * nc, f64::INFINITY);
-        for (i, &l) in core.landmarks.iter().enumerate() {
-            let dist = &mut buf.core[i * nc..(i + 1) * nc];
-            let w = &buf.weights;
-            crate::landmarks::dijkstra(l, dist, &mut buf.heap, |u, relax| {
-                let r = csr.first[u as usize] as usize..csr.first[u as usize + 1] as usize;
-                for e in r {
-                    relax(csr.head[e], w[e]);
+    {
+        let outs = [Mutex::new(&mut fwd), Mutex::new(&mut bwd)];
+        let core_d = &buf.core;
+        par.run(&|me| {
+            for dir in (me..2).step_by(workers) {
+                let mut out = outs[dir].lock().unwrap_or_else(|e| e.into_inner());
+                let dist = &core_d[dir];
+                out.clear();
+                out.resize(n * k, f64::INFINITY);
+                for v in 0..n {
+                    let ci = core.index[v];
+                    if ci != NONE {
+                        for i in 0..k {
+                            out[v * k + i] = dist[i * nc + ci as usize];
+                        }
+                    }
                 }
-            });
-        }
-        out.clear();
-        out.resize(n * k, f64::INFINITY);
-        for v in 0..n {
-            let ci = core.index[v];
-            if ci != NONE {
-                for i in 0..k {
-                    out[v * k + i] = buf.core[i * nc + ci as usize];
-                }
+                extend(net, chains, core, last, tails, dir == 0, dist, &mut out, k);
             }
-        }
-        extend(net, chains, core, last, tails, forward, &buf.core, out, k);
+        });
     }
     let mut at = std::mem::take(&mut buf.nodes);
     at.clear();
@@ -275,7 +313,15 @@ mod tests {
                 .collect();
             let tails = crate::prepared::chain_tails(&rn, &last, Vec::new());
             let mut buf = HorizonBuffers::default();
-            let lm = build(net, ch, &rn.core, &last, &tails, &mut buf);
+            let lm = build(
+                net,
+                ch,
+                &rn.core,
+                &last,
+                &tails,
+                &mut buf,
+                &crate::prepared::Serial,
+            );
             let nodes = lm.nodes.clone();
             assert!(
                 nodes.iter().all(|&l| !ch.interior[l as usize]),

@@ -25,7 +25,7 @@ pub mod service;
 mod test_networks;
 
 pub use mode::Mode;
-pub use prepared::{PreparedBuffers, PreparedSnapshot};
+pub use prepared::{Parallel, PreparedBuffers, PreparedSnapshot, Serial};
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};
 pub use search::Router;

@@ -1,5 +1,7 @@
 //! Per-snapshot preparation: make the TD-A* potential admissible for this snapshot.
 
+use std::sync::Mutex;
+
 use tdroute_common::SnapshotView;
 
 use crate::horizon::HorizonBuffers;
@@ -69,6 +71,17 @@ impl<'a> PreparedSnapshot<'a> {
         snap: SnapshotView<'a>,
         buf: PreparedBuffers,
     ) -> Self {
+        Self::new_parallel(rn, snap, buf, &Serial)
+    }
+
+    /// Like [`Self::new_reusing`] with the two big parts (the slot-major copy and the
+    /// past-the-horizon landmarks' Dijkstra runs) spread over `par`'s workers. Same result.
+    pub fn new_parallel(
+        rn: &'a RoutingNetwork,
+        snap: SnapshotView<'a>,
+        buf: PreparedBuffers,
+        par: &dyn Parallel,
+    ) -> Self {
         let net = rn.network();
         assert_eq!(
             snap.header.n_arcs as usize,
@@ -77,14 +90,13 @@ impl<'a> PreparedSnapshot<'a> {
         );
         let ns = snap.n_slots();
         let mut mins = buf.mins;
-        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf.by_slot, &mut mins);
+        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf.by_slot, &mut mins, par);
         let last = &by_slot[(ns - 1) * net.n_arcs()..];
         let tail = chain_tails(rn, last, buf.tail);
         let mut horizon = buf.horizon;
-        let late = rn
-            .core
-            .has_landmarks()
-            .then(|| crate::horizon::build(net, &rn.chains, &rn.core, last, &tail, &mut horizon));
+        let late = rn.core.has_landmarks().then(|| {
+            crate::horizon::build(net, &rn.chains, &rn.core, last, &tail, &mut horizon, par)
+        });
         let late_from = crate::eval::late_from(&snap);
         match rn.source {
             LowerBoundSource::FreeFlow => {
@@ -184,33 +196,83 @@ impl<'a> PreparedSnapshot<'a> {
 }
 
 /// Arc-major `[arc][slot]` to slot-major `[slot][arc]`, in blocks of arcs so both sides stay in
-/// cache; `mins[arc]` gets the arc's smallest value on the way (one pass over the payload).
+/// cache, each worker writing its own rows; `mins[arc]` gets the arc's smallest value.
 fn transpose(
     tt: &[f32],
     n_arcs: usize,
     n_slots: usize,
     mut out: Vec<f32>,
     mins: &mut Vec<f32>,
+    par: &dyn Parallel,
 ) -> Vec<f32> {
     // Same size as last time for a running router: no zero fill of the whole payload.
     out.resize(tt.len(), 0.0);
     mins.clear();
-    // Contiguous per arc, so this vectorises (values are validated: no NaN).
-    mins.extend(tt.chunks_exact(n_slots).map(|p| {
-        p.iter()
-            .fold(f32::INFINITY, |m, &x| if x < m { x } else { m })
-    }));
-    const B: usize = 64;
-    for a0 in (0..n_arcs).step_by(B) {
-        let a1 = (a0 + B).min(n_arcs);
-        for k in 0..n_slots {
-            let row = &mut out[k * n_arcs + a0..k * n_arcs + a1];
-            for (i, x) in row.iter_mut().enumerate() {
-                *x = tt[(a0 + i) * n_slots + k];
+    mins.resize(n_arcs, f32::INFINITY);
+    let w = par.workers().clamp(1, MAX_WORKERS);
+    let (k_per, a_per) = (n_slots.div_ceil(w).max(1), n_arcs.div_ceil(w).max(1));
+    let rows = parts::<MAX_WORKERS, _>(out.chunks_mut(k_per * n_arcs.max(1)));
+    let per = parts::<MAX_WORKERS, _>(mins.chunks_mut(a_per));
+    par.run(&|me| {
+        if let Some(m) = per.get(me) {
+            // Contiguous per arc, so this vectorises (values are validated: no NaN).
+            let mut m = m.lock().unwrap_or_else(|e| e.into_inner());
+            let Some(m) = m.as_deref_mut() else { return };
+            let first = me * a_per;
+            for (i, x) in m.iter_mut().enumerate() {
+                let p = &tt[(first + i) * n_slots..(first + i + 1) * n_slots];
+                *x = p
+                    .iter()
+                    .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
             }
         }
-    }
+        let Some(r) = rows.get(me) else { return };
+        let mut r = r.lock().unwrap_or_else(|e| e.into_inner());
+        let Some(r) = r.as_deref_mut() else { return };
+        let k0 = me * k_per;
+        let k1 = k0 + r.len() / n_arcs.max(1);
+        const B: usize = 64;
+        for a0 in (0..n_arcs).step_by(B) {
+            let a1 = (a0 + B).min(n_arcs);
+            for k in k0..k1 {
+                let row = &mut r[(k - k0) * n_arcs + a0..(k - k0) * n_arcs + a1];
+                for (i, x) in row.iter_mut().enumerate() {
+                    *x = tt[(a0 + i) * n_slots + k];
+                }
+            }
+        }
+    });
     out
+}
+
+/// Most workers a preparation spreads over (more are left idle).
+pub const MAX_WORKERS: usize = 16;
+
+/// The first `N` pieces of `it`, one per worker or task, each behind its own lock so the
+/// workers of [`Parallel::run`] can take theirs (a fixed array: no allocation per snapshot).
+pub(crate) fn parts<'s, const N: usize, T: ?Sized>(
+    mut it: impl Iterator<Item = &'s mut T>,
+) -> [Mutex<Option<&'s mut T>>; N] {
+    std::array::from_fn(|_| Mutex::new(it.next()))
+}
+
+/// Where a preparation runs its parallel parts: a pool's workers, or the caller ([`Serial`]).
+pub trait Parallel: Sync {
+    fn workers(&self) -> usize;
+    /// Runs `job(w)` for every `w` in `0..self.workers()` and returns when all are done.
+    fn run(&self, job: &(dyn Fn(usize) + Sync));
+}
+
+/// Everything on the calling thread.
+pub struct Serial;
+
+impl Parallel for Serial {
+    fn workers(&self) -> usize {
+        1
+    }
+    fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+        job(0)
+    }
 }
 
 /// For each chain arc position, the last-slot time from there to the chain's end, summed from
@@ -228,4 +290,70 @@ pub(crate) fn chain_tails(rn: &RoutingNetwork, last: &[f32], mut out: Vec<f64>) 
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_networks::roads;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use std::sync::Arc;
+    use tdroute_common::Snapshot;
+
+    /// `n` scoped threads per run.
+    struct Threads(usize);
+    impl Parallel for Threads {
+        fn workers(&self) -> usize {
+            self.0
+        }
+        fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+            std::thread::scope(|s| {
+                for w in 0..self.0 {
+                    s.spawn(move || job(w));
+                }
+            });
+        }
+    }
+
+    #[test]
+    fn parallel_preparation_equals_serial() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for case in 0..60 {
+            let net = Arc::new(roads(&mut rng));
+            let rn = RoutingNetwork::new(net.clone());
+            let n_slots = rng.gen_range(1..9);
+            let mut s = Snapshot::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, 30.0, 1.0);
+            for (a, x) in s.tt.iter_mut().enumerate() {
+                *x = net.free_flow_time_s(a / n_slots) * rng.gen_range(0.8..3.0f32);
+            }
+            s.seal();
+            let serial = PreparedSnapshot::new(&rn, s.view());
+            // Reused buffers from a bigger worker count, too.
+            let mut buf = PreparedBuffers::default();
+            for workers in [2, 3, 5, 1] {
+                let p = PreparedSnapshot::new_parallel(&rn, s.view(), buf, &Threads(workers));
+                assert_eq!(p.by_slot, serial.by_slot, "case {case}, {workers} workers");
+                assert_eq!(p.mins, serial.mins, "case {case}");
+                assert_eq!(p.scale.to_bits(), serial.scale.to_bits(), "case {case}");
+                assert_eq!(p.tail, serial.tail, "case {case}");
+                match (&p.late, &serial.late) {
+                    (Some(a), Some(b)) => {
+                        assert_eq!(a.nodes, b.nodes);
+                        for v in 0..net.n_nodes() as u32 {
+                            for i in 0..a.k {
+                                for fwd in [true, false] {
+                                    let (x, y) = (a.distance(v, i, fwd), b.distance(v, i, fwd));
+                                    assert_eq!(x.to_bits(), y.to_bits(), "case {case}");
+                                }
+                            }
+                        }
+                    }
+                    (None, None) => {}
+                    _ => panic!("case {case}: landmarks differ"),
+                }
+                buf = p.into_buffers();
+            }
+        }
+    }
 }

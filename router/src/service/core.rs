@@ -340,7 +340,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             self.pending = Some(holder);
             return SnapshotOffer::Queued { superseded };
         }
-        self.current.install(holder);
+        self.current.install(holder, &self.pool);
         self.start_pass();
         SnapshotOffer::Accepted
     }
@@ -411,7 +411,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             self.stats.deadline_misses += 1;
         }
         if let Some(next) = self.pending.take() {
-            self.current.install(next);
+            self.current.install(next, &self.pool);
             self.start_pass();
         }
         Some(PassEnd {

@@ -10,7 +10,7 @@ use std::sync::{Arc, RwLock, RwLockReadGuard};
 use tdroute_common::SnapshotView;
 
 use super::holder::SnapshotHolder;
-use crate::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
+use crate::{Parallel, PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 /// The preparation of the held snapshot, shared with the replanning workers. Its `'n` is
 /// partly nominal: the view inside borrows the holder kept in [`Current`], which clears the
@@ -66,7 +66,8 @@ impl<'n, H: SnapshotHolder> Current<'n, H> {
 
     /// Makes `holder` (validated for `rn`'s network) current; the previous one is released.
     /// Blocks while a reader holds the cell: call it only when no replanning pass runs.
-    pub fn install(&mut self, holder: H) {
+    /// The preparation's parallel parts run on `par` (the replanning pool, idle then).
+    pub fn install(&mut self, holder: H, par: &dyn Parallel) {
         let mut cell = self.prepared.write().unwrap_or_else(|e| e.into_inner());
         // The old preparation borrows the old holder: drop it first.
         if let Some(old) = cell.take() {
@@ -83,7 +84,7 @@ impl<'n, H: SnapshotHolder> Current<'n, H> {
             received_ns: holder.received_ns(),
         };
         let buf = std::mem::take(&mut self.spare);
-        *cell = Some(PreparedSnapshot::new_reusing(self.rn, view, buf));
+        *cell = Some(PreparedSnapshot::new_parallel(self.rn, view, buf, par));
         drop(cell);
         self.held = Some((holder, meta));
     }

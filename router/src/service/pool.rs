@@ -170,6 +170,16 @@ impl Drop for WorkerPool {
     }
 }
 
+/// Snapshot preparation spreads over the workers while no pass runs.
+impl crate::Parallel for WorkerPool {
+    fn workers(&self) -> usize {
+        WorkerPool::workers(self)
+    }
+    fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+        WorkerPool::run(self, job)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
