@@ -199,7 +199,8 @@ pub fn all() -> Vec<Layout> {
             routes_expired,
             routes_finished,
             max_clients,
-            connected_clients
+            connected_clients,
+            snapshots_superseded
         }),
     ]
 }

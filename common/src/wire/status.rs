@@ -53,7 +53,7 @@ pub struct LatencySummary {
     pub max_ns: u64,
 }
 
-/// The router's state. 576 bytes, no implicit padding. Fields are only ever appended (the
+/// The router's state. 584 bytes, no implicit padding. Fields are only ever appended (the
 /// first 528 bytes are the original layout), so offsets never move.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
@@ -109,10 +109,13 @@ pub struct RouterStatus {
     pub max_clients: u32,
     /// Clients connected to the route service when this status was filled.
     pub connected_clients: u32,
+    /// Validated snapshots dropped unreplanned because a newer one arrived while they waited
+    /// for the running pass (latest wins); each is also a deadline miss.
+    pub snapshots_superseded: u64,
 }
 
 const _: () = assert!(std::mem::size_of::<LatencySummary>() == 48);
-const _: () = assert!(std::mem::size_of::<RouterStatus>() == 576);
+const _: () = assert!(std::mem::size_of::<RouterStatus>() == 584);
 
 impl RouterStatus {
     /// Rejections counted for `reason`.
@@ -152,5 +155,6 @@ mod tests {
         assert_eq!(offset_of!(RouterStatus, routes_finished), 560);
         assert_eq!(offset_of!(RouterStatus, max_clients), 568);
         assert_eq!(offset_of!(RouterStatus, connected_clients), 572);
+        assert_eq!(offset_of!(RouterStatus, snapshots_superseded), 576);
     }
 }

@@ -64,6 +64,7 @@ pub fn status_json(s: &RouterStatus) -> Value {
         "routes_finished": s.routes_finished,
         "max_clients": s.max_clients,
         "connected_clients": s.connected_clients,
+        "snapshots_superseded": s.snapshots_superseded,
     })
 }
 
@@ -85,8 +86,9 @@ fn print_human(s: &RouterStatus) {
         .map(|r| format!("{} {}", r.name(), s.rejected(*r)))
         .collect();
     say!(
-        "snapshots: accepted {}, rejected: {}",
+        "snapshots: accepted {} (superseded while waiting {}), rejected: {}",
         s.snapshots_accepted,
+        s.snapshots_superseded,
         rej.join(", ")
     );
     say!(

@@ -217,6 +217,7 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
     assert_eq!(st.snapshots_accepted, 4);
     assert_eq!(st.latency[stage::REPLAN].count, 3, "passes of 1, 2 and 4");
     assert!(st.deadline_misses >= 1, "the superseded snapshot is a miss");
+    assert_eq!(st.snapshots_superseded, 1, "reported in the status");
 }
 
 #[test]

@@ -96,6 +96,7 @@ impl Stats {
         out.routes_cancelled = self.routes_cancelled;
         out.routes_expired = self.routes_expired;
         out.routes_finished = self.routes_finished;
+        out.snapshots_superseded = self.superseded;
         for s in 0..stage::COUNT {
             out.latency[s] = self.summary(s);
         }
