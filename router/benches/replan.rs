@@ -6,7 +6,9 @@
 //! updates) is not in here; it is a few microseconds per update (common/tests/ipc_*).
 //!
 //! `cargo bench -p tdroute-router --bench replan`. `TDROUTE_BENCH_NETWORK=SPEC` runs it on
-//! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count.
+//! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count, `TDROUTE_BENCH_DEPART_S=S`
+//! the departure (default 1800: half the horizon ahead; 0 departs at the snapshot's start, as a
+//! live fleet's "now" does, so the whole first hour is inside the horizon).
 
 mod support;
 
@@ -48,11 +50,12 @@ fn main() {
         return;
     };
     let n_routes = support::env_count("TDROUTE_BENCH_ROUTES", 1000);
+    let depart_s = support::env_count("TDROUTE_BENCH_DEPART_S", 1800) as f64;
     let net = spec.load(&CategoryTable::default()).expect("load network");
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let n = net.n_nodes() as u64;
     println!(
-        "replan bench: {spec}, {} nodes, {} arcs, {N_SLOTS} slots, {n_routes} tracked routes",
+        "replan bench: {spec}, {} nodes, {} arcs, {N_SLOTS} slots, {n_routes} tracked routes departing at {depart_s} s",
         net.n_nodes(),
         net.n_arcs()
     );
@@ -94,7 +97,8 @@ fn main() {
             let (from, to) = (((x >> 33) % n) as u32, ((x >> 7) % n) as u32);
             let mut req = RouteRequest::new(i, 1, from, to);
             req.flags = flags::KEEP_ACTIVE;
-            req.departure_s = 1800.0; // ahead of every snapshot's t0 = 0: all stay active
+            // At or ahead of every snapshot's t0 = 0: the vehicle has not left, all stay active.
+            req.departure_s = depart_s;
             core.handle_request(&req, now_ns(), &mut resp);
         }
         assert_eq!(core.active_routes(), n_routes);
