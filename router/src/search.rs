@@ -27,12 +27,12 @@
 //! need leaving the other neighbour before reaching it), so the predecessor arcs stay a path.
 //! `paper` mode does not use chains: Algorithm 1 is not FIFO and is kept literal.
 //!
-//! **Shortcuts**: the regular chains between two core nodes are precomputed (`chains.rs`); from a
-//! settled core node the search relaxes such a chain as one arc to its far end, labelling none of
-//! the nodes in between (the end's predecessor then names the chain, not an arc). Chains running
-//! through the target are walked node by node as above, so the target gets its label. The
-//! per-node walk stays for everything else: runs starting at a pass-through source, dead ends,
-//! runs with a choice.
+//! **Shortcuts**: the chains of interior nodes between two core nodes are precomputed
+//! (`chains.rs`); from a settled core node the search relaxes such a chain as one arc to its far
+//! end, labelling none of the nodes in between (the end's predecessor then names the chain, not
+//! an arc). Chains running through the target are walked node by node as above, so the target
+//! gets its label. The per-node walk stays for everything else: runs starting at a pass-through
+//! source, pass-through nodes that are not interior (parallel arcs, one-way ends).
 //!
 //! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
 //! not O(n), and after warm-up allocates nothing.
@@ -53,7 +53,7 @@ const NO_PRED: u32 = u32::MAX;
 #[derive(Debug)]
 pub struct Router {
     generation: u32,
-    /// Everything the search keeps per node, in one 32-byte record (one cache line access).
+    /// Everything the search keeps per node, in one 48-byte record (at most two cache lines).
     nodes: Vec<NodeState>,
     heap: MinHeap,
     /// Per chain: `== generation` if it runs through this query's target (walk it node by node).
