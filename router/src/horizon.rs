@@ -9,11 +9,12 @@
 //! (`search.rs` explains why that keeps it exact).
 //!
 //! Building them is 2 x k Dijkstra runs, so they run on the **core graph** (`chains.rs`: the
-//! nodes that are not interior, joined by arcs and whole chains, a tenth of cal's nodes) and are
+//! nodes that are not interior, joined by arcs and whole chains: 1,365 of cal's 21,048 nodes) and are
 //! then extended to every interior node along its chains, which is exact: a path to or from an
 //! interior node runs along one of its chains to the chain's ends. The landmark nodes are fixed
 //! per network (the free-flow landmarks, moved to a core node), so nothing is chosen per
-//! snapshot.
+//! snapshot. The runs are spread over the workers of [`crate::Parallel`] (tasks by landmark and
+//! direction), with one heap per worker.
 
 use tdroute_common::RoadNetwork;
 
