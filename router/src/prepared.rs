@@ -63,7 +63,7 @@ impl<'a> PreparedSnapshot<'a> {
 
     /// Like [`Self::new`], writing the slot-major copy and the chain sums into `buf` (resized,
     /// reallocated only if too small). A long-running router hands the buffer of the previous
-    /// snapshot back ([`Self::into_buffer`]) so accepting a snapshot allocates nothing on
+    /// snapshot back ([`Self::into_buffers`]) so accepting a snapshot allocates nothing on
     /// networks with free-flow landmarks (a [`LowerBoundSource::PerSnapshot`] network builds
     /// landmarks per snapshot, which allocates).
     pub fn new_reusing(

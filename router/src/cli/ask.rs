@@ -4,20 +4,19 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 use serde_json::{json, Value};
-use tdroute_common::ipc::{resolve_prefix, set_log_level_warn};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteResponse};
-use tdroute_common::{NetworkSpec, NodeId};
+use tdroute_common::NodeId;
 
+use super::target::RouterTarget;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR, EXIT_UNREACHABLE};
 use crate::client::{ClientError, Query, RouterClient};
 use crate::Mode;
 
 #[derive(Debug, Args)]
 pub struct AskArgs {
-    /// Network spec the router runs on (only its name is used: see docs/CLI.md).
-    #[arg(long, value_name = "SPEC")]
-    pub network: NetworkSpec,
+    #[command(flatten)]
+    pub router: RouterTarget,
     #[arg(long, value_name = "N")]
     pub from: NodeId,
     #[arg(long, value_name = "N")]
@@ -40,12 +39,6 @@ pub struct AskArgs {
     /// Print JSON lines instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Service-name prefix (default $TDROUTE_PREFIX or `tdroute`).
-    #[arg(long, value_name = "P")]
-    pub prefix: Option<String>,
-    /// How long to wait for the router (ms).
-    #[arg(long, value_name = "MS", default_value_t = 2000)]
-    pub timeout_ms: u64,
     /// Client id to send (default: one derived from the process id and the clock); another
     /// process can cancel a tracked route with the same id (`tdroute-router cancel`).
     #[arg(long, value_name = "ID")]
@@ -174,16 +167,13 @@ pub fn run(args: &AskArgs) -> i32 {
             return EXIT_BAD_INPUT;
         }
     }
-    set_log_level_warn();
-    let prefix = resolve_prefix(args.prefix.as_deref());
-    let mut c = match RouterClient::connect(&prefix, &args.network.name()) {
+    let mut c = match args.router.connect() {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e}");
             return EXIT_NO_ROUTER;
         }
     };
-    c.set_timeout(Duration::from_millis(args.timeout_ms));
     // iceoryx2 installs its SIGINT/SIGTERM handler on the first signal check, not when the node
     // is created: check once now, so a signal that arrives before the first update is caught
     // (exit 0, shared memory removed) instead of killing the process with its ports in place.

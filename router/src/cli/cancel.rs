@@ -1,21 +1,17 @@
 //! `tdroute-router cancel`: stop tracking a route that a client asked to keep active.
 
-use std::time::Duration;
-
 use clap::Args;
 use serde_json::json;
-use tdroute_common::ipc::{resolve_prefix, set_log_level_warn};
 use tdroute_common::wire::response::status;
-use tdroute_common::NetworkSpec;
 
+use super::target::RouterTarget;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR};
-use crate::client::{CancelOutcome, RouterClient};
+use crate::client::CancelOutcome;
 
 #[derive(Debug, Args)]
 pub struct CancelArgs {
-    /// Network spec the router runs on (only its name is used).
-    #[arg(long, value_name = "SPEC")]
-    pub network: NetworkSpec,
+    #[command(flatten)]
+    pub router: RouterTarget,
     /// The route: `route_id` of the tracking answer (`ask --track --json`), i.e. its request id.
     #[arg(long, value_name = "ID")]
     pub route: u64,
@@ -26,10 +22,6 @@ pub struct CancelArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
-    #[arg(long, value_name = "P")]
-    pub prefix: Option<String>,
-    #[arg(long, value_name = "MS", default_value_t = 2000)]
-    pub timeout_ms: u64,
 }
 
 /// The answer's status name and exit code.
@@ -44,10 +36,7 @@ fn outcome(o: CancelOutcome) -> (&'static str, i32) {
 }
 
 pub fn run(args: &CancelArgs) -> i32 {
-    set_log_level_warn();
-    let prefix = resolve_prefix(args.prefix.as_deref());
-    let result = RouterClient::connect(&prefix, &args.network.name()).and_then(|mut c| {
-        c.set_timeout(Duration::from_millis(args.timeout_ms));
+    let result = args.router.connect().and_then(|mut c| {
         c.set_client_id(args.client_id);
         c.cancel(args.route)
     });

@@ -25,6 +25,7 @@ pub mod services;
 pub mod source;
 pub mod status;
 pub mod subset;
+pub mod target;
 
 use clap::{Parser, Subcommand};
 

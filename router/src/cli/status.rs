@@ -1,29 +1,20 @@
 //! `tdroute-router status`: a running router's counters and latency percentiles.
 
-use std::time::Duration;
-
 use clap::Args;
 use serde_json::{json, Value};
-use tdroute_common::ipc::{resolve_prefix, set_log_level_warn};
 use tdroute_common::snapshot::Reason;
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::RouterStatus;
-use tdroute_common::NetworkSpec;
 
+use super::target::RouterTarget;
 use super::{EXIT_NO_ROUTER, EXIT_OK};
-use crate::client::RouterClient;
 
 #[derive(Debug, Args)]
 pub struct StatusArgs {
-    /// Network spec the router runs on (only its name is used).
-    #[arg(long, value_name = "SPEC")]
-    pub network: NetworkSpec,
+    #[command(flatten)]
+    pub router: RouterTarget,
     #[arg(long)]
     pub json: bool,
-    #[arg(long, value_name = "P")]
-    pub prefix: Option<String>,
-    #[arg(long, value_name = "MS", default_value_t = 2000)]
-    pub timeout_ms: u64,
 }
 
 /// The status as JSON (field names documented in docs/CLI.md).
@@ -137,12 +128,7 @@ fn print_human(s: &RouterStatus) {
 }
 
 pub fn run(args: &StatusArgs) -> i32 {
-    set_log_level_warn();
-    let prefix = resolve_prefix(args.prefix.as_deref());
-    let status = RouterClient::connect(&prefix, &args.network.name()).and_then(|mut c| {
-        c.set_timeout(Duration::from_millis(args.timeout_ms));
-        c.status()
-    });
+    let status = args.router.connect().and_then(|mut c| c.status());
     match status {
         Ok(s) => {
             if args.json {
