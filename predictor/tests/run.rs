@@ -395,6 +395,21 @@ fn run_bad(args: &[&str]) -> (Option<i32>, String) {
     )
 }
 
+/// `--nice N` lowers the running predictor's priority (field 19 of /proc/PID/stat) and says so
+/// in its start line.
+#[test]
+fn nice_lowers_the_predictors_priority() {
+    let p = prefix("nice");
+    let mut pred = Predictor::start(&p, &["--nice", "7", "--json-log"]);
+    pred.wait_line(|l| l.contains("\"event\":\"start\""));
+    let stat = std::fs::read_to_string(format!("/proc/{}/stat", pred.pid())).unwrap();
+    // Fields after the parenthesised command name: state is field 3, nice field 19.
+    let rest = &stat[stat.rfind(')').unwrap() + 2..];
+    let nice: i32 = rest.split(' ').nth(16).unwrap().parse().unwrap();
+    assert_eq!(nice, 7, "{stat}");
+    assert!(pred.stderr().contains("\"nice\":7"), "{}", pred.stderr());
+}
+
 #[test]
 fn bad_arguments_exit_2_with_a_clear_message() {
     let p = prefix("bad");
@@ -407,6 +422,11 @@ fn bad_arguments_exit_2_with_a_clear_message() {
         (&["--publish-period", "0"], "--publish-period 0"),
         (&["--warmup", "-1"], "--warmup -1"),
         (&["--duration", "0"], "--duration 0"),
+        (
+            &["--nice", "20"],
+            "--nice 20: expected a niceness from 0 to 19",
+        ),
+        (&["--nice", "-1"], "--nice -1"),
         (&["--vehicles", "many"], "--vehicles"),
         (&["--bogus"], "--bogus"),
         (

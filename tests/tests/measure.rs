@@ -107,6 +107,10 @@ fn measure_writes_every_stage_json_csv_png_and_leaves_nothing() {
         png.len() > 10_000,
         "an image with curves, not an empty frame"
     );
+    // The predictor ran at the default niceness 10, below the router.
+    assert_eq!(j["predictor_nice"], 10, "{j}");
+    let plog = std::fs::read_to_string(out.join("predictor.log")).unwrap();
+    assert!(plog.contains("\"nice\":10"), "{plog}");
     assert_no_services_left(&p, "city");
     std::fs::remove_dir_all(&out).unwrap();
 }
@@ -118,6 +122,7 @@ fn measure_refuses_bad_arguments_before_starting_anything() {
         (vec!["--duration", "0"], "--duration"),
         (vec!["--rate", "0"], "--rate"),
         (vec!["--track", "5000", "--capacity", "100"], "--track"),
+        (vec!["--predictor-nice", "25"], "--predictor-nice 25"),
         (
             vec!["--predictor", "/nonexistent/tdroute-predictor"],
             "not found",

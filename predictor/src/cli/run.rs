@@ -41,6 +41,17 @@ pub struct RunArgs {
     /// No per-publish log line (start, errors and the summary are still printed).
     #[arg(long, conflicts_with = "json_log")]
     pub quiet: bool,
+    /// Lower this process's CPU priority to nice N (0..=19) at start. The rollout is a batch
+    /// job that takes most of a core; on a machine it shares with the router, a positive nice
+    /// lets the router's replanning pass take the cores the moment a snapshot lands (the
+    /// predictor catches up in the router's idle time). 0 leaves the priority as inherited.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
+    pub nice: i32,
 }
 
 fn positive(flag: &str, v: f64, what: &str) -> Result<(), CliError> {
@@ -72,6 +83,29 @@ fn check_args(a: &RunArgs) -> Result<(), CliError> {
     if let Some(d) = a.duration {
         positive("--duration", d, "a positive number of seconds")?;
     }
+    if !(0..=19).contains(&a.nice) {
+        return Err(CliError(format!(
+            "--nice {}: expected a niceness from 0 to 19 (raising priority needs privileges)",
+            a.nice
+        )));
+    }
+    Ok(())
+}
+
+/// `setpriority` for the whole process before any thread starts (on Linux the call sets the
+/// calling thread's niceness, which threads started later inherit).
+fn lower_priority(nice: i32) -> Result<(), Failure> {
+    if nice == 0 {
+        return Ok(());
+    }
+    // SAFETY: plain system call on this process; no memory is passed.
+    let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, nice) };
+    if rc != 0 {
+        return Err(Failure {
+            code: EXIT_RUNTIME,
+            message: format!("--nice {nice}: {}", std::io::Error::last_os_error()),
+        });
+    }
     Ok(())
 }
 
@@ -89,6 +123,7 @@ fn transport_failure(e: IpcError) -> Failure {
 
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     check_args(a)?;
+    lower_priority(a.nice)?;
     let sim_args = &a.sim;
     let names = ServiceNames::new(
         &resolve_prefix(a.prefix.as_deref()),
@@ -171,25 +206,27 @@ fn start_line(
         LogFormat::Json => writeln!(
             w,
             "{{\"event\":\"start\",\"service\":{},\"n_arcs\":{},\"n_slots\":{},\"payload_bytes\":{},\
-             \"publish_period_s\":{},\"speed_factor\":{},\"pid\":{}}}",
+             \"publish_period_s\":{},\"speed_factor\":{},\"nice\":{},\"pid\":{}}}",
             serde_json::Value::from(service),
             net.n_arcs(),
             a.sim.slots,
             payload_len * 4,
             a.publish_period,
             a.speed_factor,
+            a.nice,
             std::process::id()
         ),
         _ => writeln!(
             w,
             "publishing {service}: {} arcs x {} slots of {} s ({:.1} MB) every {} s at {}x real \
-             time (pid {})",
+             time (nice {}, pid {})",
             net.n_arcs(),
             a.sim.slots,
             a.sim.slot_seconds,
             (payload_len * 4) as f64 / 1e6,
             a.publish_period,
             a.speed_factor,
+            a.nice,
             std::process::id()
         ),
     }

@@ -49,6 +49,17 @@ pub struct MeasureArgs {
     /// Predictor slots per snapshot (default: the predictor's).
     #[arg(long, value_name = "N")]
     pub slots: Option<usize>,
+    /// Predictor niceness (`tdroute-predictor run --nice`, 0..=19). The default 10 runs the
+    /// rollout, a batch job that takes most of a core, below the router, as an ECU scheduler
+    /// would: replanning then gets both cores the moment a snapshot lands. 0 runs both at the
+    /// same priority.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 10,
+        allow_negative_numbers = true
+    )]
+    pub predictor_nice: i32,
     /// Router replanning threads.
     #[arg(long, value_name = "T", default_value_t = 2)]
     pub threads: usize,
@@ -139,6 +150,12 @@ fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
         ));
     }
     positive("--publish-period", a.publish_period)?;
+    if !(0..=19).contains(&a.predictor_nice) {
+        return Err(format!(
+            "--predictor-nice {}: expected a niceness from 0 to 19",
+            a.predictor_nice
+        ));
+    }
     let predictor_bin = a
         .predictor
         .clone()
@@ -165,6 +182,7 @@ fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
         publish_period: a.publish_period,
         vehicles: a.vehicles,
         slots: a.slots,
+        predictor_nice: a.predictor_nice,
         router_threads: a.threads,
         capacity: a.capacity,
         predictor_bin,
@@ -242,6 +260,7 @@ fn measure(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
         "network": cfg.network.to_string(), "n_nodes": r.n_nodes, "n_arcs": r.n_arcs,
         "prefix": cfg.prefix, "duration_s": cfg.duration.as_secs_f64(), "rate_hz": cfg.rate_hz,
         "track": cfg.track, "publish_period_s": cfg.publish_period, "router_threads": cfg.router_threads,
+        "predictor_nice": cfg.predictor_nice,
         "machine": {"before": machine_before, "after": machine_after},
         "stages": r.rows.iter().map(|s| s.to_json()).collect::<Vec<_>>(),
         "counters": pipeline::counters_json(&r),

@@ -32,6 +32,8 @@ pub struct PipelineConfig {
     /// Predictor `--vehicles` / `--slots` (None: its defaults).
     pub vehicles: Option<usize>,
     pub slots: Option<usize>,
+    /// Predictor `--nice` (0: as inherited).
+    pub predictor_nice: i32,
     /// Router `--threads` and `--capacity`.
     pub router_threads: usize,
     pub capacity: usize,
@@ -174,6 +176,9 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
     }
     if let Some(s) = cfg.slots {
         pred_args.extend(["--slots".into(), s.to_string()]);
+    }
+    if cfg.predictor_nice != 0 {
+        pred_args.extend(["--nice".into(), cfg.predictor_nice.to_string()]);
     }
     let router_args: Vec<String> = [
         "run",
