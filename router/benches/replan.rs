@@ -75,7 +75,7 @@ fn main() {
         buf = p.into_buffers();
     }
     println!(
-        "per snapshot, serial: validation p50 {:.1} ms, preparation (slot-major copy, chain sums, past-horizon landmarks) p50 {:.1} ms",
+        "per snapshot, serial: validation p50 {:.1} ms, preparation (payload scan, chain sums, past-horizon landmarks) p50 {:.1} ms",
         pct(&mut check_ms, 0.5),
         pct(&mut prep_ms, 0.5)
     );

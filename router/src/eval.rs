@@ -33,8 +33,8 @@ pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
     integrate(snap, t, |k| p[k])
 }
 
-/// The speed-integration loop of DESIGN.md section 4 over any storage of one arc's slot values,
-/// so the search's slot-major copy and [`fifo_arrival`] compute bit-identical times.
+/// The speed-integration loop of DESIGN.md section 4 over any storage of one arc's slot values
+/// (`tt(k)` is the arc's value in slot `k`).
 #[inline(always)]
 pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
     let n = snap.n_slots();
@@ -78,60 +78,56 @@ pub fn slot_of(snap: &SnapshotView, t: f64) -> usize {
     }
 }
 
-/// A snapshot's values slot-major (`by_slot[k * n_arcs + arc]`), built per snapshot by
-/// [`crate::PreparedSnapshot`]. A search touches arcs of nearby ids at nearby times; slot-major,
-/// sixteen of them share a cache line, where arc-major each arc's value is a separate line.
-#[derive(Clone, Copy)]
-pub struct SlotMajor<'a> {
-    pub view: SnapshotView<'a>,
-    pub by_slot: &'a [f32],
-    pub n_arcs: usize,
-}
-
-/// Fast `fifo` evaluation on the slot-major copy (same result as [`fifo_arrival`]), with the
-/// chain sums of the last slot, whose value holds from its start on.
-pub struct FifoFast<'a>(pub SlotMajor<'a>, pub &'a [f64]);
+/// Fast `fifo` evaluation, on the snapshot's payload in place (arc-major, as published), with
+/// the chain sums of the last slot, whose value holds from its start on.
+///
+/// The router used to copy the payload slot-major per snapshot, so that arcs of nearby ids
+/// share cache lines per slot. Measured on cal with predictor snapshots it routed no faster
+/// (an arc's consecutive slots, which speed integration reads, already share a line), and the
+/// 10 MB copy was the largest part of preparing a snapshot, so the search reads the shared
+/// sample directly.
+pub struct FifoFast<'a>(pub SnapshotView<'a>, pub &'a [f64]);
 impl ArcCost for FifoFast<'_> {
     #[inline]
     fn static_tail(&self) -> Option<(f64, &[f64])> {
-        Some((late_from(&self.0.view), self.1))
+        Some((late_from(&self.0), self.1))
     }
 
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        let s = &self.0;
-        let a = integrate(&s.view, t, |k| s.by_slot[k * s.n_arcs + arc]);
-        debug_assert_eq!(a, fifo_arrival(&s.view, arc, t));
+        let a = fifo_arrival(&self.0, arc, t);
         debug_assert!(
-            integrate(&s.view, t + 1.0, |k| s.by_slot[k * s.n_arcs + arc])
-                >= a - 1e-9 * a.abs().max(1.0),
+            fifo_arrival(&self.0, arc, t + 1.0) >= a - 1e-9 * a.abs().max(1.0),
             "FIFO violated on arc {arc} at {t}"
         );
         a
     }
 }
 
-/// Fast `paper` evaluation on the slot-major copy.
-pub struct PaperFast<'a>(pub SlotMajor<'a>);
+/// Fast `paper` evaluation (the floor-free slot lookup of [`slot_of`]).
+pub struct PaperFast<'a>(pub SnapshotView<'a>);
 impl ArcCost for PaperFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        let s = &self.0;
-        t + s.by_slot[slot_of(&s.view, t) * s.n_arcs + arc] as f64
+        paper_arrival(&self.0, arc, t)
     }
 }
 
-/// Fast `static` evaluation: one slot's contiguous weights, with their chain sums when the slot
-/// is the last one (the only slot whose sums a snapshot keeps).
-pub struct StaticFast<'a>(pub &'a [f32], pub Option<&'a [f64]>);
+/// Fast `static` evaluation: every arc costs its value in slot `slot`, with the chain sums
+/// when that slot is the last one (the only slot whose sums a snapshot keeps).
+pub struct StaticFast<'a> {
+    pub view: SnapshotView<'a>,
+    pub slot: usize,
+    pub tails: Option<&'a [f64]>,
+}
 impl ArcCost for StaticFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        t + self.0[arc] as f64
+        t + self.view.profile(arc)[self.slot] as f64
     }
 
     #[inline]
     fn static_tail(&self) -> Option<(f64, &[f64])> {
-        self.1.map(|tails| (f64::NEG_INFINITY, tails))
+        self.tails.map(|tails| (f64::NEG_INFINITY, tails))
     }
 }

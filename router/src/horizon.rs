@@ -22,7 +22,7 @@ use crate::chains::{Chains, NONE};
 use crate::heap::MinHeap;
 use crate::landmarks::Landmarks;
 use crate::prepared::{parts, Parallel};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// The core graph of a network, compact (core nodes renumbered `0..n_core`), built once: an
 /// edge per arc between core nodes and per chain. Its weights come from each snapshot.
@@ -165,10 +165,12 @@ const MAX_TASKS: usize = 32;
 /// The network's landmarks with distances under the per-arc weights `last` (the last slot's
 /// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`). The
 /// 2 x k core Dijkstra runs, then the two directions' fill-in, are spread over `par`.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn build(
     net: &RoadNetwork,
     chains: &Chains,
     core: &CoreGraph,
+    rows: &Arc<[u32]>,
     last: &[f32],
     tails: &[f64],
     buf: &mut HorizonBuffers,
@@ -230,28 +232,41 @@ pub(crate) fn build(
                 for v in 0..n {
                     let ci = core.index[v];
                     if ci != NONE {
+                        let r = rows[v] as usize;
                         for i in 0..k {
-                            out[v * k + i] = dist[i * nc + ci as usize];
+                            out[r * k + i] = dist[i * nc + ci as usize];
                         }
                     }
                 }
-                extend(net, chains, core, last, tails, dir == 0, dist, &mut out, k);
+                extend(
+                    net,
+                    chains,
+                    core,
+                    rows,
+                    last,
+                    tails,
+                    dir == 0,
+                    dist,
+                    &mut out,
+                    k,
+                );
             }
         });
     }
     let mut at = std::mem::take(&mut buf.nodes);
     at.clear();
     at.extend_from_slice(&core.landmark_nodes);
-    Landmarks::from_distances(at, fwd, bwd)
+    Landmarks::from_distances(at, rows.clone(), fwd, bwd)
 }
 
-/// Fills in the interior nodes of `out` (node-major, `k` per node) from their chains' ends: a
+/// Fills in the interior nodes of `out` (row-major, `k` per node) from their chains' ends: a
 /// path to or from an interior node runs along one of its chains.
 #[allow(clippy::too_many_arguments)]
 fn extend(
     net: &RoadNetwork,
     ch: &Chains,
     core: &CoreGraph,
+    rows: &[u32],
     last: &[f32],
     tails: &[f64],
     forward: bool,
@@ -268,7 +283,7 @@ fn extend(
             let mut acc = 0.0f64;
             for &a in &ch.arcs[lo..hi - 1] {
                 acc += last[a as usize] as f64;
-                let x = net.head(a as usize) as usize;
+                let x = rows[net.head(a as usize) as usize] as usize;
                 for i in 0..k {
                     let d = dist[i * nc + s] + acc;
                     if d < out[x * k + i] {
@@ -280,7 +295,7 @@ fn extend(
             // d(x, L) over this chain: the rest of the chain from x plus d(end, L).
             let e = core.index[ch.end[c] as usize] as usize;
             for j in lo..hi - 1 {
-                let x = net.head(ch.arcs[j] as usize) as usize;
+                let x = rows[net.head(ch.arcs[j] as usize) as usize] as usize;
                 for i in 0..k {
                     let d = tails[j + 1] + dist[i * nc + e];
                     if d < out[x * k + i] {
@@ -318,6 +333,7 @@ mod tests {
                 net,
                 ch,
                 &rn.core,
+                &rn.row,
                 &last,
                 &tails,
                 &mut buf,

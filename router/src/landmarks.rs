@@ -3,6 +3,8 @@
 //! distance from any node to the target. Built once per network on free-flow times (a few
 //! Dijkstra runs, tens of ms on cal), reused for every snapshot.
 
+use std::sync::Arc;
+
 use tdroute_common::RoadNetwork;
 
 use crate::heap::MinHeap;
@@ -35,11 +37,14 @@ impl ReverseGraph {
     }
 }
 
-/// Landmark distances, node-major: `fwd[v * k + i] = d(L_i, v)`, `bwd[v * k + i] = d(v, L_i)`.
+/// Landmark distances, row-major: `fwd[r * k + i] = d(L_i, v)`, `bwd[r * k + i] = d(v, L_i)`
+/// with `r = rows[v]`, the node's row in the network's search tables (`RoutingNetwork::row`:
+/// core nodes first, so the rows a search reads are packed together).
 #[derive(Debug, Clone)]
 pub struct Landmarks {
     pub k: usize,
     pub nodes: Vec<u32>,
+    rows: Arc<[u32]>,
     fwd: Vec<f64>,
     bwd: Vec<f64>,
 }
@@ -49,13 +54,22 @@ pub const DEFAULT_LANDMARKS: usize = 8;
 
 impl Landmarks {
     /// Picks up to `k` landmarks by farthest-point selection and computes their distances under
-    /// `weight[arc]` (which must be a lower bound on every arc's travel time).
-    pub fn build(net: &RoadNetwork, rev: &ReverseGraph, weight: &[f64], k: usize) -> Self {
+    /// `weight[arc]` (which must be a lower bound on every arc's travel time), stored at the
+    /// nodes' `rows` (a permutation of `0..n`).
+    pub fn build(
+        net: &RoadNetwork,
+        rev: &ReverseGraph,
+        weight: &[f64],
+        k: usize,
+        rows: Arc<[u32]>,
+    ) -> Self {
         let n = net.n_nodes();
         let k = k.min(n);
+        debug_assert_eq!(rows.len(), n);
         let mut lm = Landmarks {
             k,
             nodes: Vec::with_capacity(k),
+            rows,
             fwd: vec![f64::INFINITY; n * k],
             bwd: vec![f64::INFINITY; n * k],
         };
@@ -72,13 +86,14 @@ impl Landmarks {
         for i in 0..k {
             lm.nodes.push(next);
             sssp(net, rev, weight, next, true, &mut dist, &mut heap);
-            for (v, &d) in dist.iter().enumerate() {
-                lm.fwd[v * k + i] = d;
+            for (&r, &d) in lm.rows.iter().zip(&dist) {
+                lm.fwd[r as usize * k + i] = d;
             }
             sssp(net, rev, weight, next, false, &mut dist, &mut heap);
-            for (v, (&d, c)) in dist.iter().zip(closeness.iter_mut()).enumerate() {
-                lm.bwd[v * k + i] = d;
-                *c = c.min(lm.fwd[v * k + i].min(d));
+            for ((&r, &d), c) in lm.rows.iter().zip(&dist).zip(closeness.iter_mut()) {
+                let r = r as usize;
+                lm.bwd[r * k + i] = d;
+                *c = c.min(lm.fwd[r * k + i].min(d));
             }
             match farthest(&closeness) {
                 Some(v) if !lm.nodes.contains(&v) => next = v,
@@ -93,7 +108,7 @@ impl Landmarks {
             let (old, new) = (k, lm.k);
             let compact = |d: &[f64]| -> Vec<f64> {
                 (0..n)
-                    .flat_map(|v| d[v * old..v * old + new].to_vec())
+                    .flat_map(|r| d[r * old..r * old + new].to_vec())
                     .collect()
             };
             lm.fwd = compact(&lm.fwd);
@@ -102,13 +117,19 @@ impl Landmarks {
         lm
     }
 
-    /// Landmarks at `nodes` with distances computed elsewhere (node-major, see the type).
-    pub(crate) fn from_distances(nodes: Vec<u32>, fwd: Vec<f64>, bwd: Vec<f64>) -> Self {
+    /// Landmarks at `nodes` with distances computed elsewhere (row-major, see the type).
+    pub(crate) fn from_distances(
+        nodes: Vec<u32>,
+        rows: Arc<[u32]>,
+        fwd: Vec<f64>,
+        bwd: Vec<f64>,
+    ) -> Self {
         debug_assert_eq!(fwd.len(), bwd.len());
-        debug_assert!(nodes.is_empty() || fwd.len().is_multiple_of(nodes.len()));
+        debug_assert_eq!(fwd.len(), rows.len() * nodes.len());
         Landmarks {
             k: nodes.len(),
             nodes,
+            rows,
             fwd,
             bwd,
         }
@@ -117,7 +138,7 @@ impl Landmarks {
     /// `d(L_i, v)` if `forward`, else `d(v, L_i)`.
     pub fn distance(&self, v: u32, i: usize, forward: bool) -> f64 {
         let d = if forward { &self.fwd } else { &self.bwd };
-        d[v as usize * self.k + i]
+        d[self.rows[v as usize] as usize * self.k + i]
     }
 
     /// The node list and the distance arrays, for reuse.
@@ -131,24 +152,28 @@ impl Landmarks {
     /// than dropping the term, is what keeps the bound consistent along every arc.
     #[inline]
     pub fn bound(&self, v: u32, t: u32) -> f64 {
+        self.bound_rows(self.rows[v as usize], self.rows[t as usize])
+    }
+
+    /// [`Self::bound`] of the nodes at rows `rv` and `rt`.
+    ///
+    /// Branch-free: with `a = d(L,t) - d(L,v)` and `b = d(v,L) - d(t,L)` the unreachable cases
+    /// are exactly the ones where `a` or `b` is `+inf` (a finite distance minus an infinite one
+    /// is `-inf`, two infinite ones give NaN), so the maximum of 0 and every `a`, `b` that is not
+    /// NaN is the bound, infinite ones included. `x > m` is false for NaN, so it is skipped.
+    #[inline]
+    pub(crate) fn bound_rows(&self, rv: u32, rt: u32) -> f64 {
         let k = self.k;
-        let (v, t) = (v as usize * k, t as usize * k);
+        let (v, t) = (rv as usize * k, rt as usize * k);
+        let (fv, ft) = (&self.fwd[v..v + k], &self.fwd[t..t + k]);
+        let (bv, bt) = (&self.bwd[v..v + k], &self.bwd[t..t + k]);
         let mut best = 0.0f64;
         for i in 0..k {
-            let (lv, lt) = (self.fwd[v + i], self.fwd[t + i]);
-            let (vl, tl) = (self.bwd[v + i], self.bwd[t + i]);
-            if (lv.is_finite() && lt.is_infinite()) || (tl.is_finite() && vl.is_infinite()) {
-                return f64::INFINITY;
-            }
             // d(v,t) >= d(L,t) - d(L,v)   and   d(v,t) >= d(v,L) - d(t,L)
-            let a = lt - lv;
-            let b = vl - tl;
-            if a.is_finite() && a > best {
-                best = a;
-            }
-            if b.is_finite() && b > best {
-                best = b;
-            }
+            let a = ft[i] - fv[i];
+            let b = bv[i] - bt[i];
+            best = if a > best { a } else { best };
+            best = if b > best { b } else { best };
         }
         best
     }

@@ -20,15 +20,16 @@ pub(crate) const SAFETY: f64 = 1.0 - 1e-9;
 /// takes at least its smallest slot value (it is a convex mix of them), hence at least
 /// `scale * free_flow`, so the scaled potential is a feasible (consistent) potential for this
 /// snapshot. For snapshots that respect free flow `scale >= 1`, which even tightens the bound.
-/// The pass over the payload is the only O(arcs x slots) work here (a few ms on cal).
+/// The pass over the payload is the only O(arcs x slots) work here (about a ms on cal); the
+/// search reads the payload itself in place.
 pub struct PreparedSnapshot<'a> {
     pub(crate) rn: &'a RoutingNetwork,
     pub(crate) snap: SnapshotView<'a>,
     pub(crate) scale: f64,
     /// Landmarks of a [`LowerBoundSource::PerSnapshot`] network, built on this snapshot.
     own: Option<Landmarks>,
-    /// The payload slot-major: `by_slot[k * n_arcs + arc]` (see [`crate::eval::SlotMajor`]).
-    by_slot: Vec<f32>,
+    /// Per arc: its last-slot value (contiguous, for the chain sums and the core graph).
+    last: Vec<f32>,
     /// Per position `j` of the network's chain arcs: the sum of the last-slot values from arc
     /// `j` to the end of its chain, i.e. the time to drive the rest of the chain once past the
     /// start of the last slot (`chains.rs`).
@@ -46,7 +47,7 @@ pub struct PreparedSnapshot<'a> {
 /// a long-running router allocates them once.
 #[derive(Debug, Default)]
 pub struct PreparedBuffers {
-    by_slot: Vec<f32>,
+    last: Vec<f32>,
     tail: Vec<f64>,
     horizon: HorizonBuffers,
     mins: Vec<f32>,
@@ -61,7 +62,7 @@ impl<'a> PreparedSnapshot<'a> {
         Self::new_reusing(rn, snap, PreparedBuffers::default())
     }
 
-    /// Like [`Self::new`], writing the slot-major copy and the chain sums into `buf` (resized,
+    /// Like [`Self::new`], writing the per-arc tables and the chain sums into `buf` (resized,
     /// reallocated only if too small). A long-running router hands the buffer of the previous
     /// snapshot back ([`Self::into_buffers`]) so accepting a snapshot allocates nothing on
     /// networks with free-flow landmarks (a [`LowerBoundSource::PerSnapshot`] network builds
@@ -74,7 +75,7 @@ impl<'a> PreparedSnapshot<'a> {
         Self::new_parallel(rn, snap, buf, &Serial)
     }
 
-    /// Like [`Self::new_reusing`] with the two big parts (the slot-major copy and the
+    /// Like [`Self::new_reusing`] with the two big parts (the scan of the payload and the
     /// past-the-horizon landmarks' Dijkstra runs) spread over `par`'s workers. Same result.
     pub fn new_parallel(
         rn: &'a RoutingNetwork,
@@ -89,13 +90,21 @@ impl<'a> PreparedSnapshot<'a> {
             "snapshot for another network"
         );
         let ns = snap.n_slots();
-        let mut mins = buf.mins;
-        let by_slot = transpose(snap.tt, net.n_arcs(), ns, buf.by_slot, &mut mins, par);
-        let last = &by_slot[(ns - 1) * net.n_arcs()..];
-        let tail = chain_tails(rn, last, buf.tail);
+        let (mut mins, mut last) = (buf.mins, buf.last);
+        scan(snap.tt, net.n_arcs(), ns, &mut mins, &mut last, par);
+        let tail = chain_tails(rn, &last, buf.tail);
         let mut horizon = buf.horizon;
         let late = rn.core.has_landmarks().then(|| {
-            crate::horizon::build(net, &rn.chains, &rn.core, last, &tail, &mut horizon, par)
+            crate::horizon::build(
+                net,
+                &rn.chains,
+                &rn.core,
+                &rn.row,
+                &last,
+                &tail,
+                &mut horizon,
+                par,
+            )
         });
         let late_from = crate::eval::late_from(&snap);
         match rn.source {
@@ -114,7 +123,7 @@ impl<'a> PreparedSnapshot<'a> {
                     snap,
                     scale,
                     own: None,
-                    by_slot,
+                    last,
                     tail,
                     late,
                     late_from,
@@ -124,13 +133,13 @@ impl<'a> PreparedSnapshot<'a> {
             }
             LowerBoundSource::PerSnapshot => {
                 let lower: Vec<f64> = mins.iter().map(|&x| x as f64).collect();
-                let lm = Landmarks::build(net, &rn.rev, &lower, DEFAULT_LANDMARKS);
+                let lm = Landmarks::build(net, &rn.rev, &lower, DEFAULT_LANDMARKS, rn.row.clone());
                 PreparedSnapshot {
                     rn,
                     snap,
                     scale: SAFETY,
                     own: Some(lm),
-                    by_slot,
+                    last,
                     tail,
                     late,
                     late_from,
@@ -148,7 +157,7 @@ impl<'a> PreparedSnapshot<'a> {
             horizon.recycle(lm);
         }
         PreparedBuffers {
-            by_slot: self.by_slot,
+            last: self.last,
             tail: self.tail,
             horizon,
             mins: self.mins,
@@ -166,14 +175,6 @@ impl<'a> PreparedSnapshot<'a> {
         self.scale
     }
 
-    pub(crate) fn slot_major(&self) -> crate::eval::SlotMajor<'_> {
-        crate::eval::SlotMajor {
-            view: self.snap,
-            by_slot: &self.by_slot,
-            n_arcs: self.rn.network().n_arcs(),
-        }
-    }
-
     /// The past-the-horizon landmarks and the time from which they hold.
     pub(crate) fn late_landmarks(&self) -> Option<(&Landmarks, f64)> {
         self.late.as_ref().map(|lm| (lm, self.late_from))
@@ -184,65 +185,43 @@ impl<'a> PreparedSnapshot<'a> {
         &self.tail
     }
 
-    /// The weights of slot `k` for every arc, contiguous.
-    pub(crate) fn slot_weights(&self, k: usize) -> &[f32] {
-        let m = self.rn.network().n_arcs();
-        &self.by_slot[k * m..(k + 1) * m]
-    }
-
     pub(crate) fn landmarks(&self) -> Option<&Landmarks> {
         self.own.as_ref().or(self.rn.landmarks.as_ref())
     }
 }
 
-/// Arc-major `[arc][slot]` to slot-major `[slot][arc]`, in blocks of arcs so both sides stay in
-/// cache, each worker writing its own rows; `mins[arc]` gets the arc's smallest value.
-fn transpose(
+/// One pass over the payload (arc-major `[arc][slot]`), the arcs split over the workers:
+/// `mins[arc]` gets the arc's smallest value, `last[arc]` its last-slot value.
+fn scan(
     tt: &[f32],
     n_arcs: usize,
     n_slots: usize,
-    mut out: Vec<f32>,
     mins: &mut Vec<f32>,
+    last: &mut Vec<f32>,
     par: &dyn Parallel,
-) -> Vec<f32> {
-    // Same size as last time for a running router: no zero fill of the whole payload.
-    out.resize(tt.len(), 0.0);
+) {
+    // Same size as last time for a running router: no reallocation.
     mins.clear();
     mins.resize(n_arcs, f32::INFINITY);
+    last.clear();
+    last.resize(n_arcs, 0.0);
     let w = par.workers().clamp(1, MAX_WORKERS);
-    let (k_per, a_per) = (n_slots.div_ceil(w).max(1), n_arcs.div_ceil(w).max(1));
-    let rows = parts::<MAX_WORKERS, _>(out.chunks_mut(k_per * n_arcs.max(1)));
-    let per = parts::<MAX_WORKERS, _>(mins.chunks_mut(a_per));
+    let a_per = n_arcs.div_ceil(w).max(1);
+    let per = parts::<MAX_WORKERS, _>(mins.chunks_mut(a_per).zip(last.chunks_mut(a_per)));
     par.run(&|me| {
-        if let Some(m) = per.get(me) {
+        let Some(part) = per.get(me) else { return };
+        let mut part = part.lock().unwrap_or_else(|e| e.into_inner());
+        let Some((m, l)) = part.as_mut() else { return };
+        let first = me * a_per;
+        for (i, (x, y)) in m.iter_mut().zip(l.iter_mut()).enumerate() {
+            let p = &tt[(first + i) * n_slots..(first + i + 1) * n_slots];
             // Contiguous per arc, so this vectorises (values are validated: no NaN).
-            let mut m = m.lock().unwrap_or_else(|e| e.into_inner());
-            let Some(m) = m.as_deref_mut() else { return };
-            let first = me * a_per;
-            for (i, x) in m.iter_mut().enumerate() {
-                let p = &tt[(first + i) * n_slots..(first + i + 1) * n_slots];
-                *x = p
-                    .iter()
-                    .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
-            }
-        }
-        let Some(r) = rows.get(me) else { return };
-        let mut r = r.lock().unwrap_or_else(|e| e.into_inner());
-        let Some(r) = r.as_deref_mut() else { return };
-        let k0 = me * k_per;
-        let k1 = k0 + r.len() / n_arcs.max(1);
-        const B: usize = 64;
-        for a0 in (0..n_arcs).step_by(B) {
-            let a1 = (a0 + B).min(n_arcs);
-            for k in k0..k1 {
-                let row = &mut r[(k - k0) * n_arcs + a0..(k - k0) * n_arcs + a1];
-                for (i, x) in row.iter_mut().enumerate() {
-                    *x = tt[(a0 + i) * n_slots + k];
-                }
-            }
+            *x = p
+                .iter()
+                .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
+            *y = p[n_slots - 1];
         }
     });
-    out
 }
 
 /// Most workers a preparation spreads over (more are left idle).
@@ -250,9 +229,7 @@ pub const MAX_WORKERS: usize = 16;
 
 /// The first `N` pieces of `it`, one per worker or task, each behind its own lock so the
 /// workers of [`Parallel::run`] can take theirs (a fixed array: no allocation per snapshot).
-pub(crate) fn parts<'s, const N: usize, T: ?Sized>(
-    mut it: impl Iterator<Item = &'s mut T>,
-) -> [Mutex<Option<&'s mut T>>; N] {
+pub(crate) fn parts<const N: usize, I: Iterator>(mut it: I) -> [Mutex<Option<I::Item>>; N] {
     std::array::from_fn(|_| Mutex::new(it.next()))
 }
 
@@ -333,7 +310,7 @@ mod tests {
             let mut buf = PreparedBuffers::default();
             for workers in [2, 3, 5, 1] {
                 let p = PreparedSnapshot::new_parallel(&rn, s.view(), buf, &Threads(workers));
-                assert_eq!(p.by_slot, serial.by_slot, "case {case}, {workers} workers");
+                assert_eq!(p.last, serial.last, "case {case}, {workers} workers");
                 assert_eq!(p.mins, serial.mins, "case {case}");
                 assert_eq!(p.scale.to_bits(), serial.scale.to_bits(), "case {case}");
                 assert_eq!(p.tail, serial.tail, "case {case}");

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use tdroute_common::RoadNetwork;
 
-use crate::chains::Chains;
+use crate::chains::{Chains, NONE};
 use crate::horizon::CoreGraph;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
 
@@ -30,9 +30,21 @@ pub struct RoutingNetwork {
     /// Per-arc lower bound the landmarks were built on (free-flow), empty for `PerSnapshot`.
     pub(crate) lower: Vec<f64>,
     pub(crate) landmarks: Option<Landmarks>,
-    /// Nodes with at most two distinct neighbours: on a chain (or a dead end) a label-setting
-    /// search passes through them without the heap (see `search.rs`).
+    /// Each node's **row** in every per-node search table (the search's labels, both landmark
+    /// sets): core nodes (`chains.rs`) first, in id order, then the interior ones. A search
+    /// relaxes chains as shortcuts and so labels almost only core nodes; with them packed at the
+    /// front, what a query touches is a few hundred KB that stays in cache from query to query,
+    /// where node-id order spreads the same nodes over 20x as many cache lines.
+    pub(crate) row: Arc<[u32]>,
+    /// The node of each row (inverse of `row`).
+    pub(crate) node_at: Vec<u32>,
+    /// Per row: the node has at most two distinct neighbours, so on a chain (or a dead end) a
+    /// label-setting search passes through it without the heap (see `search.rs`).
     pub(crate) pass_through: Vec<bool>,
+    /// Each row's out-arcs with what the search needs of them in one record, in row order:
+    /// `hops[hop_first[r]..hop_first[r + 1]]`.
+    pub(crate) hop_first: Vec<u32>,
+    pub(crate) hops: Vec<Hop>,
     /// For each arc into a pass-through node: where a route can go next (`cont_first[arc]..
     /// cont_first[arc + 1]` into `cont`): the node's out-arcs minus the U-turn and self loops.
     /// Walking a chain then reads one small record per step instead of the CSR and flags.
@@ -49,9 +61,22 @@ pub struct RoutingNetwork {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Continuation {
     pub arc: u32,
+    /// The row of the arc's head.
     pub head: u32,
     /// Whether `head` is pass-through as well.
     pub pass: bool,
+}
+
+/// One out-arc of a row, as the search relaxes it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Hop {
+    pub arc: u32,
+    /// The row of the arc's head.
+    pub head: u32,
+    /// The chain this arc starts, or `chains::NONE`.
+    pub chain: u32,
+    /// The row of that chain's end (`head` without a chain).
+    pub end: u32,
 }
 
 impl RoutingNetwork {
@@ -73,39 +98,71 @@ impl RoutingNetwork {
     /// Like [`RoutingNetwork::new`] with the lower-bound source forced (tests, benches).
     pub fn with_source(net: Arc<RoadNetwork>, source: LowerBoundSource) -> Self {
         let rev = ReverseGraph::of(&net);
+        let chains = Chains::build(&net, &rev);
+        let mut node_at: Vec<u32> = (0..net.n_nodes() as u32)
+            .filter(|&v| !chains.interior[v as usize])
+            .collect();
+        node_at.extend((0..net.n_nodes() as u32).filter(|&v| chains.interior[v as usize]));
+        let mut row = vec![0u32; net.n_nodes()];
+        for (r, &v) in node_at.iter().enumerate() {
+            row[v as usize] = r as u32;
+        }
+        let row: Arc<[u32]> = row.into();
         let (lower, landmarks) = match source {
             LowerBoundSource::FreeFlow => {
                 let lower: Vec<f64> = (0..net.n_arcs())
                     .map(|a| net.free_flow_time_s(a) as f64)
                     .collect();
-                let lm = Landmarks::build(&net, &rev, &lower, DEFAULT_LANDMARKS);
+                let lm = Landmarks::build(&net, &rev, &lower, DEFAULT_LANDMARKS, row.clone());
                 (lower, Some(lm))
             }
             LowerBoundSource::PerSnapshot => (Vec::new(), None),
         };
-        let pass_through: Vec<bool> = (0..net.n_nodes() as u32)
-            .map(|u| net.undirected_degree(u) <= 2)
+        let pass_through: Vec<bool> = node_at
+            .iter()
+            .map(|&u| net.undirected_degree(u) <= 2)
             .collect();
+        let mut hop_first = Vec::with_capacity(net.n_nodes() + 1);
+        let mut hops = Vec::with_capacity(net.n_arcs());
+        for &u in &node_at {
+            hop_first.push(hops.len() as u32);
+            for a in net.out_arcs(u) {
+                let head = row[net.head(a) as usize];
+                let chain = chains.start_of[a];
+                let end = if chain == NONE {
+                    head
+                } else {
+                    row[chains.end[chain as usize] as usize]
+                };
+                hops.push(Hop {
+                    arc: a as u32,
+                    head,
+                    chain,
+                    end,
+                });
+            }
+        }
+        hop_first.push(hops.len() as u32);
         let mut cont_first = Vec::with_capacity(net.n_arcs() + 1);
         let mut cont = Vec::new();
         for a in 0..net.n_arcs() {
             cont_first.push(cont.len() as u32);
             let (from, x) = (net.tail(a), net.head(a));
-            if pass_through[x as usize] {
+            if pass_through[row[x as usize] as usize] {
                 for b in net.out_arcs(x) {
                     let h = net.head(b);
                     if h != from && h != x {
+                        let head = row[h as usize];
                         cont.push(Continuation {
                             arc: b as u32,
-                            head: h,
-                            pass: pass_through[h as usize],
+                            head,
+                            pass: pass_through[head as usize],
                         });
                     }
                 }
             }
         }
         cont_first.push(cont.len() as u32);
-        let chains = Chains::build(&net, &rev);
         let core = landmarks
             .as_ref()
             .map_or_else(CoreGraph::default, |lm| CoreGraph::build(&net, &chains, lm));
@@ -114,7 +171,11 @@ impl RoutingNetwork {
             core,
             net,
             rev,
+            row,
+            node_at,
             pass_through,
+            hop_first,
+            hops,
             cont_first,
             cont,
             source,
@@ -132,6 +193,12 @@ impl RoutingNetwork {
     pub fn lower_bound_source(&self) -> LowerBoundSource {
         self.source
     }
+    /// Row `r`'s out-arcs (see the field `hops`).
+    #[inline]
+    pub(crate) fn hops_of(&self, r: u32) -> &[Hop] {
+        &self.hops[self.hop_first[r as usize] as usize..self.hop_first[r as usize + 1] as usize]
+    }
+
     /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
     pub fn chain_count(&self) -> usize {
         self.chains.len()

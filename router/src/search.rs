@@ -174,7 +174,7 @@ impl Router {
         }
     }
 
-    /// The potential of `v` for a label at `time` (see [`Potential`]).
+    /// The potential of row `v` for a label at `time` (see [`Potential`]).
     #[inline]
     fn potential(&mut self, p: &Potential, v: u32, time: f64) -> f64 {
         let i = v as usize;
@@ -183,7 +183,7 @@ impl Router {
             Some(lm) => {
                 if self.nodes[i].pot_at != self.generation {
                     self.nodes[i].pot_at = self.generation;
-                    self.nodes[i].pot = p.scale * lm.bound(v, p.target);
+                    self.nodes[i].pot = p.scale * lm.bound_rows(v, p.target);
                 }
                 self.nodes[i].pot
             }
@@ -192,7 +192,7 @@ impl Router {
             Some(late) if time >= p.late_from => {
                 if self.nodes[i].late_at != self.generation {
                     self.nodes[i].late_at = self.generation;
-                    let b = crate::prepared::SAFETY * late.bound(v, p.target);
+                    let b = crate::prepared::SAFETY * late.bound_rows(v, p.target);
                     self.nodes[i].pot_late = b.max(early);
                 }
                 self.nodes[i].pot_late
@@ -201,7 +201,8 @@ impl Router {
         }
     }
 
-    /// The one search loop. `LITERAL` selects Algorithm 1's policy (see the module doc).
+    /// The one search loop, on rows (`RoutingNetwork::row`) from `from` to `to`, with `pot`'s
+    /// target the row `to`. `LITERAL` selects Algorithm 1's policy (see the module doc).
     #[allow(clippy::too_many_arguments)]
     fn search<C: ArcCost, const LITERAL: bool>(
         &mut self,
@@ -214,7 +215,6 @@ impl Router {
         t0: f64,
     ) {
         self.next_generation();
-        let net = rn.network();
         let pass = &rn.pass_through;
         let g = self.generation;
         self.nodes[from as usize].reached = g;
@@ -225,7 +225,7 @@ impl Router {
             self.heap.push(k0, from);
         }
         if chains && !LITERAL {
-            for &c in rn.chains.through(to) {
+            for &c in rn.chains.through(rn.node_at[to as usize]) {
                 self.blocked[c as usize] = g;
             }
         }
@@ -252,15 +252,15 @@ impl Router {
                 }
             }
             let tu = self.nodes[ui].time;
-            for arc in net.out_arcs(u) {
+            for hop in rn.hops_of(u) {
                 if chains && !LITERAL {
-                    let c = rn.chains.start_of[arc];
+                    let c = hop.chain;
                     if c != NONE && self.blocked[c as usize] != g {
-                        self.relax_chain(rn, cost, &pot, c, tu);
+                        self.relax_chain(rn, cost, &pot, c, hop.end, tu);
                         continue;
                     }
                 }
-                let v = net.head(arc);
+                let (v, arc) = (hop.head, hop.arc as usize);
                 let vi = v as usize;
                 if !LITERAL && self.nodes[vi].settled == g {
                     continue;
@@ -285,7 +285,8 @@ impl Router {
         }
     }
 
-    /// Relaxes chain `c` entered at `t` as one arc to its end (see the module doc).
+    /// Relaxes chain `c` (ending at row `end`) entered at `t` as one arc to its end (see the
+    /// module doc).
     #[inline]
     fn relax_chain<C: ArcCost>(
         &mut self,
@@ -293,9 +294,9 @@ impl Router {
         cost: &C,
         pot: &Potential,
         c: u32,
+        end: u32,
         t: f64,
     ) {
-        let end = rn.chains.end[c as usize];
         let ei = end as usize;
         if self.nodes[ei].settled == self.generation {
             return;
@@ -398,32 +399,34 @@ impl Router {
             scale: snap.scale,
             late: late.filter(|_| astar).map(|(lm, _)| lm),
             late_from: late.map_or(f64::INFINITY, |(_, from)| from),
-            target: to,
+            target: snap.rn.row[to as usize],
         };
         let (rn, chains) = (snap.rn, self.chains);
+        let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
         match mode {
             Mode::Fifo => {
-                let cost = FifoFast(snap.slot_major(), snap.chain_tails());
-                self.search::<_, false>(rn, chains, &cost, pot, from, to, depart_s)
+                let cost = FifoFast(view, snap.chain_tails());
+                self.search::<_, false>(rn, chains, &cost, pot, src, dst, depart_s)
             }
             Mode::Paper => {
-                let cost = PaperFast(snap.slot_major());
-                self.search::<_, true>(rn, false, &cost, pot, from, to, depart_s)
+                let cost = PaperFast(view);
+                self.search::<_, true>(rn, false, &cost, pot, src, dst, depart_s)
             }
             Mode::Static => self.search::<_, false>(
                 rn,
                 chains,
-                &StaticFast(
-                    snap.slot_weights(slot),
-                    (slot + 1 == view.n_slots()).then(|| snap.chain_tails()),
-                ),
+                &StaticFast {
+                    view,
+                    slot,
+                    tails: (slot + 1 == view.n_slots()).then(|| snap.chain_tails()),
+                },
                 pot,
-                from,
-                to,
+                src,
+                dst,
                 depart_s,
             ),
         }
-        let label = self.time_of(to);
+        let label = self.time_of(dst);
         if !label.is_finite() {
             return Err(RouteError::Unreachable);
         }
@@ -436,7 +439,7 @@ impl Router {
         let m = net.n_arcs() as u32;
         let mut v = to;
         while v != from {
-            let p = self.nodes[v as usize].pred;
+            let p = self.nodes[rn.row[v as usize] as usize].pred;
             debug_assert_ne!(p, NO_PRED);
             if p < m {
                 out.arcs.push(p);
@@ -453,21 +456,20 @@ impl Router {
             Mode::Paper => {
                 // Algorithm 1's own labels: the time each path node was reached with.
                 for &u in &out.path[..out.path.len() - 1] {
-                    out.entry_times.push(self.nodes[u as usize].time);
+                    out.entry_times
+                        .push(self.nodes[rn.row[u as usize] as usize].time);
                 }
                 out.arrival = label;
             }
             Mode::Fifo | Mode::Static => {
-                // Drive the path under fifo evaluation, on the slot-major copy (bit-identical to
-                // `fifo_arrival`, and its last slot's row stays in cache from query to query).
-                let fifo = FifoFast(snap.slot_major(), snap.chain_tails());
-                let weights = snap.slot_weights(slot);
+                // Drive the path under fifo evaluation.
                 let mut t = depart_s;
                 let mut planned = 0.0;
                 for &a in &out.arcs {
+                    let p = view.profile(a as usize);
                     out.entry_times.push(t);
-                    t = fifo.arrival(a as usize, t);
-                    planned += weights[a as usize] as f64;
+                    t = crate::eval::integrate(&view, t, |k| p[k]);
+                    planned += p[slot] as f64;
                 }
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(
