@@ -124,6 +124,11 @@ impl Chains {
     pub fn arrival<C: ArcCost>(&self, cost: &C, c: u32, t: f64) -> f64 {
         let lo = self.first[c as usize] as usize;
         let tail = cost.static_tail();
+        if tail.is_none_or(|(from, _)| t < from) {
+            for &a in self.arcs_of(c) {
+                cost.prefetch(a as usize, t);
+            }
+        }
         let mut t = t;
         for (i, &a) in self.arcs_of(c).iter().enumerate() {
             if let Some((from, tails)) = tail {

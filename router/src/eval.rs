@@ -16,6 +16,13 @@ pub trait ArcCost {
     fn static_tail(&self) -> Option<(f64, &[f64])> {
         None
     }
+
+    /// A hint that `arrival(arc, t')` follows soon for a `t'` a little after `t`: an evaluator
+    /// that reads memory may start loading it. A chain's (or a path's) arcs are known before
+    /// they are driven, but each arc's entry time waits for the one before, so without the hint
+    /// their cache misses come one after another (on cal this made routes about 9 % faster).
+    #[inline]
+    fn prefetch(&self, _arc: usize, _t: f64) {}
 }
 
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
@@ -78,26 +85,49 @@ pub fn slot_of(snap: &SnapshotView, t: f64) -> usize {
     }
 }
 
-/// Fast `fifo` evaluation, on the snapshot's payload in place (arc-major, as published), with
-/// the chain sums of the last slot, whose value holds from its start on.
+/// Fast `fifo` evaluation, on the snapshot's payload in place (arc-major, as published).
+///
+/// From `late_from` (the start of the last slot) on, an arc costs its last-slot value `last[arc]`
+/// whatever the time, so the evaluation is one addition, without the slot lookup's division
+/// (which sits on the dependency chain of every arc of a path); `tails` are the chain sums of the
+/// same values. This equals [`fifo_arrival`] bit for bit except for an entry time within
+/// rounding of `late_from` that the slot lookup puts in the slot before, where it differs in the
+/// last bits (the same boundary [`late_from`] names).
 ///
 /// The router used to copy the payload slot-major per snapshot, so that arcs of nearby ids
 /// share cache lines per slot. Measured on cal with predictor snapshots it routed no faster
 /// (an arc's consecutive slots, which speed integration reads, already share a line), and the
 /// 10 MB copy was the largest part of preparing a snapshot, so the search reads the shared
 /// sample directly.
-pub struct FifoFast<'a>(pub SnapshotView<'a>, pub &'a [f64]);
+pub struct FifoFast<'a> {
+    pub view: SnapshotView<'a>,
+    pub late_from: f64,
+    pub last: &'a [f32],
+    pub tails: &'a [f64],
+}
 impl ArcCost for FifoFast<'_> {
     #[inline]
     fn static_tail(&self) -> Option<(f64, &[f64])> {
-        Some((late_from(&self.0), self.1))
+        Some((self.late_from, self.tails))
+    }
+
+    #[inline]
+    fn prefetch(&self, arc: usize, t: f64) {
+        if t < self.late_from {
+            prefetch_read(&self.view.profile(arc)[slot_of(&self.view, t)]);
+        }
     }
 
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        let a = fifo_arrival(&self.0, arc, t);
+        if t >= self.late_from {
+            let a = t + self.last[arc] as f64;
+            debug_assert!((a - fifo_arrival(&self.view, arc, t)).abs() <= 1e-9 * a.abs().max(1.0));
+            return a;
+        }
+        let a = fifo_arrival(&self.view, arc, t);
         debug_assert!(
-            fifo_arrival(&self.0, arc, t + 1.0) >= a - 1e-9 * a.abs().max(1.0),
+            fifo_arrival(&self.view, arc, t + 1.0) >= a - 1e-9 * a.abs().max(1.0),
             "FIFO violated on arc {arc} at {t}"
         );
         a
@@ -130,4 +160,18 @@ impl ArcCost for StaticFast<'_> {
     fn static_tail(&self) -> Option<(f64, &[f64])> {
         self.tails.map(|tails| (f64::NEG_INFINITY, tails))
     }
+}
+
+/// Starts loading the cache line of `x` (a no-op where there is no prefetch instruction).
+#[inline(always)]
+fn prefetch_read<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint: it never faults and changes nothing the program can
+    // observe; `x` is a valid reference anyway.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>((x as *const T).cast::<i8>());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
 }

@@ -185,6 +185,16 @@ impl<'a> PreparedSnapshot<'a> {
         &self.tail
     }
 
+    /// The `fifo` evaluator on this snapshot.
+    pub(crate) fn fifo(&self) -> crate::eval::FifoFast<'_> {
+        crate::eval::FifoFast {
+            view: self.snap,
+            late_from: self.late_from,
+            last: &self.last,
+            tails: &self.tail,
+        }
+    }
+
     pub(crate) fn landmarks(&self) -> Option<&Landmarks> {
         self.own.as_ref().or(self.rn.landmarks.as_ref())
     }

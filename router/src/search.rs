@@ -40,7 +40,7 @@
 use tdroute_common::NodeId;
 
 use crate::chains::NONE;
-use crate::eval::{ArcCost, FifoFast, PaperFast, StaticFast};
+use crate::eval::{ArcCost, PaperFast, StaticFast};
 use crate::heap::MinHeap;
 use crate::landmarks::Landmarks;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
@@ -405,7 +405,7 @@ impl Router {
         let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
         match mode {
             Mode::Fifo => {
-                let cost = FifoFast(view, snap.chain_tails());
+                let cost = snap.fifo();
                 self.search::<_, false>(rn, chains, &cost, pot, src, dst, depart_s)
             }
             Mode::Paper => {
@@ -463,13 +463,14 @@ impl Router {
             }
             Mode::Fifo | Mode::Static => {
                 // Drive the path under fifo evaluation.
+                let fifo = snap.fifo();
                 let mut t = depart_s;
-                let mut planned = 0.0;
-                for &a in &out.arcs {
-                    let p = view.profile(a as usize);
+                for (i, &a) in out.arcs.iter().enumerate() {
+                    if let Some(&ahead) = out.arcs.get(i + 8) {
+                        fifo.prefetch(ahead as usize, t);
+                    }
                     out.entry_times.push(t);
-                    t = crate::eval::integrate(&view, t, |k| p[k]);
-                    planned += p[slot] as f64;
+                    t = fifo.arrival(a as usize, t);
                 }
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(
@@ -478,7 +479,9 @@ impl Router {
                 );
                 out.arrival = t;
                 if mode == Mode::Static {
-                    out.planned_travel_time = Some(planned);
+                    let planned = out.arcs.iter();
+                    let planned = planned.map(|&a| view.profile(a as usize)[slot] as f64);
+                    out.planned_travel_time = Some(planned.sum());
                 }
             }
         }
