@@ -22,8 +22,11 @@ pub mod stage {
     pub const ROUTE_COMPUTE: usize = 4;
     /// Router received a request -> answer sent.
     pub const REQUEST_SERVICE: usize = 5;
+    /// Router received the snapshot -> the replanning workers finished the last route (so
+    /// `REPLAN` minus this is publishing the updates after the search).
+    pub const REPLAN_SEARCH: usize = 6;
     /// Number of stages in use; the rest of [`super::MAX_STAGES`] is zero.
-    pub const COUNT: usize = 6;
+    pub const COUNT: usize = 7;
     /// Stable names, in index order.
     pub const NAMES: [&str; COUNT] = [
         "snapshot_transport",
@@ -32,6 +35,7 @@ pub mod stage {
         "request_transport",
         "route_compute",
         "request_service",
+        "replan_search",
     ];
 }
 

@@ -59,7 +59,7 @@ pub struct PipelineResult {
 }
 
 /// The router-side stages in report order with their span descriptions.
-const ROUTER_STAGES: [(usize, &str, &str); 6] = [
+const ROUTER_STAGES: [(usize, &str, &str); 7] = [
     (
         stage::SNAPSHOT_TRANSPORT,
         "snapshot_transport",
@@ -69,6 +69,11 @@ const ROUTER_STAGES: [(usize, &str, &str); 6] = [
         stage::SNAPSHOT_VALIDATE,
         "snapshot_validate",
         "router received -> validated",
+    ),
+    (
+        stage::REPLAN_SEARCH,
+        "replan_search",
+        "router received -> workers finished the last route (validation included)",
     ),
     (
         stage::REPLAN,

@@ -111,6 +111,8 @@ struct PassShared<'n> {
     epoch: AtomicU64,
     /// Routes the running (or last) pass replanned.
     replanned: AtomicUsize,
+    /// When the last worker ran out of chunks (CLOCK_MONOTONIC ns; 0 before).
+    finished_ns: AtomicU64,
 }
 
 impl Job for PassShared<'_> {
@@ -143,6 +145,7 @@ impl Job for PassShared<'_> {
             }
             self.done[c].store(true, Ordering::Release);
         }
+        self.finished_ns.fetch_max(now_ns(), Ordering::Relaxed);
     }
 }
 
@@ -208,6 +211,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             t0_bits: AtomicU64::new(0),
             epoch: AtomicU64::new(0),
             replanned: AtomicUsize::new(0),
+            finished_ns: AtomicU64::new(0),
         });
         RouterCore {
             expected: Expected::of(rn.network()),
@@ -364,6 +368,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         p.t0_bits.store(meta.t0_s.to_bits(), Ordering::Relaxed);
         p.next.store(0, Ordering::Relaxed);
         p.replanned.store(0, Ordering::Relaxed);
+        p.finished_ns.store(0, Ordering::Relaxed);
         for d in p.done.iter() {
             d.store(false, Ordering::Relaxed);
         }
@@ -404,7 +409,14 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             return None;
         }
         self.running = None;
-        let took = elapsed_ns(run.received_ns, now_ns());
+        let now = now_ns();
+        let searched = match self.pass.finished_ns.load(Ordering::Relaxed) {
+            f if run.started && f > 0 => f,
+            _ => now,
+        };
+        let took = elapsed_ns(run.received_ns, now);
+        self.stats
+            .record(stage::REPLAN_SEARCH, elapsed_ns(run.received_ns, searched));
         self.stats.record(stage::REPLAN, took);
         let missed = took > self.cfg.deadline.as_nanos() as u64;
         if missed {

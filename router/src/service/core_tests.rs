@@ -216,6 +216,13 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
     core.status(2, now_ns(), &mut st);
     assert_eq!(st.snapshots_accepted, 4);
     assert_eq!(st.latency[stage::REPLAN].count, 3, "passes of 1, 2 and 4");
+    // The search part of each pass ends before its last update is published.
+    let (search, all) = (st.latency[stage::REPLAN_SEARCH], st.latency[stage::REPLAN]);
+    assert_eq!(search.count, 3);
+    assert!(
+        search.max_ns > 0 && search.max_ns <= all.max_ns,
+        "{search:?} {all:?}"
+    );
     assert!(st.deadline_misses >= 1, "the superseded snapshot is a miss");
     assert_eq!(st.snapshots_superseded, 1, "reported in the status");
 }
