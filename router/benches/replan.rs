@@ -7,8 +7,9 @@
 //!
 //! `cargo bench -p tdroute-router --bench replan`. `TDROUTE_BENCH_NETWORK=SPEC` runs it on
 //! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count, `TDROUTE_BENCH_DEPART_S=S`
-//! the departure (default 1800: half the horizon ahead; 0 departs at the snapshot's start, as a
-//! live fleet's "now" does, so the whole first hour is inside the horizon).
+//! the departure in seconds after the snapshot's start (default 0, as a live fleet's "now" and
+//! the pipeline's replanning do, so the whole first hour of each route is inside the horizon,
+//! the costly part; 1800 was the default before).
 
 mod support;
 
@@ -50,7 +51,7 @@ fn main() {
         return;
     };
     let n_routes = support::env_count("TDROUTE_BENCH_ROUTES", 1000);
-    let depart_s = support::env_count("TDROUTE_BENCH_DEPART_S", 1800) as f64;
+    let depart_s = support::env_count("TDROUTE_BENCH_DEPART_S", 0) as f64;
     let net = spec.load(&CategoryTable::default()).expect("load network");
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let n = net.n_nodes() as u64;
