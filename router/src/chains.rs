@@ -129,14 +129,14 @@ impl Chains {
                 cost.prefetch(a as usize, t);
             }
         }
-        let mut t = t;
+        let (mut t, mut slot) = (t, 0);
         for (i, &a) in self.arcs_of(c).iter().enumerate() {
             if let Some((from, tails)) = tail {
                 if t >= from {
                     return t + tails[lo + i];
                 }
             }
-            t = cost.arrival(a as usize, t);
+            t = cost.arrival_seq(a as usize, t, &mut slot);
         }
         t
     }

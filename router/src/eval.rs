@@ -23,6 +23,14 @@ pub trait ArcCost {
     /// their cache misses come one after another (on cal this made routes about 9 % faster).
     #[inline]
     fn prefetch(&self, _arc: usize, _t: f64) {}
+
+    /// [`Self::arrival`] for the next arc of a sequence (a chain, a path): `slot` carries,
+    /// from one call to the next, the slot the previous arc ended in, which is most often the
+    /// slot of this entry time, so an evaluator may skip looking it up. Same result.
+    #[inline]
+    fn arrival_seq(&self, arc: usize, t: f64, _slot: &mut usize) -> f64 {
+        self.arrival(arc, t)
+    }
 }
 
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
@@ -44,8 +52,21 @@ pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
 /// (`tt(k)` is the arc's value in slot `k`).
 #[inline(always)]
 pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
+    integrate_from(snap, t, slot_of(snap, t), tt).0
+}
+
+/// [`integrate`] from slot `k`, which must be `slot_of(snap, t)`; also returns the slot the
+/// vehicle is in when it leaves the arc (the last one the loop reached).
+#[inline(always)]
+pub fn integrate_from(
+    snap: &SnapshotView,
+    t: f64,
+    k: usize,
+    tt: impl Fn(usize) -> f32,
+) -> (f64, usize) {
+    debug_assert_eq!(k, slot_of(snap, t));
     let n = snap.n_slots();
-    let mut k = slot_of(snap, t);
+    let mut k = k;
     let mut t = t;
     let mut rem = 1.0f64;
     while k + 1 < n {
@@ -59,7 +80,24 @@ pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 
             break;
         }
     }
-    t + rem * tt(k) as f64
+    (t + rem * tt(k) as f64, k)
+}
+
+/// [`slot_of`] given a guess `k`: `k` itself when `t` lies inside slot `k` by more than any
+/// rounding of the lookup's division (then the division gives `k` as well), else the lookup.
+/// The margin is relative to the magnitudes involved, so huge times or origins just fall back.
+#[inline(always)]
+pub fn slot_near(snap: &SnapshotView, t: f64, k: usize) -> usize {
+    let n = snap.n_slots();
+    let h = snap.header;
+    let m = 1e-9 * (t.abs() + h.t0_s.abs() + h.slot_s);
+    let above = k == 0 || t >= snap.slot_end(k - 1) + m;
+    let below = k + 1 >= n || t < snap.slot_end(k) - m;
+    if k < n && above && below {
+        k
+    } else {
+        slot_of(snap, t)
+    }
 }
 
 /// Start of the last slot: an arc entered at or after it takes its last-slot value (up to the
@@ -116,6 +154,19 @@ impl ArcCost for FifoFast<'_> {
         if t < self.late_from {
             prefetch_read(&self.view.profile(arc)[slot_of(&self.view, t)]);
         }
+    }
+
+    #[inline]
+    fn arrival_seq(&self, arc: usize, t: f64, slot: &mut usize) -> f64 {
+        if t >= self.late_from {
+            return self.arrival(arc, t);
+        }
+        let k = slot_near(&self.view, t, *slot);
+        let p = self.view.profile(arc);
+        let (a, end) = integrate_from(&self.view, t, k, |j| p[j]);
+        debug_assert_eq!(a, fifo_arrival(&self.view, arc, t));
+        *slot = end;
+        a
     }
 
     #[inline]

@@ -464,13 +464,13 @@ impl Router {
             Mode::Fifo | Mode::Static => {
                 // Drive the path under fifo evaluation.
                 let fifo = snap.fifo();
-                let mut t = depart_s;
+                let (mut t, mut k) = (depart_s, 0);
                 for (i, &a) in out.arcs.iter().enumerate() {
                     if let Some(&ahead) = out.arcs.get(i + 8) {
                         fifo.prefetch(ahead as usize, t);
                     }
                     out.entry_times.push(t);
-                    t = fifo.arrival(a as usize, t);
+                    t = fifo.arrival_seq(a as usize, t, &mut k);
                 }
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(

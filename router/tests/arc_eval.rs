@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use tdroute_common::Snapshot;
-use tdroute_router::eval::{fifo_arrival, paper_arrival, slot_of};
+use tdroute_router::eval::{fifo_arrival, integrate_from, paper_arrival, slot_near, slot_of};
 
 fn snapshot(t0: f64, slot_s: f64, tt: &[f32]) -> Snapshot {
     let mut s = Snapshot::filled(0, 1, tt.len(), t0, slot_s, 1.0);
@@ -60,6 +60,35 @@ proptest! {
         let v = s.view();
         for t in [t, t0, t0 + slot_s, t0 + slot_s * (n as f64), t0 - 1e-12, f64::NAN, f64::INFINITY, -f64::INFINITY] {
             prop_assert_eq!(slot_of(&v, t), v.slot_of(t), "t = {}", t);
+        }
+    }
+
+    /// The guessed lookup of the chain and path walks is the lookup, whatever the guess, right
+    /// at slot boundaries and a few ulps off them included; integrating from it is
+    /// `fifo_arrival` bit for bit.
+    #[test]
+    fn slot_near_equals_slot_of_for_any_guess(
+        n in 1usize..80,
+        t0 in -1e5f64..1e5,
+        slot_s in 1e-3f64..1e4,
+        j in 0usize..80,
+        ulps in -4i64..5,
+        frac in 0.0f64..1.0,
+        guess in 0usize..90,
+    ) {
+        let tt: Vec<f32> = (0..n).map(|k| 1.0 + (k % 7) as f32).collect();
+        let s = snapshot(t0, slot_s, &tt);
+        let v = s.view();
+        let edge = v.slot_end(j.min(n));
+        let near = f64::from_bits((edge.to_bits() as i64 + ulps) as u64);
+        for t in [near, t0 + slot_s * (j as f64 + frac), t0 - 1.0, edge + slot_s * 1e3] {
+            let right = slot_of(&v, t);
+            for g in [guess.min(n), right, right + 1, right.saturating_sub(1)] {
+                let k = slot_near(&v, t, g);
+                prop_assert_eq!(k, right, "t = {}, guess {}", t, g);
+                let (a, _) = integrate_from(&v, t, k, |i| tt[i]);
+                prop_assert_eq!(a.to_bits(), fifo_arrival(&v, 0, t).to_bits());
+            }
         }
     }
 
