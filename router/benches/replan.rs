@@ -89,7 +89,7 @@ fn main() {
         };
         let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
         core.handle_snapshot(snapshot(&net, 1), |_| true);
-        let mut resp: Box<RouteResponse> = Box::new(unsafe { std::mem::zeroed() });
+        let mut resp: Box<RouteResponse> = tdroute_common::wire::boxed_zeroed();
         let mut x = 12345u64;
         for i in 0..n_routes as u64 {
             x = x

@@ -45,9 +45,9 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
     let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
     let snaps: Vec<OwnedSnapshot> = (1..=30).map(|s| snapshot(&net, s)).collect();
     let mut snaps = snaps.into_iter();
-    let mut resp = Box::new(unsafe { std::mem::zeroed::<RouteResponse>() });
+    let mut resp = tdroute_common::wire::boxed_zeroed::<RouteResponse>();
     let mut status = RouterStatus::default();
-    let mut update = Box::new(unsafe { std::mem::zeroed::<ReplanUpdate>() });
+    let mut update = tdroute_common::wire::boxed_zeroed::<ReplanUpdate>();
     let n = net.n_nodes() as u32;
     let mut updates = 0u64;
     let mut during_pass = 0u64;

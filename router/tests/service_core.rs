@@ -1,43 +1,24 @@
 //! The route service's core without transport: statuses, capacity, staleness, rejection by
 //! reason, and replanning of tracked routes checked against fresh searches.
 
+#[path = "common/fixtures.rs"]
+mod fixtures;
+
 use std::sync::Arc;
 use std::time::Duration;
 
+use fixtures::{city, snap};
 use tdroute_common::snapshot::Reason;
+use tdroute_common::wire::boxed_zeroed;
 use tdroute_common::wire::request::flags as rflags;
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
-use tdroute_common::{CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_common::Snapshot;
 use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
 use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
-fn city() -> RoadNetwork {
-    "builtin:city"
-        .parse::<NetworkSpec>()
-        .unwrap()
-        .load(&CategoryTable::default())
-        .unwrap()
-}
-
-fn snap(net: &RoadNetwork, seq: u64, t0: f64) -> Snapshot {
-    let mut s = Snapshot::free_flow(net, 12, 300.0);
-    for (i, v) in s.tt.iter_mut().enumerate() {
-        *v *= 1.0 + (((i as u64 * 2654435761) ^ (seq * 97)) % 1000) as f32 / 400.0;
-    }
-    s.header.sequence = seq;
-    s.header.t0_s = t0;
-    s.seal();
-    s
-}
-
 fn owned(s: &Snapshot) -> OwnedSnapshot {
     OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())
-}
-
-fn zeroed<T>() -> Box<T> {
-    // SAFETY: only used for the plain-data wire types (all-zero is valid).
-    Box::new(unsafe { std::mem::zeroed() })
 }
 
 fn cfg(capacity: usize) -> ServiceConfig {
@@ -54,7 +35,7 @@ fn statuses_capacity_and_rejections() {
     let net = city();
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(1));
-    let mut resp: Box<RouteResponse> = zeroed();
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
     let mut st = RouterStatus::default();
     let now = tdroute_common::clock::now_ns;
 
@@ -141,7 +122,7 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
     let net = city();
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(64));
-    let mut resp: Box<RouteResponse> = zeroed();
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
     let now = tdroute_common::clock::now_ns;
     let s1 = snap(&net, 1, 0.0);
     core.handle_snapshot(owned(&s1), |_| true);
@@ -175,7 +156,7 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
         let t0 = (seq - 1) as f64 * 150.0;
         let s = snap(&net, seq, t0);
         let mut ups: Vec<ReplanUpdate> = Vec::new();
-        let mut u: Box<ReplanUpdate> = zeroed();
+        let mut u: Box<ReplanUpdate> = boxed_zeroed();
         core.handle_snapshot(owned(&s), |src| {
             src.fill(&mut u);
             ups.push(*u);
@@ -257,7 +238,7 @@ fn cancel_frees_the_slot_for_the_owner_only() {
     let net = city();
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(2));
-    let mut resp: Box<RouteResponse> = zeroed();
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
     let mut st = RouterStatus::default();
     let now = tdroute_common::clock::now_ns;
     let cancel = |core: &mut RouterCore<'_, OwnedSnapshot>, resp: &mut RouteResponse, id, cid| {
@@ -343,7 +324,7 @@ fn routes_of_disconnected_clients_expire() {
     let net = city();
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(4));
-    let mut resp: Box<RouteResponse> = zeroed();
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
     let now = tdroute_common::clock::now_ns;
     core.handle_snapshot(owned(&snap(&net, 1, 0.0)), |_| true);
     for (id, origin) in [(1u64, 11u128), (2, 22), (3, 22)] {

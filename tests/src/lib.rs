@@ -207,6 +207,30 @@ extern "C" {
     fn libc_kill(pid: i32, sig: i32) -> i32;
 }
 
+/// `ask` arguments for a route from `from` to `to` on the router of `prefix`/`network`, then
+/// `extra` (e.g. `--depart`, `--track`, `--json`).
+pub fn ask_args<'a>(
+    prefix: &'a str,
+    network: &'a str,
+    from: &'a str,
+    to: &'a str,
+    extra: &[&'a str],
+) -> Vec<&'a str> {
+    let mut v = vec![
+        "ask",
+        "--network",
+        network,
+        "--prefix",
+        prefix,
+        "--from",
+        from,
+        "--to",
+        to,
+    ];
+    v.extend_from_slice(extra);
+    v
+}
+
 /// A service-name prefix no other test, run or demo uses.
 pub fn prefix(test: &str) -> String {
     format!("tdtest/{}/{test}", std::process::id())

@@ -6,7 +6,7 @@ use std::time::Duration;
 use tdroute_common::ipc::IpcError;
 use tdroute_common::wire::response::status;
 use tdroute_router::client::{CancelOutcome, ClientError, Query, RouterClient};
-use tdroute_tests::{assert_no_services_left, bin, eventually, prefix, Proc};
+use tdroute_tests::{ask_args, assert_no_services_left, bin, eventually, prefix, Proc};
 
 const NET: &str = "builtin:city";
 
@@ -97,23 +97,13 @@ fn a_cancelled_route_gets_no_more_updates_and_only_its_owner_cancels() {
     // The CLI: a tracking `ask` under a chosen client id, cancelled from another process.
     let mut tracker = Proc::start(
         "td-router",
-        &[
-            "ask",
-            "--network",
-            NET,
-            "--prefix",
+        &ask_args(
             &p,
-            "--from",
+            NET,
             "5",
-            "--to",
             "200",
-            "--depart",
-            "1e6",
-            "--track",
-            "--json",
-            "--client-id",
-            "4242",
-        ],
+            &["--track", "--json", "--client-id", "4242"],
+        ),
     );
     let lines = tracker.lines();
     let first: serde_json::Value =
@@ -155,21 +145,13 @@ fn routes_of_a_killed_client_expire() {
     wait_snapshot(&mut c);
     let mut tracker = Proc::start(
         "td-router",
-        &[
-            "ask",
-            "--network",
-            NET,
-            "--prefix",
+        &ask_args(
             &p,
-            "--from",
+            NET,
             "0",
-            "--to",
             "288",
-            "--depart",
-            "1e6",
-            "--track",
-            "--json",
-        ],
+            &["--depart", "1e6", "--track", "--json"],
+        ),
     );
     let lines = tracker.lines();
     lines.recv_timeout(Duration::from_secs(5)).expect("answer");
@@ -209,17 +191,7 @@ fn a_client_beyond_max_clients_is_refused_with_a_clear_error() {
         Ok(_) => panic!("a third client was accepted"),
     }
     assert!(t.elapsed() < Duration::from_secs(2), "refused at once");
-    let out = cli(&[
-        "ask",
-        "--network",
-        NET,
-        "--prefix",
-        &p,
-        "--from",
-        "0",
-        "--to",
-        "5",
-    ]);
+    let out = cli(&ask_args(&p, NET, "0", "5", &[]));
     assert_eq!(out.status.code(), Some(3), "{out:?}");
     assert!(
         String::from_utf8_lossy(&out.stderr).contains("--max-clients"),

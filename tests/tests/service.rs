@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use tdroute_common::wire::response::status;
 use tdroute_router::client::{Query, RouterClient};
-use tdroute_tests::{assert_no_services_left, bin, eventually, prefix, Proc};
+use tdroute_tests::{ask_args, assert_no_services_left, bin, eventually, prefix, Proc};
 
 fn client(prefix: &str, name: &str) -> RouterClient {
     tdroute_common::ipc::set_log_level_warn();
@@ -123,20 +123,13 @@ fn a_tracked_route_gets_an_update_when_a_new_snapshot_changes_its_arrival() {
     assert_eq!(u.path.as_slice().last(), Some(&288));
     // The CLI shows the same: one JSON line for the answer and one per update.
     let out = std::process::Command::new(bin("td-router"))
-        .args([
-            "ask",
-            "--network",
-            net,
-            "--prefix",
+        .args(ask_args(
             &p,
-            "--from",
+            net,
             "5",
-            "--to",
             "200",
-            "--depart",
-            "1e6",
-        ])
-        .args(["--track", "--updates", "2", "--json"])
+            &["--track", "--updates", "2", "--json"],
+        ))
         .output()
         .unwrap();
     assert!(out.status.success(), "{out:?}");
@@ -210,19 +203,7 @@ fn unreachable_and_unknown_targets_get_statuses_and_exit_codes() {
     );
     let code = |from: &str, to: &str, prefix: &str| {
         std::process::Command::new(bin("td-router"))
-            .args([
-                "ask",
-                "--network",
-                &net,
-                "--prefix",
-                prefix,
-                "--from",
-                from,
-                "--to",
-                to,
-                "--timeout-ms",
-                "300",
-            ])
+            .args(ask_args(prefix, &net, from, to, &["--timeout-ms", "300"]))
             .output()
             .unwrap()
             .status

@@ -84,6 +84,21 @@ impl StageRow {
         ns as f64 / 1e3
     }
 
+    /// Count, p50, p90, p99, p99.9 and max as text: microseconds with `decimals` places, and
+    /// `missing` for a percentile the source does not report (the table's and the CSV's cells).
+    fn cells(&self, decimals: usize, missing: &str) -> [String; 6] {
+        let f = |ns: u64| format!("{:.*}", decimals, Self::us(ns));
+        let o = |v: Option<u64>| v.map_or_else(|| missing.to_string(), f);
+        [
+            self.count.to_string(),
+            f(self.p50_ns),
+            o(self.p90_ns),
+            f(self.p99_ns),
+            o(self.p999_ns),
+            f(self.max_ns),
+        ]
+    }
+
     pub fn to_json(&self) -> Value {
         let opt = |v: Option<u64>| v.map_or(Value::Null, |ns| json!(Self::us(ns)));
         json!({
@@ -102,20 +117,13 @@ pub fn table(rows: &[StageRow]) -> String {
         "{:<22} {:<9} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11}  span",
         "stage (us)", "source", "count", "p50", "p90", "p99", "p99.9", "max"
     );
-    let f = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
-    let o = |v: Option<u64>| v.map_or("-".to_string(), f);
     for r in rows {
+        let [count, p50, p90, p99, p999, max] = r.cells(1, "-");
         let _ = writeln!(
             s,
-            "{:<22} {:<9} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11}  {}",
+            "{:<22} {:<9} {count:>8} {p50:>11} {p90:>11} {p99:>11} {p999:>11} {max:>11}  {}",
             r.name,
             r.source.name(),
-            r.count,
-            f(r.p50_ns),
-            o(r.p90_ns),
-            f(r.p99_ns),
-            o(r.p999_ns),
-            f(r.max_ns),
             r.span
         );
     }
@@ -125,20 +133,13 @@ pub fn table(rows: &[StageRow]) -> String {
 /// CSV with a header line; empty fields where a percentile is not reported.
 pub fn csv(rows: &[StageRow]) -> String {
     let mut s = String::from("stage,source,count,p50_us,p90_us,p99_us,p999_us,max_us,span\n");
-    let f = |ns: u64| format!("{:.3}", ns as f64 / 1e3);
-    let o = |v: Option<u64>| v.map_or(String::new(), f);
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},\"{}\"",
+            "{},{},{},\"{}\"",
             r.name,
             r.source.name(),
-            r.count,
-            f(r.p50_ns),
-            o(r.p90_ns),
-            f(r.p99_ns),
-            o(r.p999_ns),
-            f(r.max_ns),
+            r.cells(3, "").join(","),
             r.span.replace('"', "'")
         );
     }

@@ -2,46 +2,26 @@
 //! holding one slot's lock (the single worker waits there), and meanwhile requests are answered
 //! on the new snapshot, routes are tracked, slots are freed and reused, newer snapshots queue.
 
+#[path = "../../tests/common/fixtures.rs"]
+mod fixtures;
+
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use fixtures::{city, snap};
+use tdroute_common::wire::boxed_zeroed;
 use tdroute_common::wire::request::flags as rflags;
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
-use tdroute_common::{CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_common::Snapshot;
 
 use super::*;
 use crate::service::OwnedSnapshot;
 use crate::PreparedSnapshot;
 
-fn city() -> RoadNetwork {
-    "builtin:city"
-        .parse::<NetworkSpec>()
-        .unwrap()
-        .load(&CategoryTable::default())
-        .unwrap()
-}
-
-/// Travel times that differ per arc, slot and `seq`, so every route's arrival changes.
-fn snap(net: &RoadNetwork, seq: u64, t0: f64) -> Snapshot {
-    let mut s = Snapshot::free_flow(net, 12, 300.0);
-    for (i, v) in s.tt.iter_mut().enumerate() {
-        *v *= 1.0 + (((i as u64 * 2654435761) ^ (seq * 97)) % 1000) as f32 / 400.0;
-    }
-    s.header.sequence = seq;
-    s.header.t0_s = t0;
-    s.seal();
-    s
-}
-
 fn owned(s: &Snapshot) -> OwnedSnapshot {
     OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())
-}
-
-fn zeroed<T>() -> Box<T> {
-    // SAFETY: only used for the plain-data wire types (all-zero is valid).
-    Box::new(unsafe { std::mem::zeroed() })
 }
 
 fn one_worker(capacity: usize) -> ServiceConfig {
@@ -61,7 +41,7 @@ struct Seen {
 
 impl Seen {
     fn add(&mut self, src: &UpdateSource) -> bool {
-        let mut u: Box<ReplanUpdate> = zeroed();
+        let mut u: Box<ReplanUpdate> = boxed_zeroed();
         src.fill(&mut u);
         let k = (u.snapshot_sequence, u.route_id);
         *self.n.entry(k).or_default() += 1;
@@ -85,7 +65,7 @@ fn track(
     let mut req = RouteRequest::new(id, 3, from, to);
     req.flags = rflags::KEEP_ACTIVE;
     req.departure_s = depart;
-    let mut resp: Box<RouteResponse> = zeroed();
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
     core.handle_request(&req, now_ns(), &mut resp);
     assert_eq!(resp.status, status::OK, "track {id}");
     assert_ne!(resp.flags & flags::TRACKED, 0);
@@ -136,7 +116,7 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
     assert_eq!(core.poll_pass(&mut |u| seen.add(u)), None, "stalled");
 
     // A plain request meanwhile: answered on snapshot 2, same answer as a fresh search.
-    let mut resp: Box<RouteResponse> = zeroed();
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
     let mut req = RouteRequest::new(100, 9, 0, 288);
     req.departure_s = 300.0;
     req.flags = 0; // not "depart now"
