@@ -125,9 +125,7 @@ impl Chains {
         let lo = self.first[c as usize] as usize;
         let tail = cost.static_tail();
         if tail.is_none_or(|(from, _)| t < from) {
-            for &a in self.arcs_of(c) {
-                cost.prefetch(a as usize, t);
-            }
+            cost.prefetch(self.arcs_of(c), t);
         }
         let (mut t, mut slot) = (t, 0);
         for (i, &a) in self.arcs_of(c).iter().enumerate() {

@@ -17,12 +17,13 @@ pub trait ArcCost {
         None
     }
 
-    /// A hint that `arrival(arc, t')` follows soon for a `t'` a little after `t`: an evaluator
-    /// that reads memory may start loading it. A chain's (or a path's) arcs are known before
-    /// they are driven, but each arc's entry time waits for the one before, so without the hint
-    /// their cache misses come one after another (on cal this made routes about 9 % faster).
+    /// A hint that `arrival` of each of `arcs` follows soon, at times a little after `t`: an
+    /// evaluator that reads memory may start loading it. A chain's (or a path's) arcs are known
+    /// before they are driven, but each arc's entry time waits for the one before, so without
+    /// the hint their cache misses come one after another (on cal this made routes about 9 %
+    /// faster).
     #[inline]
-    fn prefetch(&self, _arc: usize, _t: f64) {}
+    fn prefetch(&self, _arcs: &[u32], _t: f64) {}
 
     /// [`Self::arrival`] for the next arc of a sequence (a chain, a path): `slot` carries,
     /// from one call to the next, the slot the previous arc ended in, which is most often the
@@ -150,9 +151,12 @@ impl ArcCost for FifoFast<'_> {
     }
 
     #[inline]
-    fn prefetch(&self, arc: usize, t: f64) {
+    fn prefetch(&self, arcs: &[u32], t: f64) {
         if t < self.late_from {
-            prefetch_read(&self.view.profile(arc)[slot_of(&self.view, t)]);
+            let k = slot_of(&self.view, t);
+            for &a in arcs {
+                prefetch_read(&self.view.profile(a as usize)[k]);
+            }
         }
     }
 

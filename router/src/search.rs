@@ -466,8 +466,10 @@ impl Router {
                 let fifo = snap.fifo();
                 let (mut t, mut k) = (depart_s, 0);
                 for (i, &a) in out.arcs.iter().enumerate() {
-                    if let Some(&ahead) = out.arcs.get(i + 8) {
-                        fifo.prefetch(ahead as usize, t);
+                    if i % 8 == 0 {
+                        // The next eight arcs' lines while these eight are driven.
+                        let ahead = &out.arcs[(i + 8).min(out.arcs.len())..];
+                        fifo.prefetch(&ahead[..ahead.len().min(8)], t);
                     }
                     out.entry_times.push(t);
                     t = fifo.arrival_seq(a as usize, t, &mut k);
