@@ -53,7 +53,8 @@ const NO_PRED: u32 = u32::MAX;
 #[derive(Debug)]
 pub struct Router {
     generation: u32,
-    /// Everything the search keeps per node, in one 48-byte record (at most two cache lines).
+    /// Everything the search keeps per node, in one 48-byte record (at most two cache lines),
+    /// indexed by the node's row (`RoutingNetwork::row`: core nodes first, packed).
     nodes: Vec<NodeState>,
     heap: MinHeap,
     /// Per chain: `== generation` if it runs through this query's target (walk it node by node).
