@@ -332,21 +332,24 @@ impl Router {
         to: u32,
     ) {
         let g = self.generation;
+        let mut slot = 0; // carried from arc to arc (`ArcCost::arrival_seq`)
         loop {
             // Ways on, without the U-turn or loops (never faster under FIFO).
             let ways = &rn.cont[rn.cont_first[arc] as usize..rn.cont_first[arc + 1] as usize];
-            let mut best = f64::INFINITY;
+            let (mut best, mut best_slot) = (f64::INFINITY, slot);
             let mut next = None;
             for c in ways {
-                let arr = cost.arrival(c.arc as usize, t);
+                let mut k = slot;
+                let arr = cost.arrival_seq(c.arc as usize, t, &mut k);
                 if arr < best {
-                    best = arr;
+                    (best, best_slot) = (arr, k);
                     next = Some(*c);
                 }
             }
             let Some(c) = next else {
                 return; // dead end
             };
+            slot = best_slot;
             let hi = c.head as usize;
             if self.nodes[hi].settled == g || best >= self.time_of(c.head) {
                 return;
