@@ -3,7 +3,7 @@
 //! (`event_loop.rs`) feeds it from iceoryx2; tests feed it directly.
 //!
 //! After warm-up none of these functions allocates (shown by `tests/service_alloc.rs`): every
-//! buffer (active-route slots, search state, the slot-major snapshot copy, histograms) is
+//! buffer (active-route slots, search state, the per-snapshot routing tables, histograms) is
 //! allocated at start or recycled.
 //!
 //! **Replanning runs beside requests.** An accepted snapshot starts a *pass*: the pool's
