@@ -8,7 +8,8 @@
 # `tdroute-router ask --track` so you see them replanned as the predicted traffic changes, prints
 # the router's status, and stops everything on Ctrl-C or after --duration (default 30 s). Every
 # run uses its own service prefix (demo/<pid>) and checks that no iceoryx2 service of it is left
-# in shared memory afterwards. Logs go to target/demo-<pid>/.
+# in shared memory afterwards (exit status 1 if one is, or if the router stopped early). Logs go
+# to target/demo-<pid>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,6 +37,7 @@ LOGS="target/demo-$$"
 mkdir -p "$LOGS"
 PIDS=()
 CLEANED=0
+FAILED=0
 
 cleanup() {
     [ "$CLEANED" = 1 ] && return
@@ -53,8 +55,11 @@ cleanup() {
         echo "== shared memory: no service of prefix $PREFIX left"
     else
         echo "== WARNING: services left in shared memory: $left" >&2
+        FAILED=1
     fi
     echo "== logs in $LOGS/"
+    # Non-zero when something went wrong (CI runs the demo as a smoke test).
+    [ "$FAILED" = 0 ] || exit 1
 }
 trap cleanup EXIT
 STOP=0
@@ -97,7 +102,7 @@ while [ $SECONDS -lt $END ] && [ "$STOP" = 0 ]; do
     PIDS+=("$CLIENT")
     wait "$CLIENT" || true
     # Stop if the router is gone (e.g. it got the Ctrl-C first).
-    kill -0 "${PIDS[1]}" 2>/dev/null || { echo "== router stopped"; break; }
+    kill -0 "${PIDS[1]}" 2>/dev/null || { echo "== router stopped"; FAILED=1; break; }
     i=$((i + 1))
 done
 
