@@ -32,9 +32,9 @@ pub struct RoutingNetwork {
     pub(crate) landmarks: Option<Landmarks>,
     /// Each node's **row** in every per-node search table (the search's labels, both landmark
     /// sets): core nodes (`chains.rs`) first, in id order, then the interior ones. A search
-    /// relaxes chains as shortcuts and so labels almost only core nodes; with them packed at the
-    /// front, what a query touches is a few hundred KB that stays in cache from query to query,
-    /// where node-id order spreads the same nodes over 20x as many cache lines.
+    /// relaxes chains as shortcuts and so labels almost only core nodes; packed at the front,
+    /// their labels and landmark rows lie together (about 0.4 MB on cal) instead of spread
+    /// over the whole tables.
     pub(crate) row: Arc<[u32]>,
     /// The node of each row (inverse of `row`).
     pub(crate) node_at: Vec<u32>,
