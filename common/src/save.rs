@@ -8,7 +8,7 @@
 //!   great-circle distance, bit for bit for networks whose lengths came from their coordinates
 //!   (cal). The L2Distance column gets the Euclidean distance in degrees, as in the original files.
 //!   A DIMACS network's lengths came from its weights, not its coordinates: written this way they
-//!   become great-circle lengths ([`Written::max_rel_length_change`] tells by how much).
+//!   become great-circle lengths ([`max_rel_length_change`] tells by how much).
 //! - **planar networks** (OL, TG, built-in): the loader reads planar lengths as L2Distance x the
 //!   scale of the file stem, which is 1 m per unit for any name but `OL` and `TG`. So coordinates
 //!   are written in metres and L2Distance is the arc length in metres. If all coordinates would fall
