@@ -317,6 +317,22 @@ impl<'a> SnapshotView<'a> {
     /// Every check a consumer makes before it uses a snapshot, in a fixed order: format, network,
     /// dimensions, header numbers, checksum, then every value finite and positive.
     pub fn validate(&self, expected: &Expected) -> Result<(), SnapshotError> {
+        self.validate_with(expected, PayloadCheck::of)
+    }
+
+    /// [`Self::validate`] with the payload scan (checksum and value checks) done by `scan`,
+    /// which must return [`PayloadCheck::of`] the whole payload: e.g. one part per thread,
+    /// combined in order with [`PayloadCheck::combine`]. Same result.
+    pub fn validate_with(
+        &self,
+        expected: &Expected,
+        scan: impl FnOnce(&[f32]) -> PayloadCheck,
+    ) -> Result<(), SnapshotError> {
+        self.check_network(expected)?;
+        self.validate_self_with(scan)
+    }
+
+    fn check_network(&self, expected: &Expected) -> Result<(), SnapshotError> {
         let h = self.header;
         h.check_format()?;
         if h.fingerprint != expected.fingerprint {
@@ -331,11 +347,18 @@ impl<'a> SnapshotView<'a> {
                 found: h.n_arcs,
             });
         }
-        self.validate_self()
+        Ok(())
     }
 
     /// The checks that need no network: header numbers, sizes, checksum, values.
     pub fn validate_self(&self) -> Result<(), SnapshotError> {
+        self.validate_self_with(PayloadCheck::of)
+    }
+
+    fn validate_self_with(
+        &self,
+        scan: impl FnOnce(&[f32]) -> PayloadCheck,
+    ) -> Result<(), SnapshotError> {
         let h = self.header;
         h.check_format()?;
         if h.n_slots == 0 {
@@ -353,19 +376,8 @@ impl<'a> SnapshotView<'a> {
                 found: self.tt.len() * 4,
             });
         }
-        // One pass over the payload for both checks: each chunk is checksummed and then
-        // scanned while it is still in cache (two separate passes over a 40 MB snapshot cost
-        // twice the memory traffic). The checksum verdict still comes first; the slow path only
-        // runs to name the offending value.
-        let mut crc = crc32fast::Hasher::new();
-        let mut values_ok = true;
-        for c in self.tt.chunks(VALIDATE_CHUNK) {
-            crc.update(payload_bytes(c));
-            // No short-circuit: the fold vectorises.
-            values_ok &= c
-                .iter()
-                .fold(true, |ok, &v| ok & (v.is_finite() & (v > 0.0)));
-        }
+        // The checksum verdict comes first; the slow path only runs to name the offending value.
+        let PayloadCheck { crc, values_ok } = scan(self.tt);
         let found = crc.finalize();
         if found != h.checksum {
             return Err(SnapshotError::ChecksumMismatch {
@@ -389,6 +401,38 @@ impl<'a> SnapshotView<'a> {
             });
         }
         Ok(())
+    }
+}
+
+/// The payload part of validation over a run of values: their checksum state and whether every
+/// one is finite and positive. Parts of one payload, combined in order, give the whole's.
+#[derive(Debug, Clone)]
+pub struct PayloadCheck {
+    crc: crc32fast::Hasher,
+    values_ok: bool,
+}
+
+impl PayloadCheck {
+    /// One pass over `part` for both checks: each chunk is checksummed and then scanned while
+    /// it is still in cache (two separate passes over a 40 MB snapshot cost twice the memory
+    /// traffic).
+    pub fn of(part: &[f32]) -> Self {
+        let mut crc = crc32fast::Hasher::new();
+        let mut values_ok = true;
+        for c in part.chunks(VALIDATE_CHUNK) {
+            crc.update(payload_bytes(c));
+            // No short-circuit: the fold vectorises.
+            values_ok &= c
+                .iter()
+                .fold(true, |ok, &v| ok & (v.is_finite() & (v > 0.0)));
+        }
+        PayloadCheck { crc, values_ok }
+    }
+
+    /// Appends the check of the part right after this one.
+    pub fn combine(&mut self, next: &PayloadCheck) {
+        self.crc.combine(&next.crc);
+        self.values_ok &= next.values_ok;
     }
 }
 

@@ -26,7 +26,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
-use tdroute_common::snapshot::{Expected, Reason};
+use tdroute_common::snapshot::{Expected, PayloadCheck, Reason};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::{
@@ -39,7 +39,8 @@ use super::current::{Current, SharedPrepared};
 use super::holder::SnapshotHolder;
 use super::pool::{Job, WorkerPool};
 use super::stats::Stats;
-use crate::{Mode, Route, RouteError, Router, RoutingNetwork};
+use crate::prepared::MAX_WORKERS;
+use crate::{Mode, Parallel, Route, RouteError, Router, RoutingNetwork, Serial};
 use tdroute_common::ipc::WakeSender;
 
 /// Routes handed to a worker at a time while replanning.
@@ -147,6 +148,29 @@ impl Job for PassShared<'_> {
         }
         self.finished_ns.fetch_max(now_ns(), Ordering::Relaxed);
     }
+}
+
+/// [`PayloadCheck::of`] `tt`, in one part per worker of `par`, combined in order.
+fn parallel_check(tt: &[f32], par: &dyn Parallel) -> PayloadCheck {
+    let w = par.workers().clamp(1, MAX_WORKERS);
+    if w == 1 {
+        return PayloadCheck::of(tt);
+    }
+    let per = tt.len().div_ceil(w).max(1);
+    let checks: [Mutex<Option<PayloadCheck>>; MAX_WORKERS] = Default::default();
+    par.run(&|me| {
+        if let Some(part) = tt.chunks(per).nth(me) {
+            let c = PayloadCheck::of(part);
+            *checks[me].lock().unwrap_or_else(|e| e.into_inner()) = Some(c);
+        }
+    });
+    let mut all = PayloadCheck::of(&[]);
+    for c in &checks {
+        if let Some(c) = c.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+            all.combine(c);
+        }
+    }
+    all
 }
 
 fn chunk<T>(slots: &[T], c: usize) -> &[T] {
@@ -330,7 +354,17 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             stage::SNAPSHOT_TRANSPORT,
             elapsed_ns(header.producer_timestamp_ns, received),
         );
-        if let Err(e) = holder.view().validate(&self.expected) {
+        // Between passes the workers are idle: they share the payload scan (checksum and
+        // values); during a pass the loop thread scans alone rather than wait for them.
+        let par: &dyn Parallel = if self.running.is_none() {
+            &self.pool
+        } else {
+            &Serial
+        };
+        if let Err(e) = holder
+            .view()
+            .validate_with(&self.expected, |tt| parallel_check(tt, par))
+        {
             let r = e.reason();
             self.stats.reject(r);
             return SnapshotOffer::Rejected(r);
