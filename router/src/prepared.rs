@@ -107,7 +107,7 @@ impl<'a> PreparedSnapshot<'a> {
             )
         });
         let late_from = crate::eval::late_from(&snap);
-        match rn.source {
+        let (scale, own) = match rn.source {
             LowerBoundSource::FreeFlow => {
                 let mut scale = f64::INFINITY;
                 for (&lo, &l) in mins.iter().zip(&rn.lower) {
@@ -118,35 +118,25 @@ impl<'a> PreparedSnapshot<'a> {
                 } else {
                     0.0
                 };
-                PreparedSnapshot {
-                    rn,
-                    snap,
-                    scale,
-                    own: None,
-                    last,
-                    tail,
-                    late,
-                    late_from,
-                    horizon,
-                    mins,
-                }
+                (scale, None)
             }
             LowerBoundSource::PerSnapshot => {
                 let lower: Vec<f64> = mins.iter().map(|&x| x as f64).collect();
                 let lm = Landmarks::build(net, &rn.rev, &lower, DEFAULT_LANDMARKS, rn.row.clone());
-                PreparedSnapshot {
-                    rn,
-                    snap,
-                    scale: SAFETY,
-                    own: Some(lm),
-                    last,
-                    tail,
-                    late,
-                    late_from,
-                    horizon,
-                    mins,
-                }
+                (SAFETY, Some(lm))
             }
+        };
+        PreparedSnapshot {
+            rn,
+            snap,
+            scale,
+            own,
+            last,
+            tail,
+            late,
+            late_from,
+            horizon,
+            mins,
         }
     }
 

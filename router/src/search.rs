@@ -469,14 +469,14 @@ impl Router {
                 // Drive the path under fifo evaluation.
                 let fifo = snap.fifo();
                 let (mut t, mut k) = (depart_s, 0);
-                for (i, &a) in out.arcs.iter().enumerate() {
-                    if i % 8 == 0 {
-                        // The next eight arcs' lines while these eight are driven.
-                        let ahead = &out.arcs[(i + 8).min(out.arcs.len())..];
-                        fifo.prefetch(&ahead[..ahead.len().min(8)], t);
+                let mut ahead = out.arcs.chunks(8).skip(1);
+                for eight in out.arcs.chunks(8) {
+                    // The next eight arcs' lines while these eight are driven.
+                    fifo.prefetch(ahead.next().unwrap_or(&[]), t);
+                    for &a in eight {
+                        out.entry_times.push(t);
+                        t = fifo.arrival_seq(a as usize, t, &mut k);
                     }
-                    out.entry_times.push(t);
-                    t = fifo.arrival_seq(a as usize, t, &mut k);
                 }
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(

@@ -36,6 +36,13 @@ fn pipeline(p: &str, extra: &[&str]) -> (Proc, Proc) {
     (pb, r)
 }
 
+/// Stops what [`pipeline`] started: the router must exit 0 and leave no service behind.
+fn stop(mut pb: Proc, mut r: Proc, p: &str) {
+    pb.terminate(Duration::from_secs(5));
+    assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
+    assert_no_services_left(p, "city");
+}
+
 fn wait_snapshot(c: &mut RouterClient) {
     eventually(Duration::from_secs(10), || {
         c.status().ok().filter(|s| s.has_snapshot == 1)
@@ -60,7 +67,7 @@ fn far_query() -> Query {
 #[test]
 fn a_cancelled_route_gets_no_more_updates_and_only_its_owner_cancels() {
     let p = prefix("cancel");
-    let (mut pb, mut r) = pipeline(&p, &[]);
+    let (pb, r) = pipeline(&p, &[]);
     let mut a = client(&p);
     let mut b = client(&p);
     wait_snapshot(&mut a);
@@ -132,15 +139,13 @@ fn a_cancelled_route_gets_no_more_updates_and_only_its_owner_cancels() {
     assert_eq!(tracker.terminate(Duration::from_secs(5)), Some(0));
 
     drop((a, b));
-    pb.terminate(Duration::from_secs(5));
-    assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
-    assert_no_services_left(&p, "city");
+    stop(pb, r, &p);
 }
 
 #[test]
 fn routes_of_a_killed_client_expire() {
     let p = prefix("expire");
-    let (mut pb, mut r) = pipeline(&p, &[]);
+    let (pb, r) = pipeline(&p, &[]);
     let mut c = client(&p);
     wait_snapshot(&mut c);
     let mut tracker = Proc::start(
@@ -164,15 +169,13 @@ fn routes_of_a_killed_client_expire() {
     assert_eq!(s.active_routes, 0);
     assert_eq!(s.routes_cancelled, 0);
     drop(c);
-    pb.terminate(Duration::from_secs(5));
-    assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
-    assert_no_services_left(&p, "city");
+    stop(pb, r, &p);
 }
 
 #[test]
 fn a_client_beyond_max_clients_is_refused_with_a_clear_error() {
     let p = prefix("maxcl");
-    let (mut pb, mut r) = pipeline(&p, &["--max-clients", "2"]);
+    let (pb, r) = pipeline(&p, &["--max-clients", "2"]);
     let mut a = client(&p);
     wait_snapshot(&mut a);
     let mut b = client(&p);
@@ -205,9 +208,7 @@ fn a_client_beyond_max_clients_is_refused_with_a_clear_error() {
         status::OK
     );
     drop((a, c));
-    pb.terminate(Duration::from_secs(5));
-    assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
-    assert_no_services_left(&p, "city");
+    stop(pb, r, &p);
 }
 
 /// Services a client created before the router keep the client's default size: a router that
@@ -240,7 +241,7 @@ fn services_created_by_an_early_client_keep_their_size() {
     assert_eq!(code.code(), Some(3), "{err}");
     assert!(err.contains("smaller limits"), "{err}");
 
-    let (mut pb, mut r) = pipeline(&p, &["--max-clients", "4"]);
+    let (pb, r) = pipeline(&p, &["--max-clients", "4"]);
     wait_snapshot(&mut early);
     let s = early.status().unwrap();
     assert_eq!(
@@ -249,7 +250,5 @@ fn services_created_by_an_early_client_keep_their_size() {
         "the limit in force is the existing services' one"
     );
     drop(early);
-    pb.terminate(Duration::from_secs(5));
-    assert_eq!(r.terminate(Duration::from_secs(5)), Some(0));
-    assert_no_services_left(&p, "city");
+    stop(pb, r, &p);
 }
