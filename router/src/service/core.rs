@@ -201,8 +201,6 @@ pub struct RouterCore<'n, H: SnapshotHolder> {
     active: ActiveRoutes,
     pub stats: Stats,
     stale: bool,
-    /// Transport port of the request being answered (see `handle_request_from`).
-    origin: u128,
     running: Option<Running>,
     /// A validated snapshot that arrived while a pass runs.
     pending: Option<H>,
@@ -247,7 +245,6 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             active,
             stats: Stats::new(),
             stale: false,
-            origin: 0,
             running: None,
             pending: None,
         }
@@ -546,7 +543,6 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         received_ns: u64,
         out: &mut RouteResponse,
     ) {
-        self.origin = origin;
         out.reset_for(req, status::OK);
         out.router_received_ns = received_ns;
         if req.client_send_ns != 0 {
@@ -555,7 +551,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
                 elapsed_ns(req.client_send_ns, received_ns),
             );
         }
-        out.status = self.answer(req, out);
+        out.status = self.answer(req, origin, out);
         self.stats.requests_answered += 1;
         if out.status != status::OK {
             self.stats.requests_failed += 1;
@@ -563,7 +559,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         out.router_answered_ns = now_ns();
     }
 
-    fn answer(&mut self, req: &RouteRequest, out: &mut RouteResponse) -> u32 {
+    fn answer(&mut self, req: &RouteRequest, origin: u128, out: &mut RouteResponse) -> u32 {
         if req.check_fields().is_err() {
             return status::BAD_REQUEST;
         }
@@ -614,9 +610,9 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             if route.path.len() > MAX_PATH_NODES {
                 return status::PATH_TOO_LONG;
             }
-            let inserted =
-                self.active
-                    .insert_from(req.request_id, req.client_id, self.origin, route);
+            let inserted = self
+                .active
+                .insert_from(req.request_id, req.client_id, origin, route);
             debug_assert!(inserted, "capacity was checked above");
             out.flags |= flags::TRACKED;
         }
