@@ -11,6 +11,11 @@
 //! - Pacing is by deadline: publish `k` is due at `start + k * period`. A cycle that overruns
 //!   its period moves the next deadline to "now" (the next snapshot goes out at once, missed
 //!   ones are not made up for), so a slow rollout publishes as fast as it can without piling up.
+//! - An optional *router window* (`Pacing::router_window`) keeps the predictor idle for a set
+//!   time after each publish, whatever the deadline says: time partitioning, as an ECU schedule
+//!   gives a deadline task its slot. A rollout that overruns its period would otherwise start
+//!   the next one at once and take a core from the routers' replanning pass on the snapshot
+//!   just sent (on a 2-core machine, one of its two workers' cores).
 //! - The wait between publishes is a WaitSet over the publisher's `snapshot-event` listener:
 //!   it wakes for a late subscriber (which then gets the latest snapshot at once through
 //!   `handle_events` -> `update_connections`) and for SIGINT/SIGTERM, and otherwise sleeps.
@@ -56,6 +61,10 @@ pub struct Pacing {
     /// time; if the machine cannot keep up, the simulation lags the wall clock (reported as
     /// `lag`) instead of never publishing.
     pub max_catch_up_periods: u32,
+    /// After each publish the predictor does nothing for at least this long (no live steps, no
+    /// rollout), leaving the cores to the subscribers' work on the new snapshot. Zero: the next
+    /// cycle starts at its deadline, at once when overrunning.
+    pub router_window: Duration,
 }
 
 impl Pacing {
@@ -65,6 +74,7 @@ impl Pacing {
             publish_period,
             duration: None,
             max_catch_up_periods: 4,
+            router_window: Duration::ZERO,
         }
     }
 }
@@ -346,6 +356,9 @@ impl LivePublisher {
                 self.overruns += 1;
                 next = after;
             }
+            // A router window that reaches past the next deadline delays the next cycle to
+            // its end; the deadlines after it count from there (as after an overrun).
+            next = next.max(after + pacing.router_window);
             // A log write that fails (stderr closed) must not stop the publisher.
             let _ = write_cycle(log, format, &cycle, period);
             // At least one wait per cycle, so termination is noticed even when overrunning.

@@ -2,15 +2,13 @@
 //! loan (pinned by common's `ipc_alloc` test), with an in-process subscriber taking every
 //! snapshot. Counted per thread (the transport's ports are single-threaded).
 
+mod support;
+
 use std::time::Duration;
 
 use tdroute_common::alloc_count::{self, CountingAllocator};
-use tdroute_common::ipc::{
-    create_node, set_log_level_warn, ServiceNames, SnapshotPublisher, SnapshotQos,
-    SnapshotSubscriber, Waiter,
-};
+use tdroute_common::ipc::{SnapshotPublisher, SnapshotQos, SnapshotSubscriber, Waiter};
 use tdroute_common::snapshot::Expected;
-use tdroute_common::NetworkSpec;
 use tdroute_predictor::publisher::{write_cycle, LivePublisher, LogFormat, Pacing};
 use tdroute_predictor::{ModelConfig, Predictor, Simulation};
 
@@ -25,16 +23,8 @@ const SLOTS: usize = 4;
 
 #[test]
 fn publish_cycles_allocate_only_the_loan() {
-    set_log_level_warn();
     let cfg = ModelConfig::default();
-    let net = std::sync::Arc::new(
-        NetworkSpec::Builtin("city".into())
-            .load(cfg.categories())
-            .unwrap(),
-    );
-    let names =
-        ServiceNames::new(&format!("tdptest/{}/alloc", std::process::id()), "city").unwrap();
-    let node = create_node(&format!("tdptest-alloc-{}", std::process::id())).unwrap();
+    let (net, node, names) = support::ipc_fixture("city", "alloc");
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
     let publisher = SnapshotPublisher::create(&node, &names, net.n_arcs() * SLOTS, &qos).unwrap();
@@ -83,19 +73,8 @@ fn publish_cycles_allocate_only_the_loan() {
 /// in allocations by exactly their difference in publishes.
 #[test]
 fn paced_loop_allocates_one_per_publish() {
-    set_log_level_warn();
     let cfg = ModelConfig::default();
-    let net = std::sync::Arc::new(
-        NetworkSpec::Builtin("small".into())
-            .load(cfg.categories())
-            .unwrap(),
-    );
-    let names = ServiceNames::new(
-        &format!("tdptest/{}/alloc-run", std::process::id()),
-        "small",
-    )
-    .unwrap();
-    let node = create_node(&format!("tdptest-allocrun-{}", std::process::id())).unwrap();
+    let (net, node, names) = support::ipc_fixture("small", "allocrun");
     let qos = SnapshotQos::default();
     let publisher = SnapshotPublisher::create(&node, &names, net.n_arcs() * SLOTS, &qos).unwrap();
     let sim = Simulation::new(net.clone(), &cfg, 200, 3);

@@ -396,11 +396,11 @@ fn run_bad(args: &[&str]) -> (Option<i32>, String) {
 }
 
 /// `--nice N` lowers the running predictor's priority (field 19 of /proc/PID/stat) and says so
-/// in its start line.
+/// in its start line, as it does the `--router-window`.
 #[test]
 fn nice_lowers_the_predictors_priority() {
     let p = prefix("nice");
-    let mut pred = Predictor::start(&p, &["--nice", "7", "--json-log"]);
+    let mut pred = Predictor::start(&p, &["--nice", "7", "--router-window", "30", "--json-log"]);
     pred.wait_line(|l| l.contains("\"event\":\"start\""));
     let stat = std::fs::read_to_string(format!("/proc/{}/stat", pred.pid())).unwrap();
     // Fields after the parenthesised command name: state is field 3, nice field 19.
@@ -408,6 +408,12 @@ fn nice_lowers_the_predictors_priority() {
     let nice: i32 = rest.split(' ').nth(16).unwrap().parse().unwrap();
     assert_eq!(nice, 7, "{stat}");
     assert!(pred.stderr().contains("\"nice\":7"), "{}", pred.stderr());
+    // The window itself is timed by `tests/router_window.rs`; the start line reports it.
+    assert!(
+        pred.stderr().contains("\"router_window_ms\":30"),
+        "{}",
+        pred.stderr()
+    );
 }
 
 #[test]
@@ -427,6 +433,12 @@ fn bad_arguments_exit_2_with_a_clear_message() {
             "--nice 20: expected a niceness from 0 to 19",
         ),
         (&["--nice", "-1"], "--nice -1"),
+        (
+            &["--router-window", "1000"],
+            "--router-window 1000: expected milliseconds from 0 to below the publish period (1000 ms)",
+        ),
+        (&["--router-window", "-5"], "--router-window -5"),
+        (&["--router-window", "NaN"], "--router-window NaN"),
         (&["--vehicles", "many"], "--vehicles"),
         (&["--bogus"], "--bogus"),
         (

@@ -34,6 +34,28 @@ pub trait ArcCost {
     }
 }
 
+/// Drives `arcs` one after the other from `t` under `cost`, calling `entered` with each arc's
+/// entry time; returns the arrival. The next eight arcs' lines are prefetched while eight are
+/// driven, and the slot is carried from arc to arc.
+#[inline]
+pub(crate) fn drive<C: ArcCost>(
+    cost: &C,
+    arcs: &[u32],
+    t: f64,
+    mut entered: impl FnMut(f64),
+) -> f64 {
+    let (mut t, mut k) = (t, 0);
+    let mut ahead = arcs.chunks(8).skip(1);
+    for eight in arcs.chunks(8) {
+        cost.prefetch(ahead.next().unwrap_or(&[]), t);
+        for &a in eight {
+            entered(t);
+            t = cost.arrival_seq(a as usize, t, &mut k);
+        }
+    }
+    t
+}
+
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
 #[inline]
 pub fn paper_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {

@@ -41,6 +41,9 @@ pub struct PreparedSnapshot<'a> {
     horizon: HorizonBuffers,
     /// Per arc: its smallest value over the slots.
     mins: Vec<f32>,
+    /// Per chain: the sum of its arcs' smallest values, a lower bound on driving it whenever
+    /// it is entered (the bounded search's pruning test, `search.rs`).
+    chain_min: Vec<f64>,
 }
 
 /// The per-snapshot buffers of a [`PreparedSnapshot`], handed from one snapshot to the next so
@@ -51,6 +54,7 @@ pub struct PreparedBuffers {
     tail: Vec<f64>,
     horizon: HorizonBuffers,
     mins: Vec<f32>,
+    chain_min: Vec<f64>,
 }
 
 impl<'a> PreparedSnapshot<'a> {
@@ -93,6 +97,7 @@ impl<'a> PreparedSnapshot<'a> {
         let (mut mins, mut last) = (buf.mins, buf.last);
         scan(snap.tt, net.n_arcs(), ns, &mut mins, &mut last, par);
         let tail = chain_tails(rn, &last, buf.tail);
+        let chain_min = chain_sums(rn, &mins, buf.chain_min);
         let mut horizon = buf.horizon;
         let late = rn.core.has_landmarks().then(|| {
             crate::horizon::build(
@@ -137,6 +142,7 @@ impl<'a> PreparedSnapshot<'a> {
             late_from,
             horizon,
             mins,
+            chain_min,
         }
     }
 
@@ -151,6 +157,7 @@ impl<'a> PreparedSnapshot<'a> {
             tail: self.tail,
             horizon,
             mins: self.mins,
+            chain_min: self.chain_min,
         }
     }
 
@@ -173,6 +180,19 @@ impl<'a> PreparedSnapshot<'a> {
     /// The chain sums of the last slot (see the field's doc).
     pub(crate) fn chain_tails(&self) -> &[f64] {
         &self.tail
+    }
+
+    /// Arrival after driving `arcs` (consecutive arcs of the network) from `depart_s` under
+    /// `fifo` evaluation: what [`crate::Router::route`] reports for a route with these arcs.
+    /// A replanned route's old plan driven on the new snapshot is a known arrival for
+    /// [`crate::Router::route_within`].
+    pub fn fifo_drive(&self, arcs: &[tdroute_common::ArcId], depart_s: f64) -> f64 {
+        crate::eval::drive(&self.fifo(), arcs, depart_s, |_| {})
+    }
+
+    /// Per chain: the sum of its arcs' smallest values (see the field's doc).
+    pub(crate) fn chain_mins(&self) -> &[f64] {
+        &self.chain_min
     }
 
     /// The `fifo` evaluator on this snapshot.
@@ -266,6 +286,17 @@ pub(crate) fn chain_tails(rn: &RoutingNetwork, last: &[f32], mut out: Vec<f64>) 
             out[j] = sum;
         }
     }
+    out
+}
+
+/// Per chain: the sum of `per_arc` over its arcs.
+fn chain_sums(rn: &RoutingNetwork, per_arc: &[f32], mut out: Vec<f64>) -> Vec<f64> {
+    let ch = &rn.chains;
+    out.clear();
+    out.extend((0..ch.len() as u32).map(|c| {
+        let arcs = ch.arcs_of(c).iter();
+        arcs.map(|&a| f64::from(per_arc[a as usize])).sum::<f64>()
+    }));
     out
 }
 

@@ -111,6 +111,12 @@ struct Potential<'a> {
     late: Option<&'a Landmarks>,
     late_from: f64,
     target: u32,
+    /// Key ceiling of a bounded search ([`Router::route_within`]), `+inf` otherwise: a label
+    /// whose key (a lower bound on any arrival through it) is above it is not pushed, and a
+    /// chain whose end cannot be reached with a key below it is not driven.
+    ceiling: f64,
+    /// Per chain: a lower bound on its driving time (empty when `ceiling` is infinite).
+    chain_min: &'a [f64],
 }
 
 impl Router {
@@ -302,6 +308,14 @@ impl Router {
         if self.nodes[ei].settled == self.generation {
             return;
         }
+        if pot.ceiling < f64::INFINITY {
+            // The end's key is at least this whenever the chain is entered at `t`: drive the
+            // chain only if that can stay under the ceiling.
+            let lo = t + pot.chain_min[c as usize];
+            if lo + self.potential(pot, end, lo) > pot.ceiling {
+                return;
+            }
+        }
         let alt = rn.chains.arrival(cost, c, t);
         debug_assert!(alt > t, "travel times are positive");
         if alt < self.time_of(end) {
@@ -315,8 +329,9 @@ impl Router {
     #[inline]
     fn push_settling(&mut self, pot: &Potential, v: u32, time: f64) {
         let k = time + self.potential(pot, v, time);
-        if k.is_finite() {
-            self.heap.push(k, v); // infinite: v provably cannot reach the target
+        // Infinite: v provably cannot reach the target. Above the ceiling: not through v by then.
+        if k <= pot.ceiling && k.is_finite() {
+            self.heap.push(k, v);
         }
     }
 
@@ -366,47 +381,19 @@ impl Router {
         }
     }
 
-    /// Earliest-arrival (or paper/static) route from `from` to `to` leaving at `depart_s`.
-    pub fn route(
+    /// The search of `mode` (departure slot `slot`) from row `src` to row `dst`.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
         &mut self,
         snap: &PreparedSnapshot,
-        from: NodeId,
-        to: NodeId,
-        depart_s: f64,
         mode: Mode,
-        out: &mut Route,
-    ) -> Result<(), RouteError> {
-        let net = snap.rn.network();
-        let n = net.n_nodes();
-        for u in [from, to] {
-            if u as usize >= n {
-                return Err(RouteError::UnknownNode(u));
-            }
-        }
-        self.ensure(snap.rn);
-        let view = snap.view();
-        let slot = view.slot_of(depart_s);
-        let astar = self.astar && mode != Mode::Paper;
-        // Past-the-horizon landmarks hold for fifo from the last slot's start, and for static
-        // everywhere if its one slot is the last.
-        let late = snap.late_landmarks().and_then(|(lm, from)| match mode {
-            Mode::Fifo => Some((lm, from)),
-            Mode::Static if slot + 1 == view.n_slots() => Some((lm, f64::NEG_INFINITY)),
-            _ => None,
-        });
-        let pot = Potential {
-            lm: if astar && snap.scale > 0.0 {
-                snap.landmarks()
-            } else {
-                None
-            },
-            scale: snap.scale,
-            late: late.filter(|_| astar).map(|(lm, _)| lm),
-            late_from: late.map_or(f64::INFINITY, |(_, from)| from),
-            target: snap.rn.row[to as usize],
-        };
-        let (rn, chains) = (snap.rn, self.chains);
-        let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
+        slot: usize,
+        pot: Potential,
+        src: u32,
+        dst: u32,
+        depart_s: f64,
+    ) {
+        let (rn, chains, view) = (snap.rn, self.chains, snap.view());
         match mode {
             Mode::Fifo => {
                 let cost = snap.fifo();
@@ -429,6 +416,90 @@ impl Router {
                 dst,
                 depart_s,
             ),
+        }
+    }
+
+    /// Earliest-arrival (or paper/static) route from `from` to `to` leaving at `depart_s`.
+    pub fn route(
+        &mut self,
+        snap: &PreparedSnapshot,
+        from: NodeId,
+        to: NodeId,
+        depart_s: f64,
+        mode: Mode,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
+        self.route_within(snap, from, to, depart_s, mode, f64::INFINITY, out)
+    }
+
+    /// [`Self::route`] told that some route arrives by `known_s` (in `mode`'s own costs; for
+    /// `fifo`, e.g. the previous plan driven on this snapshot). The answer is the same (tested;
+    /// only where two paths tie exactly might it be the other one). The search skips what
+    /// cannot arrive by then (labels whose key is above it, chains that cannot lead under it),
+    /// which saves the search's fringe when `known_s` is close to the best arrival, as for a
+    /// replanned route (docs/ROUTING.md). If no route arrives by `known_s` after all, it
+    /// searches again without the bound. `paper` mode ignores it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn route_within(
+        &mut self,
+        snap: &PreparedSnapshot,
+        from: NodeId,
+        to: NodeId,
+        depart_s: f64,
+        mode: Mode,
+        known_s: f64,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
+        let net = snap.rn.network();
+        let n = net.n_nodes();
+        for u in [from, to] {
+            if u as usize >= n {
+                return Err(RouteError::UnknownNode(u));
+            }
+        }
+        self.ensure(snap.rn);
+        let view = snap.view();
+        let slot = view.slot_of(depart_s);
+        let astar = self.astar && mode != Mode::Paper;
+        // Past-the-horizon landmarks hold for fifo from the last slot's start, and for static
+        // everywhere if its one slot is the last.
+        let late = snap.late_landmarks().and_then(|(lm, from)| match mode {
+            Mode::Fifo => Some((lm, from)),
+            Mode::Static if slot + 1 == view.n_slots() => Some((lm, f64::NEG_INFINITY)),
+            _ => None,
+        });
+        // Slack over `known_s` for rounding: the search sums a chain past the horizon in one
+        // addition, a re-drive arc by arc.
+        let ceiling = if mode == Mode::Paper || known_s.is_nan() {
+            f64::INFINITY
+        } else {
+            known_s + 1e-7 * known_s.abs().max(1.0)
+        };
+        let mut pot = Potential {
+            lm: if astar && snap.scale > 0.0 {
+                snap.landmarks()
+            } else {
+                None
+            },
+            scale: snap.scale,
+            late: late.filter(|_| astar).map(|(lm, _)| lm),
+            late_from: late.map_or(f64::INFINITY, |(_, from)| from),
+            target: snap.rn.row[to as usize],
+            ceiling,
+            chain_min: if ceiling < f64::INFINITY {
+                snap.chain_mins()
+            } else {
+                &[]
+            },
+        };
+        let rn = snap.rn;
+        let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
+        self.run(snap, mode, slot, pot, src, dst, depart_s);
+        // Bounded, the target can be labelled above the ceiling and never settled: only a
+        // settled target is the answer.
+        if pot.ceiling < f64::INFINITY && self.nodes[dst as usize].settled != self.generation {
+            (pot.ceiling, pot.chain_min) = (f64::INFINITY, &[]);
+            self.run(snap, mode, slot, pot, src, dst, depart_s);
         }
         let label = self.time_of(dst);
         if !label.is_finite() {
@@ -467,17 +538,9 @@ impl Router {
             }
             Mode::Fifo | Mode::Static => {
                 // Drive the path under fifo evaluation.
-                let fifo = snap.fifo();
-                let (mut t, mut k) = (depart_s, 0);
-                let mut ahead = out.arcs.chunks(8).skip(1);
-                for eight in out.arcs.chunks(8) {
-                    // The next eight arcs' lines while these eight are driven.
-                    fifo.prefetch(ahead.next().unwrap_or(&[]), t);
-                    for &a in eight {
-                        out.entry_times.push(t);
-                        t = fifo.arrival_seq(a as usize, t, &mut k);
-                    }
-                }
+                let entry_times = &mut out.entry_times;
+                let t =
+                    crate::eval::drive(&snap.fifo(), &out.arcs, depart_s, |t| entry_times.push(t));
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(
                     mode != Mode::Fifo || (t - label).abs() <= 1e-9 * t.abs().max(1.0),
@@ -571,5 +634,75 @@ mod tests {
             checked > 3000 && shortcuts > 1000,
             "{checked} routes, {shortcuts} chains"
         );
+    }
+
+    /// [`Router::route_within`] against the unbounded search on road-like networks: with the
+    /// exact best arrival, with the previous snapshot's route driven on this one (what the
+    /// replanning passes), and with a bound no route meets (the fallback search), the answer is
+    /// the same, path and arrival. Random values make exact ties between paths (where the two may pick different
+    /// but equally fast paths) practically impossible.
+    #[test]
+    fn a_known_arrival_changes_no_answer() {
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let mut checked = 0;
+        for case in 0..300 {
+            let net = Arc::new(roads(&mut rng));
+            let rn = RoutingNetwork::new(net.clone());
+            let n_slots = rng.gen_range(1..6);
+            let slot_s = rng.gen_range(5.0..120.0);
+            let mut before =
+                Snapshot::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, slot_s, 1.0);
+            for a in 0..net.n_arcs() {
+                for k in 0..n_slots {
+                    before.tt[a * n_slots + k] =
+                        net.free_flow_time_s(a) * rng.gen_range(1.0..3.0f32);
+                }
+            }
+            before.seal();
+            // The next prediction: a fifth of the values changed by up to a factor 2.
+            let mut after = before.clone();
+            for v in after.tt.iter_mut() {
+                if rng.gen_bool(0.2) {
+                    *v = (*v * rng.gen_range(0.5..2.0f32)).max(1e-3);
+                }
+            }
+            after.seal();
+            let (p0, p1) = (
+                PreparedSnapshot::new(&rn, before.view()),
+                PreparedSnapshot::new(&rn, after.view()),
+            );
+            let (mut plain, mut bounded) = (Router::new(&rn), Router::new(&rn));
+            let (mut old, mut want, mut got) =
+                (Route::default(), Route::default(), Route::default());
+            let n = net.n_nodes() as u32;
+            for _ in 0..10 {
+                let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
+                let depart = rng.gen_range(-20.0..n_slots as f64 * slot_s + 50.0);
+                for mode in [Mode::Fifo, Mode::Static] {
+                    let what = format!("case {case} {mode} {from}->{to} at {depart}");
+                    let x = plain.route(&p1, from, to, depart, mode, &mut want);
+                    let y = plain.route(&p0, from, to, depart, mode, &mut old);
+                    if x.is_err() || y.is_err() {
+                        continue;
+                    }
+                    // In the mode's own costs (static: the departure slot's sums).
+                    let own = |r: &Route| match mode {
+                        Mode::Static => depart + r.planned_travel_time.unwrap(),
+                        _ => r.arrival,
+                    };
+                    let redriven = match mode {
+                        Mode::Static => own(&want) + 1.0,
+                        _ => p1.fifo_drive(&old.arcs, depart),
+                    };
+                    for known in [own(&want), redriven, own(&want) - 1.0] {
+                        let z = bounded.route_within(&p1, from, to, depart, mode, known, &mut got);
+                        assert_eq!(z, Ok(()), "{what}, known {known}");
+                        assert_eq!(got, want, "{what}, known {known}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 3000, "{checked} answers");
     }
 }

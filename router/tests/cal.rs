@@ -1,6 +1,7 @@
 //! On the paper's real network (cal, via `data::require`): TD-A* with chains returns exactly the
 //! TD-Dijkstra answers, static agrees with itself across variants, for a realistic snapshot and
-//! for one that dips below free flow (potential scaled below 1).
+//! for one that dips below free flow (potential scaled below 1); a search told a known arrival
+//! (`route_within`) answers the same.
 
 mod common;
 
@@ -38,8 +39,8 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
         let mut slow = Router::new(&rn);
         slow.set_astar(false);
         slow.set_chains(false);
-        let mut fast = Router::new(&rn);
-        let (mut a, mut b) = (Route::default(), Route::default());
+        let (mut fast, mut bounded) = (Router::new(&rn), Router::new(&rn));
+        let (mut a, mut b, mut c) = (Route::default(), Route::default(), Route::default());
         let n = net.n_nodes() as u32;
         for _ in 0..25 {
             let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
@@ -56,6 +57,15 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
                     assert!(common::close(x, y), "{from}->{to}: {x} vs {y}");
                 }
                 assert!(fast.last_popped() <= slow.last_popped());
+                if mode == Mode::Fifo {
+                    // Told the answer's arrival (exactly, or a little late), the same answer.
+                    for known in [b.arrival, b.arrival + 60.0] {
+                        bounded
+                            .route_within(&prep, from, to, depart, mode, known, &mut c)
+                            .unwrap();
+                        assert_eq!(c, b, "{from}->{to} known {known}");
+                    }
+                }
             }
         }
     }

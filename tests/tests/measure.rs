@@ -108,10 +108,13 @@ fn measure_writes_every_stage_json_csv_png_and_leaves_nothing() {
         png.len() > 10_000,
         "an image with curves, not an empty frame"
     );
-    // The predictor ran at the default niceness 10, below the router.
+    // The predictor ran at the default niceness 10, below the router, leaving the cores to it
+    // for the default 50 ms after each publish.
     assert_eq!(j["predictor_nice"], 10, "{j}");
+    assert_eq!(j["predictor_window_ms"], 50.0, "{j}");
     let plog = std::fs::read_to_string(out.join("predictor.log")).unwrap();
     assert!(plog.contains("\"nice\":10"), "{plog}");
+    assert!(plog.contains("\"router_window_ms\":50"), "{plog}");
     assert_no_services_left(&p, "city");
     std::fs::remove_dir_all(&out).unwrap();
 }
@@ -124,6 +127,11 @@ fn measure_refuses_bad_arguments_before_starting_anything() {
         (vec!["--rate", "0"], "--rate"),
         (vec!["--track", "5000", "--capacity", "100"], "--track"),
         (vec!["--predictor-nice", "25"], "--predictor-nice 25"),
+        (vec!["--predictor-window", "-1"], "--predictor-window -1"),
+        (
+            vec!["--predictor-window", "1000", "--publish-period", "1"],
+            "--predictor-window 1000",
+        ),
         (
             vec!["--predictor", "/nonexistent/tdroute-predictor"],
             "not found",

@@ -52,6 +52,17 @@ pub struct RunArgs {
         allow_negative_numbers = true
     )]
     pub nice: i32,
+    /// Stay idle for MS milliseconds after each publish (no live steps, no rollout), whatever
+    /// the deadline: the routers' replanning pass on the new snapshot gets the cores to itself.
+    /// Matters when the rollout takes about the whole period or longer (it then overruns and
+    /// would start the next rollout at once); the publish rate drops by at most MS per period.
+    #[arg(
+        long,
+        value_name = "MS",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub router_window: f64,
 }
 
 fn positive(flag: &str, v: f64, what: &str) -> Result<(), CliError> {
@@ -82,6 +93,14 @@ fn check_args(a: &RunArgs) -> Result<(), CliError> {
     }
     if let Some(d) = a.duration {
         positive("--duration", d, "a positive number of seconds")?;
+    }
+    let period_ms = a.publish_period * 1e3;
+    if !(a.router_window.is_finite() && a.router_window >= 0.0 && a.router_window < period_ms) {
+        return Err(CliError(format!(
+            "--router-window {}: expected milliseconds from 0 to below the publish period \
+             ({period_ms} ms)",
+            a.router_window
+        )));
     }
     if !(0..=19).contains(&a.nice) {
         return Err(CliError(format!(
@@ -178,6 +197,7 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     let period = Duration::from_secs_f64(a.publish_period);
     let mut pacing = Pacing::new(a.speed_factor, period);
     pacing.duration = a.duration.map(Duration::from_secs_f64);
+    pacing.router_window = Duration::from_secs_f64(a.router_window / 1e3);
     let how = if stop {
         Stop::Signal
     } else {
@@ -206,7 +226,7 @@ fn start_line(
         LogFormat::Json => writeln!(
             w,
             "{{\"event\":\"start\",\"service\":{},\"n_arcs\":{},\"n_slots\":{},\"payload_bytes\":{},\
-             \"publish_period_s\":{},\"speed_factor\":{},\"nice\":{},\"pid\":{}}}",
+             \"publish_period_s\":{},\"speed_factor\":{},\"nice\":{},\"router_window_ms\":{},\"pid\":{}}}",
             serde_json::Value::from(service),
             net.n_arcs(),
             a.sim.slots,
@@ -214,12 +234,13 @@ fn start_line(
             a.publish_period,
             a.speed_factor,
             a.nice,
+            a.router_window,
             std::process::id()
         ),
         _ => writeln!(
             w,
             "publishing {service}: {} arcs x {} slots of {} s ({:.1} MB) every {} s at {}x real \
-             time (nice {}, pid {})",
+             time (nice {}, router window {} ms, pid {})",
             net.n_arcs(),
             a.sim.slots,
             a.sim.slot_seconds,
@@ -227,6 +248,7 @@ fn start_line(
             a.publish_period,
             a.speed_factor,
             a.nice,
+            a.router_window,
             std::process::id()
         ),
     }

@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use tdroute_common::ipc::{create_node, set_log_level_warn, IpcNode, ServiceNames};
 use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork};
 use tdroute_predictor::{InflowConfig, ModelConfig};
 
@@ -34,4 +35,14 @@ pub fn no_inflow() -> ModelConfig {
         },
         ..ModelConfig::default()
     }
+}
+
+/// For an in-process publishing test named `tag`: the built-in network `name`, an iceoryx2 node
+/// and the service names under a prefix of this process and `tag` (tests run side by side).
+pub fn ipc_fixture(name: &str, tag: &str) -> (Arc<RoadNetwork>, IpcNode, ServiceNames) {
+    set_log_level_warn();
+    let pid = std::process::id();
+    let names = ServiceNames::new(&format!("tdptest/{pid}/{tag}"), name).unwrap();
+    let node = create_node(&format!("tdptest-{tag}-{pid}")).unwrap();
+    (builtin(name), node, names)
 }

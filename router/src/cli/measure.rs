@@ -60,6 +60,12 @@ pub struct MeasureArgs {
         allow_negative_numbers = true
     )]
     pub predictor_nice: i32,
+    /// The predictor's `--router-window` (ms): it stays idle this long after each publish, so
+    /// the router's replanning pass has both cores (time partitioning, as an ECU schedule
+    /// reserves a deadline task's slot). Default: the router's 50 ms replanning deadline, or
+    /// half the publish period if that is shorter; 0: no window.
+    #[arg(long, value_name = "MS", allow_negative_numbers = true)]
+    pub predictor_window: Option<f64>,
     /// Router replanning threads.
     #[arg(long, value_name = "T", default_value_t = 2)]
     pub threads: usize,
@@ -156,6 +162,14 @@ fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
             a.predictor_nice
         ));
     }
+    let period_ms = a.publish_period * 1e3;
+    let predictor_window = a.predictor_window.unwrap_or((period_ms / 2.0).min(50.0));
+    if !(predictor_window.is_finite() && predictor_window >= 0.0 && predictor_window < period_ms) {
+        return Err(format!(
+            "--predictor-window {predictor_window}: expected milliseconds from 0 to below the \
+             publish period ({period_ms} ms)"
+        ));
+    }
     let predictor_bin = a
         .predictor
         .clone()
@@ -183,6 +197,7 @@ fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
         vehicles: a.vehicles,
         slots: a.slots,
         predictor_nice: a.predictor_nice,
+        predictor_window_ms: predictor_window,
         router_threads: a.threads,
         capacity: a.capacity,
         predictor_bin,
@@ -260,7 +275,7 @@ fn measure(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
         "network": cfg.network.to_string(), "n_nodes": r.n_nodes, "n_arcs": r.n_arcs,
         "prefix": cfg.prefix, "duration_s": cfg.duration.as_secs_f64(), "rate_hz": cfg.rate_hz,
         "track": cfg.track, "publish_period_s": cfg.publish_period, "router_threads": cfg.router_threads,
-        "predictor_nice": cfg.predictor_nice,
+        "predictor_nice": cfg.predictor_nice, "predictor_window_ms": cfg.predictor_window_ms,
         "machine": {"before": machine_before, "after": machine_after},
         "stages": r.rows.iter().map(|s| s.to_json()).collect::<Vec<_>>(),
         "counters": pipeline::counters_json(&r),

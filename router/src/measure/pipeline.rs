@@ -34,6 +34,8 @@ pub struct PipelineConfig {
     pub slots: Option<usize>,
     /// Predictor `--nice` (0: as inherited).
     pub predictor_nice: i32,
+    /// Predictor `--router-window` in ms (0: none).
+    pub predictor_window_ms: f64,
     /// Router `--threads` and `--capacity`.
     pub router_threads: usize,
     pub capacity: usize,
@@ -184,6 +186,12 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
     }
     if cfg.predictor_nice != 0 {
         pred_args.extend(["--nice".into(), cfg.predictor_nice.to_string()]);
+    }
+    if cfg.predictor_window_ms > 0.0 {
+        pred_args.extend([
+            "--router-window".into(),
+            cfg.predictor_window_ms.to_string(),
+        ]);
     }
     let router_args: Vec<String> = [
         "run",

@@ -17,7 +17,7 @@
 use std::sync::{Arc, Mutex};
 
 use tdroute_common::wire::MAX_PATH_NODES;
-use tdroute_common::NodeId;
+use tdroute_common::{ArcId, NodeId};
 
 use crate::{Mode, PreparedSnapshot, Route, RouteError, Router};
 
@@ -51,6 +51,8 @@ pub struct Slot {
     /// The remaining plan: `path[i]` is reached at `times[i]`; the last time is the arrival.
     pub path: Vec<NodeId>,
     pub times: Vec<f64>,
+    /// The arcs between the path's nodes (`arcs[i]` leaves `path[i]`).
+    pub arcs: Vec<ArcId>,
     /// Arrival before the last replanning (what the client was told).
     pub old_arrival: f64,
     pub outcome: Outcome,
@@ -70,6 +72,7 @@ impl Slot {
             mode: Mode::Fifo,
             path: Vec::with_capacity(MAX_PATH_NODES),
             times: Vec::with_capacity(MAX_PATH_NODES),
+            arcs: Vec::with_capacity(MAX_PATH_NODES),
             old_arrival: f64::NAN,
             outcome: Outcome::Unchanged,
             planned_in: 0,
@@ -88,7 +91,10 @@ impl Slot {
         self.times.clear();
         self.times.extend_from_slice(&r.entry_times);
         self.times.push(r.arrival);
+        self.arcs.clear();
+        self.arcs.extend_from_slice(&r.arcs);
         debug_assert_eq!(self.times.len(), self.path.len());
+        debug_assert_eq!(self.arcs.len() + 1, self.path.len());
     }
 
     /// Replans for a snapshot starting at `t0` (see the module doc); sets `outcome`.
@@ -121,7 +127,13 @@ impl Slot {
             return; // on the last arc: nothing to choose
         }
         let (src, dep) = (self.path[i], self.times[i]);
-        match router.route(prep, src, self.to, dep, self.mode, scratch) {
+        // The old plan driven on this snapshot arrives then: the search need not look at
+        // anything that cannot arrive earlier (same answer, less work).
+        let known = match self.mode {
+            Mode::Fifo => prep.fifo_drive(&self.arcs[i..], dep),
+            Mode::Static | Mode::Paper => f64::INFINITY,
+        };
+        match router.route_within(prep, src, self.to, dep, self.mode, known, scratch) {
             Ok(()) if scratch.path.len() <= MAX_PATH_NODES => {
                 let path_changed = scratch.path[..] != self.path[i..];
                 if path_changed || (scratch.arrival - arrival).abs() > ARRIVAL_EPS_S {
@@ -274,6 +286,7 @@ mod tests {
         Route {
             to,
             path: vec![0, to],
+            arcs: vec![0],
             entry_times: vec![0.0],
             arrival: 10.0,
             ..Route::default()
