@@ -182,12 +182,26 @@ impl<'a> PreparedSnapshot<'a> {
         &self.tail
     }
 
-    /// Arrival after driving `arcs` (consecutive arcs of the network) from `depart_s` under
-    /// `fifo` evaluation: what [`crate::Router::route`] reports for a route with these arcs.
-    /// A replanned route's old plan driven on the new snapshot is a known arrival for
-    /// [`crate::Router::route_within`].
-    pub fn fifo_drive(&self, arcs: &[tdroute_common::ArcId], depart_s: f64) -> f64 {
-        crate::eval::drive(&self.fifo(), arcs, depart_s, |_| {})
+    /// The fifo route along `path` (its `arcs` between the nodes) leaving at `depart_s`, driven
+    /// on this snapshot into `out`: arrival and entry times as [`crate::Router::route`] reports
+    /// them for a route with these arcs. A replanned route's old plan driven on the new snapshot
+    /// is what [`crate::Router::reroute`] starts from.
+    pub fn drive_route(
+        &self,
+        path: &[tdroute_common::NodeId],
+        arcs: &[tdroute_common::ArcId],
+        depart_s: f64,
+        out: &mut crate::Route,
+    ) {
+        debug_assert_eq!(path.len(), arcs.len() + 1);
+        out.clear();
+        out.mode = crate::Mode::Fifo;
+        (out.from, out.to, out.depart) = (path[0], path[path.len() - 1], depart_s);
+        out.path.extend_from_slice(path);
+        out.arcs.extend_from_slice(arcs);
+        let times = &mut out.entry_times;
+        out.arrival = crate::eval::drive(&self.fifo(), arcs, depart_s, |t| times.push(t));
+        out.travel_time = out.arrival - depart_s;
     }
 
     /// Per chain: the sum of its arcs' smallest values (see the field's doc).

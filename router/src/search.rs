@@ -450,6 +450,47 @@ impl Router {
         known_s: f64,
         out: &mut Route,
     ) -> Result<(), RouteError> {
+        self.route_known(snap, from, to, depart_s, mode, known_s, None, out)
+    }
+
+    /// The fifo route from `plan.from` to `plan.to` leaving at `plan.depart`, where `plan` is a
+    /// route driven on this snapshot ([`PreparedSnapshot::drive_route`]): [`Self::route_within`]
+    /// with `plan.arrival` known, and if the answer takes the plan's arcs (a replanned route
+    /// mostly does), their times are taken from the plan instead of driving them again. The
+    /// same answer as [`Self::route`].
+    pub fn reroute(
+        &mut self,
+        snap: &PreparedSnapshot,
+        plan: &Route,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
+        let (from, to, depart) = (plan.from, plan.to, plan.depart);
+        self.route_known(
+            snap,
+            from,
+            to,
+            depart,
+            Mode::Fifo,
+            plan.arrival,
+            Some(plan),
+            out,
+        )
+    }
+
+    /// [`Self::route_within`], with `plan` (if any) a fifo route driven on `snap` from `from`
+    /// at `depart_s` whose times may be reused.
+    #[allow(clippy::too_many_arguments)]
+    fn route_known(
+        &mut self,
+        snap: &PreparedSnapshot,
+        from: NodeId,
+        to: NodeId,
+        depart_s: f64,
+        mode: Mode,
+        known_s: f64,
+        plan: Option<&Route>,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
         let net = snap.rn.network();
         let n = net.n_nodes();
         for u in [from, to] {
@@ -537,10 +578,18 @@ impl Router {
                 out.arrival = label;
             }
             Mode::Fifo | Mode::Static => {
-                // Drive the path under fifo evaluation.
-                let entry_times = &mut out.entry_times;
-                let t =
-                    crate::eval::drive(&snap.fifo(), &out.arcs, depart_s, |t| entry_times.push(t));
+                // Drive the path under fifo evaluation, unless the plan did.
+                let t = match plan.filter(|p| p.arcs == out.arcs && p.depart == depart_s) {
+                    Some(p) => {
+                        out.entry_times.extend_from_slice(&p.entry_times);
+                        p.arrival
+                    }
+                    None => {
+                        let entry_times = &mut out.entry_times;
+                        let fifo = snap.fifo();
+                        crate::eval::drive(&fifo, &out.arcs, depart_s, |t| entry_times.push(t))
+                    }
+                };
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(
                     mode != Mode::Fifo || (t - label).abs() <= 1e-9 * t.abs().max(1.0),
@@ -636,10 +685,10 @@ mod tests {
         );
     }
 
-    /// [`Router::route_within`] against the unbounded search on road-like networks: with the
-    /// exact best arrival, with the previous snapshot's route driven on this one (what the
-    /// replanning passes), and with a bound no route meets (the fallback search), the answer is
-    /// the same, path and arrival. Random values make exact ties between paths (where the two may pick different
+    /// [`Router::route_within`] and [`Router::reroute`] against the unbounded search on
+    /// road-like networks: with the exact best arrival, with the previous snapshot's route
+    /// driven on this one (what replanning passes), and with a bound no route meets (the
+    /// fallback search), the answer is the same, path, times and arrival. Random values make exact ties between paths (where the two may pick different
     /// but equally fast paths) practically impossible.
     #[test]
     fn a_known_arrival_changes_no_answer() {
@@ -672,8 +721,8 @@ mod tests {
                 PreparedSnapshot::new(&rn, after.view()),
             );
             let (mut plain, mut bounded) = (Router::new(&rn), Router::new(&rn));
-            let (mut old, mut want, mut got) =
-                (Route::default(), Route::default(), Route::default());
+            let (mut old, mut want) = (Route::default(), Route::default());
+            let (mut got, mut plan) = (Route::default(), Route::default());
             let n = net.n_nodes() as u32;
             for _ in 0..10 {
                 let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
@@ -692,13 +741,25 @@ mod tests {
                     };
                     let redriven = match mode {
                         Mode::Static => own(&want) + 1.0,
-                        _ => p1.fifo_drive(&old.arcs, depart),
+                        _ => {
+                            p1.drive_route(&old.path, &old.arcs, depart, &mut plan);
+                            plan.arrival
+                        }
                     };
                     for known in [own(&want), redriven, own(&want) - 1.0] {
                         let z = bounded.route_within(&p1, from, to, depart, mode, known, &mut got);
                         assert_eq!(z, Ok(()), "{what}, known {known}");
                         assert_eq!(got, want, "{what}, known {known}");
                         checked += 1;
+                    }
+                    if mode == Mode::Fifo {
+                        // Rerouted from the old plan, and from the answer itself (whose times
+                        // are then taken from the plan, not driven again).
+                        bounded.reroute(&p1, &plan, &mut got).unwrap();
+                        assert_eq!(got, want, "{what}, rerouted from the old plan");
+                        p1.drive_route(&want.path, &want.arcs, depart, &mut plan);
+                        bounded.reroute(&p1, &plan, &mut got).unwrap();
+                        assert_eq!(got, want, "{what}, rerouted from the answer");
                     }
                 }
             }

@@ -108,6 +108,32 @@ fn measure_writes_every_stage_json_csv_png_and_leaves_nothing() {
         png.len() > 10_000,
         "an image with curves, not an empty frame"
     );
+    // The steady-state replanning row comes from the router's per-pass log: a part of the
+    // passes its own histogram counts.
+    let stage = |name: &str| {
+        let st = j["stages"].as_array().unwrap().iter();
+        st.clone()
+            .find(|s| s["stage"] == name)
+            .unwrap_or_else(|| panic!("{name}: {j}"))
+            .clone()
+    };
+    let (steady, all) = (stage("replan_steady"), stage("replan"));
+    assert_eq!(steady["source"], "router_log", "{j}");
+    let (n_steady, n_all) = (
+        steady["count"].as_u64().unwrap(),
+        all["count"].as_u64().unwrap(),
+    );
+    assert!(
+        n_steady >= 1 && n_steady <= n_all,
+        "{n_steady} of {n_all} passes: {j}"
+    );
+    assert!(steady["max_us"].as_f64().unwrap() <= all["max_us"].as_f64().unwrap() * 1.01);
+    assert!(
+        j["counters"]["replan_steady_deadline_misses"]
+            .as_u64()
+            .unwrap()
+            <= n_steady
+    );
     // The predictor ran at the default niceness 10, below the router, leaving the cores to it
     // for the default 50 ms after each publish.
     assert_eq!(j["predictor_nice"], 10, "{j}");

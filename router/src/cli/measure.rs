@@ -362,6 +362,12 @@ fn summary_lines(r: &PipelineResult) -> Vec<String> {
             if rp.p99_ns <= dl { "met" } else { "MISSED" }, r.status.deadline_misses
         ));
     }
+    if let Some(st) = find("replan_steady") {
+        v.push(format!(
+            "  steady (snapshots received during the paced load, all routes tracked): p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms over {} snapshots, {} over the deadline",
+            ms(st.p50_ns), ms(st.p99_ns), ms(st.max_ns), st.count, r.steady_misses
+        ));
+    }
     v.push(format!(
         "asks {} (ok {}, timeouts {}), tracked {} (refused {}), updates received {}, routes finished {}",
         r.load.asked, r.load.answered_ok, r.load.timeouts, r.load.tracked, r.load.track_refused,

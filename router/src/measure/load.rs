@@ -93,6 +93,11 @@ pub struct LoadOutcome {
     pub interrupted: bool,
     /// Wall time the paced phase ran.
     pub elapsed: Duration,
+    /// When the active set was first full and the paced phase began (CLOCK_MONOTONIC ns, the
+    /// clock of the router's stamps).
+    pub steady_from_ns: u64,
+    /// When the paced phase ended (same clock).
+    pub steady_until_ns: u64,
 }
 
 /// Deterministic endpoints (xorshift64).
@@ -151,6 +156,8 @@ pub fn run(
         status_samples: 0,
         interrupted: false,
         elapsed: Duration::ZERO,
+        steady_from_ns: 0,
+        steady_until_ns: 0,
     };
     let mut ends = Endpoints {
         x: cfg.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1,
@@ -166,6 +173,7 @@ pub fn run(
         }
     }
     let start = Instant::now();
+    out.steady_from_ns = tdroute_common::clock::now_ns();
     let period = Duration::from_secs_f64(1.0 / cfg.rate_hz);
     let mut next_ask = start;
     let mut next_status = start;
@@ -221,6 +229,7 @@ pub fn run(
         }
     }
     out.elapsed = start.elapsed();
+    out.steady_until_ns = tdroute_common::clock::now_ns();
     if out.active_min == u32::MAX {
         out.active_min = 0;
     }

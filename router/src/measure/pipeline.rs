@@ -15,7 +15,7 @@ use tdroute_common::NetworkSpec;
 
 use super::load::{self, LoadConfig, LoadOutcome};
 use super::procs::Child;
-use super::report::{predictor_rows, Source, StageRow};
+use super::report::{predictor_rows, replan_passes, Source, StageRow};
 use crate::client::RouterClient;
 
 /// Everything one measurement run needs.
@@ -58,6 +58,8 @@ pub struct PipelineResult {
     pub leftover: Vec<String>,
     pub n_nodes: u32,
     pub n_arcs: usize,
+    /// Passes of the `replan_steady` row over the deadline.
+    pub steady_misses: u64,
 }
 
 /// The router-side stages in report order with their span descriptions.
@@ -99,8 +101,14 @@ const ROUTER_STAGES: [(usize, &str, &str); 7] = [
     ),
 ];
 
-/// Every stage row of a finished run: router (status), client (load), predictor (log).
-pub fn rows(status: &RouterStatus, l: &LoadOutcome, predictor_log: &str) -> Vec<StageRow> {
+/// Every stage row of a finished run: router (status, and its log for the steady passes),
+/// client (load), predictor (log).
+pub fn rows(
+    status: &RouterStatus,
+    l: &LoadOutcome,
+    predictor_log: &str,
+    router_log: &str,
+) -> Vec<StageRow> {
     let mut rows: Vec<StageRow> = predictor_rows(predictor_log);
     for (i, name, span) in ROUTER_STAGES {
         rows.push(StageRow::from_summary(
@@ -110,6 +118,7 @@ pub fn rows(status: &RouterStatus, l: &LoadOutcome, predictor_log: &str) -> Vec<
             &status.latency[i],
         ));
     }
+    rows.push(steady_replans(router_log, l, status.deadline_ns).0);
     let h = &l.hists;
     rows.extend([
         StageRow::from_hist(
@@ -144,6 +153,30 @@ pub fn rows(status: &RouterStatus, l: &LoadOutcome, predictor_log: &str) -> Vec<
         ),
     ]);
     rows
+}
+
+/// The `replan` stage of the passes whose snapshot arrived during the load's paced phase: after
+/// the client had tracked all its routes, before it stopped. The router's own `replan`
+/// histogram also holds the first passes, which run while its loop thread is computing those
+/// (up to `--track`) tracking requests with fewer routes active, and a last one that may run
+/// into the shutdown. Also returns how many of them took longer than `deadline_ns`.
+pub fn steady_replans(router_log: &str, l: &LoadOutcome, deadline_ns: u64) -> (StageRow, u64) {
+    let mut h = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 3_600_000_000_000, 3)
+        .expect("valid histogram bounds");
+    let mut missed = 0;
+    for (received, took) in replan_passes(router_log) {
+        if (l.steady_from_ns..l.steady_until_ns).contains(&received) {
+            h.saturating_record(took.max(1));
+            missed += u64::from(took > deadline_ns);
+        }
+    }
+    let mut row = StageRow::from_hist(
+        "replan_steady",
+        "replan of the passes on snapshots received during the paced load (all routes tracked)",
+        &h,
+    );
+    row.source = Source::RouterLog;
+    (row, missed)
 }
 
 fn startup_error(what: &str, c: &mut Child) -> String {
@@ -206,6 +239,8 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
         "--capacity",
         &cfg.capacity.to_string(),
         "--json-log",
+        // One line per pass, for the steady-state replanning row.
+        "--verbose",
     ]
     .map(String::from)
     .to_vec();
@@ -275,6 +310,9 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
         status_every: Duration::from_secs(1),
     };
     let outcome = load::run(&mut client, &lc, |_| {}).map_err(|e| e.to_string());
+    // Let the pass in flight finish undisturbed by the shutdown, so every pass on a snapshot
+    // received during the load is logged and counted (`replan_steady`).
+    let _ = client.node().wait(Duration::from_millis(500));
     let status = client.status().map_err(|e| e.to_string());
     progress("stopping predictor and router (SIGTERM)");
     let predictor_exit = predictor.terminate(Duration::from_secs(10));
@@ -290,8 +328,10 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
         leftover = existing_services(&names).map_err(|e| e.to_string())?;
     }
     let plog = std::fs::read_to_string(&predictor.log).unwrap_or_default();
+    let rlog = std::fs::read_to_string(&router.log).unwrap_or_default();
     Ok(PipelineResult {
-        rows: rows(&status, &outcome, &plog),
+        rows: rows(&status, &outcome, &plog, &rlog),
+        steady_misses: steady_replans(&rlog, &outcome, status.deadline_ns).1,
         load: outcome,
         status,
         predictor_exit,
@@ -321,6 +361,6 @@ pub fn counters_json(r: &PipelineResult) -> Value {
             "stale_at_end": s.stale != 0,
         },
         "predictor_exit": r.predictor_exit, "router_exit": r.router_exit,
-        "leftover_services": r.leftover,
+        "leftover_services": r.leftover, "replan_steady_deadline_misses": r.steady_misses,
     })
 }

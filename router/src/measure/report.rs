@@ -17,6 +17,8 @@ pub enum Source {
     Client,
     /// The predictor's own summary at exit (p50, p99, max only).
     Predictor,
+    /// The router's per-pass log lines (`tdroute-router run --verbose --json-log`).
+    RouterLog,
 }
 
 impl Source {
@@ -25,6 +27,7 @@ impl Source {
             Source::Router => "router",
             Source::Client => "client",
             Source::Predictor => "predictor",
+            Source::RouterLog => "router_log",
         }
     }
 }
@@ -153,6 +156,17 @@ pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), String> 
     let path = dir.join(name);
     std::fs::write(&tmp, bytes).map_err(|e| format!("write {}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, &path).map_err(|e| format!("rename to {}: {e}", path.display()))
+}
+
+/// The replanning passes in the router's JSON log (`snapshot_accepted` and `deadline_missed`
+/// lines of `--verbose`): `(received_ns, replan_ns)` of each, in log order.
+pub fn replan_passes(log: &str) -> Vec<(u64, u64)> {
+    let num = |v: &Value| v.as_str().and_then(|s| s.parse::<u64>().ok());
+    log.lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .filter(|v| v["event"] == "snapshot_accepted" || v["event"] == "deadline_missed")
+        .filter_map(|v| Some((num(&v["received_ns"])?, num(&v["replan_ns"])?)))
+        .collect()
 }
 
 /// The predictor's exit summary (`{"event":"summary", STAGE: {count, p50_ns, p99_ns, max_ns}}`

@@ -97,12 +97,14 @@ impl Slot {
         debug_assert_eq!(self.arcs.len() + 1, self.path.len());
     }
 
-    /// Replans for a snapshot starting at `t0` (see the module doc); sets `outcome`.
+    /// Replans for a snapshot starting at `t0` (see the module doc); sets `outcome`. `plan`
+    /// and `scratch` are the caller's buffers (kept per worker, so nothing is allocated).
     pub fn replan(
         &mut self,
         prep: &PreparedSnapshot,
         t0: f64,
         router: &mut Router,
+        plan: &mut Route,
         scratch: &mut Route,
     ) {
         self.outcome = Outcome::Unchanged;
@@ -127,13 +129,17 @@ impl Slot {
             return; // on the last arc: nothing to choose
         }
         let (src, dep) = (self.path[i], self.times[i]);
-        // The old plan driven on this snapshot arrives then: the search need not look at
-        // anything that cannot arrive earlier (same answer, less work).
-        let known = match self.mode {
-            Mode::Fifo => prep.fifo_drive(&self.arcs[i..], dep),
-            Mode::Static | Mode::Paper => f64::INFINITY,
+        // The old plan driven on this snapshot: the search need not look at anything that
+        // cannot arrive earlier, nor drive the plan again if it is still the best (same answer,
+        // less work).
+        let found = match self.mode {
+            Mode::Fifo => {
+                prep.drive_route(&self.path[i..], &self.arcs[i..], dep, plan);
+                router.reroute(prep, plan, scratch)
+            }
+            Mode::Static | Mode::Paper => router.route(prep, src, self.to, dep, self.mode, scratch),
         };
-        match router.route_within(prep, src, self.to, dep, self.mode, known, scratch) {
+        match found {
             Ok(()) if scratch.path.len() <= MAX_PATH_NODES => {
                 let path_changed = scratch.path[..] != self.path[i..];
                 if path_changed || (scratch.arrival - arrival).abs() > ARRIVAL_EPS_S {

@@ -46,21 +46,27 @@ use tdroute_common::ipc::WakeSender;
 /// Routes handed to a worker at a time while replanning.
 const CHUNK: usize = 8;
 
-/// One worker's search engine and result buffer.
+/// One worker's search engine and result buffers.
 struct Worker {
     router: Router,
     route: Route,
+    /// A replanned route's old plan, driven on the new snapshot.
+    plan: Route,
 }
 
 impl Worker {
     fn new(rn: &RoutingNetwork) -> Self {
-        let mut route = Route::default();
-        route.path.reserve(MAX_PATH_NODES * 2);
-        route.arcs.reserve(MAX_PATH_NODES * 2);
-        route.entry_times.reserve(MAX_PATH_NODES * 2);
+        let buffer = || {
+            let mut r = Route::default();
+            r.path.reserve(MAX_PATH_NODES * 2);
+            r.arcs.reserve(MAX_PATH_NODES * 2);
+            r.entry_times.reserve(MAX_PATH_NODES * 2);
+            r
+        };
         Worker {
             router: Router::new(rn),
-            route,
+            route: buffer(),
+            plan: buffer(),
         }
     }
 }
@@ -93,6 +99,10 @@ pub enum SnapshotOffer {
 pub struct PassEnd {
     /// The snapshot it replanned on.
     pub sequence: u64,
+    /// When that snapshot was received (CLOCK_MONOTONIC ns).
+    pub received_ns: u64,
+    /// Received -> last update published (the `replan` stage of this pass).
+    pub replan_ns: u64,
     pub updates: usize,
     /// Snapshot received -> last update published took longer than the deadline.
     pub deadline_missed: bool,
@@ -125,7 +135,11 @@ impl Job for PassShared<'_> {
         let t0 = f64::from_bits(self.t0_bits.load(Ordering::Relaxed));
         let epoch = self.epoch.load(Ordering::Relaxed);
         let mut wk = self.workers[w].lock().unwrap_or_else(|e| e.into_inner());
-        let Worker { router, route } = &mut *wk;
+        let Worker {
+            router,
+            route,
+            plan,
+        } = &mut *wk;
         loop {
             let c = self.next.fetch_add(1, Ordering::Relaxed);
             if c >= self.done.len() {
@@ -142,7 +156,7 @@ impl Job for PassShared<'_> {
                 if s.used {
                     self.replanned.fetch_add(1, Ordering::Relaxed);
                 }
-                s.replan(prep, t0, router, route);
+                s.replan(prep, t0, router, plan, route);
             }
             self.done[c].store(true, Ordering::Release);
         }
@@ -459,6 +473,8 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         }
         Some(PassEnd {
             sequence: run.sequence,
+            received_ns: run.received_ns,
+            replan_ns: took,
             updates: run.updates,
             deadline_missed: missed,
         })
@@ -588,7 +604,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             _ => Mode::Fifo,
         };
         // The request thread's own engine: the workers may be replanning on this snapshot.
-        let Worker { router, route } = &mut self.request;
+        let Worker { router, route, .. } = &mut self.request;
         let prep = self.current.read();
         let prep = prep.as_ref().expect("a snapshot is installed");
         let t = now_ns();

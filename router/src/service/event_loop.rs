@@ -22,7 +22,7 @@ use tdroute_common::ipc::{
 };
 
 use super::config::ServiceConfig;
-use super::core::{PassEnd, RouterCore, SnapshotOffer, UpdateSource};
+use super::core::{RouterCore, SnapshotOffer, UpdateSource};
 use super::log::Log;
 use crate::RoutingNetwork;
 
@@ -171,15 +171,10 @@ fn publish_ready(
         ok
     };
     while core.replanning() {
-        let Some(PassEnd {
-            sequence,
-            updates,
-            deadline_missed,
-        }) = core.poll_pass(&mut publish)
-        else {
+        let Some(end) = core.poll_pass(&mut publish) else {
             break;
         };
-        log.snapshot_accepted(sequence, updates, deadline_missed);
+        log.snapshot_accepted(&end);
     }
     if sent {
         ports.replan.notify()?;

@@ -2,6 +2,8 @@
 //! Only events are logged (start, rejected/stale snapshots, deadline misses), never per
 //! request, so logging stays off the request path.
 
+use super::core::PassEnd;
+
 /// Where and how to log.
 #[derive(Debug, Clone, Copy)]
 pub struct Log {
@@ -26,17 +28,21 @@ impl Log {
         }
     }
 
-    pub fn snapshot_accepted(&self, seq: u64, updates: usize, missed: bool) {
-        if self.verbose || missed {
+    /// A replanning pass ended: logged if it missed its deadline, or always when verbose (with
+    /// its times, so a measurement can pick passes by when their snapshot arrived).
+    pub fn snapshot_accepted(&self, end: &PassEnd) {
+        if self.verbose || end.deadline_missed {
             self.event(
-                if missed {
+                if end.deadline_missed {
                     "deadline_missed"
                 } else {
                     "snapshot_accepted"
                 },
                 &[
-                    ("sequence", &seq.to_string()),
-                    ("updates", &updates.to_string()),
+                    ("sequence", &end.sequence.to_string()),
+                    ("updates", &end.updates.to_string()),
+                    ("received_ns", &end.received_ns.to_string()),
+                    ("replan_ns", &end.replan_ns.to_string()),
                 ],
             );
         }
