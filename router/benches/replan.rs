@@ -9,7 +9,9 @@
 //! another network, `TDROUTE_BENCH_ROUTES=N` changes the route count, `TDROUTE_BENCH_DEPART_S=S`
 //! the departure in seconds after the snapshot's start (default 0, as a live fleet's "now" and
 //! the pipeline's replanning do, so the whole first hour of each route is inside the horizon,
-//! the costly part; 1800 was the default before).
+//! the costly part; 1800 was the default before), `TDROUTE_BENCH_CHANGED_PCT=P` the share of
+//! arcs whose values change from one snapshot to the next (default 20; 100 draws every value
+//! anew, as the bench did before replanning started from the old plan).
 
 mod support;
 
@@ -28,12 +30,20 @@ use tdroute_router::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 const N_SLOTS: usize = 60;
 
-/// Free-flow times times a factor in [1, 2.5) that changes with `seq` per arc and slot.
-fn snapshot(net: &RoadNetwork, seq: u64) -> OwnedSnapshot {
+/// Free-flow times times a factor in [1, 2.5) per arc and slot: the base values (`seq` 0) on
+/// every arc but a `changed_pct` per cent share, picked per `seq`, whose values are drawn anew
+/// for `seq`, as traffic changes on some roads from one prediction to the next (100: every
+/// value new in every snapshot, the bench's setting before the replanning search used the old
+/// plan).
+fn snapshot(net: &RoadNetwork, seq: u64, changed_pct: u64) -> OwnedSnapshot {
+    let mix = |i: u64, seq: u64| {
+        i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seq.wrapping_mul(0xBF58_476D_1CE4_E5B9)
+    };
     let mut s = Snapshot::free_flow(net, N_SLOTS, 60.0);
     for (i, v) in s.tt.iter_mut().enumerate() {
-        let h = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ seq.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        let arc = (i / N_SLOTS) as u64;
+        let changed = (mix(arc, seq) >> 32) % 100 < changed_pct;
+        let h = mix(i as u64, if changed { seq } else { 0 });
         *v *= 1.0 + ((h >> 40) % 1500) as f32 / 1000.0;
     }
     s.header.sequence = seq;
@@ -52,11 +62,12 @@ fn main() {
     };
     let n_routes = support::env_count("TDROUTE_BENCH_ROUTES", 1000);
     let depart_s = support::env_count("TDROUTE_BENCH_DEPART_S", 0) as f64;
+    let changed = support::env_count("TDROUTE_BENCH_CHANGED_PCT", 20).min(100) as u64;
     let net = spec.load(&CategoryTable::default()).expect("load network");
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let n = net.n_nodes() as u64;
     println!(
-        "replan bench: {spec}, {} nodes, {} arcs, {N_SLOTS} slots, {n_routes} tracked routes departing at {depart_s} s",
+        "replan bench: {spec}, {} nodes, {} arcs, {N_SLOTS} slots, {n_routes} tracked routes departing at {depart_s} s, {changed} % of the arcs changed per snapshot",
         net.n_nodes(),
         net.n_arcs()
     );
@@ -65,7 +76,7 @@ fn main() {
     let (mut prep_ms, mut check_ms) = (Vec::new(), Vec::new());
     let mut buf = PreparedBuffers::default();
     for seq in 2..2 + rounds {
-        let s = snapshot(&net, seq);
+        let s = snapshot(&net, seq, changed);
         let view = s.view();
         let t = Instant::now();
         view.validate(&Expected::of(&net)).expect("valid");
@@ -88,7 +99,7 @@ fn main() {
             ..ServiceConfig::default()
         };
         let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
-        core.handle_snapshot(snapshot(&net, 1), |_| true);
+        core.handle_snapshot(snapshot(&net, 1, changed), |_| true);
         let mut resp: Box<RouteResponse> = tdroute_common::wire::boxed_zeroed();
         let mut x = 12345u64;
         for i in 0..n_routes as u64 {
@@ -103,7 +114,9 @@ fn main() {
             core.handle_request(&req, now_ns(), &mut resp);
         }
         assert_eq!(core.active_routes(), n_routes);
-        let snaps: Vec<OwnedSnapshot> = (2..2 + rounds).map(|s| snapshot(&net, s)).collect();
+        let snaps: Vec<OwnedSnapshot> = (2..2 + rounds)
+            .map(|s| snapshot(&net, s, changed))
+            .collect();
         let mut ms = Vec::new();
         let mut updates = 0;
         for s in snaps {
