@@ -1,6 +1,7 @@
 //! Routing bench on `cal` (the paper's California network): p50/p99 per mode over 1,000 random
 //! queries on a realistic 60-slot snapshot, with petgraph's `dijkstra` (goal given) on the same
-//! static weights as the peer measured in the same run.
+//! static weights as the peer measured in the same run; and replanning each query's route on a
+//! next snapshot, from its plan (`Router::reroute`) against a fresh search.
 //!
 //! `cargo bench -p tdroute-router --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
 //! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count.
@@ -126,6 +127,71 @@ fn main() {
         run("static A*", Mode::Static, true, &mut a_static_astar),
     ];
 
+    // Replanning: each query's fifo route on this snapshot is the plan; on the next snapshot
+    // (a fifth of the arcs' values changed) the plan is driven and the search bounded by it
+    // (`Router::reroute`, what the router's replanning workers do), against a fresh TD-A*
+    // search on the next snapshot. Same answers expected.
+    let mut next = snap.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    for a in 0..net.n_arcs() {
+        if rng.gen_bool(0.2) {
+            let f: f32 = rng.gen_range(0.8..1.6);
+            for v in &mut next.tt[a * N_SLOTS..(a + 1) * N_SLOTS] {
+                *v = (*v * f).max(net.free_flow_time_s(a));
+            }
+        }
+    }
+    next.seal();
+    let prep_next = PreparedSnapshot::new(&rn, next.view());
+    router.set_astar(true);
+    let plans: Vec<Option<Route>> = queries
+        .iter()
+        .map(|&(a, b, t)| {
+            let mut r = Route::default();
+            router
+                .route(&prep, a, b, t, Mode::Fifo, &mut r)
+                .ok()
+                .map(|_| r)
+        })
+        .collect();
+    for &(a, b, t) in queries.iter().take(50) {
+        let _ = router.route(&prep_next, a, b, t, Mode::Fifo, &mut route); // warm-up
+    }
+    let (mut a_fresh, mut a_rerouted) = (Vec::new(), Vec::new());
+    let mut plan = Route::default();
+    for rerouted in [false, true] {
+        let (mut us, mut popped) = (Vec::with_capacity(queries.len()), 0usize);
+        let answers = if rerouted {
+            &mut a_rerouted
+        } else {
+            &mut a_fresh
+        };
+        for (&(a, b, t), old) in queries.iter().zip(&plans) {
+            let Some(old) = old else { continue };
+            let t0 = Instant::now();
+            let r = if rerouted {
+                prep_next.drive_route(&old.path, &old.arcs, t, &mut plan);
+                router.reroute(&prep_next, &plan, &mut route)
+            } else {
+                router.route(&prep_next, a, b, t, Mode::Fifo, &mut route)
+            };
+            us.push(t0.elapsed().as_secs_f64() * 1e6);
+            popped += router.last_popped();
+            answers.push(r.map_or(f64::INFINITY, |()| route.arrival));
+        }
+        us.sort_by(f64::total_cmp);
+        let n = us.len().max(1) as f64;
+        rows.push(Row {
+            name: if rerouted {
+                "fifo replan: plan driven + bounded TD-A* (reroute)"
+            } else {
+                "fifo replan: fresh TD-A* on the next snapshot"
+            },
+            us,
+            popped: popped as f64 / n,
+        });
+    }
+
     // Peer: petgraph on the departure slot's weights, one graph per slot.
     let graphs: Vec<DiGraph<(), f64>> = (0..N_SLOTS)
         .map(|k| {
@@ -183,7 +249,7 @@ fn main() {
         queries.len()
     );
     println!("load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, PreparedSnapshot::new p50 {:.2} ms (max {:.2})", pct(&prep_ms, 0.5), prep_ms.last().unwrap());
-    println!("answers differing: TD-A* vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}", same(&a_astar, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers));
+    println!("answers differing: TD-A* vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}, rerouted vs fresh {}", same(&a_astar, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers), same(&a_rerouted, &a_fresh));
     let paper_better = a_paper
         .iter()
         .zip(&a_dij)
