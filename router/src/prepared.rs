@@ -186,6 +186,9 @@ impl<'a> PreparedSnapshot<'a> {
     /// on this snapshot into `out`: arrival and entry times as [`crate::Router::route`] reports
     /// them for a route with these arcs. A replanned route's old plan driven on the new snapshot
     /// is what [`crate::Router::reroute`] starts from.
+    ///
+    /// # Panics
+    /// If `path` is empty (a route has at least its source) or an arc is not in the network.
     pub fn drive_route(
         &self,
         path: &[tdroute_common::NodeId],

@@ -34,6 +34,12 @@
 //! gets its label. The per-node walk stays for everything else: runs starting at a pass-through
 //! source, pass-through nodes that are not interior (parallel arcs, one-way ends).
 //!
+//! **Bounded** (`route_within`, `reroute`; label setting only): told an arrival some route
+//! achieves (a replanned route's old plan driven on the new snapshot), the search does not push
+//! labels whose key is above it and does not drive chains that cannot lead under it. Every node
+//! of the best route has a key of at most the best arrival, so the answer is the same; if the
+//! target is not settled under the bound, the search runs again without it.
+//!
 //! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
 //! not O(n), and after warm-up allocates nothing.
 
@@ -511,7 +517,7 @@ impl Router {
         });
         // Slack over `known_s` for rounding: the search sums a chain past the horizon in one
         // addition, a re-drive arc by arc.
-        let ceiling = if mode == Mode::Paper || known_s.is_nan() {
+        let ceiling = if mode == Mode::Paper || !known_s.is_finite() {
             f64::INFINITY
         } else {
             known_s + 1e-7 * known_s.abs().max(1.0)

@@ -101,13 +101,13 @@ const ROUTER_STAGES: [(usize, &str, &str); 7] = [
     ),
 ];
 
-/// Every stage row of a finished run: router (status, and its log for the steady passes),
-/// client (load), predictor (log).
+/// Every stage row of a finished run: router (status, then `steady` from its log), client
+/// (load), predictor (log).
 pub fn rows(
     status: &RouterStatus,
     l: &LoadOutcome,
     predictor_log: &str,
-    router_log: &str,
+    steady: StageRow,
 ) -> Vec<StageRow> {
     let mut rows: Vec<StageRow> = predictor_rows(predictor_log);
     for (i, name, span) in ROUTER_STAGES {
@@ -118,7 +118,7 @@ pub fn rows(
             &status.latency[i],
         ));
     }
-    rows.push(steady_replans(router_log, l, status.deadline_ns).0);
+    rows.push(steady);
     let h = &l.hists;
     rows.extend([
         StageRow::from_hist(
@@ -160,7 +160,7 @@ pub fn rows(
 /// histogram also holds the first passes, which run while its loop thread is computing those
 /// (up to `--track`) tracking requests with fewer routes active, and a last one that may run
 /// into the shutdown. Also returns how many of them took longer than `deadline_ns`.
-pub fn steady_replans(router_log: &str, l: &LoadOutcome, deadline_ns: u64) -> (StageRow, u64) {
+fn steady_replans(router_log: &str, l: &LoadOutcome, deadline_ns: u64) -> (StageRow, u64) {
     let mut h = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 3_600_000_000_000, 3)
         .expect("valid histogram bounds");
     let mut missed = 0;
@@ -329,9 +329,10 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
     }
     let plog = std::fs::read_to_string(&predictor.log).unwrap_or_default();
     let rlog = std::fs::read_to_string(&router.log).unwrap_or_default();
+    let (steady, steady_misses) = steady_replans(&rlog, &outcome, status.deadline_ns);
     Ok(PipelineResult {
-        rows: rows(&status, &outcome, &plog, &rlog),
-        steady_misses: steady_replans(&rlog, &outcome, status.deadline_ns).1,
+        rows: rows(&status, &outcome, &plog, steady),
+        steady_misses,
         load: outcome,
         status,
         predictor_exit,

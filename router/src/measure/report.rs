@@ -262,4 +262,18 @@ mod tests {
         );
         assert!(predictor_rows("no json here").is_empty());
     }
+
+    /// The router's per-pass lines, accepted and missed, are read; other events, text lines
+    /// and lines without the times are not.
+    #[test]
+    fn replan_passes_are_read_from_the_router_log() {
+        let log = r#"{"event":"started","services":"x/cal/route","t_ns":1}
+{"event":"snapshot_accepted","received_ns":"100","replan_ns":"30","sequence":"2","t_ns":2,"updates":"9"}
+tdroute-router: snapshot_accepted sequence=3 updates=9
+{"event":"deadline_missed","received_ns":"200","replan_ns":"70","sequence":"3","t_ns":3,"updates":"9"}
+{"event":"snapshot_accepted","sequence":"4","t_ns":4,"updates":"9"}
+{"event":"snapshot_rejected","received_ns":"300","replan_ns":"1","sequence":"5","t_ns":5}
+"#;
+        assert_eq!(replan_passes(log), vec![(100, 30), (200, 70)]);
+    }
 }
