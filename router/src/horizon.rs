@@ -9,9 +9,12 @@
 //! (`search.rs` explains why that keeps it exact).
 //!
 //! Building them is 2 x k Dijkstra runs, so they run on the **core graph** (`chains.rs`: the
-//! nodes that are not interior, joined by arcs and whole chains: 1,365 of cal's 21,048 nodes) and are
-//! then extended to every interior node along its chains, which is exact: a path to or from an
-//! interior node runs along one of its chains to the chain's ends. The landmark nodes are fixed
+//! nodes that are not interior, joined by arcs and whole chains: 1,365 of cal's 21,048 nodes),
+//! and only the core nodes' rows are stored (175 KB on cal instead of 2.7 MB for every node). A
+//! search with chains pushes only core nodes; of the interior ones it needs the target's row,
+//! which [`target_row`] computes per query from the target's chains (exact: a path to or from an
+//! interior node runs along one of its chains to the chain's ends), and an interior source gets
+//! the early bound alone (`search.rs`). The landmark nodes are fixed
 //! per network (the free-flow landmarks, moved to a core node), so nothing is chosen per
 //! snapshot. The runs are spread over the workers of [`crate::Parallel`] (tasks by landmark and
 //! direction), with one heap per worker.
@@ -161,6 +164,8 @@ impl HorizonBuffers {
 
 /// Dijkstra runs of one build at most (forward and backward per landmark).
 const MAX_TASKS: usize = 32;
+/// Landmarks of one build at most.
+pub(crate) const MAX_LANDMARKS: usize = MAX_TASKS / 2;
 
 /// The network's landmarks with distances under the per-arc weights `last` (the last slot's
 /// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`). The
@@ -176,12 +181,7 @@ pub(crate) fn build(
     buf: &mut HorizonBuffers,
     par: &dyn Parallel,
 ) -> Landmarks {
-    let (n, m, k, nc) = (
-        net.n_nodes(),
-        net.n_arcs(),
-        core.landmarks.len(),
-        core.n_core(),
-    );
+    let (m, k, nc) = (net.n_arcs(), core.landmarks.len(), core.n_core());
     assert!(2 * k <= MAX_TASKS, "at most {} landmarks", MAX_TASKS / 2);
     let workers = par.workers().max(1);
     if buf.heaps.len() < workers {
@@ -218,40 +218,22 @@ pub(crate) fn build(
             }
         });
     }
+    // Core rows only: a search looks up the rows of the nodes it pushes, which are core nodes,
+    // and of its target, whose row an interior target gets from `target_row`.
     let mut fwd = std::mem::take(&mut buf.fwd);
     let mut bwd = std::mem::take(&mut buf.bwd);
-    {
-        let outs = [Mutex::new(&mut fwd), Mutex::new(&mut bwd)];
-        let core_d = &buf.core;
-        par.run(&|me| {
-            for dir in (me..2).step_by(workers) {
-                let mut out = outs[dir].lock().unwrap_or_else(|e| e.into_inner());
-                let dist = &core_d[dir];
-                out.clear();
-                out.resize(n * k, f64::INFINITY);
-                for v in 0..n {
-                    let ci = core.index[v];
-                    if ci != NONE {
-                        let r = rows[v] as usize;
-                        for i in 0..k {
-                            out[r * k + i] = dist[i * nc + ci as usize];
-                        }
-                    }
+    for (out, dist) in [(&mut fwd, &buf.core[0]), (&mut bwd, &buf.core[1])] {
+        out.clear();
+        out.resize(nc * k, f64::INFINITY);
+        for (v, &ci) in core.index.iter().enumerate() {
+            if ci != NONE {
+                let r = rows[v] as usize;
+                debug_assert!(r < nc, "core nodes have the first rows");
+                for i in 0..k {
+                    out[r * k + i] = dist[i * nc + ci as usize];
                 }
-                extend(
-                    net,
-                    chains,
-                    core,
-                    rows,
-                    last,
-                    tails,
-                    dir == 0,
-                    dist,
-                    &mut out,
-                    k,
-                );
             }
-        });
+        }
     }
     let mut at = std::mem::take(&mut buf.nodes);
     at.clear();
@@ -259,48 +241,42 @@ pub(crate) fn build(
     Landmarks::from_distances(at, rows.clone(), fwd, bwd)
 }
 
-/// Fills in the interior nodes of `out` (row-major, `k` per node) from their chains' ends: a
-/// path to or from an interior node runs along one of its chains.
+/// The distances of interior node `t` to and from the landmarks of `lm` (built by [`build`] on
+/// the per-arc weights `last`, `tails` their chain suffix sums), from its chains' ends: a path to
+/// or from an interior node runs along one of its chains. Writes `d(L_i, t)` to `ft[i]` and
+/// `d(t, L_i)` to `bt[i]` (infinite if no chain leads there).
 #[allow(clippy::too_many_arguments)]
-fn extend(
+pub(crate) fn target_row(
     net: &RoadNetwork,
     ch: &Chains,
-    core: &CoreGraph,
     rows: &[u32],
     last: &[f32],
     tails: &[f64],
-    forward: bool,
-    dist: &[f64],
-    out: &mut [f64],
-    k: usize,
+    lm: &Landmarks,
+    t: u32,
+    ft: &mut [f64],
+    bt: &mut [f64],
 ) {
-    let nc = core.n_core();
-    for c in 0..ch.len() {
-        let (lo, hi) = (ch.first[c] as usize, ch.first[c + 1] as usize);
-        if forward {
-            // d(L, x) over this chain: d(L, start) plus the arcs up to x.
-            let s = core.index[ch.start[c] as usize] as usize;
-            let mut acc = 0.0f64;
-            for &a in &ch.arcs[lo..hi - 1] {
-                acc += last[a as usize] as f64;
-                let x = rows[net.head(a as usize) as usize] as usize;
+    let k = lm.k;
+    ft[..k].fill(f64::INFINITY);
+    bt[..k].fill(f64::INFINITY);
+    for &c in ch.through(t) {
+        let (lo, hi) = (
+            ch.first[c as usize] as usize,
+            ch.first[c as usize + 1] as usize,
+        );
+        let (start, _) = lm.row(rows[ch.start[c as usize] as usize]);
+        let (_, end) = lm.row(rows[ch.end[c as usize] as usize]);
+        // d(L, t) over this chain: d(L, start) plus the arcs up to t; d(t, L): the rest of the
+        // chain from t plus d(end, L).
+        let mut acc = 0.0f64;
+        for j in lo..hi - 1 {
+            let a = ch.arcs[j] as usize;
+            acc += last[a] as f64;
+            if net.head(a) == t {
                 for i in 0..k {
-                    let d = dist[i * nc + s] + acc;
-                    if d < out[x * k + i] {
-                        out[x * k + i] = d;
-                    }
-                }
-            }
-        } else {
-            // d(x, L) over this chain: the rest of the chain from x plus d(end, L).
-            let e = core.index[ch.end[c] as usize] as usize;
-            for j in lo..hi - 1 {
-                let x = rows[net.head(ch.arcs[j] as usize) as usize] as usize;
-                for i in 0..k {
-                    let d = tails[j + 1] + dist[i * nc + e];
-                    if d < out[x * k + i] {
-                        out[x * k + i] = d;
-                    }
+                    ft[i] = ft[i].min(start[i] + acc);
+                    bt[i] = bt[i].min(tails[j + 1] + end[i]);
                 }
             }
         }
@@ -346,11 +322,25 @@ mod tests {
             );
             let w: Vec<f64> = last.iter().map(|&x| x as f64).collect();
             let (mut dist, mut heap) = (vec![0.0; net.n_nodes()], MinHeap::default());
+            // Core nodes from the table, interior ones from their chains' ends.
+            assert!(lm.k == 0 || lm.n_rows() == rn.core.n_core());
+            let (mut ft, mut bt) = ([0.0; MAX_LANDMARKS], [0.0; MAX_LANDMARKS]);
             for (i, &l) in nodes.iter().enumerate() {
                 for forward in [true, false] {
                     crate::landmarks::sssp(net, &rn.rev, &w, l, forward, &mut dist, &mut heap);
                     for (v, &want) in dist.iter().enumerate() {
-                        let got = lm.distance(v as u32, i, forward);
+                        let got = if (rn.row[v] as usize) < lm.n_rows() {
+                            lm.distance(v as u32, i, forward)
+                        } else {
+                            target_row(
+                                net, ch, &rn.row, &last, &tails, &lm, v as u32, &mut ft, &mut bt,
+                            );
+                            if forward {
+                                ft[i]
+                            } else {
+                                bt[i]
+                            }
+                        };
                         let ok = if want.is_finite() {
                             (got - want).abs() <= 1e-9 * want.max(1.0)
                         } else {

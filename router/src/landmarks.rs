@@ -117,7 +117,9 @@ impl Landmarks {
         lm
     }
 
-    /// Landmarks at `nodes` with distances computed elsewhere (row-major, see the type).
+    /// Landmarks at `nodes` with distances computed elsewhere (row-major, see the type), for
+    /// every row or for the first rows only (the core rows of past-the-horizon landmarks,
+    /// `horizon.rs`: the other rows are then never looked up).
     pub(crate) fn from_distances(
         nodes: Vec<u32>,
         rows: Arc<[u32]>,
@@ -125,7 +127,8 @@ impl Landmarks {
         bwd: Vec<f64>,
     ) -> Self {
         debug_assert_eq!(fwd.len(), bwd.len());
-        debug_assert_eq!(fwd.len(), rows.len() * nodes.len());
+        debug_assert!(fwd.len().is_multiple_of(nodes.len().max(1)));
+        debug_assert!(fwd.len() <= rows.len() * nodes.len());
         Landmarks {
             k: nodes.len(),
             nodes,
@@ -135,7 +138,20 @@ impl Landmarks {
         }
     }
 
-    /// `d(L_i, v)` if `forward`, else `d(v, L_i)`.
+    /// Rows with distances stored: every node's, or the first ones only (see
+    /// [`Self::from_distances`]).
+    pub(crate) fn n_rows(&self) -> usize {
+        self.fwd.len() / self.k.max(1)
+    }
+
+    /// Row `r`'s distances: `(d(L_i, v))_i` and `(d(v, L_i))_i`.
+    #[inline]
+    pub(crate) fn row(&self, r: u32) -> (&[f64], &[f64]) {
+        let (k, r) = (self.k, r as usize * self.k);
+        (&self.fwd[r..r + k], &self.bwd[r..r + k])
+    }
+
+    /// `d(L_i, v)` if `forward`, else `d(v, L_i)`. `v`'s row must be stored ([`Self::n_rows`]).
     pub fn distance(&self, v: u32, i: usize, forward: bool) -> f64 {
         let d = if forward { &self.fwd } else { &self.bwd };
         d[self.rows[v as usize] as usize * self.k + i]
@@ -163,12 +179,18 @@ impl Landmarks {
     /// NaN is the bound, infinite ones included. `x > m` is false for NaN, so it is skipped.
     #[inline]
     pub(crate) fn bound_rows(&self, rv: u32, rt: u32) -> f64 {
-        let k = self.k;
-        let (v, t) = (rv as usize * k, rt as usize * k);
-        let (fv, ft) = (&self.fwd[v..v + k], &self.fwd[t..t + k]);
-        let (bv, bt) = (&self.bwd[v..v + k], &self.bwd[t..t + k]);
+        let (ft, bt) = self.row(rt);
+        self.bound_to(rv, ft, bt)
+    }
+
+    /// [`Self::bound_rows`] with the target's distances given (`ft[i] = d(L_i, t)`,
+    /// `bt[i] = d(t, L_i)`), for a target whose row is not stored.
+    #[inline]
+    pub(crate) fn bound_to(&self, rv: u32, ft: &[f64], bt: &[f64]) -> f64 {
+        let (fv, bv) = self.row(rv);
+        let (ft, bt) = (&ft[..self.k], &bt[..self.k]);
         let mut best = 0.0f64;
-        for i in 0..k {
+        for i in 0..self.k {
             // d(v,t) >= d(L,t) - d(L,v)   and   d(v,t) >= d(v,L) - d(t,L)
             let a = ft[i] - fv[i];
             let b = bv[i] - bt[i];

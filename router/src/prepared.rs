@@ -177,6 +177,16 @@ impl<'a> PreparedSnapshot<'a> {
         self.late.as_ref().map(|lm| (lm, self.late_from))
     }
 
+    /// Interior node `t`'s distances from and to the late landmarks (`horizon::target_row`).
+    pub(crate) fn late_target_row(&self, t: u32, ft: &mut [f64], bt: &mut [f64]) {
+        if let Some(lm) = &self.late {
+            let (rn, net) = (self.rn, self.rn.network());
+            crate::horizon::target_row(
+                net, &rn.chains, &rn.row, &self.last, &self.tail, lm, t, ft, bt,
+            );
+        }
+    }
+
     /// The chain sums of the last slot (see the field's doc).
     pub(crate) fn chain_tails(&self) -> &[f64] {
         &self.tail
@@ -365,7 +375,10 @@ mod tests {
                 match (&p.late, &serial.late) {
                     (Some(a), Some(b)) => {
                         assert_eq!(a.nodes, b.nodes);
-                        for v in 0..net.n_nodes() as u32 {
+                        assert_eq!(a.n_rows(), b.n_rows());
+                        let stored = (0..net.n_nodes() as u32)
+                            .filter(|&v| (rn.row[v as usize] as usize) < a.n_rows());
+                        for v in stored {
                             for i in 0..a.k {
                                 for fwd in [true, false] {
                                     let (x, y) = (a.distance(v, i, fwd), b.distance(v, i, fwd));

@@ -52,6 +52,8 @@ use crate::landmarks::Landmarks;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
 const NO_PRED: u32 = u32::MAX;
+/// Late landmarks at most (`horizon.rs` builds at most this many).
+const LATE_MAX: usize = crate::horizon::MAX_LANDMARKS;
 // A predecessor `p < n_arcs` is an arc; `n_arcs + c` is chain `c` (`Chains::build` keeps both
 // below `NO_PRED`).
 
@@ -116,6 +118,10 @@ struct Potential<'a> {
     scale: f64,
     late: Option<&'a Landmarks>,
     late_from: f64,
+    /// The target's distances to and from the late landmarks: `late_t[..k]` from them,
+    /// `late_t[LATE_MAX..][..k]` to them (its row in `late` if it is a core node, else computed
+    /// from its chains: `late` stores core rows only).
+    late_t: [f64; 2 * LATE_MAX],
     target: u32,
     /// Key ceiling of a bounded search ([`Router::route_within`]), `+inf` otherwise: a label
     /// whose key (a lower bound on any arrival through it) is above it is not pushed, and a
@@ -205,7 +211,15 @@ impl Router {
             Some(late) if time >= p.late_from => {
                 if self.nodes[i].late_at != self.generation {
                     self.nodes[i].late_at = self.generation;
-                    let b = crate::prepared::SAFETY * late.bound_rows(v, p.target);
+                    // Only core rows are stored; with chains, the only other node whose
+                    // potential is asked is an interior source, and a smaller potential for
+                    // the source keeps every reduced cost non-negative.
+                    let b = if (v as usize) < late.n_rows() {
+                        let (ft, bt) = p.late_t.split_at(LATE_MAX);
+                        crate::prepared::SAFETY * late.bound_to(v, ft, bt)
+                    } else {
+                        0.0
+                    };
                     self.nodes[i].pot_late = b.max(early);
                 }
                 self.nodes[i].pot_late
@@ -529,8 +543,11 @@ impl Router {
                 None
             },
             scale: snap.scale,
-            late: late.filter(|_| astar).map(|(lm, _)| lm),
+            // Only core rows of the late landmarks are stored, so they need chains (without
+            // them every node is pushed).
+            late: late.filter(|_| astar && self.chains).map(|(lm, _)| lm),
             late_from: late.map_or(f64::INFINITY, |(_, from)| from),
+            late_t: [f64::INFINITY; 2 * LATE_MAX],
             target: snap.rn.row[to as usize],
             ceiling,
             chain_min: if ceiling < f64::INFINITY {
@@ -541,6 +558,16 @@ impl Router {
         };
         let rn = snap.rn;
         let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
+        if let Some(late) = pot.late {
+            let (ft, bt) = pot.late_t.split_at_mut(LATE_MAX);
+            if (dst as usize) < late.n_rows() {
+                let (f, b) = late.row(dst);
+                ft[..f.len()].copy_from_slice(f);
+                bt[..b.len()].copy_from_slice(b);
+            } else {
+                snap.late_target_row(to, ft, bt);
+            }
+        }
         self.run(snap, mode, slot, pot, src, dst, depart_s);
         // Bounded, the target can be labelled above the ceiling and never settled: only a
         // settled target is the answer.
