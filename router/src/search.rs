@@ -211,9 +211,10 @@ impl Router {
             Some(late) if time >= p.late_from => {
                 if self.nodes[i].late_at != self.generation {
                     self.nodes[i].late_at = self.generation;
-                    // Only core rows are stored; with chains, the only other node whose
-                    // potential is asked is an interior source, and a smaller potential for
-                    // the source keeps every reduced cost non-negative.
+                    // Only core rows are stored; with chains, the only other nodes whose
+                    // potential is asked are an interior source, where a smaller potential
+                    // keeps every reduced cost non-negative, and an interior target, whose
+                    // bound is 0 anyway.
                     let b = if (v as usize) < late.n_rows() {
                         let (ft, bt) = p.late_t.split_at(LATE_MAX);
                         crate::prepared::SAFETY * late.bound_to(v, ft, bt)
