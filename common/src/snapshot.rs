@@ -328,39 +328,37 @@ impl<'a> SnapshotView<'a> {
         expected: &Expected,
         scan: impl FnOnce(&[f32]) -> PayloadCheck,
     ) -> Result<(), SnapshotError> {
-        self.check_network(expected)?;
-        self.validate_self_with(scan)
-    }
-
-    fn check_network(&self, expected: &Expected) -> Result<(), SnapshotError> {
-        let h = self.header;
-        h.check_format()?;
-        if h.fingerprint != expected.fingerprint {
-            return Err(SnapshotError::WrongFingerprint {
-                expected: expected.fingerprint,
-                found: h.fingerprint,
-            });
-        }
-        if h.n_arcs != expected.n_arcs {
-            return Err(SnapshotError::WrongArcCount {
-                expected: expected.n_arcs,
-                found: h.n_arcs,
-            });
-        }
-        Ok(())
+        self.checked_with(Some(expected), scan)
     }
 
     /// The checks that need no network: header numbers, sizes, checksum, values.
     pub fn validate_self(&self) -> Result<(), SnapshotError> {
-        self.validate_self_with(PayloadCheck::of)
+        self.checked_with(None, PayloadCheck::of)
     }
 
-    fn validate_self_with(
+    /// Every check in order (format, then the network if `expected` is given, then the rest),
+    /// the payload's by `scan`.
+    fn checked_with(
         &self,
+        expected: Option<&Expected>,
         scan: impl FnOnce(&[f32]) -> PayloadCheck,
     ) -> Result<(), SnapshotError> {
         let h = self.header;
         h.check_format()?;
+        if let Some(expected) = expected {
+            if h.fingerprint != expected.fingerprint {
+                return Err(SnapshotError::WrongFingerprint {
+                    expected: expected.fingerprint,
+                    found: h.fingerprint,
+                });
+            }
+            if h.n_arcs != expected.n_arcs {
+                return Err(SnapshotError::WrongArcCount {
+                    expected: expected.n_arcs,
+                    found: h.n_arcs,
+                });
+            }
+        }
         if h.n_slots == 0 {
             return Err(SnapshotError::ZeroSlots);
         }
