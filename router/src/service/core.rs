@@ -46,29 +46,35 @@ use tdroute_common::ipc::WakeSender;
 /// Routes handed to a worker at a time while replanning.
 const CHUNK: usize = 8;
 
-/// One worker's search engine and result buffers.
+/// A search engine and its result buffer (one per replanning worker, one for requests).
 struct Worker {
     router: Router,
     route: Route,
-    /// A replanned route's old plan, driven on the new snapshot.
-    plan: Route,
+}
+
+/// A route buffer with room for the longest path a slot holds, so filling it never allocates.
+fn route_buffer() -> Route {
+    let mut r = Route::default();
+    r.path.reserve(MAX_PATH_NODES * 2);
+    r.arcs.reserve(MAX_PATH_NODES * 2);
+    r.entry_times.reserve(MAX_PATH_NODES * 2);
+    r
 }
 
 impl Worker {
     fn new(rn: &RoutingNetwork) -> Self {
-        let buffer = || {
-            let mut r = Route::default();
-            r.path.reserve(MAX_PATH_NODES * 2);
-            r.arcs.reserve(MAX_PATH_NODES * 2);
-            r.entry_times.reserve(MAX_PATH_NODES * 2);
-            r
-        };
         Worker {
             router: Router::new(rn),
-            route: buffer(),
-            plan: buffer(),
+            route: route_buffer(),
         }
     }
+}
+
+/// A replanning worker: its engine, and the buffer for a route's old plan driven on the new
+/// snapshot (`Slot::replan`).
+struct Replanner {
+    engine: Worker,
+    plan: Route,
 }
 
 /// What happened to an incoming snapshot.
@@ -113,7 +119,7 @@ pub struct PassEnd {
 struct PassShared<'n> {
     prepared: SharedPrepared<'n>,
     slots: Arc<[Mutex<Slot>]>,
-    workers: Box<[Mutex<Worker>]>,
+    workers: Box<[Mutex<Replanner>]>,
     /// Next chunk to claim.
     next: AtomicUsize,
     /// Per chunk: the workers are done with it in this pass.
@@ -135,9 +141,8 @@ impl Job for PassShared<'_> {
         let t0 = f64::from_bits(self.t0_bits.load(Ordering::Relaxed));
         let epoch = self.epoch.load(Ordering::Relaxed);
         let mut wk = self.workers[w].lock().unwrap_or_else(|e| e.into_inner());
-        let Worker {
-            router,
-            route,
+        let Replanner {
+            engine: Worker { router, route },
             plan,
         } = &mut *wk;
         loop {
@@ -239,7 +244,14 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         let pass = Arc::new(PassShared {
             prepared: current.shared(),
             slots: active.slots.clone(),
-            workers: (0..threads).map(|_| Mutex::new(Worker::new(rn))).collect(),
+            workers: (0..threads)
+                .map(|_| {
+                    Mutex::new(Replanner {
+                        engine: Worker::new(rn),
+                        plan: route_buffer(),
+                    })
+                })
+                .collect(),
             next: AtomicUsize::new(0),
             done: (0..cfg.capacity.div_ceil(CHUNK))
                 .map(|_| AtomicBool::new(false))
@@ -604,7 +616,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             _ => Mode::Fifo,
         };
         // The request thread's own engine: the workers may be replanning on this snapshot.
-        let Worker { router, route, .. } = &mut self.request;
+        let Worker { router, route } = &mut self.request;
         let prep = self.current.read();
         let prep = prep.as_ref().expect("a snapshot is installed");
         let t = now_ns();
