@@ -23,6 +23,11 @@ impl MinHeap {
         self.items.capacity()
     }
 
+    /// The smallest key, if any.
+    pub fn peek_key(&self) -> Option<f64> {
+        self.items.first().map(|e| e.0)
+    }
+
     #[inline]
     pub fn push(&mut self, key: f64, node: u32) {
         let mut i = self.items.len();

@@ -133,8 +133,19 @@ impl CoreGraph {
         !self.landmarks.is_empty()
     }
 
-    fn n_core(&self) -> usize {
-        self.fwd.first.len() - 1
+    /// Core nodes; core index `c` is the node of row `c` (`RoutingNetwork::row` puts the core
+    /// nodes first, in id order, as the indices are given here).
+    pub fn n_core(&self) -> usize {
+        self.fwd.first.len().saturating_sub(1)
+    }
+
+    /// Every edge as `(from, to, src)` in core indices, `src` as in [`Csr`].
+    pub fn edges(&self) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+        let f = &self.fwd;
+        (0..self.n_core() as u32).flat_map(move |u| {
+            let r = f.first[u as usize] as usize..f.first[u as usize + 1] as usize;
+            r.map(move |e| (u, f.head[e], f.src[e]))
+        })
     }
 }
 

@@ -11,6 +11,7 @@ pub mod compare;
 pub mod drive;
 pub mod eval;
 pub mod heap;
+mod hierarchy;
 mod horizon;
 pub mod landmarks;
 pub mod measure;
@@ -28,7 +29,7 @@ pub use mode::Mode;
 pub use prepared::{Parallel, PreparedBuffers, PreparedSnapshot, Serial};
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};
-pub use search::Router;
+pub use search::{Router, TargetDistances};
 
 #[cfg(test)]
 mod tests {

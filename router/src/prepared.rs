@@ -232,6 +232,11 @@ impl<'a> PreparedSnapshot<'a> {
         }
     }
 
+    /// Landmarks built on this snapshot (a [`LowerBoundSource::PerSnapshot`] network's).
+    pub(crate) fn own_landmarks(&self) -> Option<&Landmarks> {
+        self.own.as_ref()
+    }
+
     pub(crate) fn landmarks(&self) -> Option<&Landmarks> {
         self.own.as_ref().or(self.rn.landmarks.as_ref())
     }

@@ -5,6 +5,7 @@ use std::sync::Arc;
 use tdroute_common::RoadNetwork;
 
 use crate::chains::{Chains, NONE};
+use crate::hierarchy::Hierarchy;
 use crate::horizon::CoreGraph;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
 
@@ -55,6 +56,11 @@ pub struct RoutingNetwork {
     /// The core graph each snapshot's past-the-horizon landmarks are built on (`horizon.rs`);
     /// without landmarks for [`LowerBoundSource::PerSnapshot`].
     pub(crate) core: CoreGraph,
+    /// The core graph's contraction hierarchy under free-flow times, for the search's exact
+    /// free-flow potential (`hierarchy.rs`); its node `r` is the core node of row `r`. Built
+    /// with the free-flow landmarks (none for [`LowerBoundSource::PerSnapshot`]), for small
+    /// cores only (`hierarchy::MAX_NODES`).
+    pub(crate) hierarchy: Option<Hierarchy>,
 }
 
 /// One way on from a pass-through node.
@@ -166,6 +172,21 @@ impl RoutingNetwork {
         let core = landmarks
             .as_ref()
             .map_or_else(CoreGraph::default, |lm| CoreGraph::build(&net, &chains, lm));
+        let small = core.n_core() <= crate::hierarchy::MAX_NODES;
+        let hierarchy = (landmarks.is_some() && small).then(|| {
+            let len = |src: u32| match src as usize {
+                a if a < net.n_arcs() => lower[a],
+                a => chains
+                    .arcs_of((a - net.n_arcs()) as u32)
+                    .iter()
+                    .map(|&b| lower[b as usize])
+                    .sum(),
+            };
+            Hierarchy::build(
+                core.n_core(),
+                core.edges().map(|(u, v, src)| (u, v, len(src))),
+            )
+        });
         RoutingNetwork {
             chains,
             core,
@@ -181,7 +202,25 @@ impl RoutingNetwork {
             source,
             lower,
             landmarks,
+            hierarchy,
         }
+    }
+
+    /// Where a route to interior node `t` comes from: for each chain through it, the row of
+    /// the chain's start and the free-flow time from there to `t` (the seeds of a hierarchy
+    /// query to `t`).
+    pub(crate) fn free_flow_entries(&self, t: u32) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let (net, ch) = (&self.net, &self.chains);
+        ch.through(t).iter().map(move |&c| {
+            let mut acc = 0.0f64;
+            for &a in ch.arcs_of(c) {
+                acc += self.lower[a as usize];
+                if net.head(a as usize) == t {
+                    break;
+                }
+            }
+            (self.row[ch.start[c as usize] as usize], acc)
+        })
     }
 
     pub fn network(&self) -> &RoadNetwork {

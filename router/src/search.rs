@@ -48,6 +48,7 @@ use tdroute_common::NodeId;
 use crate::chains::NONE;
 use crate::eval::{ArcCost, PaperFast, StaticFast};
 use crate::heap::MinHeap;
+use crate::hierarchy::{self, Hierarchy};
 use crate::landmarks::Landmarks;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
@@ -67,8 +68,12 @@ pub struct Router {
     heap: MinHeap,
     /// Per chain: `== generation` if it runs through this query's target (walk it node by node).
     blocked: Vec<u32>,
+    /// The distance queries of the hierarchy potential, and the target they are for.
+    hq: hierarchy::Query,
+    hq_target: Option<NodeId>,
     astar: bool,
     chains: bool,
+    use_hierarchy: bool,
     popped: usize,
 }
 
@@ -101,7 +106,46 @@ const FRESH: NodeState = NodeState {
     pred: NO_PRED,
 };
 
-/// The potential of one query: a scaled landmark bound towards the target, or none; for labels
+/// The free-flow lower bound a potential is scaled from.
+#[derive(Clone, Copy)]
+enum Early<'a> {
+    /// None (plain Dijkstra).
+    Zero,
+    /// The ALT bound of these landmarks.
+    Alt(&'a Landmarks),
+    /// The exact free-flow time, from the core graph's hierarchy: needs chains, as only core
+    /// nodes have a row there. By rank: a tracked route's kept distances, or (`None`) the
+    /// router's own, computed for this query.
+    Exact(&'a Hierarchy, Option<&'a [f64]>),
+}
+
+/// The exact free-flow times from every core node to one target (`hierarchy.rs`), kept by a
+/// tracked route: its target never changes, so its replanning searches
+/// ([`Router::reroute_with`]) look them up instead of computing them again (a backward search
+/// and a sweep over the core graph, about a third of a replanning search on cal).
+#[derive(Debug, Default, Clone)]
+pub struct TargetDistances {
+    target: Option<NodeId>,
+    /// By hierarchy rank.
+    dist: Vec<f64>,
+}
+
+impl TargetDistances {
+    /// Room for a network's distances, so keeping them later allocates nothing.
+    pub fn with_capacity_for(rn: &RoutingNetwork) -> Self {
+        TargetDistances {
+            target: None,
+            dist: Vec::with_capacity(rn.hierarchy.as_ref().map_or(0, |h| h.n_nodes())),
+        }
+    }
+
+    /// The target they are for (`None`: nothing kept; the search computes its own).
+    pub fn target(&self) -> Option<NodeId> {
+        self.target
+    }
+}
+
+/// The potential of one query: a scaled free-flow lower bound towards the target, or none; for labels
 /// from `late_from` on (past the horizon, where every arc costs its last-slot value) the larger
 /// of that and the bound of the snapshot's own last-slot landmarks (`horizon.rs`).
 ///
@@ -114,7 +158,7 @@ const FRESH: NodeState = NodeState {
 /// increases), so no arc goes the other way.
 #[derive(Clone, Copy)]
 struct Potential<'a> {
-    lm: Option<&'a Landmarks>,
+    early: Early<'a>,
     scale: f64,
     late: Option<&'a Landmarks>,
     late_from: f64,
@@ -138,8 +182,11 @@ impl Router {
             nodes: Vec::new(),
             heap: MinHeap::default(),
             blocked: Vec::new(),
+            hq: hierarchy::Query::default(),
+            hq_target: None,
             astar: true,
             chains: true,
+            use_hierarchy: true,
             popped: 0,
         };
         r.ensure(rn);
@@ -156,6 +203,24 @@ impl Router {
     /// Answers are identical either way (tested); off is plain label setting.
     pub fn set_chains(&mut self, on: bool) {
         self.chains = on;
+    }
+
+    /// Whether `fifo` and `static` take the exact free-flow time to the target as the early
+    /// potential (the network's hierarchy, with chains on) rather than the landmarks' bound
+    /// (default true). Answers are identical either way (tested); off, to compare.
+    pub fn set_hierarchy(&mut self, on: bool) {
+        self.use_hierarchy = on;
+    }
+
+    /// Keeps the exact free-flow distances of the last query's target in `out` (for
+    /// [`Self::reroute_with`]), or clears it if that query did not compute them (no hierarchy
+    /// on this network, or not a `fifo`/`static` A* search with chains).
+    pub fn keep_target_distances(&self, out: &mut TargetDistances) {
+        out.dist.clear();
+        out.target = self.hq_target;
+        if self.hq_target.is_some() {
+            out.dist.extend_from_slice(self.hq.distances());
+        }
     }
 
     /// Queue entries popped by the last query (search effort).
@@ -197,13 +262,25 @@ impl Router {
     #[inline]
     fn potential(&mut self, p: &Potential, v: u32, time: f64) -> f64 {
         let i = v as usize;
-        let early = match p.lm {
-            None => 0.0,
-            Some(lm) => {
-                if self.nodes[i].pot_at != self.generation {
-                    self.nodes[i].pot_at = self.generation;
-                    self.nodes[i].pot = p.scale * lm.bound_rows(v, p.target);
-                }
+        let early = match p.early {
+            Early::Zero => 0.0,
+            _ if self.nodes[i].pot_at == self.generation => self.nodes[i].pot,
+            Early::Alt(lm) => {
+                self.nodes[i].pot_at = self.generation;
+                self.nodes[i].pot = p.scale * lm.bound_rows(v, p.target);
+                self.nodes[i].pot
+            }
+            Early::Exact(h, kept) => {
+                // Core rows only: with chains, the only other nodes asked are an interior
+                // source (a smaller potential keeps every reduced cost non-negative) and an
+                // interior target (0 is exact).
+                let d = match kept {
+                    _ if i >= h.n_nodes() => 0.0,
+                    Some(dist) => dist[h.rank(v) as usize],
+                    None => self.hq.distance(h, v),
+                };
+                self.nodes[i].pot_at = self.generation;
+                self.nodes[i].pot = p.scale * d;
                 self.nodes[i].pot
             }
         };
@@ -471,7 +548,7 @@ impl Router {
         known_s: f64,
         out: &mut Route,
     ) -> Result<(), RouteError> {
-        self.route_known(snap, from, to, depart_s, mode, known_s, None, out)
+        self.route_known(snap, from, to, depart_s, mode, known_s, None, None, out)
     }
 
     /// The fifo route from `plan.from` to `plan.to` leaving at `plan.depart`, where `plan` is a
@@ -485,6 +562,29 @@ impl Router {
         plan: &Route,
         out: &mut Route,
     ) -> Result<(), RouteError> {
+        self.reroute_known(snap, plan, None, out)
+    }
+
+    /// [`Self::reroute`] with the target's distances kept from an earlier query
+    /// ([`Self::keep_target_distances`]), if they are for `plan.to` (else computed as usual).
+    /// The same answer, with less work.
+    pub fn reroute_with(
+        &mut self,
+        snap: &PreparedSnapshot,
+        plan: &Route,
+        kept: &TargetDistances,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
+        self.reroute_known(snap, plan, Some(kept), out)
+    }
+
+    fn reroute_known(
+        &mut self,
+        snap: &PreparedSnapshot,
+        plan: &Route,
+        kept: Option<&TargetDistances>,
+        out: &mut Route,
+    ) -> Result<(), RouteError> {
         let (from, to, depart) = (plan.from, plan.to, plan.depart);
         self.route_known(
             snap,
@@ -494,12 +594,13 @@ impl Router {
             Mode::Fifo,
             plan.arrival,
             Some(plan),
+            kept,
             out,
         )
     }
 
     /// [`Self::route_within`], with `plan` (if any) a fifo route driven on `snap` from `from`
-    /// at `depart_s` whose times may be reused.
+    /// at `depart_s` whose times may be reused, and `kept` (if any) the target's distances.
     #[allow(clippy::too_many_arguments)]
     fn route_known(
         &mut self,
@@ -510,6 +611,7 @@ impl Router {
         mode: Mode,
         known_s: f64,
         plan: Option<&Route>,
+        kept: Option<&TargetDistances>,
         out: &mut Route,
     ) -> Result<(), RouteError> {
         let net = snap.rn.network();
@@ -537,12 +639,19 @@ impl Router {
         } else {
             known_s + 1e-7 * known_s.abs().max(1.0)
         };
-        let mut pot = Potential {
-            lm: if astar && snap.scale > 0.0 {
-                snap.landmarks()
-            } else {
-                None
+        let rn = snap.rn;
+        let early = match (astar && snap.scale > 0.0, snap.landmarks()) {
+            (false, _) | (_, None) => Early::Zero,
+            (true, Some(lm)) => match &rn.hierarchy {
+                Some(h) if self.use_hierarchy && self.chains && snap.own_landmarks().is_none() => {
+                    let kept = kept.filter(|k| k.target == Some(to) && k.dist.len() == h.n_nodes());
+                    Early::Exact(h, kept.map(|k| &k.dist[..]))
+                }
+                _ => Early::Alt(lm),
             },
+        };
+        let mut pot = Potential {
+            early,
             scale: snap.scale,
             // Only core rows of the late landmarks are stored, so they need chains (without
             // them every node is pushed).
@@ -557,8 +666,17 @@ impl Router {
                 &[]
             },
         };
-        let rn = snap.rn;
         let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
+        if let Early::Exact(h, None) = pot.early {
+            if (dst as usize) < h.n_nodes() {
+                self.hq.start(h, [(dst, 0.0)]);
+            } else {
+                self.hq.start(h, rn.free_flow_entries(to));
+            }
+            self.hq_target = Some(to);
+        } else if !matches!(pot.early, Early::Exact(..)) {
+            self.hq_target = None;
+        }
         if let Some(late) = pot.late {
             let (ft, bt) = pot.late_t.split_at_mut(LATE_MAX);
             if (dst as usize) < late.n_rows() {
@@ -757,6 +875,9 @@ mod tests {
             let (mut plain, mut bounded) = (Router::new(&rn), Router::new(&rn));
             let (mut old, mut want) = (Route::default(), Route::default());
             let (mut got, mut plan) = (Route::default(), Route::default());
+            // Target distances kept from the plan's search, and from the previous query's
+            // (for another target: must be ignored).
+            let (mut kept, mut stale) = (TargetDistances::default(), TargetDistances::default());
             let n = net.n_nodes() as u32;
             for _ in 0..10 {
                 let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
@@ -764,10 +885,13 @@ mod tests {
                 for mode in [Mode::Fifo, Mode::Static] {
                     let what = format!("case {case} {mode} {from}->{to} at {depart}");
                     let x = plain.route(&p1, from, to, depart, mode, &mut want);
+                    std::mem::swap(&mut kept, &mut stale);
                     let y = plain.route(&p0, from, to, depart, mode, &mut old);
+                    plain.keep_target_distances(&mut kept);
                     if x.is_err() || y.is_err() {
                         continue;
                     }
+                    assert_eq!(kept.target(), rn.hierarchy.as_ref().map(|_| to), "{what}");
                     // In the mode's own costs (static: the departure slot's sums).
                     let own = |r: &Route| match mode {
                         Mode::Static => depart + r.planned_travel_time.unwrap(),
@@ -791,6 +915,13 @@ mod tests {
                         // are then taken from the plan, not driven again).
                         bounded.reroute(&p1, &plan, &mut got).unwrap();
                         assert_eq!(got, want, "{what}, rerouted from the old plan");
+                        let pops = bounded.last_popped();
+                        for k in [&kept, &stale] {
+                            bounded.reroute_with(&p1, &plan, k, &mut got).unwrap();
+                            assert_eq!(got, want, "{what}, rerouted with kept distances");
+                            // The same potential, so the same search.
+                            assert_eq!(bounded.last_popped(), pops, "{what}, kept distances");
+                        }
                         p1.drive_route(&want.path, &want.arcs, depart, &mut plan);
                         bounded.reroute(&p1, &plan, &mut got).unwrap();
                         assert_eq!(got, want, "{what}, rerouted from the answer");

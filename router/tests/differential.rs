@@ -80,11 +80,13 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
         );
         let prep = PreparedSnapshot::new(&rn, s.view());
         // Every combination of TD-A* and chain pass-through must give the exact answer.
-        let mut routers: Vec<Router> = (0..4)
+        let mut routers: Vec<Router> = (0..8)
             .map(|c| {
                 let mut r = Router::new(&rn);
                 r.set_astar(c & 1 == 1);
                 r.set_chains(c & 2 == 2);
+                // The landmarks' bound instead of the hierarchy's exact free-flow time.
+                r.set_hierarchy(c < 4);
                 r
             })
             .collect();

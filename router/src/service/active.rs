@@ -19,7 +19,7 @@ use std::sync::{Arc, Mutex};
 use tdroute_common::wire::MAX_PATH_NODES;
 use tdroute_common::{ArcId, NodeId};
 
-use crate::{Mode, PreparedSnapshot, Route, RouteError, Router};
+use crate::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork, TargetDistances};
 
 /// Arrival changes smaller than this (s) do not count as a change.
 pub const ARRIVAL_EPS_S: f64 = 1e-6;
@@ -59,10 +59,13 @@ pub struct Slot {
     /// The replanning pass ([`ActiveRoutes::epoch`]) during which the route was inserted: it
     /// was planned on that pass's snapshot, so that pass leaves it alone.
     pub planned_in: u64,
+    /// The exact free-flow times to `to`, from the search that planned the route (empty if it
+    /// computed none): every replanning of this route looks them up.
+    pub targets: TargetDistances,
 }
 
 impl Slot {
-    fn new() -> Self {
+    fn new(rn: Option<&RoutingNetwork>) -> Self {
         Slot {
             used: false,
             route_id: 0,
@@ -76,6 +79,7 @@ impl Slot {
             old_arrival: f64::NAN,
             outcome: Outcome::Unchanged,
             planned_in: 0,
+            targets: rn.map_or_else(TargetDistances::default, TargetDistances::with_capacity_for),
         }
     }
 
@@ -135,7 +139,7 @@ impl Slot {
         let found = match self.mode {
             Mode::Fifo => {
                 prep.drive_route(&self.path[i..], &self.arcs[i..], dep, plan);
-                router.reroute(prep, plan, scratch)
+                router.reroute_with(prep, plan, &self.targets, scratch)
             }
             Mode::Static | Mode::Paper => router.route(prep, src, self.to, dep, self.mode, scratch),
         };
@@ -183,9 +187,11 @@ pub struct ActiveRoutes {
 }
 
 impl ActiveRoutes {
-    pub fn new(capacity: usize) -> Self {
+    /// `capacity` slots, with room for `rn`'s target distances if given (so tracking a route
+    /// allocates nothing).
+    pub fn new(capacity: usize, rn: Option<&RoutingNetwork>) -> Self {
         ActiveRoutes {
-            slots: (0..capacity).map(|_| Mutex::new(Slot::new())).collect(),
+            slots: (0..capacity).map(|_| Mutex::new(Slot::new(rn))).collect(),
             free: (0..capacity as u32).rev().collect(),
             epoch: 0,
         }
@@ -209,11 +215,19 @@ impl ActiveRoutes {
 
     /// Keeps `r` active; `false` if every slot is taken.
     pub fn insert(&mut self, route_id: u64, client_id: u64, r: &Route) -> bool {
-        self.insert_from(route_id, client_id, 0, r)
+        self.insert_from(route_id, client_id, 0, r, None)
     }
 
-    /// [`Self::insert`] recording the transport port `origin` the request came from.
-    pub fn insert_from(&mut self, route_id: u64, client_id: u64, origin: u128, r: &Route) -> bool {
+    /// [`Self::insert`] recording the transport port `origin` the request came from, and the
+    /// target distances of `router`'s last query (the one that planned `r`), if given.
+    pub fn insert_from(
+        &mut self,
+        route_id: u64,
+        client_id: u64,
+        origin: u128,
+        r: &Route,
+        router: Option<&Router>,
+    ) -> bool {
         let Some(i) = self.free.pop() else {
             return false;
         };
@@ -230,6 +244,10 @@ impl ActiveRoutes {
         s.old_arrival = r.arrival;
         s.outcome = Outcome::Unchanged;
         s.set_plan(r);
+        match router {
+            Some(router) => router.keep_target_distances(&mut s.targets),
+            None => s.targets = TargetDistances::default(),
+        }
         true
     }
 
@@ -301,7 +319,7 @@ mod tests {
 
     #[test]
     fn only_the_owner_cancels_and_the_slot_is_free_again() {
-        let mut a = ActiveRoutes::new(2);
+        let mut a = ActiveRoutes::new(2, None);
         assert!(a.insert(1, 100, &route(3)));
         assert!(a.insert(2, 200, &route(4)));
         assert!(a.is_full());
@@ -321,7 +339,7 @@ mod tests {
 
     #[test]
     fn the_same_id_for_two_clients_is_told_apart() {
-        let mut a = ActiveRoutes::new(3);
+        let mut a = ActiveRoutes::new(3, None);
         a.insert(1, 100, &route(3));
         a.insert(1, 200, &route(4));
         assert_eq!(a.cancel(1, 200), Cancelled::Ok);
@@ -336,9 +354,9 @@ mod tests {
 
     #[test]
     fn expire_frees_routes_of_disconnected_ports_only() {
-        let mut a = ActiveRoutes::new(4);
-        a.insert_from(1, 100, 7, &route(3));
-        a.insert_from(2, 100, 8, &route(3));
+        let mut a = ActiveRoutes::new(4, None);
+        a.insert_from(1, 100, 7, &route(3), None);
+        a.insert_from(2, 100, 8, &route(3), None);
         a.insert(3, 100, &route(3)); // origin unknown: never expires
         assert_eq!(a.expire(|o| o == 8), 1);
         assert_eq!(a.len(), 2);

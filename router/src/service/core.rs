@@ -240,7 +240,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     ) -> Self {
         let threads = cfg.threads.max(1);
         let current = Current::new(rn);
-        let active = ActiveRoutes::new(cfg.capacity);
+        let active = ActiveRoutes::new(cfg.capacity, Some(rn));
         let pass = Arc::new(PassShared {
             prepared: current.shared(),
             slots: active.slots.clone(),
@@ -638,9 +638,9 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             if route.path.len() > MAX_PATH_NODES {
                 return status::PATH_TOO_LONG;
             }
-            let inserted = self
-                .active
-                .insert_from(req.request_id, req.client_id, origin, route);
+            let inserted =
+                self.active
+                    .insert_from(req.request_id, req.client_id, origin, route, Some(router));
             debug_assert!(inserted, "capacity was checked above");
             out.flags |= flags::TRACKED;
         }

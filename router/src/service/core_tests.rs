@@ -105,6 +105,12 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
         ends.insert(i as u64 + 1, (from, to, 600.0 + i as f64));
     }
     assert_eq!(core.active_routes(), 20);
+    assert!(rn.hierarchy.is_some());
+    for slot in core.slot_locks().iter() {
+        let s = slot.lock().unwrap();
+        // Kept from the tracking search, for every replanning of the route.
+        assert_eq!(s.targets.target(), s.used.then_some(s.to));
+    }
 
     // Stall the single worker at slot 0 (the first route's), then hand over snapshot 2.
     let locks = core.slot_locks();
