@@ -1,10 +1,16 @@
 //! Routing bench on `cal` (the paper's California network): p50/p99 per mode over 1,000 random
 //! queries on a realistic 60-slot snapshot, with petgraph's `dijkstra` (goal given) on the same
 //! static weights as the peer measured in the same run; and replanning each query's route on a
-//! next snapshot, from its plan (`Router::reroute`) against a fresh search.
+//! next snapshot, from its plan (`Router::reroute`, with the target's distances kept:
+//! `Router::reroute_with`) against a fresh search. TD-A* runs with the landmarks' bound, and for
+//! comparison with the hierarchy's exact free-flow potential computed per query
+//! (`Router::set_hierarchy`).
 //!
 //! `cargo bench -p tdroute-router --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
-//! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count.
+//! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count;
+//! `TDROUTE_BENCH_SNAPSHOT=FILE` takes a snapshot file for the network instead of the made-up
+//! one (e.g. the predictor's: `tdroute-predictor predict --network SPEC --out FILE`), the
+//! departures then counted from its start.
 
 mod support;
 
@@ -15,7 +21,7 @@ use petgraph::graph::{DiGraph, NodeIndex};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
-use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances};
 
 const N_SLOTS: usize = 60;
 const SLOT_S: f64 = 60.0;
@@ -65,7 +71,18 @@ fn main() {
     let t = Instant::now();
     let rn = RoutingNetwork::new(net.clone());
     let rn_ms = t.elapsed().as_secs_f64() * 1e3;
-    let snap = realistic_snapshot(&net, 42);
+    let snap = match std::env::var("TDROUTE_BENCH_SNAPSHOT") {
+        Ok(file) => {
+            let s = Snapshot::read_file(std::path::Path::new(&file))
+                .unwrap_or_else(|e| panic!("TDROUTE_BENCH_SNAPSHOT: {e}"));
+            s.view()
+                .validate(&tdroute_common::snapshot::Expected::of(&net))
+                .unwrap_or_else(|e| panic!("TDROUTE_BENCH_SNAPSHOT {file}: {e}"));
+            s
+        }
+        Err(_) => realistic_snapshot(&net, 42),
+    };
+    let (n_slots, slot_s, t0) = (snap.view().n_slots(), snap.header.slot_s, snap.header.t0_s);
     // Per-snapshot preparation, median of 11.
     let mut prep_ms: Vec<f64> = (0..11)
         .map(|_| {
@@ -84,7 +101,7 @@ fn main() {
             (
                 rng.gen_range(0..n),
                 rng.gen_range(0..n),
-                rng.gen_range(0.0..1800.0),
+                t0 + rng.gen_range(0.0..1800.0),
             )
         })
         .collect();
@@ -93,6 +110,7 @@ fn main() {
     let mut route = Route::default();
     let mut run = |name: &'static str, mode: Mode, astar: bool, answers: &mut Vec<f64>| -> Row {
         router.set_astar(astar);
+        router.set_hierarchy(name.contains("exact"));
         // Warm-up pass (buffers, caches), then the measured pass.
         for &(a, b, t) in queries.iter().take(50) {
             let _ = router.route(&prep, a, b, t, mode, &mut route);
@@ -119,10 +137,17 @@ fn main() {
     };
     let (mut a_dij, mut a_astar, mut a_static, mut a_static_astar, mut a_paper) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut a_exact = Vec::new();
     let mut rows = vec![
         run("paper (Alg. 1)", Mode::Paper, false, &mut a_paper),
         run("fifo TD-Dijkstra", Mode::Fifo, false, &mut a_dij),
         run("fifo TD-A*", Mode::Fifo, true, &mut a_astar),
+        run(
+            "fifo TD-A*, exact free-flow potential",
+            Mode::Fifo,
+            true,
+            &mut a_exact,
+        ),
         run("static Dijkstra", Mode::Static, false, &mut a_static),
         run("static A*", Mode::Static, true, &mut a_static_astar),
     ];
@@ -136,7 +161,7 @@ fn main() {
     for a in 0..net.n_arcs() {
         if rng.gen_bool(0.2) {
             let f: f32 = rng.gen_range(0.8..1.6);
-            for v in &mut next.tt[a * N_SLOTS..(a + 1) * N_SLOTS] {
+            for v in &mut next.tt[a * n_slots..(a + 1) * n_slots] {
                 *v = (*v * f).max(net.free_flow_time_s(a));
             }
         }
@@ -144,56 +169,60 @@ fn main() {
     next.seal();
     let prep_next = PreparedSnapshot::new(&rn, next.view());
     router.set_astar(true);
-    let plans: Vec<Option<Route>> = queries
+    router.set_hierarchy(false);
+    // The plans, and their targets' distances as a tracked route keeps them.
+    let plans: Vec<Option<(Route, TargetDistances)>> = queries
         .iter()
         .map(|&(a, b, t)| {
-            let mut r = Route::default();
-            router
-                .route(&prep, a, b, t, Mode::Fifo, &mut r)
-                .ok()
-                .map(|_| r)
+            let (mut r, mut kept) = (Route::default(), TargetDistances::default());
+            let found = router.route(&prep, a, b, t, Mode::Fifo, &mut r).ok();
+            router.target_distances(&rn, b, &mut kept);
+            found.map(|_| (r, kept))
         })
         .collect();
     for &(a, b, t) in queries.iter().take(50) {
         let _ = router.route(&prep_next, a, b, t, Mode::Fifo, &mut route); // warm-up
     }
-    let (mut a_fresh, mut a_rerouted) = (Vec::new(), Vec::new());
+    let mut a_replan: [Vec<f64>; 4] = Default::default();
     let mut plan = Route::default();
-    for rerouted in [false, true] {
+    let variants = [
+        "fifo replan: fresh TD-A* on the next snapshot",
+        "fifo replan: plan driven + bounded TD-A* (reroute)",
+        "fifo replan: as above, target distances computed per query",
+        "fifo replan: as above, target distances kept (reroute_with)",
+    ];
+    for (v, name) in variants.into_iter().enumerate() {
+        router.set_hierarchy(v == 2);
         let (mut us, mut popped) = (Vec::with_capacity(queries.len()), 0usize);
-        let answers = if rerouted {
-            &mut a_rerouted
-        } else {
-            &mut a_fresh
-        };
         for (&(a, b, t), old) in queries.iter().zip(&plans) {
-            let Some(old) = old else { continue };
+            let Some((old, kept)) = old else { continue };
             let t0 = Instant::now();
-            let r = if rerouted {
-                prep_next.drive_route(&old.path, &old.arcs, t, &mut plan);
-                router.reroute(&prep_next, &plan, &mut route)
-            } else {
+            let r = if v == 0 {
                 router.route(&prep_next, a, b, t, Mode::Fifo, &mut route)
+            } else {
+                prep_next.drive_route(&old.path, &old.arcs, t, &mut plan);
+                if v == 3 {
+                    router.reroute_with(&prep_next, &plan, kept, &mut route)
+                } else {
+                    router.reroute(&prep_next, &plan, &mut route)
+                }
             };
             us.push(t0.elapsed().as_secs_f64() * 1e6);
             popped += router.last_popped();
-            answers.push(r.map_or(f64::INFINITY, |()| route.arrival));
+            a_replan[v].push(r.map_or(f64::INFINITY, |()| route.arrival));
         }
         us.sort_by(f64::total_cmp);
         let n = us.len().max(1) as f64;
         rows.push(Row {
-            name: if rerouted {
-                "fifo replan: plan driven + bounded TD-A* (reroute)"
-            } else {
-                "fifo replan: fresh TD-A* on the next snapshot"
-            },
+            name,
             us,
             popped: popped as f64 / n,
         });
     }
+    router.set_hierarchy(false);
 
     // Peer: petgraph on the departure slot's weights, one graph per slot.
-    let graphs: Vec<DiGraph<(), f64>> = (0..N_SLOTS)
+    let graphs: Vec<DiGraph<(), f64>> = (0..n_slots)
         .map(|k| {
             let mut g = DiGraph::with_capacity(net.n_nodes(), net.n_arcs());
             for _ in 0..net.n_nodes() {
@@ -203,7 +232,7 @@ fn main() {
                 g.add_edge(
                     NodeIndex::new(net.tail(a) as usize),
                     NodeIndex::new(net.head(a) as usize),
-                    snap.tt[a * N_SLOTS + k] as f64,
+                    snap.tt[a * n_slots + k] as f64,
                 );
             }
             g
@@ -242,14 +271,17 @@ fn main() {
             .count()
     };
     println!(
-        "network {} ({} nodes, {} arcs), snapshot {N_SLOTS} slots x {SLOT_S} s, {} queries",
+        "network {} ({} nodes, {} arcs), snapshot {n_slots} slots x {slot_s} s, {} queries",
         net.name(),
         net.n_nodes(),
         net.n_arcs(),
         queries.len()
     );
     println!("load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, PreparedSnapshot::new p50 {:.2} ms (max {:.2})", pct(&prep_ms, 0.5), prep_ms.last().unwrap());
-    println!("answers differing: TD-A* vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}, rerouted vs fresh {}", same(&a_astar, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers), same(&a_rerouted, &a_fresh));
+    let rerouted = (1..4)
+        .map(|v| same(&a_replan[v], &a_replan[0]))
+        .sum::<usize>();
+    println!("answers differing: TD-A* vs TD-Dijkstra {}, exact potential vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}, rerouted (3 ways) vs fresh {rerouted}", same(&a_astar, &a_dij), same(&a_exact, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers));
     let paper_better = a_paper
         .iter()
         .zip(&a_dij)

@@ -68,9 +68,8 @@ pub struct Router {
     heap: MinHeap,
     /// Per chain: `== generation` if it runs through this query's target (walk it node by node).
     blocked: Vec<u32>,
-    /// The distance queries of the hierarchy potential, and the target they are for.
+    /// The distance queries of the hierarchy potential.
     hq: hierarchy::Query,
-    hq_target: Option<NodeId>,
     astar: bool,
     chains: bool,
     use_hierarchy: bool,
@@ -183,10 +182,9 @@ impl Router {
             heap: MinHeap::default(),
             blocked: Vec::new(),
             hq: hierarchy::Query::default(),
-            hq_target: None,
             astar: true,
             chains: true,
-            use_hierarchy: true,
+            use_hierarchy: false,
             popped: 0,
         };
         r.ensure(rn);
@@ -205,21 +203,40 @@ impl Router {
         self.chains = on;
     }
 
-    /// Whether `fifo` and `static` take the exact free-flow time to the target as the early
-    /// potential (the network's hierarchy, with chains on) rather than the landmarks' bound
-    /// (default true). Answers are identical either way (tested); off, to compare.
+    /// Whether a `fifo` or `static` search not given its target's distances
+    /// ([`Self::reroute_with`]) computes them for its potential (the network's hierarchy; with
+    /// chains on) rather than taking the landmarks' bound (default false). Answers are
+    /// identical either way (tested). Off by default because computing them costs about what
+    /// the tighter bound saves one search on cal (docs/ROUTING.md); a tracked route, searched
+    /// again on every snapshot, computes them once ([`Self::target_distances`]).
     pub fn set_hierarchy(&mut self, on: bool) {
         self.use_hierarchy = on;
     }
 
-    /// Keeps the exact free-flow distances of the last query's target in `out` (for
-    /// [`Self::reroute_with`]), or clears it if that query did not compute them (no hierarchy
-    /// on this network, or not a `fifo`/`static` A* search with chains).
-    pub fn keep_target_distances(&self, out: &mut TargetDistances) {
+    /// The exact free-flow times from every core node to `to` into `out` (for
+    /// [`Self::reroute_with`]); `out` is cleared if the network has no hierarchy (see
+    /// `hierarchy::MAX_NODES`) or `to` is not one of its nodes. Allocates nothing once `out`
+    /// has room ([`TargetDistances::with_capacity_for`]).
+    pub fn target_distances(&mut self, rn: &RoutingNetwork, to: NodeId, out: &mut TargetDistances) {
         out.dist.clear();
-        out.target = self.hq_target;
-        if self.hq_target.is_some() {
-            out.dist.extend_from_slice(self.hq.distances());
+        out.target = None;
+        let Some(h) = &rn.hierarchy else { return };
+        if to as usize >= rn.network().n_nodes() {
+            return;
+        }
+        self.start_distances(rn, h, to);
+        out.target = Some(to);
+        out.dist.extend_from_slice(self.hq.distances());
+    }
+
+    /// Computes `self.hq`'s distances to node `to`: from its row if it is a core node, else
+    /// from the ends of its chains.
+    fn start_distances(&mut self, rn: &RoutingNetwork, h: &Hierarchy, to: NodeId) {
+        let dst = rn.row[to as usize];
+        if (dst as usize) < h.n_nodes() {
+            self.hq.start(h, [(dst, 0.0)]);
+        } else {
+            self.hq.start(h, rn.free_flow_entries(to));
         }
     }
 
@@ -565,9 +582,9 @@ impl Router {
         self.reroute_known(snap, plan, None, out)
     }
 
-    /// [`Self::reroute`] with the target's distances kept from an earlier query
-    /// ([`Self::keep_target_distances`]), if they are for `plan.to` (else computed as usual).
-    /// The same answer, with less work.
+    /// [`Self::reroute`] with the target's distances ([`Self::target_distances`]) for the
+    /// potential, if they are for `plan.to` (else as [`Self::reroute`]). The same answer; on
+    /// cal's predictions with less than half the pops.
     pub fn reroute_with(
         &mut self,
         snap: &PreparedSnapshot,
@@ -642,13 +659,19 @@ impl Router {
         let rn = snap.rn;
         let early = match (astar && snap.scale > 0.0, snap.landmarks()) {
             (false, _) | (_, None) => Early::Zero,
-            (true, Some(lm)) => match &rn.hierarchy {
-                Some(h) if self.use_hierarchy && self.chains && snap.own_landmarks().is_none() => {
-                    let kept = kept.filter(|k| k.target == Some(to) && k.dist.len() == h.n_nodes());
-                    Early::Exact(h, kept.map(|k| &k.dist[..]))
+            (true, Some(lm)) => {
+                let kept = |h: &Hierarchy| {
+                    kept.filter(|k| k.target == Some(to) && k.dist.len() == h.n_nodes())
+                };
+                match &rn.hierarchy {
+                    Some(h) if self.chains && snap.own_landmarks().is_none() => match kept(h) {
+                        Some(k) => Early::Exact(h, Some(&k.dist)),
+                        None if self.use_hierarchy => Early::Exact(h, None),
+                        None => Early::Alt(lm),
+                    },
+                    _ => Early::Alt(lm),
                 }
-                _ => Early::Alt(lm),
-            },
+            }
         };
         let mut pot = Potential {
             early,
@@ -668,14 +691,7 @@ impl Router {
         };
         let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
         if let Early::Exact(h, None) = pot.early {
-            if (dst as usize) < h.n_nodes() {
-                self.hq.start(h, [(dst, 0.0)]);
-            } else {
-                self.hq.start(h, rn.free_flow_entries(to));
-            }
-            self.hq_target = Some(to);
-        } else if !matches!(pot.early, Early::Exact(..)) {
-            self.hq_target = None;
+            self.start_distances(rn, h, to);
         }
         if let Some(late) = pot.late {
             let (ft, bt) = pot.late_t.split_at_mut(LATE_MAX);
@@ -797,6 +813,8 @@ mod tests {
             slow.set_astar(false);
             slow.set_chains(false);
             let mut fast = Router::new(&rn);
+            // Every other case with the exact free-flow potential, computed per query.
+            fast.set_hierarchy(case % 2 == 1);
             let (mut a, mut b) = (Route::default(), Route::default());
             let n = net.n_nodes() as u32;
             let horizon = n_slots as f64 * slot_s;
@@ -887,7 +905,7 @@ mod tests {
                     let x = plain.route(&p1, from, to, depart, mode, &mut want);
                     std::mem::swap(&mut kept, &mut stale);
                     let y = plain.route(&p0, from, to, depart, mode, &mut old);
-                    plain.keep_target_distances(&mut kept);
+                    plain.target_distances(&rn, to, &mut kept);
                     if x.is_err() || y.is_err() {
                         continue;
                     }
@@ -915,11 +933,19 @@ mod tests {
                         // are then taken from the plan, not driven again).
                         bounded.reroute(&p1, &plan, &mut got).unwrap();
                         assert_eq!(got, want, "{what}, rerouted from the old plan");
-                        let pops = bounded.last_popped();
-                        for k in [&kept, &stale] {
+                        let alt_pops = bounded.last_popped();
+                        bounded.set_hierarchy(true);
+                        bounded.reroute(&p1, &plan, &mut got).unwrap();
+                        assert_eq!(got, want, "{what}, rerouted, distances computed");
+                        let exact_pops = bounded.last_popped();
+                        bounded.set_hierarchy(false);
+                        // Kept distances: the same potential as computed ones, so the same
+                        // search; another target's are ignored (the landmarks' bound).
+                        let same_target = stale.target() == Some(to);
+                        let stale_pops = if same_target { exact_pops } else { alt_pops };
+                        for (k, pops) in [(&kept, exact_pops), (&stale, stale_pops)] {
                             bounded.reroute_with(&p1, &plan, k, &mut got).unwrap();
                             assert_eq!(got, want, "{what}, rerouted with kept distances");
-                            // The same potential, so the same search.
                             assert_eq!(bounded.last_popped(), pops, "{what}, kept distances");
                         }
                         p1.drive_route(&want.path, &want.arcs, depart, &mut plan);

@@ -10,7 +10,9 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
-use tdroute_router::{LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_router::{
+    LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances,
+};
 
 #[test]
 fn astar_with_chains_equals_dijkstra_on_cal() {
@@ -41,6 +43,7 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
         slow.set_chains(false);
         let (mut fast, mut bounded) = (Router::new(&rn), Router::new(&rn));
         let (mut a, mut b, mut c) = (Route::default(), Route::default(), Route::default());
+        let (mut plan, mut kept) = (Route::default(), TargetDistances::default());
         let n = net.n_nodes() as u32;
         for _ in 0..25 {
             let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
@@ -65,6 +68,12 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
                             .unwrap();
                         assert_eq!(c, b, "{from}->{to} known {known}");
                     }
+                    // Replanned with the target's exact free-flow distances: the same answer.
+                    bounded.target_distances(&rn, to, &mut kept);
+                    assert_eq!(kept.target(), Some(to), "cal's core is small enough");
+                    prep.drive_route(&b.path, &b.arcs, depart, &mut plan);
+                    bounded.reroute_with(&prep, &plan, &kept, &mut c).unwrap();
+                    assert_eq!(c, b, "{from}->{to} with target distances");
                 }
             }
         }

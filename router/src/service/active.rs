@@ -218,15 +218,15 @@ impl ActiveRoutes {
         self.insert_from(route_id, client_id, 0, r, None)
     }
 
-    /// [`Self::insert`] recording the transport port `origin` the request came from, and the
-    /// target distances of `router`'s last query (the one that planned `r`), if given.
+    /// [`Self::insert`] recording the transport port `origin` the request came from, and with
+    /// `router` (if given) computing the target's distances for the route's replanning.
     pub fn insert_from(
         &mut self,
         route_id: u64,
         client_id: u64,
         origin: u128,
         r: &Route,
-        router: Option<&Router>,
+        router: Option<(&mut Router, &RoutingNetwork)>,
     ) -> bool {
         let Some(i) = self.free.pop() else {
             return false;
@@ -245,7 +245,7 @@ impl ActiveRoutes {
         s.outcome = Outcome::Unchanged;
         s.set_plan(r);
         match router {
-            Some(router) => router.keep_target_distances(&mut s.targets),
+            Some((router, rn)) => router.target_distances(rn, r.to, &mut s.targets),
             None => s.targets = TargetDistances::default(),
         }
         true

@@ -638,9 +638,13 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             if route.path.len() > MAX_PATH_NODES {
                 return status::PATH_TOO_LONG;
             }
-            let inserted =
-                self.active
-                    .insert_from(req.request_id, req.client_id, origin, route, Some(router));
+            let inserted = self.active.insert_from(
+                req.request_id,
+                req.client_id,
+                origin,
+                route,
+                Some((router, prep.routing_network())),
+            );
             debug_assert!(inserted, "capacity was checked above");
             out.flags |= flags::TRACKED;
         }
