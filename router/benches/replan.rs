@@ -12,6 +12,10 @@
 //! the costly part; 1800 was the default before), `TDROUTE_BENCH_CHANGED_PCT=P` the share of
 //! arcs whose values change from one snapshot to the next (default 20; 100 draws every value
 //! anew, as the bench did before replanning started from the old plan).
+//! `TDROUTE_BENCH_SNAPSHOT=FILE` starts every snapshot from a snapshot file for the network
+//! (e.g. the predictor's: `tdroute-predictor predict --network SPEC --out FILE`) instead of
+//! made-up values: the changed arcs' values are then scaled by 0.8-1.6 (never below free flow),
+//! and departures count from its start.
 
 mod support;
 
@@ -35,14 +39,31 @@ const N_SLOTS: usize = 60;
 /// for `seq`, as traffic changes on some roads from one prediction to the next (100: every
 /// value new in every snapshot, the bench's setting before the replanning search used the old
 /// plan).
-fn snapshot(net: &RoadNetwork, seq: u64, changed_pct: u64) -> OwnedSnapshot {
+/// With `base`, its values instead, a changed arc's scaled by a factor in [0.8, 1.6) (at least
+/// free flow).
+fn snapshot(
+    net: &RoadNetwork,
+    seq: u64,
+    changed_pct: u64,
+    base: Option<&Snapshot>,
+) -> OwnedSnapshot {
     let mix = |i: u64, seq: u64| {
         i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ seq.wrapping_mul(0xBF58_476D_1CE4_E5B9)
     };
-    let mut s = Snapshot::free_flow(net, N_SLOTS, 60.0);
+    let mut s = base
+        .cloned()
+        .unwrap_or_else(|| Snapshot::free_flow(net, N_SLOTS, 60.0));
+    let n_slots = s.view().n_slots();
     for (i, v) in s.tt.iter_mut().enumerate() {
-        let arc = (i / N_SLOTS) as u64;
+        let arc = (i / n_slots) as u64;
         let changed = (mix(arc, seq) >> 32) % 100 < changed_pct;
+        if base.is_some() {
+            if changed {
+                let f = 0.8 + ((mix(i as u64, seq) >> 40) % 800) as f32 / 1000.0;
+                *v = (*v * f).max(net.free_flow_time_s(arc as usize));
+            }
+            continue;
+        }
         let h = mix(i as u64, if changed { seq } else { 0 });
         *v *= 1.0 + ((h >> 40) % 1500) as f32 / 1000.0;
     }
@@ -66,8 +87,23 @@ fn main() {
     let net = spec.load(&CategoryTable::default()).expect("load network");
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let n = net.n_nodes() as u64;
+    let base = std::env::var("TDROUTE_BENCH_SNAPSHOT")
+        .ok()
+        .filter(|f| !f.is_empty());
+    let base = base.map(|file| {
+        let s = Snapshot::read_file(std::path::Path::new(&file))
+            .unwrap_or_else(|e| panic!("TDROUTE_BENCH_SNAPSHOT: {e}"));
+        s.view()
+            .validate(&Expected::of(&net))
+            .unwrap_or_else(|e| panic!("TDROUTE_BENCH_SNAPSHOT {file}: {e}"));
+        println!("snapshot values from {file}");
+        s
+    });
+    let base = base.as_ref();
+    let t0 = base.map_or(0.0, |b| b.header.t0_s);
+    let n_slots = base.map_or(N_SLOTS, |b| b.view().n_slots());
     println!(
-        "replan bench: {spec}, {} nodes, {} arcs, {N_SLOTS} slots, {n_routes} tracked routes departing at {depart_s} s, {changed} % of the arcs changed per snapshot",
+        "replan bench: {spec}, {} nodes, {} arcs, {n_slots} slots, {n_routes} tracked routes departing at {depart_s} s, {changed} % of the arcs changed per snapshot",
         net.n_nodes(),
         net.n_arcs()
     );
@@ -76,7 +112,7 @@ fn main() {
     let (mut prep_ms, mut check_ms) = (Vec::new(), Vec::new());
     let mut buf = PreparedBuffers::default();
     for seq in 2..2 + rounds {
-        let s = snapshot(&net, seq, changed);
+        let s = snapshot(&net, seq, changed, base);
         let view = s.view();
         let t = Instant::now();
         view.validate(&Expected::of(&net)).expect("valid");
@@ -99,7 +135,7 @@ fn main() {
             ..ServiceConfig::default()
         };
         let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
-        core.handle_snapshot(snapshot(&net, 1, changed), |_| true);
+        core.handle_snapshot(snapshot(&net, 1, changed, base), |_| true);
         let mut resp: Box<RouteResponse> = tdroute_common::wire::boxed_zeroed();
         let mut x = 12345u64;
         for i in 0..n_routes as u64 {
@@ -109,13 +145,14 @@ fn main() {
             let (from, to) = (((x >> 33) % n) as u32, ((x >> 7) % n) as u32);
             let mut req = RouteRequest::new(i, 1, from, to);
             req.flags = flags::KEEP_ACTIVE;
-            // At or ahead of every snapshot's t0 = 0: the vehicle has not left, all stay active.
-            req.departure_s = depart_s;
+            // At or ahead of every snapshot's t0 (all equal): the vehicle has not left, all stay
+            // active.
+            req.departure_s = t0 + depart_s;
             core.handle_request(&req, now_ns(), &mut resp);
         }
         assert_eq!(core.active_routes(), n_routes);
         let snaps: Vec<OwnedSnapshot> = (2..2 + rounds)
-            .map(|s| snapshot(&net, s, changed))
+            .map(|s| snapshot(&net, s, changed, base))
             .collect();
         let mut ms = Vec::new();
         let mut updates = 0;

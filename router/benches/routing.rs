@@ -71,8 +71,11 @@ fn main() {
     let t = Instant::now();
     let rn = RoutingNetwork::new(net.clone());
     let rn_ms = t.elapsed().as_secs_f64() * 1e3;
-    let snap = match std::env::var("TDROUTE_BENCH_SNAPSHOT") {
-        Ok(file) => {
+    let snap = match std::env::var("TDROUTE_BENCH_SNAPSHOT")
+        .ok()
+        .filter(|f| !f.is_empty())
+    {
+        Some(file) => {
             let s = Snapshot::read_file(std::path::Path::new(&file))
                 .unwrap_or_else(|e| panic!("TDROUTE_BENCH_SNAPSHOT: {e}"));
             s.view()
@@ -80,7 +83,7 @@ fn main() {
                 .unwrap_or_else(|e| panic!("TDROUTE_BENCH_SNAPSHOT {file}: {e}"));
             s
         }
-        Err(_) => realistic_snapshot(&net, 42),
+        None => realistic_snapshot(&net, 42),
     };
     let (n_slots, slot_s, t0) = (snap.view().n_slots(), snap.header.slot_s, snap.header.t0_s);
     // Per-snapshot preparation, median of 11.

@@ -113,7 +113,7 @@ enum Early<'a> {
     /// The ALT bound of these landmarks.
     Alt(&'a Landmarks),
     /// The exact free-flow time, from the core graph's hierarchy: needs chains, as only core
-    /// nodes have a row there. By rank: a tracked route's kept distances, or (`None`) the
+    /// nodes have a row there. A tracked route's kept distances (by row), or (`None`) the
     /// router's own, computed for this query.
     Exact(&'a Hierarchy, Option<&'a [f64]>),
 }
@@ -125,7 +125,9 @@ enum Early<'a> {
 #[derive(Debug, Default, Clone)]
 pub struct TargetDistances {
     target: Option<NodeId>,
-    /// By hierarchy rank.
+    /// By row (core rows only): a search's nodes lie near each other in row order (node id
+    /// order), so its lookups share cache lines, which a per-route table needs as it is cold
+    /// whenever its route comes up again.
     dist: Vec<f64>,
 }
 
@@ -144,9 +146,10 @@ impl TargetDistances {
     }
 }
 
-/// The potential of one query: a scaled free-flow lower bound towards the target, or none; for labels
-/// from `late_from` on (past the horizon, where every arc costs its last-slot value) the larger
-/// of that and the bound of the snapshot's own last-slot landmarks (`horizon.rs`).
+/// The potential of one query: a scaled free-flow lower bound towards the target ([`Early`]), or
+/// none; for labels from `late_from` on (past the horizon, where every arc costs its last-slot
+/// value) the larger of that and the bound of the snapshot's own last-slot landmarks
+/// (`horizon.rs`).
 ///
 /// Why this stays exact: each of the two bounds is a feasible potential for the costs it is
 /// used on (free-flow ALT scaled for every cost, last-slot ALT for last-slot costs), and the
@@ -226,7 +229,9 @@ impl Router {
         }
         self.start_distances(rn, h, to);
         out.target = Some(to);
-        out.dist.extend_from_slice(self.hq.distances());
+        let by_rank = self.hq.distances();
+        out.dist
+            .extend((0..h.n_nodes() as u32).map(|r| by_rank[h.rank(r) as usize]));
     }
 
     /// Computes `self.hq`'s distances to node `to`: from its row if it is a core node, else
@@ -293,7 +298,7 @@ impl Router {
                 // interior target (0 is exact).
                 let d = match kept {
                     _ if i >= h.n_nodes() => 0.0,
-                    Some(dist) => dist[h.rank(v) as usize],
+                    Some(dist) => dist[i],
                     None => self.hq.distance(h, v),
                 };
                 self.nodes[i].pot_at = self.generation;
@@ -858,8 +863,9 @@ mod tests {
     /// [`Router::route_within`] and [`Router::reroute`] against the unbounded search on
     /// road-like networks: with the exact best arrival, with the previous snapshot's route
     /// driven on this one (what replanning passes), and with a bound no route meets (the
-    /// fallback search), the answer is the same, path, times and arrival. Random values make exact ties between paths (where the two may pick different
-    /// but equally fast paths) practically impossible.
+    /// fallback search), the answer is the same, path, times and arrival; likewise rerouted
+    /// with the target's distances kept or computed. Random values make exact ties between
+    /// paths (where the two may pick different but equally fast paths) practically impossible.
     #[test]
     fn a_known_arrival_changes_no_answer() {
         let mut rng = ChaCha8Rng::seed_from_u64(29);
