@@ -209,9 +209,9 @@ impl Router {
     /// Whether a `fifo` or `static` search not given its target's distances
     /// ([`Self::reroute_with`]) computes them for its potential (the network's hierarchy; with
     /// chains on) rather than taking the landmarks' bound (default false). Answers are
-    /// identical either way (tested). Off by default because computing them costs about what
-    /// the tighter bound saves one search on cal (docs/ROUTING.md); a tracked route, searched
-    /// again on every snapshot, computes them once ([`Self::target_distances`]).
+    /// identical either way (tested). Off by default: computing them costs about as much as
+    /// the tighter bound saves a single search on cal (docs/ROUTING.md). A tracked route,
+    /// searched again on every snapshot, computes them once ([`Self::target_distances`]).
     pub fn set_hierarchy(&mut self, on: bool) {
         self.use_hierarchy = on;
     }
