@@ -151,7 +151,7 @@ impl Landmarks {
         (&self.fwd[r..r + k], &self.bwd[r..r + k])
     }
 
-    /// `d(L_i, v)` if `forward`, else `d(v, L_i)`. `v`'s row must be stored ([`Self::n_rows`]).
+    /// `d(L_i, v)` if `forward`, else `d(v, L_i)`. `v`'s row must be stored (see `n_rows`).
     pub fn distance(&self, v: u32, i: usize, forward: bool) -> f64 {
         let d = if forward { &self.fwd } else { &self.bwd };
         d[self.rows[v as usize] as usize * self.k + i]

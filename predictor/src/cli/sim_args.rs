@@ -18,7 +18,7 @@ pub const MAX_VEHICLES: usize = 100_000_000;
 
 #[derive(Args, Debug)]
 pub struct SimArgs {
-    /// Road network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
+    /// Road network: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX.
     #[arg(long)]
     pub network: NetworkSpec,
     /// Model config (TOML); defaults as in docs/CONFIG.md.

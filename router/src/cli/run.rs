@@ -14,8 +14,8 @@ use crate::RoutingNetwork;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Network: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX (its name is part of the service
-    /// names, see docs/WIRE.md).
+    /// Network: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX (its name is part of the
+    /// service names, see docs/WIRE.md).
     #[arg(long, value_name = "SPEC")]
     pub network: NetworkSpec,
     /// Config file whose road tables (`[classify]`, `[[category]]`) give the network's

@@ -18,7 +18,7 @@ use super::{EXIT_BAD_INPUT, EXIT_OK};
 
 #[derive(Debug, Args)]
 pub struct SubsetArgs {
-    /// Network to cut from: builtin[:NAME], sstd:PREFIX or dimacs:PREFIX.
+    /// Network to cut from: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX.
     #[arg(long, value_name = "SPEC")]
     pub network: NetworkSpec,
     /// Nodes in the subset.
