@@ -144,6 +144,12 @@ impl TargetDistances {
     pub fn target(&self) -> Option<NodeId> {
         self.target
     }
+
+    /// Forgets them (keeping the room).
+    pub fn clear(&mut self) {
+        self.target = None;
+        self.dist.clear();
+    }
 }
 
 /// The potential of one query: a scaled free-flow lower bound towards the target ([`Early`]), or
@@ -221,8 +227,7 @@ impl Router {
     /// `hierarchy::MAX_NODES`) or `to` is not one of its nodes. Allocates nothing once `out`
     /// has room ([`TargetDistances::with_capacity_for`]).
     pub fn target_distances(&mut self, rn: &RoutingNetwork, to: NodeId, out: &mut TargetDistances) {
-        out.dist.clear();
-        out.target = None;
+        out.clear();
         let Some(h) = &rn.hierarchy else { return };
         if to as usize >= rn.network().n_nodes() {
             return;

@@ -246,7 +246,7 @@ impl ActiveRoutes {
         s.set_plan(r);
         match router {
             Some((router, rn)) => router.target_distances(rn, r.to, &mut s.targets),
-            None => s.targets = TargetDistances::default(),
+            None => s.targets.clear(),
         }
         true
     }
