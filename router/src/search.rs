@@ -592,9 +592,9 @@ impl Router {
         self.reroute_known(snap, plan, None, out)
     }
 
-    /// [`Self::reroute`] with the target's distances ([`Self::target_distances`]) for the
-    /// potential, if they are for `plan.to` (else as [`Self::reroute`]). The same answer; on
-    /// cal's predictions with less than half the pops.
+    /// [`Self::reroute`] with the target's distances ([`Self::target_distances`], computed on
+    /// this snapshot's network) for the potential, if they are for `plan.to` (else as
+    /// [`Self::reroute`]). The same answer; on cal's predictions with less than half the pops.
     pub fn reroute_with(
         &mut self,
         snap: &PreparedSnapshot,
