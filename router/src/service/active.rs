@@ -59,8 +59,8 @@ pub struct Slot {
     /// The replanning pass ([`ActiveRoutes::epoch`]) during which the route was inserted: it
     /// was planned on that pass's snapshot, so that pass leaves it alone.
     pub planned_in: u64,
-    /// The exact free-flow times to `to`, from the search that planned the route (empty if it
-    /// computed none): every replanning of this route looks them up.
+    /// The exact free-flow times to `to`, computed when the route was tracked (empty without a
+    /// hierarchy): every replanning of this route looks them up (`Router::reroute_with`).
     pub targets: TargetDistances,
 }
 
