@@ -139,6 +139,28 @@ impl Chains {
         t
     }
 
+    /// Where interior node `t` lies on chain `c`: the position (in `arcs`) of the chain's arc
+    /// into `t`, and the sum of `w(arc)` over the chain's arcs up to and including it; `None`
+    /// if `t` is not on the chain. A path to or from an interior node runs along one of its
+    /// chains, so this is how far `t` is from the chain's start, and the rest is to its end.
+    pub fn reach(
+        &self,
+        net: &RoadNetwork,
+        c: u32,
+        t: u32,
+        w: impl Fn(usize) -> f64,
+    ) -> Option<(usize, f64)> {
+        let lo = self.first[c as usize] as usize;
+        let mut acc = 0.0f64;
+        for (i, &a) in self.arcs_of(c).iter().enumerate() {
+            acc += w(a as usize);
+            if net.head(a as usize) == t {
+                return Some((lo + i, acc));
+            }
+        }
+        None
+    }
+
     /// The chains running through pass-through node `v`.
     pub fn through(&self, v: u32) -> &[u32] {
         let r =

@@ -272,24 +272,16 @@ pub(crate) fn target_row(
     ft[..k].fill(f64::INFINITY);
     bt[..k].fill(f64::INFINITY);
     for &c in ch.through(t) {
-        let (lo, hi) = (
-            ch.first[c as usize] as usize,
-            ch.first[c as usize + 1] as usize,
-        );
+        let Some((j, acc)) = ch.reach(net, c, t, |a| f64::from(last[a])) else {
+            continue;
+        };
         let (start, _) = lm.row(rows[ch.start[c as usize] as usize]);
         let (_, end) = lm.row(rows[ch.end[c as usize] as usize]);
         // d(L, t) over this chain: d(L, start) plus the arcs up to t; d(t, L): the rest of the
         // chain from t plus d(end, L).
-        let mut acc = 0.0f64;
-        for j in lo..hi - 1 {
-            let a = ch.arcs[j] as usize;
-            acc += last[a] as f64;
-            if net.head(a) == t {
-                for i in 0..k {
-                    ft[i] = ft[i].min(start[i] + acc);
-                    bt[i] = bt[i].min(tails[j + 1] + end[i]);
-                }
-            }
+        for i in 0..k {
+            ft[i] = ft[i].min(start[i] + acc);
+            bt[i] = bt[i].min(tails[j + 1] + end[i]);
         }
     }
 }

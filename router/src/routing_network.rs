@@ -210,16 +210,10 @@ impl RoutingNetwork {
     /// the chain's start and the free-flow time from there to `t` (the seeds of a hierarchy
     /// query to `t`).
     pub(crate) fn free_flow_entries(&self, t: u32) -> impl Iterator<Item = (u32, f64)> + '_ {
-        let (net, ch) = (&self.net, &self.chains);
-        ch.through(t).iter().map(move |&c| {
-            let mut acc = 0.0f64;
-            for &a in ch.arcs_of(c) {
-                acc += self.lower[a as usize];
-                if net.head(a as usize) == t {
-                    break;
-                }
-            }
-            (self.row[ch.start[c as usize] as usize], acc)
+        let ch = &self.chains;
+        ch.through(t).iter().filter_map(move |&c| {
+            let (_, acc) = ch.reach(&self.net, c, t, |a| self.lower[a])?;
+            Some((self.row[ch.start[c as usize] as usize], acc))
         })
     }
 

@@ -589,7 +589,8 @@ impl Router {
         plan: &Route,
         out: &mut Route,
     ) -> Result<(), RouteError> {
-        self.reroute_known(snap, plan, None, out)
+        // No distances kept: an empty set (allocates nothing) is never for `plan.to`.
+        self.reroute_with(snap, plan, &TargetDistances::default(), out)
     }
 
     /// [`Self::reroute`] with the target's distances ([`Self::target_distances`], computed on
@@ -602,16 +603,6 @@ impl Router {
         kept: &TargetDistances,
         out: &mut Route,
     ) -> Result<(), RouteError> {
-        self.reroute_known(snap, plan, Some(kept), out)
-    }
-
-    fn reroute_known(
-        &mut self,
-        snap: &PreparedSnapshot,
-        plan: &Route,
-        kept: Option<&TargetDistances>,
-        out: &mut Route,
-    ) -> Result<(), RouteError> {
         let (from, to, depart) = (plan.from, plan.to, plan.depart);
         self.route_known(
             snap,
@@ -621,7 +612,7 @@ impl Router {
             Mode::Fifo,
             plan.arrival,
             Some(plan),
-            kept,
+            Some(kept),
             out,
         )
     }
