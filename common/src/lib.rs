@@ -3,6 +3,11 @@
 //! The only thing the two processes exchange is a [`snapshot`]: a predicted travel time for every
 //! arc of one [`network::RoadNetwork`] and every future time slot. Both sides load the same network
 //! (named by a [`spec::NetworkSpec`]) and agree on it through its fingerprint.
+//!
+//! Features: `ipc` (off by default) adds the iceoryx2 transport (`ipc`) and the request,
+//! response, replan and status payloads (`wire`). A user of the network and snapshot types
+//! alone (the routing engine, a tool reading snapshot files) leaves it off and does not build
+//! iceoryx2.
 
 pub mod alloc_count;
 pub mod category;
@@ -10,8 +15,10 @@ pub mod clock;
 pub mod data;
 pub mod drive;
 pub mod error;
+#[cfg(feature = "ipc")]
 pub mod ipc;
 pub mod load;
+pub mod mode;
 pub mod network;
 pub mod pair_csv;
 pub mod save;
@@ -19,10 +26,12 @@ pub mod snapshot;
 pub mod spec;
 pub mod stats;
 pub mod subset;
+#[cfg(feature = "ipc")]
 pub mod wire;
 
 pub use category::{Category, CategoryTable};
 pub use error::LoadError;
+pub use mode::Mode;
 pub use network::{ArcId, CoordSystem, NetworkBuilder, NodeId, RoadNetwork};
 pub use snapshot::{Snapshot, SnapshotError, SnapshotHeader, SnapshotView};
 pub use spec::NetworkSpec;

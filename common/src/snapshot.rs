@@ -10,6 +10,7 @@
 use std::io::Write;
 use std::path::Path;
 
+#[cfg(feature = "ipc")]
 use iceoryx2::prelude::ZeroCopySend;
 
 /// `magic` of every snapshot.
@@ -21,8 +22,12 @@ pub const NOT_FROM_MODEL: u32 = u32::MAX;
 
 /// Parameters of the traffic model run that produced a snapshot (for provenance only).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("tdroute::ModelParams")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("tdroute::ModelParams")
+)]
 pub struct ModelParams {
     /// Seed of the predictor run.
     pub seed: u64,
@@ -43,8 +48,12 @@ pub struct ModelParams {
 /// In shared memory it is the iceoryx2 user header (type name `tdroute::SnapshotHeader`) of the
 /// `[f32]` snapshot samples.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("tdroute::SnapshotHeader")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "ipc",
+    derive(ZeroCopySend),
+    type_name("tdroute::SnapshotHeader")
+)]
 pub struct SnapshotHeader {
     /// [`SNAPSHOT_MAGIC`].
     pub magic: [u8; 8],

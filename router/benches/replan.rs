@@ -27,10 +27,10 @@ use tdroute_common::snapshot::Expected;
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{RouteRequest, RouteResponse};
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
+use tdroute_engine::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 use tdroute_router::service::{
     OwnedSnapshot, RouterCore, ServiceConfig, SnapshotHolder, SnapshotOutcome,
 };
-use tdroute_router::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 const N_SLOTS: usize = 60;
 

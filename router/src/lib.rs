@@ -1,45 +1,21 @@
-//! tdroute-router: time-dependent routing on predicted travel-time snapshots.
+//! tdroute-router: the route service (`tdroute-router run`) and the `tdroute-router` commands.
 //!
-//! Build a [`RoutingNetwork`] once per network, a [`PreparedSnapshot`] once per snapshot, and
-//! one [`Router`] per thread; [`Router::route`] answers a query in one of the three [`Mode`]s
-//! (DESIGN.md section 4) into a reusable [`Route`].
+//! The service ([`service`]) receives the predictor's snapshots over iceoryx2, validates and
+//! prepares each one for the engine (`tdroute-engine`), answers route requests and replans the
+//! tracked routes on every new snapshot. The commands ([`cli`]) are the offline router (`route`
+//! on a snapshot file), the daemon (`run`) and thin layers over the client library
+//! (`tdroute-client`: `ask`, `status`, `cancel`).
+//!
+//! The tools only some users want (`measure`, `plot`, `eval`, and the paper's comparison behind
+//! `eval`) are behind the `tools` feature, on by default; `cargo build -p tdroute-router
+//! --no-default-features` builds the slim service and CLI without plotters, indicatif or rand.
+//! This crate must not hold routing algorithms (they are the engine's) nor wire types (common's).
 
-mod chains;
 pub mod cli;
-pub mod client;
+#[cfg(feature = "tools")]
 pub mod compare;
-pub mod drive;
-pub mod eval;
-pub mod heap;
-mod hierarchy;
-mod horizon;
-pub mod landmarks;
+#[cfg(feature = "tools")]
 pub mod measure;
-mod mode;
+#[cfg(feature = "tools")]
 pub mod plot;
-mod prepared;
-mod route;
-mod routing_network;
-mod search;
 pub mod service;
-#[cfg(test)]
-mod test_networks;
-
-pub use mode::Mode;
-pub use prepared::{Parallel, PreparedBuffers, PreparedSnapshot, Serial};
-pub use route::{Route, RouteError};
-pub use routing_network::{LowerBoundSource, RoutingNetwork};
-pub use search::{Router, TargetDistances};
-
-#[cfg(test)]
-mod tests {
-    /// Shared across threads: one per network, one per snapshot; `Router` moves into a thread.
-    #[test]
-    fn shared_types_are_send_and_sync() {
-        fn send_sync<T: Send + Sync>() {}
-        fn send<T: Send>() {}
-        send_sync::<super::RoutingNetwork>();
-        send_sync::<super::PreparedSnapshot<'static>>();
-        send::<super::Router>();
-    }
-}

@@ -9,10 +9,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::drive::drive_path;
 use tdroute_common::{ArcId, CategoryTable, NodeId, RoadNetwork, Snapshot, SnapshotView};
+use tdroute_engine::drive::drive_path_paper;
+use tdroute_engine::{PreparedSnapshot, Router, RoutingNetwork};
 use tdroute_router::compare::summary::Summary;
 use tdroute_router::compare::{evaluate_pair, run, EvalOptions, Scratch};
-use tdroute_router::drive::drive_path_paper;
-use tdroute_router::{PreparedSnapshot, Router, RoutingNetwork};
 
 fn table4() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/profiles/table4.csv")

@@ -13,10 +13,10 @@ use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
 use tdroute_common::{CategoryTable, NetworkSpec, Snapshot};
+use tdroute_engine::RoutingNetwork;
 use tdroute_router::service::{
     OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOffer, SnapshotOutcome,
 };
-use tdroute_router::RoutingNetwork;
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;

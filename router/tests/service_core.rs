@@ -14,8 +14,8 @@ use tdroute_common::wire::request::flags as rflags;
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
 use tdroute_common::Snapshot;
+use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
-use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
 fn owned(s: &Snapshot) -> OwnedSnapshot {
     OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())

@@ -252,7 +252,7 @@ pub fn eventually<T>(timeout: std::time::Duration, mut f: impl FnMut() -> Option
 
 /// The status of the router on (`prefix`, `network`), or None if none answers.
 pub fn status(
-    client: &mut tdroute_router::client::RouterClient,
+    client: &mut tdroute_client::RouterClient,
 ) -> Option<tdroute_common::wire::RouterStatus> {
     client.status().ok()
 }

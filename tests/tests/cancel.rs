@@ -3,9 +3,9 @@
 
 use std::time::Duration;
 
+use tdroute_client::{CancelOutcome, ClientError, Query, RouterClient};
 use tdroute_common::ipc::IpcError;
 use tdroute_common::wire::response::status;
-use tdroute_router::client::{CancelOutcome, ClientError, Query, RouterClient};
 use tdroute_tests::{ask_args, assert_no_services_left, bin, eventually, prefix, Proc};
 
 const NET: &str = "builtin:city";

@@ -3,9 +3,9 @@
 
 use std::time::Duration;
 
+use tdroute_client::{Query, RouterClient};
 use tdroute_common::snapshot::Reason;
 use tdroute_common::wire::response::{flags, status};
-use tdroute_router::client::{Query, RouterClient};
 use tdroute_tests::{eventually, prefix, Proc};
 
 const NET: &str = "builtin:small";

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
+use tdroute_client::{Query, RouterClient};
 use tdroute_common::{CategoryTable, NetworkSpec};
-use tdroute_router::client::{Query, RouterClient};
 use tdroute_tests::{assert_no_services_left, eventually, prefix, Proc};
 
 const ICEORYX2_PY: &str = "iceoryx2==0.10.0";

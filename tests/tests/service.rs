@@ -3,8 +3,8 @@
 
 use std::time::Duration;
 
+use tdroute_client::{Query, RouterClient};
 use tdroute_common::wire::response::status;
-use tdroute_router::client::{Query, RouterClient};
 use tdroute_tests::{ask_args, assert_no_services_left, bin, eventually, prefix, Proc};
 
 fn client(prefix: &str, name: &str) -> RouterClient {

@@ -10,8 +10,8 @@ use tdroute_common::NodeId;
 
 use super::target::RouterTarget;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR, EXIT_UNREACHABLE};
-use crate::client::{ClientError, Query, RouterClient};
-use crate::Mode;
+use tdroute_client::{ClientError, Query, RouterClient};
+use tdroute_engine::Mode;
 
 #[derive(Debug, Args)]
 pub struct AskArgs {

@@ -6,7 +6,7 @@ use tdroute_common::wire::response::status;
 
 use super::target::RouterTarget;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR};
-use crate::client::CancelOutcome;
+use tdroute_client::CancelOutcome;
 
 #[derive(Debug, Args)]
 pub struct CancelArgs {

@@ -14,7 +14,7 @@ use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
 use crate::compare::summary::Summary;
 use crate::compare::{self, EvalError, EvalOptions};
-use crate::{PreparedSnapshot, Router, RoutingNetwork};
+use tdroute_engine::{PreparedSnapshot, Router, RoutingNetwork};
 
 fn parse_pair(s: &str) -> Result<(NodeId, NodeId), String> {
     let (a, b) = s
@@ -120,7 +120,7 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
     bar.finish_and_clear();
     let records = records.map_err(|e| match e {
         EvalError::Route {
-            err: crate::RouteError::Unreachable,
+            err: tdroute_engine::RouteError::Unreachable,
             ..
         } => (EXIT_UNREACHABLE, e.to_string()),
         e => bad(e),

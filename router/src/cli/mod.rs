@@ -16,8 +16,11 @@ macro_rules! say {
 
 pub mod ask;
 pub mod cancel;
+#[cfg(feature = "tools")]
 pub mod eval;
+#[cfg(feature = "tools")]
 pub mod measure;
+#[cfg(feature = "tools")]
 pub mod plot;
 pub mod route;
 pub mod run;
@@ -63,15 +66,19 @@ pub enum Command {
     Cancel(cancel::CancelArgs),
     /// Print a running router's status.
     Status(status::StatusArgs),
+    #[cfg(feature = "tools")]
     /// Run predictor + router for a set time under load and report every stage's latency.
     Measure(measure::MeasureArgs),
+    #[cfg(feature = "tools")]
     /// (internal) The publisher process of `measure --bench`'s snapshot hand-off.
     #[command(hide = true)]
     HandoffChild(measure::HandoffChildArgs),
     /// List the iceoryx2 services of a prefix and network that exist now (exit 1 if any).
     Services(services::ServicesArgs),
+    #[cfg(feature = "tools")]
     /// Compare static, paper and fifo routing over many pairs (the paper's lambda).
     Eval(eval::EvalArgs),
+    #[cfg(feature = "tools")]
     /// Draw a picture (PNG and SVG) from eval's CSV files, a network and a snapshot.
     Plot(plot::PlotArgs),
     /// Cut a connected subnetwork of N nodes and write it as sstd:OUT.
@@ -98,10 +105,14 @@ pub fn main() -> i32 {
         Command::Cancel(args) => cancel::run(&args),
         Command::Status(args) => status::run(&args),
         Command::Services(args) => services::run(&args),
+        #[cfg(feature = "tools")]
         Command::Eval(args) => eval::run(&args),
+        #[cfg(feature = "tools")]
         Command::Plot(args) => plot::run(&args),
         Command::Subset(args) => subset::run(&args),
+        #[cfg(feature = "tools")]
         Command::Measure(args) => measure::run(&args),
+        #[cfg(feature = "tools")]
         Command::HandoffChild(args) => measure::handoff_child(&args),
     }
 }

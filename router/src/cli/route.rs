@@ -10,7 +10,7 @@ use tdroute_common::NodeId;
 
 use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
-use crate::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork};
 
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("query").required(true).args(["from", "queries"])))]

@@ -10,7 +10,7 @@ use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_SERVICE};
 use crate::service::event_loop;
 use crate::service::log::Log;
 use crate::service::ServiceConfig;
-use crate::RoutingNetwork;
+use tdroute_engine::RoutingNetwork;
 
 #[derive(Debug, Args)]
 pub struct RunArgs {

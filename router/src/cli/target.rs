@@ -6,7 +6,7 @@ use clap::Args;
 use tdroute_common::ipc::{resolve_prefix, set_log_level_warn};
 use tdroute_common::NetworkSpec;
 
-use crate::client::{ClientError, RouterClient};
+use tdroute_client::{ClientError, RouterClient};
 
 /// `--network`, `--prefix`, `--timeout-ms` (docs/CLI.md).
 #[derive(Debug, Args)]

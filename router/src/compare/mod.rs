@@ -21,8 +21,8 @@ use rand_chacha::ChaCha8Rng;
 use tdroute_common::pair_csv::PairRecord;
 use tdroute_common::NodeId;
 
-use crate::drive::drive_path;
-use crate::{Mode, PreparedSnapshot, Route, RouteError, Router};
+use tdroute_engine::drive::drive_path;
+use tdroute_engine::{Mode, PreparedSnapshot, Route, RouteError, Router};
 
 /// Which pairs to evaluate and when to leave.
 #[derive(Debug, Clone)]

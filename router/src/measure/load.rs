@@ -15,7 +15,7 @@ use tdroute_common::clock::elapsed_ns;
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::RouterStatus;
 
-use crate::client::{ClientError, Query, RouterClient, Update};
+use tdroute_client::{ClientError, Query, RouterClient, Update};
 
 /// Largest latency recorded (longer ones saturate): one minute.
 const MAX_NS: u64 = 60_000_000_000;

@@ -16,7 +16,7 @@ use tdroute_common::NetworkSpec;
 use super::load::{self, LoadConfig, LoadOutcome};
 use super::procs::Child;
 use super::report::{predictor_rows, replan_passes, Source, StageRow};
-use crate::client::RouterClient;
+use tdroute_client::RouterClient;
 
 /// Everything one measurement run needs.
 #[derive(Debug, Clone)]

@@ -19,7 +19,9 @@ use std::sync::{Arc, Mutex};
 use tdroute_common::wire::MAX_PATH_NODES;
 use tdroute_common::{ArcId, NodeId};
 
-use crate::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork, TargetDistances};
+use tdroute_engine::{
+    Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork, TargetDistances,
+};
 
 /// Arrival changes smaller than this (s) do not count as a change.
 pub const ARRIVAL_EPS_S: f64 = 1e-6;

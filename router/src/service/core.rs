@@ -39,9 +39,9 @@ use super::current::{Current, SharedPrepared};
 use super::holder::SnapshotHolder;
 use super::pool::{Job, WorkerPool};
 use super::stats::Stats;
-use crate::prepared::MAX_WORKERS;
-use crate::{Mode, Parallel, Route, RouteError, Router, RoutingNetwork, Serial};
 use tdroute_common::ipc::WakeSender;
+use tdroute_engine::MAX_WORKERS;
+use tdroute_engine::{Mode, Parallel, Route, RouteError, Router, RoutingNetwork, Serial};
 
 /// Routes handed to a worker at a time while replanning.
 const CHUNK: usize = 8;

@@ -18,7 +18,7 @@ use tdroute_common::Snapshot;
 
 use super::*;
 use crate::service::OwnedSnapshot;
-use crate::PreparedSnapshot;
+use tdroute_engine::PreparedSnapshot;
 
 fn owned(s: &Snapshot) -> OwnedSnapshot {
     OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())
@@ -105,7 +105,7 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
         ends.insert(i as u64 + 1, (from, to, 600.0 + i as f64));
     }
     assert_eq!(core.active_routes(), 20);
-    assert!(rn.hierarchy.is_some());
+    assert!(rn.has_hierarchy());
     for slot in core.slot_locks().iter() {
         let s = slot.lock().unwrap();
         // Kept from the tracking search, for every replanning of the route.

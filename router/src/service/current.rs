@@ -10,7 +10,7 @@ use std::sync::{Arc, RwLock, RwLockReadGuard};
 use tdroute_common::SnapshotView;
 
 use super::holder::SnapshotHolder;
-use crate::{Parallel, PreparedBuffers, PreparedSnapshot, RoutingNetwork};
+use tdroute_engine::{Parallel, PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
 /// The preparation of the held snapshot, shared with the replanning workers. Its `'n` is
 /// partly nominal: the view inside borrows the holder kept in [`Current`], which clears the

@@ -24,7 +24,7 @@ use tdroute_common::ipc::{
 use super::config::ServiceConfig;
 use super::core::{RouterCore, SnapshotOffer, UpdateSource};
 use super::log::Log;
-use crate::RoutingNetwork;
+use tdroute_engine::RoutingNetwork;
 
 /// The ports of a router.
 pub struct RouterPorts {

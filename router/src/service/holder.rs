@@ -9,7 +9,7 @@ use tdroute_common::{Snapshot, SnapshotView};
 ///
 /// # Safety
 /// `view()` must return slices whose addresses do not change while `self` lives, even if
-/// `self` is moved: the router keeps a [`crate::PreparedSnapshot`] borrowing them next to the
+/// `self` is moved: the router keeps a [`tdroute_engine::PreparedSnapshot`] borrowing them next to the
 /// holder (see `current.rs`). True for a shared-memory sample (the bytes are in the mapped
 /// segment) and for `Snapshot` (the payload is a heap `Vec`, the header is boxed by the impl).
 pub unsafe trait SnapshotHolder {

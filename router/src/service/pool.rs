@@ -171,7 +171,7 @@ impl Drop for WorkerPool {
 }
 
 /// Snapshot preparation spreads over the workers while no pass runs.
-impl crate::Parallel for WorkerPool {
+impl tdroute_engine::Parallel for WorkerPool {
     fn workers(&self) -> usize {
         WorkerPool::workers(self)
     }

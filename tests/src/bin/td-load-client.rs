@@ -4,10 +4,10 @@ use std::collections::VecDeque;
 use std::time::Duration;
 
 use clap::Parser;
+use tdroute_client::{Query, RouterClient};
 use tdroute_common::ipc::set_log_level_warn;
 use tdroute_common::wire::response::status;
 use tdroute_common::{CategoryTable, NetworkSpec};
-use tdroute_router::client::{Query, RouterClient};
 
 #[derive(Parser)]
 struct Args {

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::{load::builtin, CategoryTable, Snapshot};
-use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;

@@ -233,6 +233,12 @@ impl RoutingNetwork {
     }
 
     /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
+    /// Whether the core graph has a contraction hierarchy (cores up to `hierarchy::MAX_NODES`
+    /// nodes), so tracked routes get the exact free-flow potential.
+    pub fn has_hierarchy(&self) -> bool {
+        self.hierarchy.is_some()
+    }
+
     pub fn chain_count(&self) -> usize {
         self.chains.len()
     }

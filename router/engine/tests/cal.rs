@@ -10,7 +10,7 @@ use std::sync::Arc;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
-use tdroute_router::{
+use tdroute_engine::{
     LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances,
 };
 

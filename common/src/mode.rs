@@ -1,4 +1,5 @@
-//! Which time-dependent semantics a query uses (DESIGN.md section 4).
+//! Which time-dependent semantics a query uses (docs/ROUTING.md): the engine runs it, the wire
+//! carries it as a `u8` (`wire::request::mode`), the CLI parses it.
 
 use std::fmt;
 use std::str::FromStr;

@@ -6,12 +6,13 @@
 //! comparison with the hierarchy's exact free-flow potential computed per query
 //! (`Router::set_hierarchy`).
 //!
-//! `cargo bench -p tdroute-router --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
+//! `cargo bench -p tdroute-engine --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
 //! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count;
 //! `TDROUTE_BENCH_SNAPSHOT=FILE` takes a snapshot file for the network instead of the made-up
 //! one (e.g. the predictor's: `tdroute-predictor predict --network SPEC --out FILE`), the
 //! departures then counted from its start.
 
+#[path = "../../benches/support/mod.rs"]
 mod support;
 
 use std::sync::Arc;
@@ -21,7 +22,7 @@ use petgraph::graph::{DiGraph, NodeIndex};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
-use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances};
 
 const N_SLOTS: usize = 60;
 const SLOT_S: f64 = 60.0;

@@ -6,7 +6,7 @@ use common::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{NodeId, RoadNetwork, Snapshot};
-use tdroute_router::{LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
 /// Earliest fifo arrival over all simple paths (exact for FIFO arcs: waiting or cycling never
 /// helps), by depth-first enumeration.
@@ -110,7 +110,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
                         checked += 1;
                     }
                     Err(e) => {
-                        assert_eq!(e, tdroute_router::RouteError::Unreachable);
+                        assert_eq!(e, tdroute_engine::RouteError::Unreachable);
                         assert!(want.is_infinite(), "case {i}: unreachable but brute {want}");
                     }
                 }
@@ -290,15 +290,15 @@ fn errors_for_unknown_nodes_and_unreachable_targets() {
     for mode in Mode::ALL {
         assert_eq!(
             router.route(&prep, 0, 2, 0.0, mode, &mut r),
-            Err(tdroute_router::RouteError::UnknownNode(2))
+            Err(tdroute_engine::RouteError::UnknownNode(2))
         );
         assert_eq!(
             router.route(&prep, 7, 0, 0.0, mode, &mut r),
-            Err(tdroute_router::RouteError::UnknownNode(7))
+            Err(tdroute_engine::RouteError::UnknownNode(7))
         );
         assert_eq!(
             router.route(&prep, 1, 0, 0.0, mode, &mut r),
-            Err(tdroute_router::RouteError::Unreachable)
+            Err(tdroute_engine::RouteError::Unreachable)
         );
         router.route(&prep, 0, 1, 0.0, mode, &mut r).unwrap();
         assert_eq!(r.path, vec![0, 1]);
@@ -309,7 +309,7 @@ fn errors_for_unknown_nodes_and_unreachable_targets() {
         );
     }
     assert_eq!(
-        tdroute_router::RouteError::UnknownNode(7).to_string(),
+        tdroute_engine::RouteError::UnknownNode(7).to_string(),
         "unknown node 7"
     );
 }

@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use tdroute_common::Snapshot;
-use tdroute_router::eval::{fifo_arrival, integrate_from, paper_arrival, slot_near, slot_of};
+use tdroute_engine::eval::{fifo_arrival, integrate_from, paper_arrival, slot_near, slot_of};
 
 fn snapshot(t0: f64, slot_s: f64, tt: &[f32]) -> Snapshot {
     let mut s = Snapshot::filled(0, 1, tt.len(), t0, slot_s, 1.0);

@@ -4,7 +4,7 @@ use tdroute_common::wire::request::{flags, mode};
 use tdroute_common::wire::RouteRequest;
 use tdroute_common::NodeId;
 
-use crate::Mode;
+use tdroute_common::Mode;
 
 /// A route query; `depart: None` departs at the router's "now" (its snapshot's `t0`).
 #[derive(Debug, Clone, Copy, PartialEq)]

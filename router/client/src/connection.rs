@@ -13,7 +13,7 @@ use tdroute_common::wire::{
     ReplanUpdate, RouteRequest, RouteResponse, RouterStatus, StatusRequest,
 };
 
-use super::{ClientError, Query};
+use crate::{ClientError, Query};
 
 /// How long a call waits for the router by default.
 pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(2);

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use common::{close, fifo_reference, slot};
 use tdroute_common::{load::profile, NodeId, RoadNetwork, Snapshot};
-use tdroute_router::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
 fn table4() -> (Arc<RoadNetwork>, Snapshot) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/profiles/table4.csv");

@@ -177,7 +177,7 @@ impl ArcCost for FifoFast<'_> {
         if t < self.late_from {
             let k = slot_of(&self.view, t);
             for &a in arcs {
-                prefetch_read(&self.view.profile(a as usize)[k]);
+                crate::prefetch::read(&self.view.profile(a as usize)[k]);
             }
         }
     }
@@ -237,18 +237,4 @@ impl ArcCost for StaticFast<'_> {
     fn static_tail(&self) -> Option<(f64, &[f64])> {
         self.tails.map(|tails| (f64::NEG_INFINITY, tails))
     }
-}
-
-/// Starts loading the cache line of `x` (a no-op where there is no prefetch instruction).
-#[inline(always)]
-fn prefetch_read<T>(x: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch is only a hint: it never faults and changes nothing the program can
-    // observe; `x` is a valid reference anyway.
-    unsafe {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        _mm_prefetch::<_MM_HINT_T0>((x as *const T).cast::<i8>());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = x;
 }

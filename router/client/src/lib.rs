@@ -1,0 +1,27 @@
+//! tdroute-client: what another process needs to use a running router (`tdroute-router run`):
+//! connect, ask for a route, track it (keep it active), receive its replan updates, cancel it,
+//! read the router's status. The CLI's `ask`, `status` and `cancel` are thin layers over it.
+//!
+//! It is the wire types and iceoryx2 (both from `tdroute-common` with its `ipc` feature) and
+//! nothing else: it must not depend on the routing engine, the service, a command-line parser,
+//! plotting or progress bars, so that an in-vehicle program that only asks for routes compiles
+//! little. A test (`tests/dependencies.rs`) fails if clap, plotters or indicatif enter its
+//! dependency tree. `cargo tree -p tdroute-client -e normal --prefix none | sort -u | wc -l`
+//! counts its crates.
+//!
+//! ```no_run
+//! use tdroute_client::{Query, RouterClient};
+//! let mut c = RouterClient::connect("tdroute", "city").unwrap();
+//! let a = c.ask(&Query::new(0, 42)).unwrap();
+//! println!("arrive {} via {:?}", a.response.arrival_s, a.response.path.as_slice());
+//! ```
+
+#![forbid(unsafe_code)]
+
+mod connection;
+mod error;
+mod query;
+
+pub use connection::{Answer, CancelOutcome, RouterClient, Update, DEFAULT_TIMEOUT};
+pub use error::ClientError;
+pub use query::Query;
