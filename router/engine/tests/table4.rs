@@ -12,7 +12,7 @@ use tdroute_common::{load::profile, NodeId, RoadNetwork, Snapshot};
 use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
 
 fn table4() -> (Arc<RoadNetwork>, Snapshot) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/profiles/table4.csv");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/profiles/table4.csv");
     let (net, snap) = profile::load(&path).expect("table4.csv loads");
     (Arc::new(net), snap)
 }
