@@ -13,7 +13,6 @@ pub mod alloc_count;
 pub mod category;
 pub mod clock;
 pub mod data;
-pub mod drive;
 pub mod error;
 #[cfg(feature = "ipc")]
 pub mod ipc;
@@ -26,6 +25,7 @@ pub mod snapshot;
 pub mod spec;
 pub mod stats;
 pub mod subset;
+pub mod traverse;
 #[cfg(feature = "ipc")]
 pub mod wire;
 

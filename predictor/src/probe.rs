@@ -10,14 +10,14 @@
 //! time of arc `a` in slot `k` is `length / mean speed of the simulated vehicle-steps on a during
 //! k` (free-flow time when no vehicle drove there, never below it). A probe vehicle entering `a`
 //! at time `t` drives at that speed while in slot `k` and changes speed at slot boundaries: the
-//! fifo speed integration of DESIGN.md section 4 ([`tdroute_common::drive::drive_path`]). The
+//! fifo speed integration of DESIGN.md section 4 ([`tdroute_common::traverse::traverse_fifo`]). The
 //! probe does not load the road itself (one vehicle among thousands), so one run serves every
 //! route and every pair.
 //!
 //! The run with the prediction's own stream (`prediction_stream_seed`) reproduces the snapshot
 //! byte for byte; [`check_prediction`] uses it to prove the starting state is the same.
 
-use tdroute_common::drive::drive_path;
+use tdroute_common::traverse::traverse_fifo;
 use tdroute_common::pair_csv::PairRecord;
 use tdroute_common::stats::{mean, mean_ci95};
 use tdroute_common::Snapshot;
@@ -51,9 +51,9 @@ pub fn drive_all(run: &Snapshot, records: &[PairRecord]) -> Vec<Driven> {
     records
         .iter()
         .map(|r| Driven {
-            static_s: drive_path(&v, &r.static_arcs, r.depart) - r.depart,
-            paper_s: drive_path(&v, &r.paper_arcs, r.depart) - r.depart,
-            fifo_s: drive_path(&v, &r.fifo_arcs, r.depart) - r.depart,
+            static_s: traverse_fifo(&v, &r.static_arcs, r.depart) - r.depart,
+            paper_s: traverse_fifo(&v, &r.paper_arcs, r.depart) - r.depart,
+            fifo_s: traverse_fifo(&v, &r.fifo_arcs, r.depart) - r.depart,
         })
         .collect()
 }
@@ -189,7 +189,7 @@ mod tests {
         let v1 = net.head(a0);
         let a1 = net.out_arcs(v1).start;
         let depart = snap.header.t0_s;
-        let t = drive_path(&snap.view(), &[a0 as u32, a1 as u32], depart) - depart;
+        let t = traverse_fifo(&snap.view(), &[a0 as u32, a1 as u32], depart) - depart;
         let rec = PairRecord {
             depart,
             static_arcs: vec![a0 as u32, a1 as u32],

@@ -7,9 +7,9 @@ use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tdroute_common::drive::drive_path;
+use tdroute_common::traverse::traverse_fifo;
 use tdroute_common::{ArcId, CategoryTable, NodeId, RoadNetwork, Snapshot, SnapshotView};
-use tdroute_engine::drive::drive_path_paper;
+use tdroute_engine::traverse::traverse_paper;
 use tdroute_engine::{PreparedSnapshot, Router, RoutingNetwork};
 use tdroute_router::compare::summary::Summary;
 use tdroute_router::compare::{evaluate_pair, run, EvalOptions, Scratch};
@@ -53,7 +53,7 @@ fn simple_paths(net: &RoadNetwork, s: NodeId, t: NodeId) -> Vec<Vec<ArcId>> {
 fn best_simple_path(net: &RoadNetwork, v: &SnapshotView, s: NodeId, t: NodeId, depart: f64) -> f64 {
     simple_paths(net, s, t)
         .iter()
-        .map(|p| drive_path(v, p, depart) - depart)
+        .map(|p| traverse_fifo(v, p, depart) - depart)
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -73,7 +73,7 @@ fn table4_paper_walk_and_exact_fifo() {
         "fifo {} worse than a simple path {best}",
         r.fifo
     );
-    assert!((r.fifo - (drive_path(&snap.view(), &r.fifo_arcs, 0.0))).abs() < 1e-9);
+    assert!((r.fifo - (traverse_fifo(&snap.view(), &r.fifo_arcs, 0.0))).abs() < 1e-9);
     // Conventional Dijkstra on the t = 0 column: 43 (0-1-4-6-9 or 0-2-4-6-9), not the paper's 46.
     assert_eq!(r.static_planned, 43.0);
     assert!(r.paper_fifo >= r.fifo - 1e-9 && r.static_realized >= r.fifo - 1e-9);
@@ -89,7 +89,7 @@ fn table4_paper_walk_and_exact_fifo() {
                 .iter()
                 .map(|&a| snap.view().profile(a as usize)[0] as f64)
                 .sum();
-            (nodes, drive_path_paper(&snap.view(), p, 0.0), planned)
+            (nodes, traverse_paper(&snap.view(), p, 0.0), planned)
         })
         .collect();
     let best = step.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();

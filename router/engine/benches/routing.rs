@@ -1,10 +1,10 @@
 //! Routing bench on `cal` (the paper's California network): p50/p99 per mode over 1,000 random
 //! queries on a realistic 60-slot snapshot, with petgraph's `dijkstra` (goal given) on the same
 //! static weights as the peer measured in the same run; and replanning each query's route on a
-//! next snapshot, from its plan (`Router::reroute`, with the target's distances kept:
-//! `Router::reroute_with`) against a fresh search. TD-A* runs with the landmarks' bound, and for
+//! next snapshot, from its plan (`Searcher::reroute`, with the target's distances kept:
+//! `Searcher::reroute_with`) against a fresh search. TD-A* runs with the landmarks' bound, and for
 //! comparison with the hierarchy's exact free-flow potential computed per query
-//! (`Router::set_hierarchy`).
+//! (`Searcher::set_hierarchy`).
 //!
 //! `cargo bench -p tdroute-engine --bench routing`. `TDROUTE_BENCH_NETWORK=SPEC` (e.g.
 //! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count;
@@ -22,7 +22,9 @@ use petgraph::graph::{DiGraph, NodeIndex};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
-use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances};
+use tdroute_engine::{
+    Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances, TdQuery,
+};
 
 const N_SLOTS: usize = 60;
 const SLOT_S: f64 = 60.0;
@@ -110,21 +112,21 @@ fn main() {
         })
         .collect();
 
-    let mut router = Router::new(&rn);
+    let mut router = Searcher::new(&rn);
     let mut route = Route::default();
     let mut run = |name: &'static str, mode: Mode, astar: bool, answers: &mut Vec<f64>| -> Row {
         router.set_astar(astar);
         router.set_hierarchy(name.contains("exact"));
         // Warm-up pass (buffers, caches), then the measured pass.
         for &(a, b, t) in queries.iter().take(50) {
-            let _ = router.route(&prep, a, b, t, mode, &mut route);
+            let _ = router.route(&prep, &TdQuery::new(a, b, t, mode), &mut route);
         }
         let mut us = Vec::with_capacity(queries.len());
         let mut popped = 0usize;
         answers.clear();
         for &(a, b, t) in &queries {
             let t0 = Instant::now();
-            let r = router.route(&prep, a, b, t, mode, &mut route);
+            let r = router.route(&prep, &TdQuery::new(a, b, t, mode), &mut route);
             us.push(t0.elapsed().as_secs_f64() * 1e6);
             popped += router.last_popped();
             answers.push(match r {
@@ -158,7 +160,7 @@ fn main() {
 
     // Replanning: each query's fifo route on this snapshot is the plan; on the next snapshot
     // (a fifth of the arcs' values changed) the plan is driven and the search bounded by it
-    // (`Router::reroute`, what the router's replanning workers do), against a fresh TD-A*
+    // (`Searcher::reroute`, what the router's replanning workers do), against a fresh TD-A*
     // search on the next snapshot. Same answers expected.
     let mut next = snap.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(8);
@@ -179,13 +181,16 @@ fn main() {
         .iter()
         .map(|&(a, b, t)| {
             let (mut r, mut kept) = (Route::default(), TargetDistances::default());
-            let found = router.route(&prep, a, b, t, Mode::Fifo, &mut r).ok();
+            let found = router
+                .route(&prep, &TdQuery::new(a, b, t, Mode::Fifo), &mut r)
+                .ok();
             router.target_distances(&rn, b, &mut kept);
             found.map(|_| (r, kept))
         })
         .collect();
     for &(a, b, t) in queries.iter().take(50) {
-        let _ = router.route(&prep_next, a, b, t, Mode::Fifo, &mut route); // warm-up
+        let _ = router.route(&prep_next, &TdQuery::new(a, b, t, Mode::Fifo), &mut route);
+        // warm-up
     }
     let mut a_replan: [Vec<f64>; 4] = Default::default();
     let mut plan = Route::default();
@@ -202,13 +207,19 @@ fn main() {
             let Some((old, kept)) = old else { continue };
             let t0 = Instant::now();
             let r = if v == 0 {
-                router.route(&prep_next, a, b, t, Mode::Fifo, &mut route)
+                router.route(&prep_next, &TdQuery::new(a, b, t, Mode::Fifo), &mut route)
             } else {
-                prep_next.drive_route(&old.path, &old.arcs, t, &mut plan);
+                prep_next
+                    .replay(&old.path, &old.arcs, t, &mut plan)
+                    .unwrap();
                 if v == 3 {
-                    router.reroute_with(&prep_next, &plan, kept, &mut route)
+                    router.route(
+                        &prep_next,
+                        &TdQuery::replan(&plan).with_distances(kept),
+                        &mut route,
+                    )
                 } else {
-                    router.reroute(&prep_next, &plan, &mut route)
+                    router.route(&prep_next, &TdQuery::replan(&plan), &mut route)
                 }
             };
             us.push(t0.elapsed().as_secs_f64() * 1e6);

@@ -18,11 +18,12 @@
 //! last slot every arc costs its last-slot value (the snapshot contract: the last value holds),
 //! so the rest of the chain is one addition of a per-snapshot suffix sum
 //! ([`crate::PreparedSnapshot`] keeps them). The same sums make the **core graph** (core nodes,
-//! arcs between them, chains) on which the per-snapshot landmarks are built (`horizon.rs`).
+//! arcs between them, chains; `core_graph.rs`) on which the per-snapshot landmarks are built
+//! (`horizon.rs`).
 
 use tdroute_common::RoadNetwork;
 
-use crate::eval::ArcCost;
+use crate::cost::ArcCost;
 use crate::landmarks::ReverseGraph;
 
 /// "No chain" in the per-arc and per-node tables.
@@ -159,6 +160,34 @@ impl Chains {
             }
         }
         None
+    }
+
+    /// For each chain arc position `j`, the sum of `per_arc` from arc `j` to the end of its
+    /// chain, summed from the end (so `out[j] = per_arc[arc_j] + out[j + 1]` within a chain):
+    /// with the last slot's values, the time to drive the rest of a chain past the horizon.
+    /// Reuses `out`'s room.
+    pub fn suffix_sums(&self, per_arc: &[f32], mut out: Vec<f64>) -> Vec<f64> {
+        out.clear();
+        out.resize(self.arcs.len(), 0.0);
+        for c in 0..self.len() {
+            let (lo, hi) = (self.first[c] as usize, self.first[c + 1] as usize);
+            let mut sum = 0.0f64;
+            for j in (lo..hi).rev() {
+                sum += per_arc[self.arcs[j] as usize] as f64;
+                out[j] = sum;
+            }
+        }
+        out
+    }
+
+    /// Per chain: the sum of `per_arc` over its arcs. Reuses `out`'s room.
+    pub fn sums(&self, per_arc: &[f32], mut out: Vec<f64>) -> Vec<f64> {
+        out.clear();
+        out.extend((0..self.len() as u32).map(|c| {
+            let arcs = self.arcs_of(c).iter();
+            arcs.map(|&a| f64::from(per_arc[a as usize])).sum::<f64>()
+        }));
+        out
     }
 
     /// The chains running through pass-through node `v`.

@@ -4,21 +4,27 @@
 //! does literally, and it is fast for label setting too. The vector is kept between queries, so
 //! after warm-up a query never allocates.
 
+/// The queue of every Dijkstra loop of the engine: `(key, node)` entries, smallest key first.
+/// Growable, not fixed-capacity: it grows to the largest frontier seen and keeps that room.
 #[derive(Debug, Default, Clone)]
 pub struct MinHeap {
     items: Vec<(f64, u32)>,
 }
 
 impl MinHeap {
+    /// Empties the heap, keeping its room (so the next query allocates nothing).
     pub fn clear(&mut self) {
         self.items.clear();
     }
+    /// Whether no entry is queued.
     pub fn is_empty(&self) -> bool {
         self.items.is_empty()
     }
+    /// Entries queued (outdated ones included: deletion is lazy).
     pub fn len(&self) -> usize {
         self.items.len()
     }
+    /// Entries it can hold without allocating.
     pub fn capacity(&self) -> usize {
         self.items.capacity()
     }
@@ -28,6 +34,7 @@ impl MinHeap {
         self.items.first().map(|e| e.0)
     }
 
+    /// Queues `node` with `key` (a node may be queued several times; see the module doc).
     #[inline]
     pub fn push(&mut self, key: f64, node: u32) {
         let mut i = self.items.len();
@@ -43,6 +50,7 @@ impl MinHeap {
         self.items[i] = (key, node);
     }
 
+    /// Takes an entry with the smallest key out, if any.
     #[inline]
     pub fn pop(&mut self) -> Option<(f64, u32)> {
         let last = self.items.pop()?;

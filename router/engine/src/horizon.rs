@@ -8,8 +8,8 @@
 //! never faster than free flow. The search uses them for labels past the horizon only
 //! (`search.rs` explains why that keeps it exact).
 //!
-//! Building them is 2 x k Dijkstra runs, so they run on the **core graph** (`chains.rs`: the
-//! nodes that are not interior, joined by arcs and whole chains: 1,365 of cal's 21,048 nodes),
+//! Building them is 2 x k Dijkstra runs, so they run on the **core graph** (`core_graph.rs`:
+//! the nodes that are not interior, joined by arcs and whole chains: 1,365 of cal's 21,048 nodes),
 //! and only the core nodes' rows are stored (175 KB on cal instead of 2.7 MB for every node). A
 //! search with chains pushes only core nodes; of the interior ones it needs the target's row,
 //! which [`target_row`] computes per query from the target's chains (exact: a path to or from an
@@ -19,135 +19,14 @@
 //! snapshot. The runs are spread over the workers of [`crate::Parallel`] (tasks by landmark and
 //! direction), with one heap per worker.
 
-use tdroute_common::RoadNetwork;
+use std::sync::Mutex;
 
-use crate::chains::{Chains, NONE};
+use crate::chains::NONE;
+use crate::core_graph::{LastSlot, MAX_LANDMARKS};
 use crate::heap::MinHeap;
 use crate::landmarks::Landmarks;
-use crate::prepared::{parts, Parallel};
-use std::sync::{Arc, Mutex};
-
-/// The core graph of a network, compact (core nodes renumbered `0..n_core`), built once: an
-/// edge per arc between core nodes and per chain. Its weights come from each snapshot.
-#[derive(Debug, Default)]
-pub(crate) struct CoreGraph {
-    /// Core index of each node, or [`NONE`] for interior nodes.
-    index: Vec<u32>,
-    /// Landmarks (core indices), fixed per network, and the same as node ids.
-    landmarks: Vec<u32>,
-    landmark_nodes: Vec<u32>,
-    fwd: Csr,
-    bwd: Csr,
-}
-
-/// Adjacency of the core graph; `src[e] < n_arcs` is an arc, `n_arcs + c` chain `c`.
-#[derive(Debug, Default)]
-struct Csr {
-    first: Vec<u32>,
-    head: Vec<u32>,
-    src: Vec<u32>,
-}
-
-impl Csr {
-    /// `edges` as (from, to, src) in core indices; sorted here.
-    fn of(n_core: usize, mut edges: Vec<(u32, u32, u32)>) -> Self {
-        edges.sort_unstable();
-        let mut first = vec![0u32; n_core + 1];
-        for &(u, _, _) in &edges {
-            first[u as usize + 1] += 1;
-        }
-        for u in 0..n_core {
-            first[u + 1] += first[u];
-        }
-        Csr {
-            first,
-            head: edges.iter().map(|e| e.1).collect(),
-            src: edges.iter().map(|e| e.2).collect(),
-        }
-    }
-
-    /// Snapshot weights of every edge: an arc's last-slot value or a chain's sum.
-    fn weights(&self, m: usize, chains: &Chains, last: &[f32], tails: &[f64], w: &mut Vec<f64>) {
-        w.clear();
-        w.extend(self.src.iter().map(|&s| {
-            let s = s as usize;
-            if s < m {
-                last[s] as f64
-            } else {
-                tails[chains.first[s - m] as usize]
-            }
-        }));
-    }
-}
-
-impl CoreGraph {
-    /// The core graph of `net`, with landmarks at the free-flow landmarks (an interior one
-    /// moved to a chain's start).
-    pub fn build(net: &RoadNetwork, chains: &Chains, free_flow: &Landmarks) -> Self {
-        let (n, m) = (net.n_nodes(), net.n_arcs());
-        let mut index = vec![NONE; n];
-        let mut n_core = 0u32;
-        for (i, &interior) in index.iter_mut().zip(&chains.interior) {
-            if !interior {
-                *i = n_core;
-                n_core += 1;
-            }
-        }
-        let mut edges = Vec::new();
-        for a in 0..m {
-            let (u, v) = (index[net.tail(a) as usize], index[net.head(a) as usize]);
-            if u != NONE && v != NONE {
-                edges.push((u, v, a as u32));
-            }
-        }
-        for c in 0..chains.len() {
-            let (u, v) = (chains.start[c], chains.end[c]);
-            edges.push((index[u as usize], index[v as usize], (m + c) as u32));
-        }
-        let reversed = edges.iter().map(|&(u, v, s)| (v, u, s)).collect();
-        let (mut landmarks, mut landmark_nodes) = (Vec::new(), Vec::new());
-        for &v in &free_flow.nodes {
-            let core = if chains.interior[v as usize] {
-                match chains.through(v).first() {
-                    Some(&c) => chains.start[c as usize],
-                    None => continue, // on a ring no core node reaches: useless as a landmark
-                }
-            } else {
-                v
-            };
-            if !landmark_nodes.contains(&core) {
-                landmark_nodes.push(core);
-                landmarks.push(index[core as usize]);
-            }
-        }
-        CoreGraph {
-            index,
-            landmarks,
-            landmark_nodes,
-            fwd: Csr::of(n_core as usize, edges),
-            bwd: Csr::of(n_core as usize, reversed),
-        }
-    }
-
-    pub fn has_landmarks(&self) -> bool {
-        !self.landmarks.is_empty()
-    }
-
-    /// Core nodes; core index `c` is the node of row `c` (`RoutingNetwork::row` puts the core
-    /// nodes first, in id order, as the indices are given here).
-    pub fn n_core(&self) -> usize {
-        self.fwd.first.len().saturating_sub(1)
-    }
-
-    /// Every edge as `(from, to, src)` in core indices, `src` as in [`Csr`].
-    pub fn edges(&self) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
-        let f = &self.fwd;
-        (0..self.n_core() as u32).flat_map(move |u| {
-            let r = f.first[u as usize] as usize..f.first[u as usize + 1] as usize;
-            r.map(move |e| (u, f.head[e], f.src[e]))
-        })
-    }
-}
+use crate::parallel::{parts, Parallel, MAX_WORKERS};
+use crate::RoutingNetwork;
 
 /// Reused storage for [`build`]: the distance arrays of the last snapshot's landmarks and the
 /// search buffers, so a long-running router allocates them once.
@@ -159,8 +38,8 @@ pub(crate) struct HorizonBuffers {
     /// Core distances per direction, landmark-major: `core[i * n_core + c]`.
     core: [Vec<f64>; 2],
     weights: [Vec<f64>; 2],
-    /// One heap per worker.
-    heaps: Vec<Mutex<MinHeap>>,
+    /// One heap per worker (at most [`MAX_WORKERS`] work).
+    heaps: heapless::Vec<Mutex<MinHeap>, MAX_WORKERS>,
 }
 
 impl HorizonBuffers {
@@ -174,33 +53,43 @@ impl HorizonBuffers {
 }
 
 /// Dijkstra runs of one build at most (forward and backward per landmark).
-const MAX_TASKS: usize = 32;
-/// Landmarks of one build at most.
-pub(crate) const MAX_LANDMARKS: usize = MAX_TASKS / 2;
+const MAX_TASKS: usize = 2 * MAX_LANDMARKS;
 
-/// The network's landmarks with distances under the per-arc weights `last` (the last slot's
-/// values), `tails` being the chain suffix sums of the same weights (`PreparedSnapshot`). The
-/// 2 x k core Dijkstra runs, then the two directions' fill-in, are spread over `par`.
-#[allow(clippy::too_many_arguments)]
+/// The distances of one target to and from the late landmarks, as a search keeps them for
+/// its potential: `from_lm[i] = d(L_i, t)`, `to_lm[i] = d(t, L_i)` (the first `k` entries).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TargetRow {
+    pub from_lm: [f64; MAX_LANDMARKS],
+    pub to_lm: [f64; MAX_LANDMARKS],
+}
+
+impl TargetRow {
+    /// Nothing known: every distance infinite.
+    pub const UNKNOWN: TargetRow = TargetRow {
+        from_lm: [f64::INFINITY; MAX_LANDMARKS],
+        to_lm: [f64::INFINITY; MAX_LANDMARKS],
+    };
+}
+
+/// The network's core landmarks with distances under the last slot's values `ls`. The 2 x k
+/// core Dijkstra runs, then the two directions' fill-in, are spread over `par` (at most
+/// [`MAX_WORKERS`] of its workers).
 pub(crate) fn build(
-    net: &RoadNetwork,
-    chains: &Chains,
-    core: &CoreGraph,
-    rows: &Arc<[u32]>,
-    last: &[f32],
-    tails: &[f64],
+    rn: &RoutingNetwork,
+    ls: LastSlot,
     buf: &mut HorizonBuffers,
     par: &dyn Parallel,
 ) -> Landmarks {
+    let (net, core, rows) = (rn.network(), &rn.core, &rn.row);
     let (m, k, nc) = (net.n_arcs(), core.landmarks.len(), core.n_core());
-    assert!(2 * k <= MAX_TASKS, "at most {} landmarks", MAX_TASKS / 2);
-    let workers = par.workers().max(1);
-    if buf.heaps.len() < workers {
-        buf.heaps.resize_with(workers, Default::default);
+    let workers = par.workers().clamp(1, MAX_WORKERS);
+    while buf.heaps.len() < workers {
+        // Cannot fail: `workers <= MAX_WORKERS`, the capacity.
+        let _ = buf.heaps.push(Mutex::default());
     }
     let csrs = [&core.fwd, &core.bwd];
     for (csr, w) in csrs.iter().zip(buf.weights.iter_mut()) {
-        csr.weights(m, chains, last, tails, w);
+        csr.weights(m, &rn.chains, ls, w);
     }
     for d in buf.core.iter_mut() {
         d.clear();
@@ -212,20 +101,25 @@ pub(crate) fn build(
         let dists = parts::<MAX_TASKS, _>(cf.chunks_mut(nc.max(1)).chain(cb.chunks_mut(nc.max(1))));
         let (heaps, weights) = (&buf.heaps, &buf.weights);
         par.run(&|me| {
-            let mut heap = heaps[me].lock().unwrap_or_else(|e| e.into_inner());
+            // Workers past `MAX_WORKERS` have no heap and no task.
+            let Some(heap) = heaps.get(me) else { return };
+            let mut heap = heap.lock().unwrap_or_else(|e| e.into_inner());
             for t in (me..2 * k).step_by(workers) {
                 let dir = usize::from(t >= k);
                 let (csr, w) = (csrs[dir], &weights[dir]);
-                let mut dist = dists[t].lock().unwrap_or_else(|e| e.into_inner());
-                let Some(dist) = dist.as_deref_mut() else {
-                    continue;
-                };
-                crate::landmarks::dijkstra(core.landmarks[t % k], dist, &mut heap, |u, relax| {
-                    let r = csr.first[u as usize] as usize..csr.first[u as usize + 1] as usize;
-                    for e in r {
-                        relax(csr.head[e], w[e]);
-                    }
-                });
+                let Some(dist) = dists.get(t) else { continue };
+                let mut dist = dist.lock().unwrap_or_else(|e| e.into_inner());
+                crate::landmarks::dijkstra(
+                    core.landmarks[t % k],
+                    &mut dist,
+                    &mut heap,
+                    |u, relax| {
+                        let r = csr.first[u as usize] as usize..csr.first[u as usize + 1] as usize;
+                        for e in r {
+                            relax(csr.head[e], w[e]);
+                        }
+                    },
+                );
             }
         });
     }
@@ -253,26 +147,20 @@ pub(crate) fn build(
 }
 
 /// The distances of interior node `t` to and from the landmarks of `lm` (built by [`build`] on
-/// the per-arc weights `last`, `tails` their chain suffix sums), from its chains' ends: a path to
-/// or from an interior node runs along one of its chains. Writes `d(L_i, t)` to `ft[i]` and
-/// `d(t, L_i)` to `bt[i]` (infinite if no chain leads there).
-#[allow(clippy::too_many_arguments)]
+/// the last slot's values `ls`), from its chains' ends: a path to or from an interior node runs
+/// along one of its chains. Infinite where no chain leads there.
 pub(crate) fn target_row(
-    net: &RoadNetwork,
-    ch: &Chains,
-    rows: &[u32],
-    last: &[f32],
-    tails: &[f64],
+    rn: &RoutingNetwork,
+    ls: LastSlot,
     lm: &Landmarks,
     t: u32,
-    ft: &mut [f64],
-    bt: &mut [f64],
+    out: &mut TargetRow,
 ) {
+    let (net, ch, rows) = (rn.network(), &rn.chains, &rn.row);
     let k = lm.k;
-    ft[..k].fill(f64::INFINITY);
-    bt[..k].fill(f64::INFINITY);
+    *out = TargetRow::UNKNOWN;
     for &c in ch.through(t) {
-        let Some((j, acc)) = ch.reach(net, c, t, |a| f64::from(last[a])) else {
+        let Some((j, acc)) = ch.reach(net, c, t, |a| f64::from(ls.last[a])) else {
             continue;
         };
         let (start, _) = lm.row(rows[ch.start[c as usize] as usize]);
@@ -280,8 +168,8 @@ pub(crate) fn target_row(
         // d(L, t) over this chain: d(L, start) plus the arcs up to t; d(t, L): the rest of the
         // chain from t plus d(end, L).
         for i in 0..k {
-            ft[i] = ft[i].min(start[i] + acc);
-            bt[i] = bt[i].min(tails[j + 1] + end[i]);
+            out.from_lm[i] = out.from_lm[i].min(start[i] + acc);
+            out.to_lm[i] = out.to_lm[i].min(ls.tails[j + 1] + end[i]);
         }
     }
 }
@@ -290,7 +178,6 @@ pub(crate) fn target_row(
 mod tests {
     use super::*;
     use crate::test_networks::roads;
-    use crate::RoutingNetwork;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
     use std::sync::Arc;
@@ -306,18 +193,13 @@ mod tests {
             let last: Vec<f32> = (0..net.n_arcs())
                 .map(|a| net.free_flow_time_s(a) * rng.gen_range(0.5..3.0f32))
                 .collect();
-            let tails = crate::prepared::chain_tails(&rn, &last, Vec::new());
+            let tails = ch.suffix_sums(&last, Vec::new());
+            let ls = LastSlot {
+                last: &last,
+                tails: &tails,
+            };
             let mut buf = HorizonBuffers::default();
-            let lm = build(
-                net,
-                ch,
-                &rn.core,
-                &rn.row,
-                &last,
-                &tails,
-                &mut buf,
-                &crate::prepared::Serial,
-            );
+            let lm = build(&rn, ls, &mut buf, &crate::Serial);
             let nodes = lm.nodes.clone();
             assert!(
                 nodes.iter().all(|&l| !ch.interior[l as usize]),
@@ -327,21 +209,24 @@ mod tests {
             let (mut dist, mut heap) = (vec![0.0; net.n_nodes()], MinHeap::default());
             // Core nodes from the table, interior ones from their chains' ends.
             assert!(lm.k == 0 || lm.n_rows() == rn.core.n_core());
-            let (mut ft, mut bt) = ([0.0; MAX_LANDMARKS], [0.0; MAX_LANDMARKS]);
+            let mut row = TargetRow::UNKNOWN;
+            let g = crate::landmarks::Weighted {
+                net,
+                rev: &rn.rev,
+                weight: &w,
+            };
             for (i, &l) in nodes.iter().enumerate() {
                 for forward in [true, false] {
-                    crate::landmarks::sssp(net, &rn.rev, &w, l, forward, &mut dist, &mut heap);
+                    g.sssp(l, forward, &mut dist, &mut heap);
                     for (v, &want) in dist.iter().enumerate() {
                         let got = if (rn.row[v] as usize) < lm.n_rows() {
                             lm.distance(v as u32, i, forward)
                         } else {
-                            target_row(
-                                net, ch, &rn.row, &last, &tails, &lm, v as u32, &mut ft, &mut bt,
-                            );
+                            target_row(&rn, ls, &lm, v as u32, &mut row);
                             if forward {
-                                ft[i]
+                                row.from_lm[i]
                             } else {
-                                bt[i]
+                                row.to_lm[i]
                             }
                         };
                         let ok = if want.is_finite() {

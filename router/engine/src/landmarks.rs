@@ -9,14 +9,25 @@ use tdroute_common::RoadNetwork;
 
 use crate::heap::MinHeap;
 
-/// Incoming arcs per node (reverse CSR), for backward searches.
+/// Relative margin by which every landmark bound is shrunk before the search uses it as a
+/// potential: the landmark distances and the arc evaluations are rounded sums, so an exact
+/// bound can come out a few ulps above the true remaining time, which would make the potential
+/// inadmissible by that much. Shrinking it by 1e-9 keeps it strictly on the admissible side
+/// (far below any real difference between routes).
+pub(crate) const BOUND_SHRINK: f64 = 1.0 - 1e-9;
+
+/// Incoming arcs per node (reverse CSR), for backward searches (the landmarks' distances to a
+/// node need Dijkstra on the reversed arcs).
 #[derive(Debug, Clone)]
 pub struct ReverseGraph {
+    /// Node `v`'s in-arcs are `arc[first_in[v]..first_in[v + 1]]`.
     pub first_in: Vec<u32>,
+    /// Arc ids, grouped by head node.
     pub arc: Vec<u32>,
 }
 
 impl ReverseGraph {
+    /// The in-arcs of every node of `net`.
     pub fn of(net: &RoadNetwork) -> Self {
         let n = net.n_nodes();
         let mut first_in = vec![0u32; n + 1];
@@ -42,7 +53,9 @@ impl ReverseGraph {
 /// core nodes first, so the rows a search reads are packed together).
 #[derive(Debug, Clone)]
 pub struct Landmarks {
+    /// How many landmarks (the free-flow set may have fewer than asked for on a small network).
     pub k: usize,
+    /// The landmark nodes.
     pub nodes: Vec<u32>,
     rows: Arc<[u32]>,
     fwd: Vec<f64>,
@@ -76,20 +89,21 @@ impl Landmarks {
         if k == 0 {
             return lm;
         }
+        let g = Weighted { net, rev, weight };
         let mut heap = MinHeap::default();
         let mut dist = vec![f64::INFINITY; n];
         // min over chosen landmarks of the (forward + backward) distance: farthest point next.
         let mut closeness = vec![f64::INFINITY; n];
         // Start from the node farthest from node 0.
-        sssp(net, rev, weight, 0, true, &mut dist, &mut heap);
+        g.sssp(0, true, &mut dist, &mut heap);
         let mut next = farthest(&dist).unwrap_or(0);
         for i in 0..k {
             lm.nodes.push(next);
-            sssp(net, rev, weight, next, true, &mut dist, &mut heap);
+            g.sssp(next, true, &mut dist, &mut heap);
             for (&r, &d) in lm.rows.iter().zip(&dist) {
                 lm.fwd[r as usize * k + i] = d;
             }
-            sssp(net, rev, weight, next, false, &mut dist, &mut heap);
+            g.sssp(next, false, &mut dist, &mut heap);
             for ((&r, &d), c) in lm.rows.iter().zip(&dist).zip(closeness.iter_mut()) {
                 let r = r as usize;
                 lm.bwd[r * k + i] = d;
@@ -212,28 +226,31 @@ fn farthest(d: &[f64]) -> Option<u32> {
     best.map(|(_, v)| v)
 }
 
-/// Plain Dijkstra from `s`, forward over out-arcs or backward over in-arcs.
-pub(crate) fn sssp(
-    net: &RoadNetwork,
-    rev: &ReverseGraph,
-    weight: &[f64],
-    s: u32,
-    forward: bool,
-    dist: &mut [f64],
-    heap: &mut MinHeap,
-) {
-    dijkstra(s, dist, heap, |u, relax| {
-        if forward {
-            for a in net.out_arcs(u) {
-                relax(net.head(a), weight[a]);
+/// A network with per-arc weights, both ways round: what a landmark's Dijkstra runs on.
+pub(crate) struct Weighted<'a> {
+    pub net: &'a RoadNetwork,
+    pub rev: &'a ReverseGraph,
+    /// Per arc: its weight (a lower bound on its travel time).
+    pub weight: &'a [f64],
+}
+
+impl Weighted<'_> {
+    /// Plain Dijkstra from `s` into `dist`, forward over out-arcs or backward over in-arcs.
+    pub fn sssp(&self, s: u32, forward: bool, dist: &mut [f64], heap: &mut MinHeap) {
+        let (net, rev, weight) = (self.net, self.rev, self.weight);
+        dijkstra(s, dist, heap, |u, relax| {
+            if forward {
+                for a in net.out_arcs(u) {
+                    relax(net.head(a), weight[a]);
+                }
+            } else {
+                let r = rev.first_in[u as usize] as usize..rev.first_in[u as usize + 1] as usize;
+                for &a in &rev.arc[r] {
+                    relax(net.tail(a as usize), weight[a as usize]);
+                }
             }
-        } else {
-            let r = rev.first_in[u as usize] as usize..rev.first_in[u as usize + 1] as usize;
-            for &a in &rev.arc[r] {
-                relax(net.tail(a as usize), weight[a as usize]);
-            }
-        }
-    });
+        });
+    }
 }
 
 /// The static Dijkstra loop behind every landmark distance: from `s`, `expand(u, relax)` calls

@@ -1,17 +1,14 @@
 //! Per-snapshot preparation: make the TD-A* potential admissible for this snapshot.
 
-use std::sync::Mutex;
-
 use tdroute_common::SnapshotView;
 
-use crate::horizon::HorizonBuffers;
-use crate::landmarks::{Landmarks, DEFAULT_LANDMARKS};
+use crate::core_graph::LastSlot;
+use crate::cost::RelativeView;
+use crate::horizon::{HorizonBuffers, TargetRow};
+use crate::landmarks::{Landmarks, BOUND_SHRINK, DEFAULT_LANDMARKS};
+use crate::parallel::{parts, Parallel, Serial, MAX_WORKERS};
 use crate::routing_network::LowerBoundSource;
 use crate::RoutingNetwork;
-
-/// Relative safety margin on the potential against floating-point rounding in the landmark
-/// distances and the arc evaluation; it keeps the potential strictly on the admissible side.
-pub(crate) const SAFETY: f64 = 1.0 - 1e-9;
 
 /// A snapshot checked against the network's lower bounds, ready for queries.
 ///
@@ -36,7 +33,8 @@ pub struct PreparedSnapshot<'a> {
     tail: Vec<f64>,
     /// Landmarks on the last slot's values, for labels past `late_from` (`horizon.rs`).
     late: Option<Landmarks>,
-    /// Start of the last slot: from here on every arc costs its last-slot value.
+    /// Start of the last slot, relative to the snapshot's start (`cost.rs`): from here on
+    /// every arc costs its last-slot value.
     late_from: f64,
     horizon: HorizonBuffers,
     /// Per arc: its smallest value over the slots.
@@ -93,25 +91,19 @@ impl<'a> PreparedSnapshot<'a> {
             net.n_arcs(),
             "snapshot for another network"
         );
-        let ns = snap.n_slots();
         let (mut mins, mut last) = (buf.mins, buf.last);
-        scan(snap.tt, net.n_arcs(), ns, &mut mins, &mut last, par);
-        let tail = chain_tails(rn, &last, buf.tail);
-        let chain_min = chain_sums(rn, &mins, buf.chain_min);
+        scan(&snap, &mut mins, &mut last, par);
+        let tail = rn.chains.suffix_sums(&last, buf.tail);
+        let chain_min = rn.chains.sums(&mins, buf.chain_min);
         let mut horizon = buf.horizon;
         let late = rn.core.has_landmarks().then(|| {
-            crate::horizon::build(
-                net,
-                &rn.chains,
-                &rn.core,
-                &rn.row,
-                &last,
-                &tail,
-                &mut horizon,
-                par,
-            )
+            let ls = LastSlot {
+                last: &last,
+                tails: &tail,
+            };
+            crate::horizon::build(rn, ls, &mut horizon, par)
         });
-        let late_from = crate::eval::late_from(&snap);
+        let late_from = crate::cost::late_from(&RelativeView::of(&snap));
         let (scale, own) = match rn.source {
             LowerBoundSource::FreeFlow => {
                 let mut scale = f64::INFINITY;
@@ -119,7 +111,7 @@ impl<'a> PreparedSnapshot<'a> {
                     scale = scale.min(lo as f64 / l);
                 }
                 let scale = if scale.is_finite() && scale > 0.0 {
-                    scale * SAFETY
+                    scale * BOUND_SHRINK
                 } else {
                     0.0
                 };
@@ -128,7 +120,7 @@ impl<'a> PreparedSnapshot<'a> {
             LowerBoundSource::PerSnapshot => {
                 let lower: Vec<f64> = mins.iter().map(|&x| x as f64).collect();
                 let lm = Landmarks::build(net, &rn.rev, &lower, DEFAULT_LANDMARKS, rn.row.clone());
-                (SAFETY, Some(lm))
+                (BOUND_SHRINK, Some(lm))
             }
         };
         PreparedSnapshot {
@@ -161,9 +153,11 @@ impl<'a> PreparedSnapshot<'a> {
         }
     }
 
+    /// The snapshot prepared (its absolute clock: `t0_s` is its start).
     pub fn view(&self) -> SnapshotView<'a> {
         self.snap
     }
+    /// The network the snapshot was prepared for.
     pub fn routing_network(&self) -> &'a RoutingNetwork {
         self.rn
     }
@@ -172,18 +166,20 @@ impl<'a> PreparedSnapshot<'a> {
         self.scale
     }
 
-    /// The past-the-horizon landmarks and the time from which they hold.
+    /// The past-the-horizon landmarks and the time from which they hold (relative to the
+    /// snapshot's start).
     pub(crate) fn late_landmarks(&self) -> Option<(&Landmarks, f64)> {
         self.late.as_ref().map(|lm| (lm, self.late_from))
     }
 
     /// Interior node `t`'s distances from and to the late landmarks (`horizon::target_row`).
-    pub(crate) fn late_target_row(&self, t: u32, ft: &mut [f64], bt: &mut [f64]) {
+    pub(crate) fn late_target_row(&self, t: u32, out: &mut TargetRow) {
         if let Some(lm) = &self.late {
-            let (rn, net) = (self.rn, self.rn.network());
-            crate::horizon::target_row(
-                net, &rn.chains, &rn.row, &self.last, &self.tail, lm, t, ft, bt,
-            );
+            let ls = LastSlot {
+                last: &self.last,
+                tails: &self.tail,
+            };
+            crate::horizon::target_row(self.rn, ls, lm, t, out);
         }
     }
 
@@ -192,40 +188,15 @@ impl<'a> PreparedSnapshot<'a> {
         &self.tail
     }
 
-    /// The fifo route along `path` (its `arcs` between the nodes) leaving at `depart_s`, driven
-    /// on this snapshot into `out`: arrival and entry times as [`crate::Router::route`] reports
-    /// them for a route with these arcs. A replanned route's old plan driven on the new snapshot
-    /// is what [`crate::Router::reroute`] starts from.
-    ///
-    /// # Panics
-    /// If `path` is empty (a route has at least its source) or an arc is not in the network.
-    pub fn drive_route(
-        &self,
-        path: &[tdroute_common::NodeId],
-        arcs: &[tdroute_common::ArcId],
-        depart_s: f64,
-        out: &mut crate::Route,
-    ) {
-        debug_assert_eq!(path.len(), arcs.len() + 1);
-        out.clear();
-        out.mode = crate::Mode::Fifo;
-        (out.from, out.to, out.depart) = (path[0], path[path.len() - 1], depart_s);
-        out.path.extend_from_slice(path);
-        out.arcs.extend_from_slice(arcs);
-        let times = &mut out.entry_times;
-        out.arrival = crate::eval::drive(&self.fifo(), arcs, depart_s, |t| times.push(t));
-        out.travel_time = out.arrival - depart_s;
-    }
-
     /// Per chain: the sum of its arcs' smallest values (see the field's doc).
     pub(crate) fn chain_mins(&self) -> &[f64] {
         &self.chain_min
     }
 
-    /// The `fifo` evaluator on this snapshot.
-    pub(crate) fn fifo(&self) -> crate::eval::FifoFast<'_> {
-        crate::eval::FifoFast {
-            view: self.snap,
+    /// The `fifo` evaluator on this snapshot (on its relative clock, `cost.rs`).
+    pub(crate) fn fifo(&self) -> crate::cost::FifoFast<'_> {
+        crate::cost::FifoFast {
+            view: RelativeView::of(&self.snap),
             late_from: self.late_from,
             last: &self.last,
             tails: &self.tail,
@@ -244,14 +215,9 @@ impl<'a> PreparedSnapshot<'a> {
 
 /// One pass over the payload (arc-major `[arc][slot]`), the arcs split over the workers:
 /// `mins[arc]` gets the arc's smallest value, `last[arc]` its last-slot value.
-fn scan(
-    tt: &[f32],
-    n_arcs: usize,
-    n_slots: usize,
-    mins: &mut Vec<f32>,
-    last: &mut Vec<f32>,
-    par: &dyn Parallel,
-) {
+fn scan(snap: &SnapshotView, mins: &mut Vec<f32>, last: &mut Vec<f32>, par: &dyn Parallel) {
+    let (tt, n_slots) = (snap.tt, snap.n_slots());
+    let n_arcs = snap.header.n_arcs as usize;
     // Same size as last time for a running router: no reallocation.
     mins.clear();
     mins.resize(n_arcs, f32::INFINITY);
@@ -263,7 +229,7 @@ fn scan(
     par.run(&|me| {
         let Some(part) = per.get(me) else { return };
         let mut part = part.lock().unwrap_or_else(|e| e.into_inner());
-        let Some((m, l)) = part.as_mut() else { return };
+        let (m, l) = &mut *part;
         let first = me * a_per;
         for (i, (x, y)) in m.iter_mut().zip(l.iter_mut()).enumerate() {
             let p = &tt[(first + i) * n_slots..(first + i + 1) * n_slots];
@@ -274,62 +240,6 @@ fn scan(
             *y = p[n_slots - 1];
         }
     });
-}
-
-/// Most workers a preparation spreads over (more are left idle).
-pub const MAX_WORKERS: usize = 16;
-
-/// The first `N` pieces of `it`, one per worker or task, each behind its own lock so the
-/// workers of [`Parallel::run`] can take theirs (a fixed array: no allocation per snapshot).
-pub(crate) fn parts<const N: usize, I: Iterator>(mut it: I) -> [Mutex<Option<I::Item>>; N] {
-    std::array::from_fn(|_| Mutex::new(it.next()))
-}
-
-/// Where a preparation runs its parallel parts: a pool's workers, or the caller ([`Serial`]).
-pub trait Parallel: Sync {
-    fn workers(&self) -> usize;
-    /// Runs `job(w)` for every `w` in `0..self.workers()` and returns when all are done.
-    fn run(&self, job: &(dyn Fn(usize) + Sync));
-}
-
-/// Everything on the calling thread.
-pub struct Serial;
-
-impl Parallel for Serial {
-    fn workers(&self) -> usize {
-        1
-    }
-    fn run(&self, job: &(dyn Fn(usize) + Sync)) {
-        job(0)
-    }
-}
-
-/// For each chain arc position, the last-slot time from there to the chain's end, summed from
-/// the end (so `tail[j] = last[arc_j] + tail[j + 1]` within a chain).
-pub(crate) fn chain_tails(rn: &RoutingNetwork, last: &[f32], mut out: Vec<f64>) -> Vec<f64> {
-    let ch = &rn.chains;
-    out.clear();
-    out.resize(ch.arcs.len(), 0.0);
-    for c in 0..ch.len() {
-        let (lo, hi) = (ch.first[c] as usize, ch.first[c + 1] as usize);
-        let mut sum = 0.0f64;
-        for j in (lo..hi).rev() {
-            sum += last[ch.arcs[j] as usize] as f64;
-            out[j] = sum;
-        }
-    }
-    out
-}
-
-/// Per chain: the sum of `per_arc` over its arcs.
-fn chain_sums(rn: &RoutingNetwork, per_arc: &[f32], mut out: Vec<f64>) -> Vec<f64> {
-    let ch = &rn.chains;
-    out.clear();
-    out.extend((0..ch.len() as u32).map(|c| {
-        let arcs = ch.arcs_of(c).iter();
-        arcs.map(|&a| f64::from(per_arc[a as usize])).sum::<f64>()
-    }));
-    out
 }
 
 #[cfg(test)]

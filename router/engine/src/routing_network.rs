@@ -5,8 +5,8 @@ use std::sync::Arc;
 use tdroute_common::RoadNetwork;
 
 use crate::chains::{Chains, NONE};
+use crate::core_graph::CoreGraph;
 use crate::hierarchy::Hierarchy;
-use crate::horizon::CoreGraph;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
 
 /// Where the per-arc lower bound for TD-A* comes from.
@@ -53,7 +53,8 @@ pub struct RoutingNetwork {
     pub(crate) cont: Vec<Continuation>,
     /// The runs of interior nodes as shortcuts (see `chains.rs`).
     pub(crate) chains: Chains,
-    /// The core graph each snapshot's past-the-horizon landmarks are built on (`horizon.rs`);
+    /// The core graph each snapshot's past-the-horizon landmarks are built on (`core_graph.rs`,
+    /// `horizon.rs`);
     /// without landmarks for [`LowerBoundSource::PerSnapshot`].
     pub(crate) core: CoreGraph,
     /// The core graph's contraction hierarchy under free-flow times, for the search's exact
@@ -86,6 +87,9 @@ pub(crate) struct Hop {
 }
 
 impl RoutingNetwork {
+    /// Everything a query on `net` reuses (chains, rows, landmarks, the core graph and its
+    /// hierarchy: about 80 ms on cal), with the lower-bound source chosen from the network
+    /// (free flow if it has geometry and positive free-flow times, else per snapshot).
     pub fn new(net: Arc<RoadNetwork>) -> Self {
         let n = net.n_nodes();
         let has_geometry = n > 0 && (1..n as u32).any(|u| net.coord(u) != net.coord(0));
@@ -217,12 +221,15 @@ impl RoutingNetwork {
         })
     }
 
+    /// The road network routed on.
     pub fn network(&self) -> &RoadNetwork {
         &self.net
     }
+    /// The road network's shared handle, for a caller that keeps it beyond this value.
     pub fn network_arc(&self) -> &Arc<RoadNetwork> {
         &self.net
     }
+    /// Where TD-A*'s lower bounds come from on this network (see [`LowerBoundSource`]).
     pub fn lower_bound_source(&self) -> LowerBoundSource {
         self.source
     }
@@ -232,13 +239,13 @@ impl RoutingNetwork {
         &self.hops[self.hop_first[r as usize] as usize..self.hop_first[r as usize + 1] as usize]
     }
 
-    /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
     /// Whether the core graph has a contraction hierarchy (cores up to `hierarchy::MAX_NODES`
     /// nodes), so tracked routes get the exact free-flow potential.
     pub fn has_hierarchy(&self) -> bool {
         self.hierarchy.is_some()
     }
 
+    /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
     pub fn chain_count(&self) -> usize {
         self.chains.len()
     }

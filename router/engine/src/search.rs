@@ -1,4 +1,5 @@
-//! The one Dijkstra loop shared by every mode, and the per-thread [`Router`] owning its buffers.
+//! The one Dijkstra loop shared by every mode, and the per-thread [`Searcher`] owning its
+//! buffers.
 //!
 //! Arc evaluation is pluggable ([`ArcCost`]); the policy is a const flag:
 //!
@@ -34,7 +35,7 @@
 //! gets its label. The per-node walk stays for everything else: runs starting at a pass-through
 //! source, pass-through nodes that are not interior (parallel arcs, one-way ends).
 //!
-//! **Bounded** (`route_within`, `reroute`; label setting only): told an arrival some route
+//! **Bounded** ([`TdQuery::known_arrival`]; label setting only): told an arrival some route
 //! achieves (a replanned route's old plan driven on the new snapshot), the search does not push
 //! labels whose key is above it and does not drive chains that cannot lead under it. Every node
 //! of the best route has a key of at most the best arrival, so the answer is the same; if the
@@ -42,25 +43,31 @@
 //!
 //! All per-node arrays are validated by generation stamps, so a query costs O(nodes touched),
 //! not O(n), and after warm-up allocates nothing.
+//!
+//! **Clock**: the search runs on the snapshot's relative clock (`cost.rs`): [`Searcher::route`]
+//! subtracts the snapshot's start from the departure (refusing one too far from it,
+//! [`crate::MAX_DEPARTURE_OFFSET_S`]) and adds it back to the times it reports.
 
 use tdroute_common::NodeId;
 
 use crate::chains::NONE;
-use crate::eval::{ArcCost, PaperFast, StaticFast};
+use crate::cost::{ArcCost, PaperFast, RelativeView, StaticFast};
 use crate::heap::MinHeap;
 use crate::hierarchy::{self, Hierarchy};
-use crate::landmarks::Landmarks;
+use crate::horizon::TargetRow;
+use crate::landmarks::{Landmarks, BOUND_SHRINK};
+use crate::query::{relative_departure, TdQuery};
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
 const NO_PRED: u32 = u32::MAX;
-/// Late landmarks at most (`horizon.rs` builds at most this many).
-const LATE_MAX: usize = crate::horizon::MAX_LANDMARKS;
 // A predecessor `p < n_arcs` is an arc; `n_arcs + c` is chain `c` (`Chains::build` keeps both
 // below `NO_PRED`).
 
-/// Per-thread query engine; owns every search buffer.
+/// The per-thread search: owns every buffer a query needs and answers queries
+/// ([`Self::route`]) on any snapshot of its network. One per thread (it is `Send`, not shared);
+/// the network and snapshot data it reads are shared by all threads.
 #[derive(Debug)]
-pub struct Router {
+pub struct Searcher {
     generation: u32,
     /// Everything the search keeps per node, in one 48-byte record (at most two cache lines),
     /// indexed by the node's row (`RoutingNetwork::row`: core nodes first, packed).
@@ -120,7 +127,7 @@ enum Early<'a> {
 
 /// The exact free-flow times from every core node to one target (`hierarchy.rs`), kept by a
 /// tracked route: its target never changes, so its replanning searches
-/// ([`Router::reroute_with`]) look them up instead of computing them again (a backward search
+/// ([`TdQuery::with_distances`]) look them up instead of computing them again (a backward search
 /// and a sweep over the core graph, about a third of a replanning search on cal).
 #[derive(Debug, Default, Clone)]
 pub struct TargetDistances {
@@ -170,12 +177,11 @@ struct Potential<'a> {
     scale: f64,
     late: Option<&'a Landmarks>,
     late_from: f64,
-    /// The target's distances to and from the late landmarks: `late_t[..k]` from them,
-    /// `late_t[LATE_MAX..][..k]` to them (its row in `late` if it is a core node, else computed
-    /// from its chains: `late` stores core rows only).
-    late_t: [f64; 2 * LATE_MAX],
+    /// The target's distances to and from the late landmarks (its row in `late` if it is a
+    /// core node, else computed from its chains: `late` stores core rows only).
+    late_t: TargetRow,
     target: u32,
-    /// Key ceiling of a bounded search ([`Router::route_within`]), `+inf` otherwise: a label
+    /// Key ceiling of a bounded search ([`TdQuery::known_arrival`]), `+inf` otherwise: a label
     /// whose key (a lower bound on any arrival through it) is above it is not pushed, and a
     /// chain whose end cannot be reached with a key below it is not driven.
     ceiling: f64,
@@ -183,9 +189,33 @@ struct Potential<'a> {
     chain_min: &'a [f64],
 }
 
-impl Router {
+/// What one run of the search loop works with besides the searcher's buffers, fixed before the
+/// loop starts.
+struct Pass<'p, C> {
+    rn: &'p RoutingNetwork,
+    cost: &'p C,
+    pot: Potential<'p>,
+    /// Chain pass-through and shortcuts (label setting only).
+    chains: bool,
+}
+
+/// One query's search as [`Searcher::run`] starts it: on which snapshot and payload, in which
+/// mode (and departure slot), between which rows, leaving when (relative clock).
+struct Leg<'s> {
+    snap: &'s PreparedSnapshot<'s>,
+    view: RelativeView<'s>,
+    mode: Mode,
+    slot: usize,
+    src: u32,
+    dst: u32,
+    depart: f64,
+}
+
+impl Searcher {
+    /// A searcher with buffers for `rn` (it may search other networks too: the buffers are
+    /// resized on the first query there).
     pub fn new(rn: &RoutingNetwork) -> Self {
-        let mut r = Router {
+        let mut r = Searcher {
             generation: 0,
             nodes: Vec::new(),
             heap: MinHeap::default(),
@@ -213,7 +243,7 @@ impl Router {
     }
 
     /// Whether a `fifo` or `static` search not given its target's distances
-    /// ([`Self::reroute_with`]) computes them for its potential (the network's hierarchy; with
+    /// ([`TdQuery::distances`]) computes them for its potential (the network's hierarchy; with
     /// chains on) rather than taking the landmarks' bound (default false). Answers are
     /// identical either way (tested). Off by default: computing them costs about as much as
     /// the tighter bound saves a single search on cal (docs/ROUTING.md). A tracked route,
@@ -223,7 +253,7 @@ impl Router {
     }
 
     /// The exact free-flow times from every core node to `to` into `out` (for
-    /// [`Self::reroute_with`]); `out` is cleared if the network has no hierarchy (see
+    /// [`TdQuery::with_distances`]); `out` is cleared if the network has no hierarchy (see
     /// `hierarchy::MAX_NODES`) or `to` is not one of its nodes. Allocates nothing once `out`
     /// has room ([`TargetDistances::with_capacity_for`]).
     pub fn target_distances(&mut self, rn: &RoutingNetwork, to: NodeId, out: &mut TargetDistances) {
@@ -320,8 +350,8 @@ impl Router {
                     // keeps every reduced cost non-negative, and an interior target, whose
                     // bound is 0 anyway.
                     let b = if (v as usize) < late.n_rows() {
-                        let (ft, bt) = p.late_t.split_at(LATE_MAX);
-                        crate::prepared::SAFETY * late.bound_to(v, ft, bt)
+                        let t = &p.late_t;
+                        BOUND_SHRINK * late.bound_to(v, &t.from_lm, &t.to_lm)
                     } else {
                         0.0
                     };
@@ -333,26 +363,24 @@ impl Router {
         }
     }
 
-    /// The one search loop, on rows (`RoutingNetwork::row`) from `from` to `to`, with `pot`'s
-    /// target the row `to`. `LITERAL` selects Algorithm 1's policy (see the module doc).
-    #[allow(clippy::too_many_arguments)]
+    /// The one search loop, on rows (`RoutingNetwork::row`) from `from` to `to` leaving at
+    /// `t0`, with the potential's target the row `to`. `LITERAL` selects Algorithm 1's policy
+    /// (see the module doc).
     fn search<C: ArcCost, const LITERAL: bool>(
         &mut self,
-        rn: &RoutingNetwork,
-        chains: bool,
-        cost: &C,
-        pot: Potential,
+        pass: &Pass<C>,
         from: u32,
         to: u32,
         t0: f64,
     ) {
+        let (rn, cost, pot, chains) = (pass.rn, pass.cost, &pass.pot, pass.chains);
         self.next_generation();
-        let pass = &rn.pass_through;
+        let pass_through = &rn.pass_through;
         let g = self.generation;
         self.nodes[from as usize].reached = g;
         self.nodes[from as usize].time = t0;
         self.nodes[from as usize].pred = NO_PRED;
-        let k0 = t0 + self.potential(&pot, from, t0);
+        let k0 = t0 + self.potential(pot, from, t0);
         if k0.is_finite() {
             self.heap.push(k0, from);
         }
@@ -388,7 +416,7 @@ impl Router {
                 if chains && !LITERAL {
                     let c = hop.chain;
                     if c != NONE && self.blocked[c as usize] != g {
-                        self.relax_chain(rn, cost, &pot, c, hop.end, tu);
+                        self.relax_chain(pass, c, hop.end, tu);
                         continue;
                     }
                 }
@@ -407,10 +435,10 @@ impl Router {
                         if v != to {
                             self.heap.push(alt, v);
                         }
-                    } else if chains && pass[vi] && v != to {
-                        self.walk_chain(rn, cost, &pot, arc, alt, to);
+                    } else if chains && pass_through[vi] && v != to {
+                        self.walk_chain(pass, arc, alt, to);
                     } else {
-                        self.push_settling(&pot, v, alt);
+                        self.push_settling(pot, v, alt);
                     }
                 }
             }
@@ -420,15 +448,8 @@ impl Router {
     /// Relaxes chain `c` (ending at row `end`) entered at `t` as one arc to its end (see the
     /// module doc).
     #[inline]
-    fn relax_chain<C: ArcCost>(
-        &mut self,
-        rn: &RoutingNetwork,
-        cost: &C,
-        pot: &Potential,
-        c: u32,
-        end: u32,
-        t: f64,
-    ) {
+    fn relax_chain<C: ArcCost>(&mut self, pass: &Pass<C>, c: u32, end: u32, t: f64) {
+        let (rn, pot) = (pass.rn, &pass.pot);
         let ei = end as usize;
         if self.nodes[ei].settled == self.generation {
             return;
@@ -441,7 +462,7 @@ impl Router {
                 return;
             }
         }
-        let alt = rn.chains.arrival(cost, c, t);
+        let alt = rn.chains.arrival(pass.cost, c, t);
         debug_assert!(alt > t, "travel times are positive");
         if alt < self.time_of(end) {
             self.nodes[ei].reached = self.generation;
@@ -462,15 +483,8 @@ impl Router {
 
     /// Follows a chain from the head of `arc` (just labelled `t`) until a node that is not
     /// pass-through, the target, or a node already labelled at least as early; pushes the end.
-    fn walk_chain<C: ArcCost>(
-        &mut self,
-        rn: &RoutingNetwork,
-        cost: &C,
-        pot: &Potential,
-        mut arc: usize,
-        mut t: f64,
-        to: u32,
-    ) {
+    fn walk_chain<C: ArcCost>(&mut self, pass: &Pass<C>, mut arc: usize, mut t: f64, to: u32) {
+        let (rn, cost, pot) = (pass.rn, pass.cost, &pass.pot);
         let g = self.generation;
         let mut slot = 0; // carried from arc to arc (`ArcCost::arrival_seq`)
         loop {
@@ -506,132 +520,66 @@ impl Router {
         }
     }
 
-    /// The search of `mode` (departure slot `slot`) from row `src` to row `dst`.
-    #[allow(clippy::too_many_arguments)]
-    fn run(
-        &mut self,
-        snap: &PreparedSnapshot,
-        mode: Mode,
-        slot: usize,
-        pot: Potential,
-        src: u32,
-        dst: u32,
-        depart_s: f64,
-    ) {
-        let (rn, chains, view) = (snap.rn, self.chains, snap.view());
-        match mode {
+    /// The search of `leg` under potential `pot`.
+    fn run(&mut self, leg: &Leg, pot: Potential) {
+        let (rn, chains, view) = (leg.snap.rn, self.chains, leg.view);
+        let (src, dst, t) = (leg.src, leg.dst, leg.depart);
+        match leg.mode {
             Mode::Fifo => {
-                let cost = snap.fifo();
-                self.search::<_, false>(rn, chains, &cost, pot, src, dst, depart_s)
+                let cost = leg.snap.fifo();
+                let pass = Pass {
+                    rn,
+                    cost: &cost,
+                    pot,
+                    chains,
+                };
+                self.search::<_, false>(&pass, src, dst, t)
             }
             Mode::Paper => {
                 let cost = PaperFast(view);
-                self.search::<_, true>(rn, false, &cost, pot, src, dst, depart_s)
+                let pass = Pass {
+                    rn,
+                    cost: &cost,
+                    pot,
+                    chains: false,
+                };
+                self.search::<_, true>(&pass, src, dst, t)
             }
-            Mode::Static => self.search::<_, false>(
-                rn,
-                chains,
-                &StaticFast {
+            Mode::Static => {
+                let cost = StaticFast {
                     view,
-                    slot,
-                    tails: (slot + 1 == view.n_slots()).then(|| snap.chain_tails()),
-                },
-                pot,
-                src,
-                dst,
-                depart_s,
-            ),
+                    slot: leg.slot,
+                    tails: (leg.slot + 1 == view.n_slots()).then(|| leg.snap.chain_tails()),
+                };
+                let pass = Pass {
+                    rn,
+                    cost: &cost,
+                    pot,
+                    chains,
+                };
+                self.search::<_, false>(&pass, src, dst, t)
+            }
         }
     }
 
-    /// Earliest-arrival (or paper/static) route from `from` to `to` leaving at `depart_s`.
+    /// Answers `q` on `snap` into `out`: the earliest-arrival route in `fifo`, Algorithm 1's
+    /// in `paper`, the departure slot's shortest path in `static` (docs/ROUTING.md). What `q`
+    /// says it knows (a known arrival, a plan, the target's distances) makes the search
+    /// cheaper and leaves the answer the same (tested; only where two paths tie exactly might
+    /// it be the other one).
+    ///
+    /// # Errors
+    /// [`RouteError::UnknownNode`] for a node not in the network,
+    /// [`RouteError::DepartureOutOfRange`] for a departure farther than
+    /// [`crate::MAX_DEPARTURE_OFFSET_S`] from the snapshot's start (or not a number),
+    /// [`RouteError::Unreachable`] if no path leads to the target.
     pub fn route(
         &mut self,
         snap: &PreparedSnapshot,
-        from: NodeId,
-        to: NodeId,
-        depart_s: f64,
-        mode: Mode,
+        q: &TdQuery,
         out: &mut Route,
     ) -> Result<(), RouteError> {
-        self.route_within(snap, from, to, depart_s, mode, f64::INFINITY, out)
-    }
-
-    /// [`Self::route`] told that some route arrives by `known_s` (in `mode`'s own costs; for
-    /// `fifo`, e.g. the previous plan driven on this snapshot). The answer is the same (tested;
-    /// only where two paths tie exactly might it be the other one). The search skips what
-    /// cannot arrive by then (labels whose key is above it, chains that cannot lead under it),
-    /// which saves the search's fringe when `known_s` is close to the best arrival, as for a
-    /// replanned route (docs/ROUTING.md). If no route arrives by `known_s` after all, it
-    /// searches again without the bound. `paper` mode ignores it.
-    #[allow(clippy::too_many_arguments)]
-    pub fn route_within(
-        &mut self,
-        snap: &PreparedSnapshot,
-        from: NodeId,
-        to: NodeId,
-        depart_s: f64,
-        mode: Mode,
-        known_s: f64,
-        out: &mut Route,
-    ) -> Result<(), RouteError> {
-        self.route_known(snap, from, to, depart_s, mode, known_s, None, None, out)
-    }
-
-    /// The fifo route from `plan.from` to `plan.to` leaving at `plan.depart`, where `plan` is a
-    /// route driven on this snapshot ([`PreparedSnapshot::drive_route`]): [`Self::route_within`]
-    /// with `plan.arrival` known, and if the answer takes the plan's arcs (a replanned route
-    /// mostly does), their times are taken from the plan instead of driving them again. The
-    /// same answer as [`Self::route`].
-    pub fn reroute(
-        &mut self,
-        snap: &PreparedSnapshot,
-        plan: &Route,
-        out: &mut Route,
-    ) -> Result<(), RouteError> {
-        // No distances kept: an empty set (allocates nothing) is never for `plan.to`.
-        self.reroute_with(snap, plan, &TargetDistances::default(), out)
-    }
-
-    /// [`Self::reroute`] with the target's distances ([`Self::target_distances`], computed on
-    /// this snapshot's network) for the potential, if they are for `plan.to` (else as
-    /// [`Self::reroute`]). The same answer; on cal's predictions with less than half the pops.
-    pub fn reroute_with(
-        &mut self,
-        snap: &PreparedSnapshot,
-        plan: &Route,
-        kept: &TargetDistances,
-        out: &mut Route,
-    ) -> Result<(), RouteError> {
-        let (from, to, depart) = (plan.from, plan.to, plan.depart);
-        self.route_known(
-            snap,
-            from,
-            to,
-            depart,
-            Mode::Fifo,
-            plan.arrival,
-            Some(plan),
-            Some(kept),
-            out,
-        )
-    }
-
-    /// [`Self::route_within`], with `plan` (if any) a fifo route driven on `snap` from `from`
-    /// at `depart_s` whose times may be reused, and `kept` (if any) the target's distances.
-    #[allow(clippy::too_many_arguments)]
-    fn route_known(
-        &mut self,
-        snap: &PreparedSnapshot,
-        from: NodeId,
-        to: NodeId,
-        depart_s: f64,
-        mode: Mode,
-        known_s: f64,
-        plan: Option<&Route>,
-        kept: Option<&TargetDistances>,
-        out: &mut Route,
-    ) -> Result<(), RouteError> {
+        let (from, to, mode) = (q.from, q.to, q.mode);
         let net = snap.rn.network();
         let n = net.n_nodes();
         for u in [from, to] {
@@ -639,9 +587,12 @@ impl Router {
                 return Err(RouteError::UnknownNode(u));
             }
         }
+        let t0 = snap.view().header.t0_s;
+        // From here on every time is relative to the snapshot's start (see the module doc).
+        let depart = relative_departure(q.depart_s, t0)?;
         self.ensure(snap.rn);
-        let view = snap.view();
-        let slot = view.slot_of(depart_s);
+        let view = RelativeView::of(&snap.view());
+        let slot = crate::cost::slot_of(&view, depart);
         let astar = self.astar && mode != Mode::Paper;
         // Past-the-horizon landmarks hold for fifo from the last slot's start, and for static
         // everywhere if its one slot is the last.
@@ -650,13 +601,15 @@ impl Router {
             Mode::Static if slot + 1 == view.n_slots() => Some((lm, f64::NEG_INFINITY)),
             _ => None,
         });
-        // Slack over `known_s` for rounding: the search sums a chain past the horizon in one
-        // addition, a re-drive arc by arc.
-        let ceiling = if mode == Mode::Paper || !known_s.is_finite() {
+        // Slack over the known arrival for rounding: the search sums a chain past the horizon
+        // in one addition, a traversal arc by arc.
+        let known = q.known_arrival.map_or(f64::INFINITY, |k| k - t0);
+        let ceiling = if mode == Mode::Paper || !known.is_finite() {
             f64::INFINITY
         } else {
-            known_s + 1e-7 * known_s.abs().max(1.0)
+            known + 1e-7 * known.abs().max(1.0)
         };
+        let kept = q.distances;
         let rn = snap.rn;
         let early = match (astar && snap.scale > 0.0, snap.landmarks()) {
             (false, _) | (_, None) => Early::Zero,
@@ -681,7 +634,7 @@ impl Router {
             // them every node is pushed).
             late: late.filter(|_| astar && self.chains).map(|(lm, _)| lm),
             late_from: late.map_or(f64::INFINITY, |(_, from)| from),
-            late_t: [f64::INFINITY; 2 * LATE_MAX],
+            late_t: TargetRow::UNKNOWN,
             target: snap.rn.row[to as usize],
             ceiling,
             chain_min: if ceiling < f64::INFINITY {
@@ -695,21 +648,30 @@ impl Router {
             self.start_distances(rn, h, to);
         }
         if let Some(late) = pot.late {
-            let (ft, bt) = pot.late_t.split_at_mut(LATE_MAX);
+            let t = &mut pot.late_t;
             if (dst as usize) < late.n_rows() {
                 let (f, b) = late.row(dst);
-                ft[..f.len()].copy_from_slice(f);
-                bt[..b.len()].copy_from_slice(b);
+                t.from_lm[..f.len()].copy_from_slice(f);
+                t.to_lm[..b.len()].copy_from_slice(b);
             } else {
-                snap.late_target_row(to, ft, bt);
+                snap.late_target_row(to, t);
             }
         }
-        self.run(snap, mode, slot, pot, src, dst, depart_s);
+        let leg = Leg {
+            snap,
+            view,
+            mode,
+            slot,
+            src,
+            dst,
+            depart,
+        };
+        self.run(&leg, pot);
         // Bounded, the target can be labelled above the ceiling and never settled: only a
         // settled target is the answer.
         if pot.ceiling < f64::INFINITY && self.nodes[dst as usize].settled != self.generation {
             (pot.ceiling, pot.chain_min) = (f64::INFINITY, &[]);
-            self.run(snap, mode, slot, pot, src, dst, depart_s);
+            self.run(&leg, pot);
         }
         let label = self.time_of(dst);
         if !label.is_finite() {
@@ -719,7 +681,7 @@ impl Router {
         out.mode = mode;
         out.from = from;
         out.to = to;
-        out.depart = depart_s;
+        out.depart = q.depart_s;
         // Walk the predecessors (arcs, or whole chains) back from the target.
         let m = net.n_arcs() as u32;
         let mut v = to;
@@ -741,30 +703,38 @@ impl Router {
             Mode::Paper => {
                 // Algorithm 1's own labels: the time each path node was reached with.
                 for &u in &out.path[..out.path.len() - 1] {
-                    out.entry_times
-                        .push(self.nodes[rn.row[u as usize] as usize].time);
+                    let t = self.nodes[rn.row[u as usize] as usize].time;
+                    out.entry_times.push(t0 + t);
                 }
-                out.arrival = label;
+                out.arrival = t0 + label;
+                out.travel_time = label - depart;
             }
             Mode::Fifo | Mode::Static => {
-                // Drive the path under fifo evaluation, unless the plan did.
-                let t = match plan.filter(|p| p.arcs == out.arcs && p.depart == depart_s) {
+                // Traverse the path under fifo evaluation, unless the plan did (with the same
+                // evaluator on the same arcs from the same departure: the same bits).
+                let plan = q
+                    .plan
+                    .filter(|p| p.arcs == out.arcs && p.depart == q.depart_s);
+                let arrival = match plan {
                     Some(p) => {
                         out.entry_times.extend_from_slice(&p.entry_times);
-                        p.arrival
+                        (out.arrival, out.travel_time) = (p.arrival, p.travel_time);
+                        depart + p.travel_time
                     }
                     None => {
                         let entry_times = &mut out.entry_times;
                         let fifo = snap.fifo();
-                        crate::eval::drive(&fifo, &out.arcs, depart_s, |t| entry_times.push(t))
+                        let push = |t| entry_times.push(t0 + t);
+                        let t = crate::cost::traverse(&fifo, &out.arcs, depart, push);
+                        (out.arrival, out.travel_time) = (t0 + t, t - depart);
+                        t
                     }
                 };
                 // Equal up to rounding: a chain's time past the horizon is one precomputed sum.
                 debug_assert!(
-                    mode != Mode::Fifo || (t - label).abs() <= 1e-9 * t.abs().max(1.0),
-                    "re-driven arrival {t} != label {label}"
+                    mode != Mode::Fifo || (arrival - label).abs() <= 1e-9 * arrival.abs().max(1.0),
+                    "traversed arrival {arrival} != label {label}"
                 );
-                out.arrival = t;
                 if mode == Mode::Static {
                     let planned = out.arcs.iter();
                     let planned = planned.map(|&a| view.profile(a as usize)[slot] as f64);
@@ -772,7 +742,6 @@ impl Router {
                 }
             }
         }
-        out.travel_time = out.arrival - depart_s;
         Ok(())
     }
 }
@@ -810,10 +779,10 @@ mod tests {
             }
             s.seal();
             let prep = PreparedSnapshot::new(&rn, s.view());
-            let mut slow = Router::new(&rn);
+            let mut slow = Searcher::new(&rn);
             slow.set_astar(false);
             slow.set_chains(false);
-            let mut fast = Router::new(&rn);
+            let mut fast = Searcher::new(&rn);
             // Every other case with the exact free-flow potential, computed per query.
             fast.set_hierarchy(case % 2 == 1);
             let (mut a, mut b) = (Route::default(), Route::default());
@@ -823,8 +792,8 @@ mod tests {
                 let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
                 let depart = rng.gen_range(-20.0..horizon + 50.0);
                 for mode in [Mode::Fifo, Mode::Static] {
-                    let x = slow.route(&prep, from, to, depart, mode, &mut a);
-                    let y = fast.route(&prep, from, to, depart, mode, &mut b);
+                    let x = slow.route(&prep, &TdQuery::new(from, to, depart, mode), &mut a);
+                    let y = fast.route(&prep, &TdQuery::new(from, to, depart, mode), &mut b);
                     assert_eq!(x, y, "case {case} {mode} {from}->{to}");
                     if x.is_err() {
                         continue;
@@ -856,10 +825,11 @@ mod tests {
         );
     }
 
-    /// [`Router::route_within`] and [`Router::reroute`] against the unbounded search on
-    /// road-like networks: with the exact best arrival, with the previous snapshot's route
-    /// driven on this one (what replanning passes), and with a bound no route meets (the
-    /// fallback search), the answer is the same, path, times and arrival; likewise rerouted
+    /// A known arrival ([`TdQuery::with_known_arrival`]) and a replanning query
+    /// ([`TdQuery::replan`]) against the unbounded search on road-like networks: with the exact
+    /// best arrival, with the previous snapshot's route replayed on this one (what replanning
+    /// passes), and with a bound no route meets (the fallback search), the answer is the same,
+    /// path, times and arrival; likewise replanned
     /// with the target's distances kept or computed. Random values make exact ties between
     /// paths (where the two may pick different but equally fast paths) practically impossible.
     #[test]
@@ -892,7 +862,7 @@ mod tests {
                 PreparedSnapshot::new(&rn, before.view()),
                 PreparedSnapshot::new(&rn, after.view()),
             );
-            let (mut plain, mut bounded) = (Router::new(&rn), Router::new(&rn));
+            let (mut plain, mut bounded) = (Searcher::new(&rn), Searcher::new(&rn));
             let (mut old, mut want) = (Route::default(), Route::default());
             let (mut got, mut plan) = (Route::default(), Route::default());
             // Target distances kept from the plan's search, and from the previous query's
@@ -904,9 +874,9 @@ mod tests {
                 let depart = rng.gen_range(-20.0..n_slots as f64 * slot_s + 50.0);
                 for mode in [Mode::Fifo, Mode::Static] {
                     let what = format!("case {case} {mode} {from}->{to} at {depart}");
-                    let x = plain.route(&p1, from, to, depart, mode, &mut want);
+                    let x = plain.route(&p1, &TdQuery::new(from, to, depart, mode), &mut want);
                     std::mem::swap(&mut kept, &mut stale);
-                    let y = plain.route(&p0, from, to, depart, mode, &mut old);
+                    let y = plain.route(&p0, &TdQuery::new(from, to, depart, mode), &mut old);
                     plain.target_distances(&rn, to, &mut kept);
                     if x.is_err() || y.is_err() {
                         continue;
@@ -920,12 +890,16 @@ mod tests {
                     let redriven = match mode {
                         Mode::Static => own(&want) + 1.0,
                         _ => {
-                            p1.drive_route(&old.path, &old.arcs, depart, &mut plan);
+                            p1.replay(&old.path, &old.arcs, depart, &mut plan).unwrap();
                             plan.arrival
                         }
                     };
                     for known in [own(&want), redriven, own(&want) - 1.0] {
-                        let z = bounded.route_within(&p1, from, to, depart, mode, known, &mut got);
+                        let z = bounded.route(
+                            &p1,
+                            &TdQuery::new(from, to, depart, mode).with_known_arrival(known),
+                            &mut got,
+                        );
                         assert_eq!(z, Ok(()), "{what}, known {known}");
                         assert_eq!(got, want, "{what}, known {known}");
                         checked += 1;
@@ -933,11 +907,15 @@ mod tests {
                     if mode == Mode::Fifo {
                         // Rerouted from the old plan, and from the answer itself (whose times
                         // are then taken from the plan, not driven again).
-                        bounded.reroute(&p1, &plan, &mut got).unwrap();
+                        bounded
+                            .route(&p1, &TdQuery::replan(&plan), &mut got)
+                            .unwrap();
                         assert_eq!(got, want, "{what}, rerouted from the old plan");
                         let alt_pops = bounded.last_popped();
                         bounded.set_hierarchy(true);
-                        bounded.reroute(&p1, &plan, &mut got).unwrap();
+                        bounded
+                            .route(&p1, &TdQuery::replan(&plan), &mut got)
+                            .unwrap();
                         assert_eq!(got, want, "{what}, rerouted, distances computed");
                         let exact_pops = bounded.last_popped();
                         bounded.set_hierarchy(false);
@@ -946,12 +924,17 @@ mod tests {
                         let same_target = stale.target() == Some(to);
                         let stale_pops = if same_target { exact_pops } else { alt_pops };
                         for (k, pops) in [(&kept, exact_pops), (&stale, stale_pops)] {
-                            bounded.reroute_with(&p1, &plan, k, &mut got).unwrap();
+                            bounded
+                                .route(&p1, &TdQuery::replan(&plan).with_distances(k), &mut got)
+                                .unwrap();
                             assert_eq!(got, want, "{what}, rerouted with kept distances");
                             assert_eq!(bounded.last_popped(), pops, "{what}, kept distances");
                         }
-                        p1.drive_route(&want.path, &want.arcs, depart, &mut plan);
-                        bounded.reroute(&p1, &plan, &mut got).unwrap();
+                        p1.replay(&want.path, &want.arcs, depart, &mut plan)
+                            .unwrap();
+                        bounded
+                            .route(&p1, &TdQuery::replan(&plan), &mut got)
+                            .unwrap();
                         assert_eq!(got, want, "{what}, rerouted from the answer");
                     }
                 }

@@ -1,8 +1,11 @@
-//! Property tests of the arc evaluations (DESIGN.md section 4).
+//! Property tests of the arc evaluations (docs/ROUTING.md), on the snapshot's relative clock
+//! (`RelativeView`: time 0 is the snapshot's start).
 
 use proptest::prelude::*;
 use tdroute_common::Snapshot;
-use tdroute_engine::eval::{fifo_arrival, integrate_from, paper_arrival, slot_near, slot_of};
+use tdroute_engine::cost::{
+    fifo_arrival, integrate_from, paper_arrival, slot_near, slot_of, RelativeView,
+};
 
 fn snapshot(t0: f64, slot_s: f64, tt: &[f32]) -> Snapshot {
     let mut s = Snapshot::filled(0, 1, tt.len(), t0, slot_s, 1.0);
@@ -26,7 +29,7 @@ proptest! {
         dt in 0.0f64..300.0,
     ) {
         let s = snapshot(t0, slot_s, &tt);
-        let v = s.view();
+        let v = RelativeView::of(&s.view());
         let (a1, a2) = (fifo_arrival(&v, 0, t1), fifo_arrival(&v, 0, t1 + dt));
         prop_assert!(a2 >= a1 - slack(a2), "arrival({}) = {a2} < arrival({t1}) = {a1}", t1 + dt);
     }
@@ -39,7 +42,7 @@ proptest! {
         t in -200.0f64..1500.0,
     ) {
         let s = snapshot(t0, slot_s, &tt);
-        let v = s.view();
+        let v = RelativeView::of(&s.view());
         let lo = tt.iter().cloned().fold(f32::INFINITY, f32::min) as f64;
         let hi = tt.iter().cloned().fold(0.0, f32::max) as f64;
         for a in [fifo_arrival(&v, 0, t), paper_arrival(&v, 0, t)] {
@@ -48,7 +51,8 @@ proptest! {
         }
     }
 
-    /// The library's floor-free slot lookup is exactly the snapshot's.
+    /// The library's floor-free slot lookup of a relative time is exactly the snapshot's of
+    /// the same instant.
     #[test]
     fn slot_of_equals_the_snapshot_view(
         n in 1usize..100,
@@ -58,9 +62,26 @@ proptest! {
     ) {
         let s = snapshot(t0, slot_s, &vec![1.0; n]);
         let v = s.view();
+        let r = RelativeView::of(&v);
         for t in [t, t0, t0 + slot_s, t0 + slot_s * (n as f64), t0 - 1e-12, f64::NAN, f64::INFINITY, -f64::INFINITY] {
-            prop_assert_eq!(slot_of(&v, t), v.slot_of(t), "t = {}", t);
+            prop_assert_eq!(slot_of(&r, t - t0), v.slot_of(t), "t = {}", t);
         }
+    }
+
+    /// On the relative clock the arrival is the reference's (common, on the absolute clock)
+    /// shifted by the snapshot's start, up to rounding.
+    #[test]
+    fn relative_fifo_equals_the_absolute_reference(
+        tt in prop::collection::vec(0.05f32..200.0, 1..12),
+        t0 in -1e5f64..1e5,
+        slot_s in 0.5f64..100.0,
+        t in -200.0f64..1500.0,
+    ) {
+        let s = snapshot(t0, slot_s, &tt);
+        let (v, r) = (s.view(), RelativeView::of(&s.view()));
+        let want = tdroute_common::traverse::fifo_arrival(&v, 0, t0 + t) - t0;
+        let got = fifo_arrival(&r, 0, t);
+        prop_assert!((got - want).abs() <= slack(t0.abs() + got), "{got} vs {want}");
     }
 
     /// The guessed lookup of the chain and path walks is the lookup, whatever the guess, right
@@ -78,10 +99,10 @@ proptest! {
     ) {
         let tt: Vec<f32> = (0..n).map(|k| 1.0 + (k % 7) as f32).collect();
         let s = snapshot(t0, slot_s, &tt);
-        let v = s.view();
+        let v = RelativeView::of(&s.view());
         let edge = v.slot_end(j.min(n));
         let near = f64::from_bits((edge.to_bits() as i64 + ulps) as u64);
-        for t in [near, t0 + slot_s * (j as f64 + frac), t0 - 1.0, edge + slot_s * 1e3] {
+        for t in [near, slot_s * (j as f64 + frac), -1.0, edge + slot_s * 1e3] {
             let right = slot_of(&v, t);
             for g in [guess.min(n), right, right + 1, right.saturating_sub(1)] {
                 let k = slot_near(&v, t, g);
@@ -96,7 +117,7 @@ proptest! {
     #[test]
     fn constant_profiles_give_t_plus_tt(x in 0.05f32..200.0, n in 1usize..8, t in -50.0f64..500.0) {
         let s = snapshot(0.0, 10.0, &vec![x; n]);
-        let v = s.view();
+        let v = RelativeView::of(&s.view());
         prop_assert!((fifo_arrival(&v, 0, t) - (t + x as f64)).abs() <= slack(t));
         prop_assert_eq!(paper_arrival(&v, 0, t), t + x as f64);
     }
@@ -106,8 +127,9 @@ proptest! {
 /// the arc by t = 10, then the other half at 5 s per arc: 2.5 s more.
 #[test]
 fn speed_changes_at_slot_boundary() {
-    let s = snapshot(0.0, 10.0, &[20.0, 5.0]);
-    let v = s.view();
+    // The snapshot's start does not matter on the relative clock.
+    let s = snapshot(-12345.0, 10.0, &[20.0, 5.0]);
+    let v = RelativeView::of(&s.view());
     assert_eq!(fifo_arrival(&v, 0, 0.0), 12.5);
     assert_eq!(paper_arrival(&v, 0, 0.0), 20.0);
     // Paper mode is not FIFO here: leaving at 10 arrives at 15, before 20.

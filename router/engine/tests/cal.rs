@@ -11,7 +11,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
 use tdroute_engine::{
-    LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork, TargetDistances,
+    LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances,
+    TdQuery,
 };
 
 #[test]
@@ -38,10 +39,10 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
         if lo < 1.0 {
             assert!(prep.potential_scale() < 1.0);
         }
-        let mut slow = Router::new(&rn);
+        let mut slow = Searcher::new(&rn);
         slow.set_astar(false);
         slow.set_chains(false);
-        let (mut fast, mut bounded) = (Router::new(&rn), Router::new(&rn));
+        let (mut fast, mut bounded) = (Searcher::new(&rn), Searcher::new(&rn));
         let (mut a, mut b, mut c) = (Route::default(), Route::default(), Route::default());
         let (mut plan, mut kept) = (Route::default(), TargetDistances::default());
         let n = net.n_nodes() as u32;
@@ -49,8 +50,10 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
             let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
             let depart = rng.gen_range(0.0..1200.0);
             for mode in [Mode::Fifo, Mode::Static] {
-                slow.route(&prep, from, to, depart, mode, &mut a).unwrap();
-                fast.route(&prep, from, to, depart, mode, &mut b).unwrap();
+                slow.route(&prep, &TdQuery::new(from, to, depart, mode), &mut a)
+                    .unwrap();
+                fast.route(&prep, &TdQuery::new(from, to, depart, mode), &mut b)
+                    .unwrap();
                 assert!(
                     common::close(a.arrival, b.arrival) || mode == Mode::Static,
                     "{mode} {from}->{to}"
@@ -64,15 +67,21 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
                     // Told the answer's arrival (exactly, or a little late), the same answer.
                     for known in [b.arrival, b.arrival + 60.0] {
                         bounded
-                            .route_within(&prep, from, to, depart, mode, known, &mut c)
+                            .route(
+                                &prep,
+                                &TdQuery::new(from, to, depart, mode).with_known_arrival(known),
+                                &mut c,
+                            )
                             .unwrap();
                         assert_eq!(c, b, "{from}->{to} known {known}");
                     }
                     // Replanned with the target's exact free-flow distances: the same answer.
                     bounded.target_distances(&rn, to, &mut kept);
                     assert_eq!(kept.target(), Some(to), "cal's core is small enough");
-                    prep.drive_route(&b.path, &b.arcs, depart, &mut plan);
-                    bounded.reroute_with(&prep, &plan, &kept, &mut c).unwrap();
+                    prep.replay(&b.path, &b.arcs, depart, &mut plan).unwrap();
+                    bounded
+                        .route(&prep, &TdQuery::replan(&plan).with_distances(&kept), &mut c)
+                        .unwrap();
                     assert_eq!(c, b, "{from}->{to} with target distances");
                 }
             }

@@ -6,19 +6,16 @@ use common::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{NodeId, RoadNetwork, Snapshot};
-use tdroute_engine::{LowerBoundSource, Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{
+    LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery,
+};
 
 /// Earliest fifo arrival over all simple paths (exact for FIFO arcs: waiting or cycling never
 /// helps), by depth-first enumeration.
 fn brute_fifo(net: &RoadNetwork, s: &Snapshot, from: NodeId, to: NodeId, t: f64) -> f64 {
-    fn dfs(
-        net: &RoadNetwork,
-        s: &Snapshot,
-        u: NodeId,
-        to: NodeId,
-        t: f64,
-        on: &mut Vec<bool>,
-    ) -> f64 {
+    /// Earliest arrival at `to` from `u` entered at `t`, avoiding the nodes `on` the path.
+    fn dfs(g: (&RoadNetwork, &Snapshot, NodeId), u: NodeId, t: f64, on: &mut Vec<bool>) -> f64 {
+        let (net, s, to) = g;
         if u == to {
             return t;
         }
@@ -27,13 +24,13 @@ fn brute_fifo(net: &RoadNetwork, s: &Snapshot, from: NodeId, to: NodeId, t: f64)
         for a in net.out_arcs(u) {
             let v = net.head(a);
             if !on[v as usize] {
-                best = best.min(dfs(net, s, v, to, fifo_reference(s, a, t), on));
+                best = best.min(dfs(g, v, fifo_reference(s, a, t), on));
             }
         }
         on[u as usize] = false;
         best
     }
-    dfs(net, s, from, to, t, &mut vec![false; net.n_nodes()])
+    dfs((net, s, to), from, t, &mut vec![false; net.n_nodes()])
 }
 
 /// Checks the route is a real path from `from` to `to` and returns its fifo arrival.
@@ -80,9 +77,9 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
         );
         let prep = PreparedSnapshot::new(&rn, s.view());
         // Every combination of TD-A* and chain pass-through must give the exact answer.
-        let mut routers: Vec<Router> = (0..8)
+        let mut routers: Vec<Searcher> = (0..8)
             .map(|c| {
-                let mut r = Router::new(&rn);
+                let mut r = Searcher::new(&rn);
                 r.set_astar(c & 1 == 1);
                 r.set_chains(c & 2 == 2);
                 // The landmarks' bound instead of the hierarchy's exact free-flow time.
@@ -97,7 +94,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
             let depart = rng.gen_range(-40.0..200.0);
             let want = brute_fifo(&net, &s, from, to, depart);
             for router in routers.iter_mut() {
-                match router.route(&prep, from, to, depart, Mode::Fifo, &mut r) {
+                match router.route(&prep, &TdQuery::new(from, to, depart, Mode::Fifo), &mut r) {
                     Ok(()) => {
                         assert!(
                             close(r.arrival, want),
@@ -155,7 +152,7 @@ fn static_equals_floyd_warshall_and_realizes_under_fifo() {
         let s = random_snapshot(rng, &net, 0.3, 3.0);
         let rn = RoutingNetwork::new(net.clone());
         let prep = PreparedSnapshot::new(&rn, s.view());
-        let mut router = Router::new(&rn);
+        let mut router = Searcher::new(&rn);
         let mut r = Route::default();
         for q in 0..4 {
             router.set_astar(q % 2 == 0);
@@ -165,7 +162,7 @@ fn static_equals_floyd_warshall_and_realizes_under_fifo() {
             let depart = rng.gen_range(-40.0..200.0);
             let k = slot(&s, depart);
             let d = floyd(&net, &s, k);
-            match router.route(&prep, from, to, depart, Mode::Static, &mut r) {
+            match router.route(&prep, &TdQuery::new(from, to, depart, Mode::Static), &mut r) {
                 Ok(()) => {
                     let planned = r.planned_travel_time.expect("static reports planned time");
                     assert!(close(planned, d[from as usize][to as usize]), "case {i}");
@@ -234,16 +231,23 @@ fn paper_mode_equals_literal_algorithm_1() {
         let s = random_snapshot(rng, &net, 0.2, 4.0);
         let rn = RoutingNetwork::new(net.clone());
         let prep = PreparedSnapshot::new(&rn, s.view());
-        let mut router = Router::new(&rn);
+        let mut router = Searcher::new(&rn);
         let mut r = Route::default();
         for _ in 0..4 {
             let from = rng.gen_range(0..n) as NodeId;
             let to = rng.gen_range(0..n) as NodeId;
             let depart = rng.gen_range(-40.0..200.0);
             let (time, parent) = algorithm1(&net, &s, from, to, depart);
-            match router.route(&prep, from, to, depart, Mode::Paper, &mut r) {
+            // The same on the snapshot's relative clock (its start moved to 0), which is the
+            // clock the engine computes on: there the labels are equal bit for bit.
+            let t0 = s.header.t0_s;
+            let mut s0 = s.clone();
+            s0.header.t0_s = 0.0;
+            let (time0, _) = algorithm1(&net, &s0, from, to, depart - t0);
+            match router.route(&prep, &TdQuery::new(from, to, depart, Mode::Paper), &mut r) {
                 Ok(()) => {
-                    assert_eq!(r.arrival, time[to as usize], "case {i}");
+                    assert!(close(r.arrival, time[to as usize]), "case {i}");
+                    assert_eq!(r.arrival, t0 + time0[to as usize], "case {i}");
                     // Same parent chain (random real weights: ties have probability ~0).
                     let mut want = Vec::new();
                     let mut v = to as usize;
@@ -257,7 +261,8 @@ fn paper_mode_equals_literal_algorithm_1() {
                     want.reverse();
                     assert_eq!(r.arcs, want, "case {i}");
                     for (k, &u) in r.path[..r.path.len() - 1].iter().enumerate() {
-                        assert_eq!(r.entry_times[k], time[u as usize]);
+                        assert!(close(r.entry_times[k], time[u as usize]), "case {i}");
+                        assert_eq!(r.entry_times[k], t0 + time0[u as usize], "case {i}");
                     }
                     checked += 1;
                 }
@@ -285,24 +290,28 @@ fn errors_for_unknown_nodes_and_unreachable_targets() {
     let s = random_snapshot(&mut rng, &net, 1.0, 2.0);
     let rn = RoutingNetwork::new(net.clone());
     let prep = PreparedSnapshot::new(&rn, s.view());
-    let mut router = Router::new(&rn);
+    let mut router = Searcher::new(&rn);
     let mut r = Route::default();
     for mode in Mode::ALL {
         assert_eq!(
-            router.route(&prep, 0, 2, 0.0, mode, &mut r),
+            router.route(&prep, &TdQuery::new(0, 2, 0.0, mode), &mut r),
             Err(tdroute_engine::RouteError::UnknownNode(2))
         );
         assert_eq!(
-            router.route(&prep, 7, 0, 0.0, mode, &mut r),
+            router.route(&prep, &TdQuery::new(7, 0, 0.0, mode), &mut r),
             Err(tdroute_engine::RouteError::UnknownNode(7))
         );
         assert_eq!(
-            router.route(&prep, 1, 0, 0.0, mode, &mut r),
+            router.route(&prep, &TdQuery::new(1, 0, 0.0, mode), &mut r),
             Err(tdroute_engine::RouteError::Unreachable)
         );
-        router.route(&prep, 0, 1, 0.0, mode, &mut r).unwrap();
+        router
+            .route(&prep, &TdQuery::new(0, 1, 0.0, mode), &mut r)
+            .unwrap();
         assert_eq!(r.path, vec![0, 1]);
-        router.route(&prep, 1, 1, 5.0, mode, &mut r).unwrap();
+        router
+            .route(&prep, &TdQuery::new(1, 1, 5.0, mode), &mut r)
+            .unwrap();
         assert_eq!(
             (r.path.clone(), r.arrival, r.travel_time),
             (vec![1], 5.0, 0.0)
@@ -328,10 +337,10 @@ fn astar_and_chains_match_dijkstra_on_builtin_city() {
         let rn = RoutingNetwork::new(net.clone());
         let prep = PreparedSnapshot::new(&rn, s.view());
         assert!(prep.potential_scale() > 0.0);
-        let mut reference = Router::new(&rn);
+        let mut reference = Searcher::new(&rn);
         reference.set_astar(false);
         reference.set_chains(false);
-        let mut fast = Router::new(&rn);
+        let mut fast = Searcher::new(&rn);
         let (mut a, mut b) = (Route::default(), Route::default());
         let n = net.n_nodes() as u32;
         for _ in 0..300 {
@@ -339,9 +348,10 @@ fn astar_and_chains_match_dijkstra_on_builtin_city() {
             let depart = rng.gen_range(-50.0..400.0);
             for mode in [Mode::Fifo, Mode::Static] {
                 reference
-                    .route(&prep, from, to, depart, mode, &mut a)
+                    .route(&prep, &TdQuery::new(from, to, depart, mode), &mut a)
                     .unwrap();
-                fast.route(&prep, from, to, depart, mode, &mut b).unwrap();
+                fast.route(&prep, &TdQuery::new(from, to, depart, mode), &mut b)
+                    .unwrap();
                 assert!(
                     close(a.arrival, b.arrival),
                     "{mode} {from}->{to}: {} vs {}",

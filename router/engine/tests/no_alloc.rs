@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_common::{load::builtin, CategoryTable, Snapshot};
-use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -25,7 +25,7 @@ fn queries_allocate_nothing_after_warm_up() {
     s.seal();
     let rn = RoutingNetwork::new(net.clone());
     let prep = PreparedSnapshot::new(&rn, s.view());
-    let mut router = Router::new(&rn);
+    let mut router = Searcher::new(&rn);
     let mut route = Route::default();
     let n = net.n_nodes() as u32;
     let pairs: Vec<(u32, u32, f64)> = (0..300)
@@ -37,12 +37,14 @@ fn queries_allocate_nothing_after_warm_up() {
             )
         })
         .collect();
-    let run = |router: &mut Router, route: &mut Route| {
+    let run = |router: &mut Searcher, route: &mut Route| {
         for astar in [true, false] {
             router.set_astar(astar);
             for mode in Mode::ALL {
                 for &(a, b, t) in &pairs {
-                    router.route(&prep, a, b, t, mode, route).unwrap();
+                    router
+                        .route(&prep, &TdQuery::new(a, b, t, mode), route)
+                        .unwrap();
                 }
             }
         }

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use common::{close, fifo_reference, slot};
 use tdroute_common::{load::profile, NodeId, RoadNetwork, Snapshot};
-use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery};
 
 fn table4() -> (Arc<RoadNetwork>, Snapshot) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/profiles/table4.csv");
@@ -39,10 +39,12 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
     assert_eq!(net.n_nodes(), 10);
     let rn = RoutingNetwork::new(net.clone());
     let prep = PreparedSnapshot::new(&rn, snap.view());
-    let mut router = Router::new(&rn);
+    let mut router = Searcher::new(&rn);
     let mut r = Route::default();
 
-    router.route(&prep, 0, 9, 0.0, Mode::Paper, &mut r).unwrap();
+    router
+        .route(&prep, &TdQuery::new(0, 9, 0.0, Mode::Paper), &mut r)
+        .unwrap();
     assert_eq!(r.path, vec![0, 1, 3, 7, 9]);
     assert_eq!(r.arrival, 36.0);
     assert_eq!(r.travel_time, 36.0);
@@ -65,7 +67,9 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
     };
 
     let best_fifo = all.iter().map(|p| drive(p)).fold(f64::INFINITY, f64::min);
-    router.route(&prep, 0, 9, 0.0, Mode::Fifo, &mut r).unwrap();
+    router
+        .route(&prep, &TdQuery::new(0, 9, 0.0, Mode::Fifo), &mut r)
+        .unwrap();
     assert!(close(r.arrival, best_fifo), "{} vs {best_fifo}", r.arrival);
     assert!(close(drive(&r.arcs), r.arrival));
     // Integrated speeds beat the paper's walk here (hand-checked: 0-1-4-6-9, about 25.75 s).
@@ -73,7 +77,7 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
 
     let best_planned = all.iter().map(|p| planned(p)).fold(f64::INFINITY, f64::min);
     router
-        .route(&prep, 0, 9, 0.0, Mode::Static, &mut r)
+        .route(&prep, &TdQuery::new(0, 9, 0.0, Mode::Static), &mut r)
         .unwrap();
     let p = r.planned_travel_time.unwrap();
     assert!(close(p, best_planned));

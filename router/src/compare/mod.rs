@@ -21,7 +21,7 @@ use rand_chacha::ChaCha8Rng;
 use tdroute_common::pair_csv::PairRecord;
 use tdroute_common::NodeId;
 
-use tdroute_engine::drive::drive_path;
+use tdroute_engine::traverse::traverse_fifo;
 use tdroute_engine::{Mode, PreparedSnapshot, Route, RouteError, Router};
 
 /// Which pairs to evaluate and when to leave.
@@ -88,8 +88,8 @@ pub fn evaluate_pair(
     let static_us = timed(router, prepared, q, Mode::Static, st)?;
     let paper_us = timed(router, prepared, q, Mode::Paper, pa)?;
     let fifo_us = timed(router, prepared, q, Mode::Fifo, fi)?;
-    let paper_fifo = drive_path(&view, &pa.arcs, depart) - depart;
-    let static_realized = drive_path(&view, &st.arcs, depart) - depart;
+    let paper_fifo = traverse_fifo(&view, &pa.arcs, depart) - depart;
+    let static_realized = traverse_fifo(&view, &st.arcs, depart) - depart;
     debug_assert!(
         (static_realized - st.travel_time).abs() <= 1e-6 * static_realized.max(1.0),
         "static realized time {} differs from the router's {}",

@@ -50,7 +50,8 @@ pub fn random_snapshot(rng: &mut impl Rng, net: &RoadNetwork, lo: f32, hi: f32) 
     s
 }
 
-/// DESIGN.md section 4's fifo pseudo-code, transcribed independently of the library.
+/// The fifo speed integration (docs/ROUTING.md) on the snapshot's absolute clock, transcribed
+/// independently of the library.
 pub fn fifo_reference(s: &Snapshot, arc: usize, t: f64) -> f64 {
     let h = &s.header;
     let ns = h.n_slots as usize;

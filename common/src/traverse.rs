@@ -1,8 +1,9 @@
-//! Driving a fixed arc sequence through a snapshot with the fifo (speed-integration) evaluation of
-//! DESIGN.md section 4. The router has its own fast evaluation inside the search; this reference
-//! version is here because the predictor needs it too (its `probe` drives chosen routes through
-//! independent traffic runs) and the two crates share nothing but common. Tests in the router
-//! check that both agree.
+//! Traversing a fixed arc sequence through a snapshot (the arrival at its end, each arc entered
+//! when the one before is left) with the fifo (speed-integration) evaluation of docs/ROUTING.md.
+//! The router has its own fast evaluation inside the search; this reference version is here
+//! because the predictor needs it too (its `probe` traverses chosen routes in independent
+//! traffic runs) and the two crates share nothing but common. Tests in the router check that
+//! both agree.
 
 use crate::{ArcId, SnapshotView};
 
@@ -28,7 +29,7 @@ pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
 }
 
 /// Arrival after entering `arcs` one after the other from `depart`, each under [`fifo_arrival`].
-pub fn drive_path(snap: &SnapshotView, arcs: &[ArcId], depart: f64) -> f64 {
+pub fn traverse_fifo(snap: &SnapshotView, arcs: &[ArcId], depart: f64) -> f64 {
     arcs.iter()
         .fold(depart, |t, &a| fifo_arrival(snap, a as usize, t))
 }
@@ -56,6 +57,6 @@ mod tests {
             assert!(a >= last);
             last = a;
         }
-        assert!((drive_path(&v, &[0, 0], 0.0) - 17.5).abs() < 1e-12);
+        assert!((traverse_fifo(&v, &[0, 0], 0.0) - 17.5).abs() < 1e-12);
     }
 }

@@ -1,12 +1,62 @@
-//! Time-dependent evaluation of one arc entered at time `t` (DESIGN.md section 4).
+//! Arc cost: the time-dependent evaluation of one arc entered at time `t` (docs/ROUTING.md), and
+//! the traversal of a fixed arc sequence under it.
 //!
 //! The search core only asks an [`ArcCost`] "when do I leave this arc if I enter it at `t`?", so
 //! the three modes share one Dijkstra loop and differ only here and in the policy.
+//!
+//! **Relative clock.** Every time here is counted from the snapshot's start `t0_s`
+//! ([`RelativeView`]): the search subtracts `t0_s` from a departure on entry and adds it back
+//! to the times it reports (docs/ROUTING.md, "Departure range"). Slot boundaries are then exact
+//! multiples of the slot length, and the precision of a travel time depends on how far the
+//! departure is from the snapshot, not on the absolute clock.
 
 use tdroute_common::SnapshotView;
 
-/// Arrival time at the head of `arc` when entering it at `t`.
+/// A snapshot's payload on the snapshot's own clock: time 0 is its start `t0_s`, slot `k` runs
+/// from `k * slot_s` to `(k + 1) * slot_s`, and beyond the last slot its value holds. Every
+/// evaluation of this module and the search itself run on this clock (see the module doc).
+#[derive(Debug, Clone, Copy)]
+pub struct RelativeView<'a> {
+    tt: &'a [f32],
+    n_slots: usize,
+    slot_s: f64,
+}
+
+impl<'a> RelativeView<'a> {
+    /// The payload of `view` (a validated snapshot: at least one slot, a positive slot length).
+    #[inline]
+    pub fn of(view: &SnapshotView<'a>) -> Self {
+        RelativeView {
+            tt: view.tt,
+            n_slots: view.n_slots(),
+            slot_s: view.header.slot_s,
+        }
+    }
+
+    /// Slots per arc.
+    #[inline]
+    pub fn n_slots(&self) -> usize {
+        self.n_slots
+    }
+
+    /// The travel-time profile of one arc, one value per slot.
+    #[inline]
+    pub fn profile(&self, arc: usize) -> &'a [f32] {
+        let k = self.n_slots;
+        &self.tt[arc * k..arc * k + k]
+    }
+
+    /// End of slot `k` (s after the snapshot's start).
+    #[inline(always)]
+    pub fn slot_end(&self, k: usize) -> f64 {
+        (k as f64 + 1.0) * self.slot_s
+    }
+}
+
+/// Arrival time at the head of `arc` when entering it at `t`, on the relative clock of the
+/// snapshot it evaluates ([`RelativeView`]).
 pub trait ArcCost {
+    /// Arrival at the head of `arc` entered at `t`.
     fn arrival(&self, arc: usize, t: f64) -> f64;
 
     /// `Some((from, tails))` if for every entry time `t >= from` each arc costs a fixed `w[arc]`
@@ -34,11 +84,12 @@ pub trait ArcCost {
     }
 }
 
-/// Drives `arcs` one after the other from `t` under `cost`, calling `entered` with each arc's
-/// entry time; returns the arrival. The next eight arcs' lines are prefetched while eight are
-/// driven, and the slot is carried from arc to arc.
+/// Traverses `arcs` one after the other from `t` under `cost`, calling `entered` with each
+/// arc's entry time; returns the arrival. The next eight arcs' lines are prefetched while eight
+/// are evaluated, and the slot is carried from arc to arc. The search's fast counterpart of the
+/// reference [`crate::traverse`] functions.
 #[inline]
-pub(crate) fn drive<C: ArcCost>(
+pub(crate) fn traverse<C: ArcCost>(
     cost: &C,
     arcs: &[u32],
     t: f64,
@@ -58,7 +109,7 @@ pub(crate) fn drive<C: ArcCost>(
 
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
 #[inline]
-pub fn paper_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
+pub fn paper_arrival(snap: &RelativeView, arc: usize, t: f64) -> f64 {
     t + snap.profile(arc)[slot_of(snap, t)] as f64
 }
 
@@ -66,15 +117,15 @@ pub fn paper_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
 /// covers `1 / tt[k]` of the arc per second; crossing a slot boundary changes its speed. The
 /// result is strictly increasing in `t`, so label-setting Dijkstra is exact.
 #[inline]
-pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
+pub fn fifo_arrival(snap: &RelativeView, arc: usize, t: f64) -> f64 {
     let p = snap.profile(arc);
     integrate(snap, t, |k| p[k])
 }
 
-/// The speed-integration loop of DESIGN.md section 4 over any storage of one arc's slot values
+/// The speed-integration loop (docs/ROUTING.md, "One loop, three modes") over any storage of one arc's slot values
 /// (`tt(k)` is the arc's value in slot `k`).
 #[inline(always)]
-pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
+pub fn integrate(snap: &RelativeView, t: f64, tt: impl Fn(usize) -> f32) -> f64 {
     integrate_from(snap, t, slot_of(snap, t), tt).0
 }
 
@@ -82,7 +133,7 @@ pub fn integrate(snap: &SnapshotView, t: f64, tt: impl Fn(usize) -> f32) -> f64 
 /// vehicle is in when it leaves the arc (the last one the loop reached).
 #[inline(always)]
 pub fn integrate_from(
-    snap: &SnapshotView,
+    snap: &RelativeView,
     t: f64,
     k: usize,
     tt: impl Fn(usize) -> f32,
@@ -108,12 +159,11 @@ pub fn integrate_from(
 
 /// [`slot_of`] given a guess `k`: `k` itself when `t` lies inside slot `k` by more than any
 /// rounding of the lookup's division (then the division gives `k` as well), else the lookup.
-/// The margin is relative to the magnitudes involved, so huge times or origins just fall back.
+/// The margin is relative to the magnitudes involved, so huge times just fall back.
 #[inline(always)]
-pub fn slot_near(snap: &SnapshotView, t: f64, k: usize) -> usize {
+pub fn slot_near(snap: &RelativeView, t: f64, k: usize) -> usize {
     let n = snap.n_slots();
-    let h = snap.header;
-    let m = 1e-9 * (t.abs() + h.t0_s.abs() + h.slot_s);
+    let m = 1e-9 * (t.abs() + snap.slot_s);
     let above = k == 0 || t >= snap.slot_end(k - 1) + m;
     let below = k + 1 >= n || t < snap.slot_end(k) - m;
     if k < n && above && below {
@@ -126,19 +176,20 @@ pub fn slot_near(snap: &SnapshotView, t: f64, k: usize) -> usize {
 /// Start of the last slot: an arc entered at or after it takes its last-slot value (up to the
 /// rounding of [`slot_of`] at the boundary), since beyond the last slot the last value holds.
 #[inline]
-pub fn late_from(snap: &SnapshotView) -> f64 {
+pub fn late_from(snap: &RelativeView) -> f64 {
     match snap.n_slots() {
         0 | 1 => f64::NEG_INFINITY,
         n => snap.slot_end(n - 2),
     }
 }
 
-/// Exactly [`SnapshotView::slot_of`] without `f64::floor`, which baseline x86_64 compiles to a
-/// libm call: for a positive quotient truncation is the floor, everything else (including NaN)
-/// maps to slot 0 in both. Equality is property-tested.
+/// The slot of relative time `t`: exactly what [`SnapshotView::slot_of`] gives for the same
+/// instant (both divide its offset from `t0_s` by the slot length), without `f64::floor`,
+/// which baseline x86_64 compiles to a libm call: for a positive quotient truncation is the
+/// floor, everything else (including NaN) maps to slot 0 in both. Equality is property-tested.
 #[inline(always)]
-pub fn slot_of(snap: &SnapshotView, t: f64) -> usize {
-    let q = (t - snap.header.t0_s) / snap.header.slot_s;
+pub fn slot_of(snap: &RelativeView, t: f64) -> usize {
+    let q = t / snap.slot_s;
     if q <= 0.0 {
         0
     } else {
@@ -161,9 +212,13 @@ pub fn slot_of(snap: &SnapshotView, t: f64) -> usize {
 /// 10 MB copy was the largest part of preparing a snapshot, so the search reads the shared
 /// sample directly.
 pub struct FifoFast<'a> {
-    pub view: SnapshotView<'a>,
+    /// The payload evaluated.
+    pub view: RelativeView<'a>,
+    /// [`late_from`] of `view`.
     pub late_from: f64,
+    /// Per arc: its last-slot value.
     pub last: &'a [f32],
+    /// The chain suffix sums of `last` (`chains.rs`).
     pub tails: &'a [f64],
 }
 impl ArcCost for FifoFast<'_> {
@@ -211,8 +266,8 @@ impl ArcCost for FifoFast<'_> {
     }
 }
 
-/// Fast `paper` evaluation (the floor-free slot lookup of [`slot_of`]).
-pub struct PaperFast<'a>(pub SnapshotView<'a>);
+/// Fast `paper` evaluation (the floor-free slot lookup of [`slot_of`]) on the payload.
+pub struct PaperFast<'a>(pub RelativeView<'a>);
 impl ArcCost for PaperFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
@@ -223,8 +278,11 @@ impl ArcCost for PaperFast<'_> {
 /// Fast `static` evaluation: every arc costs its value in slot `slot`, with the chain sums
 /// when that slot is the last one (the only slot whose sums a snapshot keeps).
 pub struct StaticFast<'a> {
-    pub view: SnapshotView<'a>,
+    /// The payload evaluated.
+    pub view: RelativeView<'a>,
+    /// The departure slot, whose values are the static costs.
     pub slot: usize,
+    /// The chain suffix sums of the slot's values, if it is the last slot.
     pub tails: Option<&'a [f64]>,
 }
 impl ArcCost for StaticFast<'_> {
