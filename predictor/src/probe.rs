@@ -17,9 +17,9 @@
 //! The run with the prediction's own stream (`prediction_stream_seed`) reproduces the snapshot
 //! byte for byte; [`check_prediction`] uses it to prove the starting state is the same.
 
-use tdroute_common::traverse::traverse_fifo;
 use tdroute_common::pair_csv::PairRecord;
 use tdroute_common::stats::{mean, mean_ci95};
+use tdroute_common::traverse::traverse_fifo;
 use tdroute_common::Snapshot;
 
 use crate::{Predictor, Simulation};

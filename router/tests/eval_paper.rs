@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use tdroute_common::traverse::traverse_fifo;
 use tdroute_common::{ArcId, CategoryTable, NodeId, RoadNetwork, Snapshot, SnapshotView};
 use tdroute_engine::traverse::traverse_paper;
-use tdroute_engine::{PreparedSnapshot, Router, RoutingNetwork};
+use tdroute_engine::{PreparedSnapshot, RoutingNetwork, Searcher};
 use tdroute_router::compare::summary::Summary;
 use tdroute_router::compare::{evaluate_pair, run, EvalOptions, Scratch};
 
@@ -62,7 +62,7 @@ fn table4_paper_walk_and_exact_fifo() {
     let (net, snap) = tdroute_common::load::profile::load(&table4()).unwrap();
     let rn = RoutingNetwork::new(Arc::new(net));
     let prepared = PreparedSnapshot::new(&rn, snap.view());
-    let mut router = Router::new(&rn);
+    let mut router = Searcher::new(&rn);
     let r = evaluate_pair(&mut router, &prepared, 0, 9, 0.0, &mut Scratch::default()).unwrap();
     assert_eq!(r.paper_path, vec![0, 1, 3, 7, 9]);
     assert_eq!(r.paper_own, 36.0);
@@ -123,7 +123,7 @@ fn fifo_is_never_beaten_by_any_simple_path_on_random_small_cases() {
     let snap = random_snapshot(&net, 3, &dir.join("s.tdsnap"));
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
     let prepared = PreparedSnapshot::new(&rn, snap.view());
-    let mut router = Router::new(&rn);
+    let mut router = Searcher::new(&rn);
     let opts = EvalOptions {
         pairs: 25,
         seed: 9,

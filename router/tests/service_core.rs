@@ -14,7 +14,7 @@ use tdroute_common::wire::request::flags as rflags;
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteRequest, RouteResponse, RouterStatus};
 use tdroute_common::Snapshot;
-use tdroute_engine::{Mode, PreparedSnapshot, Route, Router, RoutingNetwork};
+use tdroute_engine::{Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery};
 use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
 
 fn owned(s: &Snapshot) -> OwnedSnapshot {
@@ -78,8 +78,8 @@ fn statuses_capacity_and_rejections() {
     // Same answer as a search of our own on the same snapshot.
     let prep = PreparedSnapshot::new(&rn, good.view());
     let mut route = Route::default();
-    Router::new(&rn)
-        .route(&prep, 0, 288, 600.0, Mode::Fifo, &mut route)
+    Searcher::new(&rn)
+        .route(&prep, &TdQuery::new(0, 288, 600.0, Mode::Fifo), &mut route)
         .unwrap();
     assert_eq!(resp.arrival_s, route.arrival);
     assert_eq!(resp.path.as_slice(), &route.path[..]);
@@ -142,8 +142,12 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
         // Recompute the entry times the router keeps, from a search of our own.
         let prep = PreparedSnapshot::new(&rn, s1.view());
         let mut r = Route::default();
-        Router::new(&rn)
-            .route(&prep, from, to, req.departure_s, Mode::Fifo, &mut r)
+        Searcher::new(&rn)
+            .route(
+                &prep,
+                &TdQuery::new(from, to, req.departure_s, Mode::Fifo),
+                &mut r,
+            )
             .unwrap();
         assert_eq!(resp.path.as_slice(), &r.path[..]);
         let mut times = r.entry_times.clone();
@@ -163,7 +167,7 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
             true
         });
         let prep = PreparedSnapshot::new(&rn, s.view());
-        let mut router = Router::new(&rn);
+        let mut router = Searcher::new(&rn);
         for u in &ups {
             assert_eq!((u.client_id, u.snapshot_sequence), (5, seq));
             let (path, times, to) = plans.get(&u.route_id).cloned().expect("known route");
@@ -183,7 +187,11 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
             assert!(i + 1 < path.len());
             let mut r = Route::default();
             router
-                .route(&prep, path[i], to, times[i], Mode::Fifo, &mut r)
+                .route(
+                    &prep,
+                    &TdQuery::new(path[i], to, times[i], Mode::Fifo),
+                    &mut r,
+                )
                 .unwrap();
             assert_eq!(
                 u.path.as_slice(),
@@ -217,7 +225,11 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
             }
             let mut r = Route::default();
             router
-                .route(&prep, path[i], *to, times[i], Mode::Fifo, &mut r)
+                .route(
+                    &prep,
+                    &TdQuery::new(path[i], *to, times[i], Mode::Fifo),
+                    &mut r,
+                )
                 .unwrap();
             assert_eq!(&r.path[..], &path[i..], "route {id}: unchanged path");
             assert!(

@@ -14,7 +14,7 @@ use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
 use crate::compare::summary::Summary;
 use crate::compare::{self, EvalError, EvalOptions};
-use tdroute_engine::{PreparedSnapshot, Router, RoutingNetwork};
+use tdroute_engine::{PreparedSnapshot, RoutingNetwork, Searcher};
 
 fn parse_pair(s: &str) -> Result<(NodeId, NodeId), String> {
     let (a, b) = s
@@ -95,7 +95,7 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
     }
     let rn = RoutingNetwork::new(net.clone());
     let prepared = PreparedSnapshot::new(&rn, snap.view());
-    let mut router = Router::new(&rn);
+    let mut searcher = Searcher::new(&rn);
     let opts = EvalOptions {
         pairs: args.pairs,
         seed: args.seed,
@@ -116,7 +116,7 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
         ProgressStyle::with_template("eval {bar:40} {pos}/{len} pairs {elapsed_precise} eta {eta}")
             .expect("static template"),
     );
-    let records = compare::run(&mut router, &prepared, &opts, || bar.inc(1));
+    let records = compare::run(&mut searcher, &prepared, &opts, || bar.inc(1));
     bar.finish_and_clear();
     let records = records.map_err(|e| match e {
         EvalError::Route {

@@ -10,7 +10,9 @@ use tdroute_common::NodeId;
 
 use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
-use tdroute_engine::{Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork};
+use tdroute_engine::{
+    Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork, Searcher, TdQuery,
+};
 
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("query").required(true).args(["from", "queries"])))]
@@ -24,7 +26,8 @@ pub struct RouteArgs {
     /// Target node.
     #[arg(long, value_name = "N", requires = "from")]
     pub to: Option<NodeId>,
-    /// Departure time (s, simulation clock). Default: the snapshot's t0.
+    /// Departure time (s, simulation clock). Default: the snapshot's t0. At most 1e9 s before
+    /// or after t0 (docs/ROUTING.md, "Departure range"); outside that it exits 2.
     #[arg(
         long,
         value_name = "SECONDS",
@@ -54,20 +57,20 @@ pub fn run(args: &RouteArgs) -> i32 {
     };
     let rn = RoutingNetwork::new(net);
     let prep = PreparedSnapshot::new(&rn, snap.view());
-    let mut router = Router::new(&rn);
-    let default_depart = snap.header.t0_s;
+    let mut searcher = Searcher::new(&rn);
     if let Some(path) = &args.queries {
-        return batch(path, args.mode, default_depart, &prep, &mut router);
+        return batch(path, args.mode, &prep, &mut searcher);
     }
-    let (from, to) = (args.from.expect("clap"), args.to.expect("clap"));
-    let depart = args.depart.unwrap_or(default_depart);
-    if !depart.is_finite() {
-        eprintln!("error: --depart {depart} is not a finite number of seconds");
+    let (Some(from), Some(to)) = (args.from, args.to) else {
+        // clap requires both (the `query` group and `requires`); say so rather than panic.
+        eprintln!("error: --from and --to are both required without --queries");
         return EXIT_BAD_INPUT;
-    }
+    };
+    let depart = args.depart.unwrap_or(snap.header.t0_s);
     let mut route = Route::default();
     let started = Instant::now();
-    let result = router.route(&prep, from, to, depart, args.mode, &mut route);
+    let query = TdQuery::new(from, to, depart, args.mode);
+    let result = searcher.route(&prep, &query, &mut route);
     let us = started.elapsed().as_secs_f64() * 1e6;
     match result {
         Ok(()) => {
@@ -79,23 +82,32 @@ pub fn run(args: &RouteArgs) -> i32 {
             EXIT_OK
         }
         Err(e) => {
+            let msg = describe(e, from, to, "--depart");
             if args.json {
-                let v = error_json(args.mode, Some((from, to, depart)), &describe(e, from, to));
+                let v = error_json(args.mode, Some((from, to, depart)), &msg);
                 say!("{v}");
             }
-            eprintln!("error: {}", describe(e, from, to));
-            match e {
-                RouteError::Unreachable => EXIT_UNREACHABLE,
-                RouteError::UnknownNode(_) => EXIT_BAD_INPUT,
-            }
+            eprintln!("error: {msg}");
+            exit_code(e)
         }
     }
 }
 
-fn describe(e: RouteError, from: NodeId, to: NodeId) -> String {
+/// The exit code of a query that found no route: 1 unreachable, 2 a bad query.
+fn exit_code(e: RouteError) -> i32 {
+    match e {
+        RouteError::Unreachable => EXIT_UNREACHABLE,
+        RouteError::UnknownNode(_) | RouteError::DepartureOutOfRange { .. } => EXIT_BAD_INPUT,
+    }
+}
+
+/// What went wrong, for a person; `depart_name` is how the departure was given (the flag, or
+/// the batch field).
+fn describe(e: RouteError, from: NodeId, to: NodeId, depart_name: &str) -> String {
     match e {
         RouteError::Unreachable => format!("no route: node {to} is unreachable from node {from}"),
         RouteError::UnknownNode(u) => format!("unknown node {u} (not in the network)"),
+        RouteError::DepartureOutOfRange { .. } => format!("{depart_name}: {e}"),
     }
 }
 
@@ -175,13 +187,7 @@ fn parse_query(line: &str) -> Result<(NodeId, NodeId, f64), String> {
 /// Batch mode: one JSON object per non-empty line, in order. Exit code: 0 when every line got a
 /// route, else 1 when the worst was an unreachable target, 2 when any line was malformed or
 /// named an unknown node. The run always goes on to the end of the file.
-fn batch(
-    path: &Path,
-    mode: Mode,
-    _default_depart: f64,
-    prep: &PreparedSnapshot,
-    router: &mut Router,
-) -> i32 {
+fn batch(path: &Path, mode: Mode, prep: &PreparedSnapshot, searcher: &mut Searcher) -> i32 {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) => {
@@ -207,17 +213,18 @@ fn batch(
             }
             Ok((from, to, depart)) => {
                 let started = Instant::now();
-                let result = router.route(prep, from, to, depart, mode, &mut route);
+                let query = TdQuery::new(from, to, depart, mode);
+                let result = searcher.route(prep, &query, &mut route);
                 let us = started.elapsed().as_secs_f64() * 1e6;
                 match result {
                     Ok(()) => route_json(&route, us),
                     Err(e) => {
-                        code = code.max(match e {
-                            RouteError::Unreachable => EXIT_UNREACHABLE,
-                            RouteError::UnknownNode(_) => EXIT_BAD_INPUT,
-                        });
-                        let mut v =
-                            error_json(mode, Some((from, to, depart)), &describe(e, from, to));
+                        code = code.max(exit_code(e));
+                        let msg = describe(e, from, to, "field depart");
+                        if let RouteError::DepartureOutOfRange { .. } = e {
+                            eprintln!("error: {}:{}: {msg}", path.display(), i + 1);
+                        }
+                        let mut v = error_json(mode, Some((from, to, depart)), &msg);
                         v["line"] = json!(i + 1);
                         v
                     }

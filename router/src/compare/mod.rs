@@ -3,13 +3,13 @@
 //!
 //! For each pair three routes are computed on the same prediction, leaving at the same time:
 //! - **static**: conventional Dijkstra on the departure slot's weights. Its *planned* time is the
-//!   sum of those weights (what the paper calls `T_i`); its *realized* time is the same path driven
-//!   under fifo evaluation of the prediction.
+//!   sum of those weights (what the paper calls `T_i`); its *realized* time is the same path
+//!   traversed under fifo evaluation of the prediction.
 //! - **paper**: Algorithm 1 as written. Its *own* time is the one the algorithm reports (step
-//!   lookups, the paper's `tau_i`); it is also driven under fifo evaluation.
+//!   lookups, the paper's `tau_i`); it is also traversed under fifo evaluation.
 //! - **fifo**: the exact earliest-arrival route under fifo evaluation.
 //!
-//! Driving every route under the same fifo evaluation puts them on equal terms; the paper's own
+//! Traversing every route under the same fifo evaluation puts them on equal terms; the paper's own
 //! `lambda` compares a planned static time with Algorithm 1's own number. [`summary`] reports both.
 
 pub mod summary;
@@ -22,7 +22,9 @@ use tdroute_common::pair_csv::PairRecord;
 use tdroute_common::NodeId;
 
 use tdroute_engine::traverse::traverse_fifo;
-use tdroute_engine::{Mode, PreparedSnapshot, Route, RouteError, Router};
+use tdroute_engine::{
+    relative_departure, Mode, PreparedSnapshot, Route, RouteError, Searcher, TdQuery,
+};
 
 /// Which pairs to evaluate and when to leave.
 #[derive(Debug, Clone)]
@@ -45,6 +47,9 @@ pub enum EvalError {
         to: NodeId,
         err: RouteError,
     },
+    /// The departure is outside the range the engine answers (`tdroute_engine::MAX_DEPARTURE_OFFSET_S`).
+    #[error("--depart: {0}")]
+    Departure(RouteError),
     #[error("the network has {0} nodes: a pair needs at least 2")]
     TooFewNodes(usize),
     #[error("found only {found} reachable pairs in {tries} random draws ({want} wanted)")]
@@ -62,20 +67,20 @@ pub struct Scratch {
 }
 
 fn timed(
-    router: &mut Router,
+    searcher: &mut Searcher,
     prepared: &PreparedSnapshot,
     q: (NodeId, NodeId, f64),
     mode: Mode,
     out: &mut Route,
 ) -> Result<f64, RouteError> {
     let start = Instant::now();
-    router.route(prepared, q.0, q.1, q.2, mode, out)?;
+    searcher.route(prepared, &TdQuery::new(q.0, q.1, q.2, mode), out)?;
     Ok(start.elapsed().as_secs_f64() * 1e6)
 }
 
 /// Evaluates one pair in all three modes.
 pub fn evaluate_pair(
-    router: &mut Router,
+    searcher: &mut Searcher,
     prepared: &PreparedSnapshot,
     from: NodeId,
     to: NodeId,
@@ -85,9 +90,9 @@ pub fn evaluate_pair(
     let view = prepared.view();
     let q = (from, to, depart);
     let [st, pa, fi] = &mut scratch.routes;
-    let static_us = timed(router, prepared, q, Mode::Static, st)?;
-    let paper_us = timed(router, prepared, q, Mode::Paper, pa)?;
-    let fifo_us = timed(router, prepared, q, Mode::Fifo, fi)?;
+    let static_us = timed(searcher, prepared, q, Mode::Static, st)?;
+    let paper_us = timed(searcher, prepared, q, Mode::Paper, pa)?;
+    let fifo_us = timed(searcher, prepared, q, Mode::Fifo, fi)?;
     let paper_fifo = traverse_fifo(&view, &pa.arcs, depart) - depart;
     let static_realized = traverse_fifo(&view, &st.arcs, depart) - depart;
     debug_assert!(
@@ -129,19 +134,20 @@ pub fn evaluate_pair(
 /// a pair whose target is unreachable is drawn again (at most `100 x pairs` draws). The same
 /// seed, snapshot and network give the same pairs and the same routes.
 pub fn run(
-    router: &mut Router,
+    searcher: &mut Searcher,
     prepared: &PreparedSnapshot,
     opts: &EvalOptions,
     mut tick: impl FnMut(),
 ) -> Result<Vec<PairRecord>, EvalError> {
     let view = prepared.view();
     let depart = opts.depart.unwrap_or(view.header.t0_s);
+    relative_departure(depart, view.header.t0_s).map_err(EvalError::Departure)?;
     let n = prepared.routing_network().network().n_nodes();
     let mut scratch = Scratch::default();
     let mut out = Vec::with_capacity(opts.pairs.max(opts.fixed.len()));
     if !opts.fixed.is_empty() {
         for &(from, to) in &opts.fixed {
-            let mut r = evaluate_pair(router, prepared, from, to, depart, &mut scratch)
+            let mut r = evaluate_pair(searcher, prepared, from, to, depart, &mut scratch)
                 .map_err(|err| EvalError::Route { from, to, err })?;
             r.pair = out.len();
             out.push(r);
@@ -167,7 +173,7 @@ pub fn run(
         let from = rng.gen_range(0..n as NodeId);
         let to = rng.gen_range(0..n as NodeId - 1);
         let to = if to >= from { to + 1 } else { to };
-        match evaluate_pair(router, prepared, from, to, depart, &mut scratch) {
+        match evaluate_pair(searcher, prepared, from, to, depart, &mut scratch) {
             Ok(mut r) => {
                 r.pair = out.len();
                 out.push(r);

@@ -1,5 +1,6 @@
 //! Routes kept active for replanning: a fixed number of slots, each with room for a path of
-//! [`MAX_PATH_NODES`] nodes, all allocated at start.
+//! [`MAX_PATH_NODES`] nodes (fixed-capacity lists: the wire's limit is the design's), all
+//! allocated at start.
 //!
 //! **How a tracked route moves on** (docs/CLI.md): a route is planned for a vehicle leaving
 //! `from` at its departure and driving the planned path. When a snapshot with start `t0`
@@ -20,8 +21,11 @@ use tdroute_common::wire::MAX_PATH_NODES;
 use tdroute_common::{ArcId, NodeId};
 
 use tdroute_engine::{
-    Mode, PreparedSnapshot, Route, RouteError, Router, RoutingNetwork, TargetDistances,
+    Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork, Searcher, TargetDistances, TdQuery,
 };
+
+/// A fixed-capacity list of one entry per node of a tracked route's path.
+pub type PathList<T> = heapless::Vec<T, MAX_PATH_NODES>;
 
 /// Arrival changes smaller than this (s) do not count as a change.
 pub const ARRIVAL_EPS_S: f64 = 1e-6;
@@ -51,10 +55,10 @@ pub struct Slot {
     pub to: NodeId,
     pub mode: Mode,
     /// The remaining plan: `path[i]` is reached at `times[i]`; the last time is the arrival.
-    pub path: Vec<NodeId>,
-    pub times: Vec<f64>,
+    pub path: PathList<NodeId>,
+    pub times: PathList<f64>,
     /// The arcs between the path's nodes (`arcs[i]` leaves `path[i]`).
-    pub arcs: Vec<ArcId>,
+    pub arcs: PathList<ArcId>,
     /// Arrival before the last replanning (what the client was told).
     pub old_arrival: f64,
     pub outcome: Outcome,
@@ -62,7 +66,7 @@ pub struct Slot {
     /// was planned on that pass's snapshot, so that pass leaves it alone.
     pub planned_in: u64,
     /// The exact free-flow times to `to`, computed when the route was tracked (empty without a
-    /// hierarchy): every replanning of this route looks them up (`Router::reroute_with`).
+    /// hierarchy): every replanning of this route looks them up (`TdQuery::with_distances`).
     pub targets: TargetDistances,
 }
 
@@ -75,9 +79,9 @@ impl Slot {
             origin: 0,
             to: 0,
             mode: Mode::Fifo,
-            path: Vec::with_capacity(MAX_PATH_NODES),
-            times: Vec::with_capacity(MAX_PATH_NODES),
-            arcs: Vec::with_capacity(MAX_PATH_NODES),
+            path: PathList::new(),
+            times: PathList::new(),
+            arcs: PathList::new(),
             old_arrival: f64::NAN,
             outcome: Outcome::Unchanged,
             planned_in: 0,
@@ -85,22 +89,29 @@ impl Slot {
         }
     }
 
+    /// The planned arrival (NaN for a slot without a plan).
     pub fn arrival(&self) -> f64 {
         self.times.last().copied().unwrap_or(f64::NAN)
     }
 
-    /// Stores `r` as the plan (the caller checked `r.path.len() <= MAX_PATH_NODES`).
-    fn set_plan(&mut self, r: &Route) {
-        debug_assert!(r.path.len() <= MAX_PATH_NODES);
+    /// Stores `r` as the plan; `false` (and no plan) if it is longer than a slot holds
+    /// ([`MAX_PATH_NODES`]; the callers check that first).
+    fn set_plan(&mut self, r: &Route) -> bool {
         self.path.clear();
-        self.path.extend_from_slice(&r.path);
         self.times.clear();
-        self.times.extend_from_slice(&r.entry_times);
-        self.times.push(r.arrival);
         self.arcs.clear();
-        self.arcs.extend_from_slice(&r.arcs);
+        let stored = self.path.extend_from_slice(&r.path).is_ok()
+            && self.times.extend_from_slice(&r.entry_times).is_ok()
+            && self.times.push(r.arrival).is_ok()
+            && self.arcs.extend_from_slice(&r.arcs).is_ok();
+        if !stored {
+            self.path.clear();
+            self.times.clear();
+            self.arcs.clear();
+        }
         debug_assert_eq!(self.times.len(), self.path.len());
-        debug_assert_eq!(self.arcs.len() + 1, self.path.len());
+        debug_assert!(!stored || self.arcs.len() + 1 == self.path.len());
+        stored
     }
 
     /// Replans for a snapshot starting at `t0` (see the module doc); sets `outcome`. `plan`
@@ -109,7 +120,7 @@ impl Slot {
         &mut self,
         prep: &PreparedSnapshot,
         t0: f64,
-        router: &mut Router,
+        searcher: &mut Searcher,
         plan: &mut Route,
         scratch: &mut Route,
     ) {
@@ -135,28 +146,38 @@ impl Slot {
             return; // on the last arc: nothing to choose
         }
         let (src, dep) = (self.path[i], self.times[i]);
-        // The old plan driven on this snapshot: the search need not look at anything that
-        // cannot arrive earlier, nor drive the plan again if it is still the best (same answer,
-        // less work).
+        // The old plan replayed on this snapshot: the search need not look at anything that
+        // cannot arrive earlier, nor traverse the plan again if it is still the best (same
+        // answer, less work).
         let found = match self.mode {
-            Mode::Fifo => {
-                prep.drive_route(&self.path[i..], &self.arcs[i..], dep, plan);
-                router.reroute_with(prep, plan, &self.targets, scratch)
+            Mode::Fifo => prep
+                .replay(&self.path[i..], &self.arcs[i..], dep, plan)
+                .and_then(|()| {
+                    let q = TdQuery::replan(plan).with_distances(&self.targets);
+                    searcher.route(prep, &q, scratch)
+                }),
+            Mode::Static | Mode::Paper => {
+                let q = TdQuery::new(src, self.to, dep, self.mode);
+                searcher.route(prep, &q, scratch)
             }
-            Mode::Static | Mode::Paper => router.route(prep, src, self.to, dep, self.mode, scratch),
         };
         match found {
             Ok(()) if scratch.path.len() <= MAX_PATH_NODES => {
                 let path_changed = scratch.path[..] != self.path[i..];
                 if path_changed || (scratch.arrival - arrival).abs() > ARRIVAL_EPS_S {
                     self.old_arrival = arrival;
-                    self.set_plan(scratch);
+                    let stored = self.set_plan(scratch);
+                    debug_assert!(stored, "the length was checked");
                     self.outcome = Outcome::Changed { path_changed };
                 }
             }
             // Longer than a slot holds: keep the old plan (documented).
             Ok(()) => {}
-            Err(RouteError::Unreachable) | Err(RouteError::UnknownNode(_)) => {
+            // A departure out of range: the route has run for decades past its snapshot's
+            // start, so it ends like a failed search.
+            Err(RouteError::Unreachable)
+            | Err(RouteError::UnknownNode(_))
+            | Err(RouteError::DepartureOutOfRange { .. }) => {
                 self.old_arrival = arrival;
                 self.outcome = Outcome::Failed;
             }
@@ -215,21 +236,25 @@ impl ActiveRoutes {
         self.free.is_empty()
     }
 
-    /// Keeps `r` active; `false` if every slot is taken.
+    /// Keeps `r` active; `false` if every slot is taken or `r` is longer than a slot holds
+    /// ([`MAX_PATH_NODES`]).
     pub fn insert(&mut self, route_id: u64, client_id: u64, r: &Route) -> bool {
         self.insert_from(route_id, client_id, 0, r, None)
     }
 
     /// [`Self::insert`] recording the transport port `origin` the request came from, and with
-    /// `router` (if given) computing the target's distances for the route's replanning.
+    /// `searcher` (if given) computing the target's distances for the route's replanning.
     pub fn insert_from(
         &mut self,
         route_id: u64,
         client_id: u64,
         origin: u128,
         r: &Route,
-        router: Option<(&mut Router, &RoutingNetwork)>,
+        searcher: Option<(&mut Searcher, &RoutingNetwork)>,
     ) -> bool {
+        if r.path.len() > MAX_PATH_NODES {
+            return false;
+        }
         let Some(i) = self.free.pop() else {
             return false;
         };
@@ -245,9 +270,10 @@ impl ActiveRoutes {
         s.mode = r.mode;
         s.old_arrival = r.arrival;
         s.outcome = Outcome::Unchanged;
-        s.set_plan(r);
-        match router {
-            Some((router, rn)) => router.target_distances(rn, r.to, &mut s.targets),
+        let stored = s.set_plan(r);
+        debug_assert!(stored, "the length was checked");
+        match searcher {
+            Some((searcher, rn)) => searcher.target_distances(rn, r.to, &mut s.targets),
             None => s.targets.clear(),
         }
         true

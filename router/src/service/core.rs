@@ -41,14 +41,16 @@ use super::pool::{Job, WorkerPool};
 use super::stats::Stats;
 use tdroute_common::ipc::WakeSender;
 use tdroute_engine::MAX_WORKERS;
-use tdroute_engine::{Mode, Parallel, Route, RouteError, Router, RoutingNetwork, Serial};
+use tdroute_engine::{
+    Mode, Parallel, Route, RouteError, RoutingNetwork, Searcher, Serial, TdQuery,
+};
 
 /// Routes handed to a worker at a time while replanning.
 const CHUNK: usize = 8;
 
 /// A search engine and its result buffer (one per replanning worker, one for requests).
 struct Worker {
-    router: Router,
+    router: Searcher,
     route: Route,
 }
 
@@ -64,7 +66,7 @@ fn route_buffer() -> Route {
 impl Worker {
     fn new(rn: &RoutingNetwork) -> Self {
         Worker {
-            router: Router::new(rn),
+            router: Searcher::new(rn),
             route: route_buffer(),
         }
     }
@@ -620,13 +622,16 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         let prep = self.current.read();
         let prep = prep.as_ref().expect("a snapshot is installed");
         let t = now_ns();
-        let r = router.route(prep, req.from, req.to, depart, mode, route);
+        let query = TdQuery::new(req.from, req.to, depart, mode);
+        let r = router.route(prep, &query, route);
         out.compute_ns = elapsed_ns(t, now_ns());
         self.stats
             .record(stage::ROUTE_COMPUTE, out.compute_ns.max(1));
         match r {
             Err(RouteError::UnknownNode(_)) => return status::UNKNOWN_NODE,
             Err(RouteError::Unreachable) => return status::UNREACHABLE,
+            // Too far from the snapshot's start to be answered precisely (docs/WIRE.md).
+            Err(RouteError::DepartureOutOfRange { .. }) => return status::BAD_REQUEST,
             Ok(()) => {}
         }
         out.arrival_s = route.arrival;

@@ -75,8 +75,8 @@ fn track(
 fn fresh_arrival(rn: &RoutingNetwork, s: &Snapshot, from: u32, to: u32, depart: f64) -> Route {
     let prep = PreparedSnapshot::new(rn, s.view());
     let mut r = Route::default();
-    Router::new(rn)
-        .route(&prep, from, to, depart, Mode::Fifo, &mut r)
+    Searcher::new(rn)
+        .route(&prep, &TdQuery::new(from, to, depart, Mode::Fifo), &mut r)
         .unwrap();
     r
 }
