@@ -481,3 +481,77 @@ fn cancel_and_max_clients_bad_input_exits_2() {
         );
     }
 }
+
+/// The documented departure range (1e9 s either side of the snapshot's start, docs/ROUTING.md):
+/// at its limits a route is answered like a departure in the same regime nearer the snapshot
+/// (past the horizon, before the start); outside it, and for what is not a number, exit 2 with
+/// a message naming `--depart`, the value and the range. Batch mode likewise, per line.
+#[test]
+fn departures_outside_the_range_exit_2() {
+    let p = table4();
+    let route = |depart: &str| {
+        let flag = format!("--depart={depart}");
+        run(&[
+            "route",
+            "--profile",
+            &p,
+            "--from",
+            "0",
+            "--to",
+            "9",
+            &flag,
+            "--json",
+        ])
+    };
+    let json = |o: &Output| -> Value { serde_json::from_str(stdout(o).trim()).unwrap() };
+    // Table 4 has 17 slots of 2 s from 0: 1e6 is past the horizon, -1e6 before the start.
+    for (limit, nearer) in [("1e9", "1e6"), ("-1e9", "-1e6")] {
+        let (o, r) = (route(limit), route(nearer));
+        assert_eq!((code(&o), code(&r)), (0, 0), "{limit}: {}", stderr(&o));
+        let (v, w) = (json(&o), json(&r));
+        assert_eq!(v["path"], w["path"], "{limit}");
+        let (a, b) = (
+            v["travel_time"].as_f64().unwrap(),
+            w["travel_time"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-6, "{limit}: {a} vs {b}");
+        assert!(a > 0.0, "{limit}: a real travel time");
+    }
+    for bad in [
+        "1.0000000000000002e9",
+        "-1.0000000000000002e9",
+        "1e16",
+        "1e300",
+        "-1e300",
+        "NaN",
+        "inf",
+        "-inf",
+    ] {
+        let o = route(bad);
+        assert_eq!(code(&o), 2, "{bad}");
+        let e = stderr(&o);
+        assert!(e.contains("--depart"), "{bad}: {e}");
+        assert!(
+            e.contains("outside the accepted range [-1000000000, 1000000000] s"),
+            "{bad}: {e}"
+        );
+        // --json still prints one object, with the error.
+        assert!(
+            json(&o)["error"].as_str().unwrap().contains("--depart"),
+            "{bad}"
+        );
+    }
+    let s = Scratch::new("range");
+    let (c, v) = batch(&s, "0,9,1e300\n0,9,1e9\n0,9,-1e16\n");
+    assert_eq!(c, 2);
+    assert_eq!(v.len(), 3);
+    for i in [0, 2] {
+        let e = v[i]["error"].as_str().unwrap();
+        assert!(
+            e.contains("field depart") && e.contains("accepted range"),
+            "{e}"
+        );
+        assert_eq!(v[i]["line"], i + 1);
+    }
+    assert!(v[1]["travel_time"].as_f64().unwrap() > 0.0);
+}

@@ -354,3 +354,57 @@ fn routes_of_disconnected_clients_expire() {
     core.status(1, now(), &mut st);
     assert_eq!((st.routes_expired, st.active_routes), (2, 1));
 }
+
+/// A request's departure must lie within `MAX_DEPARTURE_OFFSET_S` of the snapshot's start:
+/// at the limits it is answered like our own search, outside them (and for infinities) the
+/// answer is `bad_request`, as for any malformed request, and counted as failed.
+#[test]
+fn departures_outside_the_range_are_bad_requests() {
+    use tdroute_engine::MAX_DEPARTURE_OFFSET_S as MAX;
+    let net = city();
+    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(4));
+    let mut resp: Box<RouteResponse> = boxed_zeroed();
+    let now = tdroute_common::clock::now_ns;
+    let t0 = 3600.0;
+    let s = snap(&net, 1, t0);
+    core.handle_snapshot(owned(&s), |_| true);
+    let prep = PreparedSnapshot::new(&rn, s.view());
+    let mut own = Route::default();
+    let request = |id: u64, departure_s: f64, keep: bool| {
+        let mut r = RouteRequest::new(id, 9, 3, 250);
+        r.flags = if keep { rflags::KEEP_ACTIVE } else { 0 };
+        r.departure_s = departure_s;
+        r
+    };
+    for (id, depart) in [(1, t0 + MAX), (2, t0 - MAX)] {
+        core.handle_request(&request(id, depart, false), now(), &mut resp);
+        assert_eq!(resp.status, status::OK, "{depart}");
+        let q = TdQuery::new(3, 250, depart, Mode::Fifo);
+        Searcher::new(&rn).route(&prep, &q, &mut own).unwrap();
+        assert_eq!(resp.arrival_s, own.arrival, "{depart}");
+        assert_eq!(resp.travel_time_s, own.travel_time, "{depart}");
+        assert_eq!(resp.path.as_slice(), &own.path[..], "{depart}");
+    }
+    let bad = [
+        t0 + MAX * (1.0 + 1e-15),
+        t0 - MAX * (1.0 + 1e-15),
+        1e16,
+        -1e16,
+        1e300,
+        -1e300,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for (i, &depart) in bad.iter().enumerate() {
+        for keep in [false, true] {
+            core.handle_request(&request(10 + i as u64, depart, keep), now(), &mut resp);
+            assert_eq!(resp.status, status::BAD_REQUEST, "{depart}, keep {keep}");
+            assert_eq!(resp.flags & flags::TRACKED, 0, "{depart}: not tracked");
+        }
+    }
+    let mut st = RouterStatus::default();
+    core.status(99, now(), &mut st);
+    assert_eq!(st.active_routes, 0, "no refused route is tracked");
+    assert_eq!(st.requests_failed, 2 * bad.len() as u64);
+}

@@ -201,6 +201,20 @@ fn unreachable_and_unknown_targets_get_statuses_and_exit_codes() {
         c.ask(&Query::new(0, 4)).unwrap().response.status,
         status::UNKNOWN_NODE
     );
+    // Departures: within 1e9 s of the snapshot's start answered, farther ones bad requests
+    // (docs/ROUTING.md, "Departure range"). The publisher's start only grows, so `t0 + 1e9`
+    // stays inside and `t0 - 1e9 - 1` outside whichever snapshot the router has by then.
+    let t0 = c.ask(&Query::new(0, 3)).unwrap().response.departure_s;
+    let at = |depart: f64| Query {
+        depart: Some(depart),
+        ..Query::new(0, 3)
+    };
+    let limit = 1e9; // tdroute_engine::MAX_DEPARTURE_OFFSET_S
+    assert_eq!(c.ask(&at(t0 + limit)).unwrap().response.status, status::OK);
+    for bad in [t0 - limit - 1.0, 1e16, 1e300, -1e300] {
+        let r = c.ask(&at(bad)).unwrap().response;
+        assert_eq!(r.status, status::BAD_REQUEST, "{bad}");
+    }
     let code = |from: &str, to: &str, prefix: &str| {
         std::process::Command::new(bin("td-router"))
             .args(ask_args(prefix, &net, from, to, &["--timeout-ms", "300"]))
