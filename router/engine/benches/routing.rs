@@ -1,8 +1,8 @@
 //! Routing bench on `cal` (the paper's California network): p50/p99 per mode over 1,000 random
 //! queries on a realistic 60-slot snapshot, with petgraph's `dijkstra` (goal given) on the same
 //! static weights as the peer measured in the same run; and replanning each query's route on a
-//! next snapshot, from its plan (`Searcher::reroute`, with the target's distances kept:
-//! `Searcher::reroute_with`) against a fresh search. TD-A* runs with the landmarks' bound, and for
+//! next snapshot, from its plan replayed (`TdQuery::replan`, with the target's distances kept:
+//! `TdQuery::with_distances`) against a fresh search. TD-A* runs with the landmarks' bound, and for
 //! comparison with the hierarchy's exact free-flow potential computed per query
 //! (`Searcher::set_hierarchy`).
 //!
@@ -159,8 +159,8 @@ fn main() {
     ];
 
     // Replanning: each query's fifo route on this snapshot is the plan; on the next snapshot
-    // (a fifth of the arcs' values changed) the plan is driven and the search bounded by it
-    // (`Searcher::reroute`, what the router's replanning workers do), against a fresh TD-A*
+    // (a fifth of the arcs' values changed) the plan is replayed and the search bounded by it
+    // (`TdQuery::replan`, what the router's replanning workers do), against a fresh TD-A*
     // search on the next snapshot. Same answers expected.
     let mut next = snap.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(8);
@@ -196,9 +196,9 @@ fn main() {
     let mut plan = Route::default();
     let variants = [
         "fifo replan: fresh TD-A* on the next snapshot",
-        "fifo replan: plan driven + bounded TD-A* (reroute)",
+        "fifo replan: plan replayed + bounded TD-A* (replan)",
         "fifo replan: as above, target distances computed per query",
-        "fifo replan: as above, target distances kept (reroute_with)",
+        "fifo replan: as above, target distances kept (with_distances)",
     ];
     for (v, name) in variants.into_iter().enumerate() {
         router.set_hierarchy(v == 2);
@@ -293,10 +293,10 @@ fn main() {
         queries.len()
     );
     println!("load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, PreparedSnapshot::new p50 {:.2} ms (max {:.2})", pct(&prep_ms, 0.5), prep_ms.last().unwrap());
-    let rerouted = (1..4)
+    let replanned = (1..4)
         .map(|v| same(&a_replan[v], &a_replan[0]))
         .sum::<usize>();
-    println!("answers differing: TD-A* vs TD-Dijkstra {}, exact potential vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}, rerouted (3 ways) vs fresh {rerouted}", same(&a_astar, &a_dij), same(&a_exact, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers));
+    println!("answers differing: TD-A* vs TD-Dijkstra {}, exact potential vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}, replanned (3 ways) vs fresh {replanned}", same(&a_astar, &a_dij), same(&a_exact, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers));
     let paper_better = a_paper
         .iter()
         .zip(&a_dij)

@@ -224,13 +224,24 @@ fn is_interior(net: &RoadNetwork, rev: &ReverseGraph, x: u32) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use crate::RoutingNetwork;
-    use std::sync::Arc;
+    use super::*;
     use tdroute_common::{CategoryTable, CoordSystem, NetworkBuilder};
+
+    /// A network and its chains.
+    struct Fixture {
+        net: RoadNetwork,
+        chains: Chains,
+    }
+
+    impl Fixture {
+        fn network(&self) -> &RoadNetwork {
+            &self.net
+        }
+    }
 
     /// Two-way roads 0 - 1 - 2 - 3, a spur 3 - 4, a triangle 3 - 5 - 6 - 3, a spur 0 - 9 and
     /// 0 => 7 - 8 where 0 -> 7 has a parallel arc.
-    fn net() -> RoutingNetwork {
+    fn net() -> Fixture {
         let mut b = NetworkBuilder::new("chains");
         for i in 0..10 {
             b.add_node(i as f64 * 100.0, (i % 3) as f64 * 50.0);
@@ -260,10 +271,11 @@ mod tests {
             },
             CategoryTable::default(),
         );
-        RoutingNetwork::new(Arc::new(net))
+        let chains = Chains::build(&net, &ReverseGraph::of(&net));
+        Fixture { net, chains }
     }
 
-    fn nodes(rn: &RoutingNetwork, c: u32) -> Vec<u32> {
+    fn nodes(rn: &Fixture, c: u32) -> Vec<u32> {
         let net = rn.network();
         let arcs = rn.chains.arcs_of(c);
         let mut v = vec![net.tail(arcs[0] as usize)];

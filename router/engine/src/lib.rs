@@ -32,6 +32,8 @@
 mod chains;
 mod core_graph;
 pub mod cost;
+mod departure;
+mod distances;
 pub mod heap;
 mod hierarchy;
 mod horizon;
@@ -48,12 +50,14 @@ mod search;
 mod test_networks;
 pub mod traverse;
 
+pub use departure::{relative_departure, MAX_DEPARTURE_OFFSET_S};
+pub use distances::TargetDistances;
 pub use parallel::{Parallel, Serial, MAX_WORKERS};
 pub use prepared::{PreparedBuffers, PreparedSnapshot};
-pub use query::{relative_departure, TdQuery, MAX_DEPARTURE_OFFSET_S};
+pub use query::TdQuery;
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};
-pub use search::{Searcher, TargetDistances};
+pub use search::Searcher;
 pub use tdroute_common::Mode;
 
 #[cfg(test)]

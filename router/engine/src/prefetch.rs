@@ -1,4 +1,4 @@
-//! The engine's one use of `unsafe`: a cache prefetch hint while driving a path (the next chunk
+//! The engine's one use of `unsafe`: a cache prefetch hint while traversing a path (the next chunk
 //! of arcs is loaded while the current one is evaluated; docs/BENCHMARKS.md). A prefetch is only
 //! a hint, so the block below can neither fault nor change what the program observes.
 #![allow(unsafe_code)]

@@ -1,34 +1,9 @@
-//! One routing question as a value ([`TdQuery`]), and the range of departures the engine
-//! answers ([`MAX_DEPARTURE_OFFSET_S`]).
+//! One routing question as a value ([`TdQuery`]).
 
 use tdroute_common::NodeId;
 
-use crate::search::TargetDistances;
-use crate::{Mode, Route, RouteError};
-
-/// How far (s) a departure may lie before or after the snapshot's start `t0_s`.
-///
-/// The search computes on the snapshot's own clock (`t - t0_s`, `cost.rs`), so the precision
-/// of a route's times depends on this offset only: an `f64` offset of at most 1e9 s (about 32
-/// years) has a resolution of 1.2e-7 s or better, so a route of thousands of arcs keeps its
-/// travel time to well under a millisecond. Farther departures (1e16 s has a resolution of 2 s,
-/// 1e300 s swallows every travel time) and non-finite ones are refused with
-/// [`RouteError::DepartureOutOfRange`] rather than answered wrong (docs/ROUTING.md, "Departure
-/// range"). Beyond the last slot the last values hold, so every departure in the range has a
-/// well-defined answer.
-pub const MAX_DEPARTURE_OFFSET_S: f64 = 1e9;
-
-/// `depart_s` on the relative clock of a snapshot starting at `t0_s`, or why it is refused
-/// (outside [`MAX_DEPARTURE_OFFSET_S`] of `t0_s`, or not a number).
-pub fn relative_departure(depart_s: f64, t0_s: f64) -> Result<f64, RouteError> {
-    let rel = depart_s - t0_s;
-    // Written so that NaN (of either) is refused too.
-    if rel.abs() <= MAX_DEPARTURE_OFFSET_S {
-        Ok(rel)
-    } else {
-        Err(RouteError::DepartureOutOfRange { depart_s, t0_s })
-    }
-}
+use crate::distances::TargetDistances;
+use crate::{Mode, Route};
 
 /// One query to [`crate::Searcher::route`]: from where to where, leaving when, in which
 /// [`Mode`], plus what the caller may already know that makes the search cheaper without
@@ -49,7 +24,8 @@ pub struct TdQuery<'a> {
     pub from: NodeId,
     /// Target node.
     pub to: NodeId,
-    /// Departure (s, the snapshot's clock); within [`MAX_DEPARTURE_OFFSET_S`] of its `t0_s`.
+    /// Departure (s, the snapshot's clock); within [`crate::MAX_DEPARTURE_OFFSET_S`] of its
+    /// `t0_s`.
     pub depart_s: f64,
     /// How arcs are evaluated and which search policy runs (docs/ROUTING.md).
     pub mode: Mode,
@@ -112,30 +88,6 @@ impl<'a> TdQuery<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_departure_range_is_closed_and_refuses_what_is_not_a_number() {
-        let t0 = 1e12;
-        let m = MAX_DEPARTURE_OFFSET_S;
-        assert_eq!(relative_departure(t0 + m, t0), Ok(m));
-        assert_eq!(relative_departure(t0 - m, t0), Ok(-m));
-        assert_eq!(relative_departure(t0 + 1.5, t0), Ok(1.5));
-        for bad in [
-            t0 + 1.001 * m,
-            t0 - 1.001 * m,
-            f64::NAN,
-            f64::INFINITY,
-            -f64::INFINITY,
-        ] {
-            assert!(
-                matches!(
-                    relative_departure(bad, t0),
-                    Err(RouteError::DepartureOutOfRange { .. })
-                ),
-                "{bad}"
-            );
-        }
-    }
 
     #[test]
     fn replan_takes_the_plans_endpoints_and_arrival() {

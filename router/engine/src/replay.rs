@@ -4,7 +4,7 @@
 
 use tdroute_common::{ArcId, NodeId};
 
-use crate::query::relative_departure;
+use crate::departure::relative_departure;
 use crate::{Mode, PreparedSnapshot, Route, RouteError};
 
 impl PreparedSnapshot<'_> {
@@ -26,7 +26,8 @@ impl PreparedSnapshot<'_> {
     ) -> Result<(), RouteError> {
         debug_assert_eq!(path.len(), arcs.len() + 1);
         let t0 = self.view().header.t0_s;
-        let depart = relative_departure(depart_s, t0)?;
+        let depart = relative_departure(depart_s, t0)
+            .ok_or(RouteError::DepartureOutOfRange { depart_s, t0_s: t0 })?;
         out.clear();
         out.mode = Mode::Fifo;
         (out.from, out.to, out.depart) = (path[0], path[path.len() - 1], depart_s);

@@ -4,7 +4,7 @@ use std::fmt;
 
 use tdroute_common::{ArcId, NodeId};
 
-use crate::query::MAX_DEPARTURE_OFFSET_S;
+use crate::departure::MAX_DEPARTURE_OFFSET_S;
 use crate::Mode;
 
 /// A route. The vectors are reused across calls to [`crate::Searcher::route`], so a caller

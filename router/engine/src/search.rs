@@ -36,7 +36,7 @@
 //! source, pass-through nodes that are not interior (parallel arcs, one-way ends).
 //!
 //! **Bounded** ([`TdQuery::known_arrival`]; label setting only): told an arrival some route
-//! achieves (a replanned route's old plan driven on the new snapshot), the search does not push
+//! achieves (a replanned route's old plan replayed on the new snapshot), the search does not push
 //! labels whose key is above it and does not drive chains that cannot lead under it. Every node
 //! of the best route has a key of at most the best arrival, so the answer is the same; if the
 //! target is not settled under the bound, the search runs again without it.
@@ -52,11 +52,13 @@ use tdroute_common::NodeId;
 
 use crate::chains::NONE;
 use crate::cost::{ArcCost, PaperFast, RelativeView, StaticFast};
+use crate::departure::relative_departure;
+use crate::distances::TargetDistances;
 use crate::heap::MinHeap;
 use crate::hierarchy::{self, Hierarchy};
 use crate::horizon::TargetRow;
 use crate::landmarks::{Landmarks, BOUND_SHRINK};
-use crate::query::{relative_departure, TdQuery};
+use crate::query::TdQuery;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
 const NO_PRED: u32 = u32::MAX;
@@ -123,40 +125,6 @@ enum Early<'a> {
     /// nodes have a row there. A tracked route's kept distances (by row), or (`None`) the
     /// router's own, computed for this query.
     Exact(&'a Hierarchy, Option<&'a [f64]>),
-}
-
-/// The exact free-flow times from every core node to one target (`hierarchy.rs`), kept by a
-/// tracked route: its target never changes, so its replanning searches
-/// ([`TdQuery::with_distances`]) look them up instead of computing them again (a backward search
-/// and a sweep over the core graph, about a third of a replanning search on cal).
-#[derive(Debug, Default, Clone)]
-pub struct TargetDistances {
-    target: Option<NodeId>,
-    /// By row (core rows only): a search's nodes lie near each other in row order (node id
-    /// order), so its lookups share cache lines, which a per-route table needs as it is cold
-    /// whenever its route comes up again.
-    dist: Vec<f64>,
-}
-
-impl TargetDistances {
-    /// Room for a network's distances, so keeping them later allocates nothing.
-    pub fn with_capacity_for(rn: &RoutingNetwork) -> Self {
-        TargetDistances {
-            target: None,
-            dist: Vec::with_capacity(rn.hierarchy.as_ref().map_or(0, |h| h.n_nodes())),
-        }
-    }
-
-    /// The target they are for (`None`: nothing kept; the search computes its own).
-    pub fn target(&self) -> Option<NodeId> {
-        self.target
-    }
-
-    /// Forgets them (keeping the room).
-    pub fn clear(&mut self) {
-        self.target = None;
-        self.dist.clear();
-    }
 }
 
 /// The potential of one query: a scaled free-flow lower bound towards the target ([`Early`]), or
@@ -589,7 +557,10 @@ impl Searcher {
         }
         let t0 = snap.view().header.t0_s;
         // From here on every time is relative to the snapshot's start (see the module doc).
-        let depart = relative_departure(q.depart_s, t0)?;
+        let depart = relative_departure(q.depart_s, t0).ok_or(RouteError::DepartureOutOfRange {
+            depart_s: q.depart_s,
+            t0_s: t0,
+        })?;
         self.ensure(snap.rn);
         let view = RelativeView::of(&snap.view());
         let slot = crate::cost::slot_of(&view, depart);
@@ -809,7 +780,7 @@ mod tests {
                     if let (Some(p), Some(q)) = (a.planned_travel_time, b.planned_travel_time) {
                         assert!(close(p, q), "{what}: planned {p} vs {q}");
                     }
-                    // The fast route is a real path whose driven arrival is its answer.
+                    // The fast route is a real path whose traversed arrival is its answer.
                     assert_eq!((b.path[0], *b.path.last().unwrap()), (from, to), "{what}");
                     for (i, &arc) in b.arcs.iter().enumerate() {
                         assert_eq!(net.tail(arc as usize), b.path[i], "{what}");
@@ -887,14 +858,14 @@ mod tests {
                         Mode::Static => depart + r.planned_travel_time.unwrap(),
                         _ => r.arrival,
                     };
-                    let redriven = match mode {
+                    let replayed = match mode {
                         Mode::Static => own(&want) + 1.0,
                         _ => {
                             p1.replay(&old.path, &old.arcs, depart, &mut plan).unwrap();
                             plan.arrival
                         }
                     };
-                    for known in [own(&want), redriven, own(&want) - 1.0] {
+                    for known in [own(&want), replayed, own(&want) - 1.0] {
                         let z = bounded.route(
                             &p1,
                             &TdQuery::new(from, to, depart, mode).with_known_arrival(known),
@@ -906,17 +877,17 @@ mod tests {
                     }
                     if mode == Mode::Fifo {
                         // Rerouted from the old plan, and from the answer itself (whose times
-                        // are then taken from the plan, not driven again).
+                        // are then taken from the plan, not traversed again).
                         bounded
                             .route(&p1, &TdQuery::replan(&plan), &mut got)
                             .unwrap();
-                        assert_eq!(got, want, "{what}, rerouted from the old plan");
+                        assert_eq!(got, want, "{what}, replanned from the old plan");
                         let alt_pops = bounded.last_popped();
                         bounded.set_hierarchy(true);
                         bounded
                             .route(&p1, &TdQuery::replan(&plan), &mut got)
                             .unwrap();
-                        assert_eq!(got, want, "{what}, rerouted, distances computed");
+                        assert_eq!(got, want, "{what}, replanned, distances computed");
                         let exact_pops = bounded.last_popped();
                         bounded.set_hierarchy(false);
                         // Kept distances: the same potential as computed ones, so the same
@@ -927,7 +898,7 @@ mod tests {
                             bounded
                                 .route(&p1, &TdQuery::replan(&plan).with_distances(k), &mut got)
                                 .unwrap();
-                            assert_eq!(got, want, "{what}, rerouted with kept distances");
+                            assert_eq!(got, want, "{what}, replanned with kept distances");
                             assert_eq!(bounded.last_popped(), pops, "{what}, kept distances");
                         }
                         p1.replay(&want.path, &want.arcs, depart, &mut plan)
@@ -935,7 +906,7 @@ mod tests {
                         bounded
                             .route(&p1, &TdQuery::replan(&plan), &mut got)
                             .unwrap();
-                        assert_eq!(got, want, "{what}, rerouted from the answer");
+                        assert_eq!(got, want, "{what}, replanned from the answer");
                     }
                 }
             }

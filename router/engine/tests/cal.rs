@@ -1,7 +1,7 @@
 //! On the paper's real network (cal, via `data::require`): TD-A* with chains returns exactly the
 //! TD-Dijkstra answers, static agrees with itself across variants, for a realistic snapshot and
 //! for one that dips below free flow (potential scaled below 1); a search told a known arrival
-//! (`route_within`) answers the same.
+//! (`TdQuery::with_known_arrival`, `TdQuery::replan`) answers the same.
 
 mod common;
 

@@ -34,7 +34,7 @@ fn brute_fifo(net: &RoadNetwork, s: &Snapshot, from: NodeId, to: NodeId, t: f64)
 }
 
 /// Checks the route is a real path from `from` to `to` and returns its fifo arrival.
-fn drive(net: &RoadNetwork, s: &Snapshot, r: &Route) -> f64 {
+fn traverse(net: &RoadNetwork, s: &Snapshot, r: &Route) -> f64 {
     assert_eq!(r.path.len(), r.arcs.len() + 1);
     assert_eq!(r.entry_times.len(), r.arcs.len());
     assert_eq!(*r.path.first().unwrap(), r.from);
@@ -101,7 +101,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
                             "case {i}: {} vs brute {want}",
                             r.arrival
                         );
-                        assert!(close(drive(&net, &s, &r), r.arrival));
+                        assert!(close(traverse(&net, &s, &r), r.arrival));
                         assert!(close(r.travel_time, r.arrival - depart));
                         assert_eq!(r.planned_travel_time, None);
                         checked += 1;
@@ -172,7 +172,7 @@ fn static_equals_floyd_warshall_and_realizes_under_fifo() {
                         .map(|&a| s.tt[a as usize * s.header.n_slots as usize + k] as f64)
                         .sum();
                     assert!(close(planned, sum));
-                    assert!(close(drive(&net, &s, &r), r.arrival));
+                    assert!(close(traverse(&net, &s, &r), r.arrival));
                     assert!(close(r.travel_time, r.arrival - depart));
                     // The realized time of the static path can never beat the fifo optimum.
                     let want = brute_fifo(&net, &s, from, to, depart);
@@ -358,7 +358,7 @@ fn astar_and_chains_match_dijkstra_on_builtin_city() {
                     a.arrival,
                     b.arrival
                 );
-                assert!(close(drive(&net, &s, &b), b.arrival));
+                assert!(close(traverse(&net, &s, &b), b.arrival));
                 if mode == Mode::Static {
                     assert!(close(
                         a.planned_travel_time.unwrap(),

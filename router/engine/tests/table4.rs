@@ -54,7 +54,7 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
     let mut all = Vec::new();
     paths(&net, 0, 9, &mut Vec::new(), &mut all);
     assert!(all.len() >= 4, "{} paths", all.len());
-    let drive = |p: &[u32]| {
+    let traverse = |p: &[u32]| {
         p.iter()
             .fold(0.0, |t, &a| fifo_reference(&snap, a as usize, t))
     };
@@ -66,12 +66,15 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
             .sum::<f64>()
     };
 
-    let best_fifo = all.iter().map(|p| drive(p)).fold(f64::INFINITY, f64::min);
+    let best_fifo = all
+        .iter()
+        .map(|p| traverse(p))
+        .fold(f64::INFINITY, f64::min);
     router
         .route(&prep, &TdQuery::new(0, 9, 0.0, Mode::Fifo), &mut r)
         .unwrap();
     assert!(close(r.arrival, best_fifo), "{} vs {best_fifo}", r.arrival);
-    assert!(close(drive(&r.arcs), r.arrival));
+    assert!(close(traverse(&r.arcs), r.arrival));
     // Integrated speeds beat the paper's walk here (hand-checked: 0-1-4-6-9, about 25.75 s).
     assert!(r.arrival < 36.0);
 
@@ -86,6 +89,6 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
         "t=0 column: 0-2-4-6-9 and 0-1-4-6-9 both sum to 43"
     );
     assert!(close(planned(&r.arcs), p));
-    assert!(close(drive(&r.arcs), r.arrival));
+    assert!(close(traverse(&r.arcs), r.arrival));
     assert!(r.arrival >= best_fifo - 1e-9);
 }

@@ -141,7 +141,14 @@ pub fn run(
 ) -> Result<Vec<PairRecord>, EvalError> {
     let view = prepared.view();
     let depart = opts.depart.unwrap_or(view.header.t0_s);
-    relative_departure(depart, view.header.t0_s).map_err(EvalError::Departure)?;
+    if relative_departure(depart, view.header.t0_s).is_none() {
+        let t0_s = view.header.t0_s;
+        let err = RouteError::DepartureOutOfRange {
+            depart_s: depart,
+            t0_s,
+        };
+        return Err(EvalError::Departure(err));
+    }
     let n = prepared.routing_network().network().n_nodes();
     let mut scratch = Scratch::default();
     let mut out = Vec::with_capacity(opts.pairs.max(opts.fixed.len()));
