@@ -6,7 +6,7 @@
 use std::sync::Mutex;
 
 /// Most workers a preparation spreads over (more are left idle). The per-worker pieces of one
-/// run are a fixed-capacity list of this many ([`parts`]), so preparing a snapshot allocates no
+/// run are a fixed-capacity list of this many (`parts`), so preparing a snapshot allocates no
 /// list of them.
 pub const MAX_WORKERS: usize = 16;
 

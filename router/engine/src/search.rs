@@ -66,7 +66,7 @@ const NO_PRED: u32 = u32::MAX;
 // below `NO_PRED`).
 
 /// The per-thread search: owns every buffer a query needs and answers queries
-/// ([`Self::route`]) on any snapshot of its network. One per thread (it is `Send`, not shared);
+/// ([`Self::route`]) on any prepared snapshot. One per thread (it is `Send`, not shared);
 /// the network and snapshot data it reads are shared by all threads.
 #[derive(Debug)]
 pub struct Searcher {
