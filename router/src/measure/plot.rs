@@ -1,14 +1,19 @@
 //! The latency histogram image (`latency.png`): one curve per client-measured stage, share of
 //! samples per logarithmic latency bin.
 //!
-//! Text goes through plotters' `ab_glyph` backend with a TrueType file found at run time
-//! (`--font`, `$TDROUTE_FONT`, or a common system path), so nothing depends on fontconfig and
-//! it works headless. Without any font the curves are drawn with no text and the caller is told.
+//! Drawn with the pictures' chart scaffold ([`crate::plot::chart`]). Text goes through
+//! plotters' `ab_glyph` backend with a TrueType file found at run time (`--font`,
+//! `$TDROUTE_FONT`, or a common system path), so nothing depends on fontconfig and it works
+//! headless. Without any font the curves are drawn with no text and the caller is told.
 
 use std::path::{Path, PathBuf};
 
 use hdrhistogram::Histogram;
+use plotters::coord::Shift;
 use plotters::prelude::*;
+
+use crate::plot::chart::{self, LabelAreas, Style};
+use crate::plot::{DrawResult, Figure};
 
 /// Bins per factor of 10.
 const BINS_PER_DECADE: f64 = 12.0;
@@ -40,7 +45,82 @@ pub fn log_bins(h: &Histogram<u64>, lo_log: f64, n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Draws the curves of `series` (label, histogram in ns) into a PNG at `path`.
+/// The latency histogram as a [`Figure`]: one curve of log-bin shares per stage.
+struct LatencyHistogram<'a> {
+    title: &'a str,
+    curves: Vec<(&'a str, Vec<(f64, f64)>)>,
+    /// log10 of the x range's ends (us).
+    lo_log: f64,
+    hi_log: f64,
+    y_max: f64,
+    with_text: bool,
+}
+
+/// Curve colours, one per stage in order (matplotlib's default cycle).
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+];
+
+impl Figure for LatencyHistogram<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 720)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let style = Style::MEASURE;
+        let with_text = self.with_text;
+        let (title, areas) = if with_text {
+            (Some(self.title), LabelAreas { x: 50, y: 70 })
+        } else {
+            (None, LabelAreas::default())
+        };
+        let mut chart = chart::cartesian(
+            root,
+            &style,
+            title,
+            areas,
+            (10f64.powf(self.lo_log)..10f64.powf(self.hi_log)).log_scale(),
+            0.0..self.y_max,
+        )?;
+        if with_text {
+            chart::axes(
+                &mut chart,
+                &style,
+                "latency (us, log scale)",
+                "share of samples per bin (%)",
+            )
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .draw()?;
+        } else {
+            chart.configure_mesh().x_labels(0).y_labels(0).draw()?;
+        }
+        for (i, (name, pts)) in self.curves.iter().enumerate() {
+            let c = PALETTE[i % PALETTE.len()];
+            let s = chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?;
+            if with_text {
+                s.label(*name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                });
+            }
+        }
+        if with_text {
+            chart::legend(&mut chart, &style, SeriesLabelPosition::UpperRight)?;
+        }
+        Ok(())
+    }
+}
+
+/// Draws the curves of `series` (label, histogram in ns) into a PNG at `path`; `with_text`
+/// false leaves out every text (no font registered).
 pub fn draw(
     path: &Path,
     title: &str,
@@ -72,64 +152,15 @@ pub fn draw(
         .flat_map(|(_, c)| c.iter().map(|p| p.1))
         .fold(1.0, f64::max)
         * 1.1;
-    let e = |e: &dyn std::fmt::Display| format!("draw {}: {e}", path.display());
-    let root = BitMapBackend::new(path, (1200, 720)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(&x))?;
-    let mut b = ChartBuilder::on(&root);
-    b.margin(20);
-    if with_text {
-        b.caption(title, ("sans-serif", 24))
-            .x_label_area_size(50)
-            .y_label_area_size(70);
-    }
-    let mut chart = b
-        .build_cartesian_2d(
-            (10f64.powf(lo_log)..10f64.powf(hi_log)).log_scale(),
-            0.0..y_max,
-        )
-        .map_err(|x| e(&x))?;
-    let mut mesh = chart.configure_mesh();
-    if with_text {
-        mesh.x_desc("latency (us, log scale)")
-            .y_desc("share of samples per bin (%)")
-            .label_style(("sans-serif", 16))
-            .x_label_formatter(&|v| format!("{v:.0}"));
-    } else {
-        mesh.x_labels(0).y_labels(0);
-    }
-    mesh.draw().map_err(|x| e(&x))?;
-    let palette = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-    ];
-    for (i, (name, pts)) in curves.iter().enumerate() {
-        let c = palette[i % palette.len()];
-        let s = chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-            .map_err(|x| e(&x))?;
-        if with_text {
-            s.label(*name).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-            });
-        }
-    }
-    if with_text {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(&x))?;
-    }
-    root.present().map_err(|x| e(&x))?;
-    Ok(())
+    let fig = LatencyHistogram {
+        title,
+        curves,
+        lo_log,
+        hi_log,
+        y_max,
+        with_text,
+    };
+    chart::render_png(&fig, path)
 }
 
 #[cfg(test)]

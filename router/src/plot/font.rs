@@ -19,7 +19,7 @@ pub const CANDIDATES: [&str; 5] = [
 
 static REGISTERED: OnceLock<Result<PathBuf, String>> = OnceLock::new();
 
-/// Registers a TTF font as plotters' "sans-serif" (once); returns the file used.
+/// Registers a TTF font as plotters' [`super::chart::FAMILY`] (once); returns the file used.
 pub fn ensure() -> Result<PathBuf, String> {
     ensure_with(None)
 }
@@ -40,7 +40,7 @@ pub fn ensure_with(explicit: Option<&std::path::Path>) -> Result<PathBuf, String
                 // plotters keeps a &'static reference: the font lives for the whole process.
                 let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
                 for style in [FontStyle::Normal, FontStyle::Bold] {
-                    if plotters::style::register_font("sans-serif", style, bytes).is_err() {
+                    if plotters::style::register_font(super::chart::FAMILY, style, bytes).is_err() {
                         return Err(format!("{}: not a usable TrueType font", path.display()));
                     }
                 }

@@ -7,6 +7,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::chart::{self, LabelAreas, Style};
 use super::table::Table;
 use super::{viridis, DrawResult, Figure};
 
@@ -60,38 +61,42 @@ impl Figure for LambdaGrid {
             .map(|c| c.2)
             .fold(f64::NEG_INFINITY, f64::max);
         let (nx, ny) = (xs.len() as f64, ys.len() as f64);
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(75)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-0.5..nx - 0.5, -0.5..ny - 0.5)?;
+        let style = Style::REPORT;
+        let mut chart = chart::cartesian(
+            root,
+            &style,
+            Some(&self.title),
+            LabelAreas { x: 75, y: 60 },
+            -0.5..nx - 0.5,
+            -0.5..ny - 0.5,
+        )?;
         let (xs2, ys2) = (xs.clone(), ys.clone());
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_labels(xs.len())
-            .y_labels(ys.len())
-            .x_label_formatter(&move |x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < xs2.len() {
-                    format!("{}", xs2[i as usize])
-                } else {
-                    String::new()
-                }
-            })
-            .y_label_formatter(&move |y| {
-                let i = y.round();
-                if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < ys2.len() {
-                    format!("{}", ys2[i as usize])
-                } else {
-                    String::new()
-                }
-            })
-            .x_desc("alpha (occupancy where free flow ends)")
-            .y_desc("beta (occupancy of a jam)")
-            .label_style(("sans-serif", 15))
-            .draw()?;
+        chart::axes(
+            &mut chart,
+            &style,
+            "alpha (occupancy where free flow ends)",
+            "beta (occupancy of a jam)",
+        )
+        .disable_mesh()
+        .x_labels(xs.len())
+        .y_labels(ys.len())
+        .x_label_formatter(&move |x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < xs2.len() {
+                format!("{}", xs2[i as usize])
+            } else {
+                String::new()
+            }
+        })
+        .y_label_formatter(&move |y| {
+            let i = y.round();
+            if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < ys2.len() {
+                format!("{}", ys2[i as usize])
+            } else {
+                String::new()
+            }
+        })
+        .draw()?;
         let index = |v: &[f64], x: f64| v.iter().position(|&y| y == x).unwrap_or(0) as f64;
         chart.draw_series(self.cells.iter().map(|&(a, b, v)| {
             let (i, j) = (index(&xs, a), index(&ys, b));
@@ -107,13 +112,13 @@ impl Figure for LambdaGrid {
             Text::new(
                 format!("{v:.1}"),
                 (i - 0.12, j + 0.04),
-                ("sans-serif", 16).into_font().color(&colour),
+                chart::font(16).into_font().color(&colour),
             )
         }))?;
         root.draw(&Text::new(
             format!("cell value: {} (s); empty cell: no run", self.metric),
             (20, self.size().1 as i32 - 20),
-            ("sans-serif", 14),
+            chart::font(14),
         ))?;
         Ok(())
     }

@@ -6,6 +6,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::chart::{self, mode_colour, LabelAreas, Style};
 use super::table::Table;
 use super::{DrawResult, Figure};
 
@@ -51,12 +52,15 @@ impl Figure for Latency {
         let x1 = xs.fold(f64::NEG_INFINITY, f64::max) * 1.5;
         let y0 = ys.clone().fold(f64::INFINITY, f64::min).max(0.01) / 1.5;
         let y1 = ys.fold(f64::NEG_INFINITY, f64::max) * 1.5;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        let style = Style::REPORT;
+        let mut chart = chart::cartesian(
+            root,
+            &style,
+            Some(&self.title),
+            LabelAreas { x: 45, y: 70 },
+            (x0..x1).log_scale(),
+            (y0..y1).log_scale(),
+        )?;
         let si = |v: &f64| {
             if *v >= 1000.0 {
                 format!("{}k", (*v / 1000.0).round())
@@ -64,20 +68,16 @@ impl Figure for Latency {
                 format!("{}", v.round())
             }
         };
-        chart
-            .configure_mesh()
+        chart::axes(&mut chart, &style, "nodes", "query latency p50 (us)")
             .x_labels(8)
             .y_labels(8)
             .x_label_formatter(&si)
             .y_label_formatter(&si)
-            .x_desc("nodes")
-            .y_desc("query latency p50 (us)")
-            .label_style(("sans-serif", 15))
             .draw()?;
         let styles = [
-            ("static (Dijkstra, departure slot)", RGBColor(120, 120, 120)),
-            ("paper (Algorithm 1)", RGBColor(230, 120, 20)),
-            ("fifo (exact TD-A*)", RGBColor(40, 90, 180)),
+            ("static (Dijkstra, departure slot)", mode_colour::STATIC),
+            ("paper (Algorithm 1)", mode_colour::PAPER),
+            ("fifo (exact TD-A*)", mode_colour::FIFO),
         ];
         for (m, (label, colour)) in styles.into_iter().enumerate() {
             let pts: Vec<(f64, f64)> = self.rows.iter().map(|r| (r.1, r.2[m])).collect();
@@ -92,15 +92,9 @@ impl Figure for Latency {
         chart.draw_series(
             self.rows
                 .iter()
-                .map(|r| Text::new(r.0.clone(), (r.1, r.2[2] / 1.35), ("sans-serif", 14))),
+                .map(|r| Text::new(r.0.clone(), (r.1, r.2[2] / 1.35), chart::font(14))),
         )?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()?;
+        chart::legend(&mut chart, &style, SeriesLabelPosition::UpperLeft)?;
         Ok(())
     }
 }

@@ -13,7 +13,15 @@ use plotters::prelude::*;
 use tdroute_common::network::NO_ARC;
 use tdroute_common::{ArcId, CoordSystem, RoadNetwork, SnapshotView};
 
+use super::chart::{self, LabelAreas, Style};
 use super::{viridis, DrawResult, Figure};
+
+/// The map's chart: a smaller caption and margin than the other pictures', for more map.
+const MAP: Style = Style {
+    caption_px: 20,
+    margin_px: 12,
+    ..Style::REPORT
+};
 
 /// A route to draw: label, arcs, colour.
 #[derive(Debug, Clone)]
@@ -171,13 +179,14 @@ impl Figure for NetworkMap {
         // Same scale on both axes: pad the shorter extent.
         let span = (x1 - x0).max(y1 - y0).max(1e-9) * 1.06;
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-        let mut chart = ChartBuilder::on(&main)
-            .caption(&self.title, ("sans-serif", 20))
-            .margin(12)
-            .build_cartesian_2d(
-                cx - span / 2.0..cx + span / 2.0,
-                cy - span / 2.0..cy + span / 2.0,
-            )?;
+        let mut chart = chart::cartesian(
+            &main,
+            &MAP,
+            Some(&self.title),
+            LabelAreas::default(),
+            cx - span / 2.0..cx + span / 2.0,
+            cy - span / 2.0..cy + span / 2.0,
+        )?;
         let p = |u: u32| self.pos[u as usize];
         let width = if self.roads.len() > 5000 { 1 } else { 2 };
         chart.draw_series(self.roads.iter().map(|&(u, v, f)| {
@@ -204,7 +213,7 @@ impl Figure for NetworkMap {
                     chart.draw_series(std::iter::once(Circle::new(p(u), 7, BLACK.filled())))?;
                     chart.draw_series(std::iter::once(
                         EmptyElement::at(p(u))
-                            + Text::new(name.to_string(), (10, -22), ("sans-serif", 17)),
+                            + Text::new(name.to_string(), (10, -22), chart::font(17)),
                     ))?;
                 }
             }
@@ -214,18 +223,12 @@ impl Figure for NetworkMap {
                 Text::new(
                     format!("{i}"),
                     q,
-                    ("sans-serif", 12).into_font().color(&RGBColor(60, 60, 60)),
+                    chart::font(12).into_font().color(&RGBColor(60, 60, 60)),
                 )
             }))?;
         }
         if !self.routes.is_empty() {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 15))
-                .position(SeriesLabelPosition::LowerLeft)
-                .draw()?;
+            chart::legend(&mut chart, &MAP, SeriesLabelPosition::LowerLeft)?;
         }
         // Colour bar: delay factor from 1 to the 99th percentile.
         let steps = 60;
@@ -244,11 +247,11 @@ impl Figure for NetworkMap {
         bar.draw(&Text::new(
             format!("{:.2}", self.scale_max),
             (55, top - 5),
-            ("sans-serif", 14),
+            chart::font(14),
         ))?;
-        bar.draw(&Text::new("1.00", (55, bottom - 10), ("sans-serif", 14)))?;
-        bar.draw(&Text::new("delay", (10, top - 45), ("sans-serif", 14)))?;
-        bar.draw(&Text::new("factor", (10, top - 28), ("sans-serif", 14)))?;
+        bar.draw(&Text::new("1.00", (55, bottom - 10), chart::font(14)))?;
+        bar.draw(&Text::new("delay", (10, top - 45), chart::font(14)))?;
+        bar.draw(&Text::new("factor", (10, top - 28), chart::font(14)))?;
         Ok(())
     }
 }

@@ -6,6 +6,7 @@ use plotters::prelude::*;
 use tdroute_common::pair_csv::PairRecord;
 use tdroute_common::stats::mean;
 
+use super::chart::{self, mode_colour, LabelAreas, Style};
 use super::{DrawResult, Figure};
 
 /// Only pairs where a route differs from the static one are binned: on sparse networks most
@@ -69,20 +70,23 @@ impl Figure for Savings {
         let hf = Self::histogram(&self.fifo, lo, hi, self.bins);
         let hp = Self::histogram(&self.paper, lo, hi, self.bins);
         let top = hf.iter().chain(&hp).copied().max().unwrap_or(1).max(1) as f64;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(lo..hi, 0.0..top * 1.08)?;
-        chart
-            .configure_mesh()
-            .x_desc(
-                "saving over the static route, both driven under fifo (s); pairs with 0 not drawn",
-            )
-            .y_desc("pairs")
-            .label_style(("sans-serif", 15))
-            .draw()?;
+        let style = Style::REPORT;
+        let areas = LabelAreas { x: 45, y: 60 };
+        let mut chart = chart::cartesian(
+            root,
+            &style,
+            Some(&self.title),
+            areas,
+            lo..hi,
+            0.0..top * 1.08,
+        )?;
+        chart::axes(
+            &mut chart,
+            &style,
+            "saving over the static route, both driven under fifo (s); pairs with 0 not drawn",
+            "pairs",
+        )
+        .draw()?;
         let bars = |h: &[usize], shrink: f64| {
             h.iter()
                 .enumerate()
@@ -95,8 +99,7 @@ impl Figure for Savings {
                 })
                 .collect::<Vec<_>>()
         };
-        let blue = RGBColor(40, 90, 180);
-        let orange = RGBColor(230, 120, 20);
+        let (blue, orange) = (mode_colour::FIFO, mode_colour::PAPER);
         chart
             .draw_series(
                 bars(&hf, 0.05)
@@ -124,13 +127,7 @@ impl Figure for Savings {
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 14, y + 5)], orange.stroke_width(2))
             });
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        chart::legend(&mut chart, &style, SeriesLabelPosition::UpperRight)?;
         Ok(())
     }
 }
