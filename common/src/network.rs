@@ -450,6 +450,32 @@ mod tests {
         assert_eq!(a.fingerprint(), triangle().fingerprint());
     }
 
+    /// docs/WIRE.md ("Network fingerprint") spells out the hashed bytes for programs in other
+    /// languages: this recomputes it from that description alone.
+    #[test]
+    fn fingerprint_is_fnv1a_of_the_documented_bytes() {
+        let g = triangle();
+        let mut bytes = Vec::new();
+        bytes.extend_from_slice(&(g.n_nodes() as u64).to_le_bytes());
+        bytes.extend_from_slice(&(g.n_arcs() as u64).to_le_bytes());
+        for &x in g.first_out() {
+            bytes.extend_from_slice(&x.to_le_bytes());
+        }
+        for &x in g.heads() {
+            bytes.extend_from_slice(&x.to_le_bytes());
+        }
+        for &x in g.lengths_m() {
+            bytes.extend_from_slice(&x.to_bits().to_le_bytes());
+        }
+        assert_eq!(bytes.len(), 16 + 4 * (g.n_nodes() + 1) + 8 * g.n_arcs());
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in bytes {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        assert_eq!(g.fingerprint(), h);
+    }
+
     #[test]
     fn haversine_one_degree_of_latitude() {
         let d = haversine_m(Coord { x: 0.0, y: 0.0 }, Coord { x: 0.0, y: 1.0 });

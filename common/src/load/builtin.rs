@@ -1,10 +1,13 @@
 //! Built-in synthetic networks, so the project runs with no data files at all.
 //!
 //! `city` (the default) is a 4 km x 4 km street grid: 17 x 17 intersections 250 m apart, shifted a
-//! little off the lattice so arc lengths vary. Every fourth street is a two-lane arterial, the rest
-//! are local streets; each arterial leaves the grid on both sides through a 600 m highway link to a
-//! dead-end entry node, and those 16 entry nodes are the open boundary where traffic comes and
-//! goes. `small` is the same layout at 5 x 5 with arterials every second street, for tests.
+//! little off the lattice so arc lengths vary. Every fourth inner street (rows and columns 4, 8
+//! and 12) is a two-lane arterial, the rest are local streets; each arterial leaves the grid on
+//! both sides through a 600 m highway link to a dead-end entry node, and those 12 entry nodes
+//! are the open boundary where traffic comes and goes: 301 nodes, 556 two-way roads, 1,112 arcs.
+//! `small` is the same layout at 5 x 5, 200 m apart, with one arterial each way (row and column
+//! 2), for tests: 29 nodes, 44 roads, 88 arcs. docs/NETWORKS.md states these counts and the
+//! fingerprints as a contract; the tests below pin them.
 
 use crate::category::{ARTERIAL, HIGHWAY, LOCAL};
 use crate::{CategoryTable, CoordSystem, LoadError, NetworkBuilder, RoadNetwork};
@@ -14,6 +17,9 @@ pub const DEFAULT: &str = "city";
 /// Every built-in name.
 pub const NAMES: [&str; 2] = ["city", "small"];
 
+/// The built-in network `name` (one of [`NAMES`]) with road categories from `categories`
+/// (which must hold at least highway, arterial and local), so that the project runs, and its
+/// tests and demo work, without any data file.
 pub fn load(name: &str, categories: &CategoryTable) -> Result<RoadNetwork, LoadError> {
     if categories.categories.len() < 3 {
         return Err(LoadError::file(
@@ -140,6 +146,27 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s));
         assert!((0..net.n_arcs()).all(|a| net.length_m(a) > 100.0));
+    }
+
+    /// The numbers docs/NETWORKS.md promises to clients that never load the network.
+    #[test]
+    fn counts_and_fingerprints_are_the_documented_ones() {
+        let cats = CategoryTable::default();
+        for (name, nodes, arcs, open, fingerprint) in [
+            ("city", 301, 1112, 12, 0xd1d0_a999_d30c_d426u64),
+            ("small", 29, 88, 4, 0x9f06_dcc4_3f9e_88f0),
+        ] {
+            let net = load(name, &cats).unwrap();
+            assert_eq!((net.n_nodes(), net.n_arcs()), (nodes, arcs), "{name}");
+            let n_open = (0..nodes as u32).filter(|&u| net.is_open(u)).count();
+            assert_eq!(n_open, open, "{name}");
+            assert_eq!(
+                net.fingerprint(),
+                fingerprint,
+                "{name}: {:#018x}",
+                net.fingerprint()
+            );
+        }
     }
 
     #[test]
