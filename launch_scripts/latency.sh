@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pipeline latency measurement (issue 4 item 6): builds release, runs predictor + router + a
+# Pipeline latency measurement: builds release, runs predictor + router + a
 # client load for --duration seconds under its own service prefix, prints p50/p90/p99/p99.9/max
 # per stage and writes latency.json, latency.csv, latency.png into --out.
 #

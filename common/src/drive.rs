@@ -1,5 +1,6 @@
-//! Driving a fixed arc sequence through a snapshot with the fifo (speed-integration) evaluation of
-//! DESIGN.md section 4. The router has its own fast evaluation inside the search; this reference
+//! Driving a fixed arc sequence through a snapshot with the fifo (speed-integration) evaluation
+//! (docs/ROUTING.md, "One loop, three modes"). The router has its own fast evaluation inside the
+//! search; this reference
 //! version is here because the predictor needs it too (its `probe` drives chosen routes through
 //! independent traffic runs) and the two crates share nothing but common. Tests in the router
 //! check that both agree.

@@ -1,5 +1,5 @@
 //! Heap allocations of the steady-state transport operations, counted per thread with a
-//! counting global allocator. The router's loop must not allocate (issue 4); these tests pin
+//! counting global allocator. The router's loop must not allocate (docs/ARCHITECTURE.md, "Invariants"); these tests pin
 //! what the transport itself costs, so the router's own allocation test can budget for it.
 //!
 //! Finding (iceoryx2 0.10): receiving a sample, draining events and notifying never allocate,

@@ -1,4 +1,4 @@
-//! Predictor throughput (issue 3): vehicle-steps per second of the step function on `cal` with
+//! Predictor throughput (docs/BENCHMARKS.md, "Predictor"): vehicle-steps per second of the step function on `cal` with
 //! 10k and 100k vehicles, and the wall time of a 60 x 60 s rollout (3,600 steps) with 20k
 //! vehicles. Prints SUMO's figures for the same network as the reference.
 //!
@@ -12,7 +12,7 @@ use std::time::Instant;
 use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork};
 use tdroute_predictor::{ModelConfig, Predictor, Simulation, SpeedLaw};
 
-/// SUMO 1.28 on cal, same machine kind (issue 3): vehicle-steps per second.
+/// SUMO 1.28 on cal, same machine kind (quoted, not measured here): vehicle-steps per second.
 const SUMO_MICRO: (f64, f64) = (153e3, 162e3);
 const SUMO_MESO: (f64, f64) = (0.9e6, 1.7e6);
 const TARGET_STEPS_PER_S: f64 = 50e6;

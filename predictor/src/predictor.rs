@@ -1,4 +1,4 @@
-//! Prediction (issue 3 item 2): roll a copy of the live state forward over the horizon and turn
+//! Prediction (docs/MODEL.md, "Prediction"): roll a copy of the live state forward over the horizon and turn
 //! each arc's mean vehicle speed per slot into a travel time.
 
 use tdroute_common::snapshot::{seal_payload, ModelParams, SnapshotHeader};

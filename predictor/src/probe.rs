@@ -10,7 +10,7 @@
 //! time of arc `a` in slot `k` is `length / mean speed of the simulated vehicle-steps on a during
 //! k` (free-flow time when no vehicle drove there, never below it). A probe vehicle entering `a`
 //! at time `t` drives at that speed while in slot `k` and changes speed at slot boundaries: the
-//! fifo speed integration of DESIGN.md section 4 ([`tdroute_common::drive::drive_path`]). The
+//! fifo speed integration of docs/ROUTING.md ([`tdroute_common::drive::drive_path`]). The
 //! probe does not load the road itself (one vehicle among thousands), so one run serves every
 //! route and every pair.
 //!

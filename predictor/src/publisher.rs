@@ -1,4 +1,4 @@
-//! The live loop of `tdroute-predictor run` (issue 4 item 3): advance the simulation paced
+//! The live loop of `tdroute-predictor run` (docs/CLI.md, docs/ARCHITECTURE.md): advance the simulation paced
 //! against the wall clock, and every publish period roll the horizon out **straight into a
 //! loaned shared-memory sample**, seal it, send it and notify.
 //!

@@ -1,4 +1,4 @@
-//! Replanning bench (issue 4): 1,000 active routes on `cal`, time from a snapshot's arrival to
+//! Replanning bench (docs/BENCHMARKS.md): 1,000 active routes on `cal`, time from a snapshot's arrival to
 //! the last replan update built, with 1 and 2 workers in the same run (the 1-worker run is the
 //! baseline of the ratio). The workers are threads of the pool; the calling thread only waits
 //! (`RouterCore::handle_snapshot`), as the router's event loop answers requests meanwhile

@@ -1,4 +1,4 @@
-//! Faults with real processes (issue 4): kill -9 of either side, bad snapshots, a second
+//! Faults with real processes (docs/ARCHITECTURE.md, "Invariants"): kill -9 of either side, bad snapshots, a second
 //! publisher, bad requests. Each test uses its own service prefix and kills what it started.
 
 use std::time::Duration;

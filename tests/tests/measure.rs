@@ -47,7 +47,7 @@ fn measure_writes_every_stage_json_csv_png_and_leaves_nothing() {
             .find(|s| s["stage"] == n)
             .unwrap_or_else(|| panic!("stage {n} missing"))
     };
-    // Every stage the issue lists was measured, with samples and ordered percentiles.
+    // Every stage docs/CLI.md lists for `measure` was measured, with samples and ordered percentiles.
     for n in [
         "snapshot_transport",
         "snapshot_validate",

@@ -1,4 +1,4 @@
-//! Issue 4 item 8: the Python example (`examples/python/tdroute_client.py`, iceoryx2 0.10 from
+//! The Python example (docs/WIRE.md, "Joining from Python"): (`examples/python/tdroute_client.py`, iceoryx2 0.10 from
 //! PyPI) joins a real predictor + router and reads the snapshot and a route.
 //!
 //! The test installs what it needs: a virtual environment under `target/py-iceoryx2-0.10/`

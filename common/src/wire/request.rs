@@ -2,7 +2,8 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 
-/// Routing modes (DESIGN.md section 4).
+/// Routing modes, the values of [`RouteRequest::mode`] (docs/ROUTING.md, "One loop, three
+/// modes").
 pub mod mode {
     /// Speed-integration (FIFO) evaluation, exact time-dependent Dijkstra.
     pub const FIFO: u32 = 0;

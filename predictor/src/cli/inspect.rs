@@ -52,7 +52,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let k_n = h.n_slots as usize;
     let n_arcs = h.n_arcs as usize;
     // `baseline_kind` is printed and put into the JSON: a reader must know whether "delay" means
-    // over free flow (the definition) or only over the snapshot's own minimum.
+    // over free flow (docs/CLI.md's definition) or only over the snapshot's own minimum.
     let (base, baseline_kind): (Vec<f32>, &str) = match &a.network {
         Some(spec) => {
             let cfg = load_config(a.config.as_deref())?;

@@ -1,5 +1,5 @@
 //! Pipeline latency measurement: `tdroute-router measure` and `launch_scripts/latency.sh`
-//! (issue 4 items 6 and "Benchmarks").
+//! (docs/CLI.md, docs/BENCHMARKS.md "Pipeline").
 //!
 //! - [`pipeline`]: predictor + router processes under the run's own service prefix, driven by
 //!   [`load`] (tracked routes plus paced asks), every stage collected into [`report::StageRow`]s.
