@@ -14,7 +14,9 @@ use crate::turn::TurnTransform;
 /// A bad configuration: `FILE: field: what was expected`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConfigError {
+    /// The config file the error is in (empty for a config built in code).
     pub path: PathBuf,
+    /// The field and what was expected of it.
     pub message: String,
 }
 
@@ -42,6 +44,7 @@ impl std::error::Error for ConfigError {}
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleCategory {
+    /// Name used in reports and the config's `[[vehicle]]` tables.
     pub name: String,
     /// Relative share of the fleet (any non-negative numbers; normalised).
     pub share: f32,
@@ -50,6 +53,8 @@ pub struct VehicleCategory {
     /// Length of the vehicle including its gap to the one ahead at a standstill (m); only the
     /// continuous law's occupancy uses it.
     pub length_m: f32,
+    /// Top speed of the category (km/h): a vehicle never drives faster than this, whatever the
+    /// road allows.
     pub max_speed_kmh: f32,
 }
 
@@ -88,13 +93,17 @@ pub struct ModelConfig {
     pub beta: f32,
     /// Simulation step (s).
     pub dt_s: f64,
+    /// Occupancy -> speed law (Algorithm 2: continuous by default, or as printed).
     pub speed_law: SpeedLaw,
+    /// Occupancy -> next-arc weight transform (Algorithm 3, docs/MODEL.md).
     pub turn_transform: TurnTransform,
     /// Lowest next-arc weight (0, 1]: a jammed arc keeps this much.
     pub jam_weight: f32,
     /// Weight of leaving the network (edge id -1) at an open node, next to arcs weighing <= 1.
     pub exit_weight: f32,
+    /// The vehicle categories and their shares of the fleet.
     pub vehicles: Vec<VehicleCategory>,
+    /// External traffic at open nodes.
     pub inflow: InflowConfig,
     /// Node ids open to external traffic; `None` keeps the network's own flags (boundary nodes).
     pub open_nodes: Option<Vec<u32>>,
@@ -158,6 +167,7 @@ struct ModelToml {
 }
 
 impl ModelConfig {
+    /// Reads and validates a TOML config file (docs/CONFIG.md); errors name the file and field.
     pub fn from_toml_file(path: &Path) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ConfigError::new(path, format!("cannot read config: {e}")))?;
@@ -198,6 +208,8 @@ impl ModelConfig {
         self.categories = categories;
     }
 
+    /// Checks every parameter's range, so that a config built in code fails with a message naming
+    /// the field instead of producing NaN speeds later.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.validate_at(Path::new(""))
     }

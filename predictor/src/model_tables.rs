@@ -24,18 +24,26 @@ use crate::speed_law::SpeedLaw;
 /// Lengths below this (m) count as this in occupancy factors, so zero-length arcs stay finite.
 pub const MIN_LENGTH_M: f32 = 0.1;
 
+/// Per-arc constants of the model, computed once per network so the step reads one small
+/// record per arc.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C)]
 pub struct ArcConst {
+    /// Arc length (m), at least [`MIN_LENGTH_M`].
     pub length_m: f32,
     /// occupancy = load * occ_factor.
     pub occ_factor: f32,
+    /// Free-flow speed of the arc's road category (m/s).
     pub free_flow_mps: f32,
+    /// Jam speed of the arc's road category (m/s).
     pub jam_mps: f32,
 }
 
+/// Everything the step needs that does not change while it runs, precomputed from the network
+/// and the config.
 #[derive(Debug, Clone)]
 pub struct ModelTables {
+    /// Per arc, by arc id.
     pub arcs: Vec<ArcConst>,
     /// Per vehicle category: contribution to `load`.
     pub cat_load: Vec<f32>,
@@ -49,10 +57,12 @@ pub struct ModelTables {
     pub open: Vec<bool>,
     /// The open nodes, ascending.
     pub open_nodes: Vec<u32>,
+    /// The speed law of the config.
     pub law: SpeedLaw,
 }
 
 impl ModelTables {
+    /// The tables of `net` under `cfg`.
     pub fn new(net: &RoadNetwork, cfg: &ModelConfig) -> Self {
         let cats = net.categories();
         let arcs = (0..net.n_arcs())

@@ -50,9 +50,11 @@ impl Predictor {
         }
     }
 
+    /// Slots per snapshot.
     pub fn n_slots(&self) -> usize {
         self.n_slots
     }
+    /// Slot length (s).
     pub fn slot_s(&self) -> f64 {
         self.slot_s
     }

@@ -68,6 +68,8 @@ pub struct Pacing {
 }
 
 impl Pacing {
+    /// Pacing at `speed_factor` with a publish every `publish_period`, until stopped, catching up
+    /// at most 4 periods per cycle, no router window.
     pub fn new(speed_factor: f64, publish_period: Duration) -> Self {
         Pacing {
             speed_factor,
@@ -82,14 +84,17 @@ impl Pacing {
 /// What one publish did, with its stage times (ns, CLOCK_MONOTONIC differences).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Cycle {
+    /// Sequence number the snapshot carries (1 for the first publish).
     pub sequence: u64,
     /// Simulation time of slot 0 (s).
     pub t0_s: f64,
+    /// Vehicles in the live state at publish time.
     pub vehicles: usize,
     /// Subscribers the sample was delivered to.
     pub receivers: usize,
     /// Live simulation steps taken before this publish, and their time.
     pub steps: u64,
+    /// Time of those live steps (ns).
     pub advance_ns: u64,
     /// Loan + rollout written into the loan.
     pub rollout_ns: u64,
@@ -97,6 +102,7 @@ pub struct Cycle {
     pub seal_ns: u64,
     /// `producer_timestamp_ns` -> sent and notified.
     pub send_ns: u64,
+    /// The snapshot header's `producer_timestamp_ns`, stamped right before the send.
     pub producer_timestamp_ns: u64,
     /// Simulated seconds the live state is behind the wall-clock target (0 when keeping up).
     pub lag_s: f64,
@@ -114,10 +120,15 @@ impl Cycle {
 /// HDR histograms of the stage times (ns), 1 ns .. 1 h at 3 significant digits (fixed size:
 /// recording never allocates).
 pub struct StageTimings {
+    /// Live simulation steps before each publish.
     pub advance: Histogram<u64>,
+    /// Loan plus the rollout written into it.
     pub rollout: Histogram<u64>,
+    /// Checksum of the payload.
     pub seal: Histogram<u64>,
+    /// `producer_timestamp_ns` -> sent and notified.
     pub send: Histogram<u64>,
+    /// Loan -> notified, the whole publish.
     pub publish: Histogram<u64>,
 }
 
@@ -235,9 +246,11 @@ impl LivePublisher {
         }
     }
 
+    /// The live simulation.
     pub fn sim(&self) -> &Simulation {
         &self.sim
     }
+    /// The predictor that rolls it out.
     pub fn predictor(&self) -> &Predictor {
         &self.predictor
     }
@@ -249,6 +262,7 @@ impl LivePublisher {
     pub fn overruns(&self) -> u64 {
         self.overruns
     }
+    /// Stage-time histograms of every publish so far (the summary at exit).
     pub fn timings(&self) -> &StageTimings {
         &self.timings
     }

@@ -64,6 +64,7 @@ pub enum NextArc {
 /// Running totals since the simulation was created.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StepCounters {
+    /// Steps taken.
     pub steps: u64,
     /// Vehicles placed at t = 0.
     pub initial: u64,
@@ -243,45 +244,59 @@ impl Simulation {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
     }
 
+    /// The network simulated (shared with the predictor's rollout copy).
     pub fn net(&self) -> &Arc<RoadNetwork> {
         &self.net
     }
+    /// The precomputed per-arc and per-category constants.
     pub fn tables(&self) -> &ModelTables {
         &self.tables
     }
+    /// The seed the run started from (recorded in every snapshot's header).
     pub fn seed(&self) -> u64 {
         self.seed
     }
+    /// Occupancy threshold alpha (free flow up to it).
     pub fn alpha(&self) -> f32 {
         self.alpha
     }
+    /// Occupancy threshold beta (jam above it).
     pub fn beta(&self) -> f32 {
         self.beta
     }
+    /// Step length (s).
     pub fn dt_s(&self) -> f64 {
         self.dt_s
     }
+    /// The speed law in use.
     pub fn speed_law(&self) -> SpeedLaw {
         self.tables.law
     }
+    /// The next-arc transform in use.
     pub fn turn_transform(&self) -> TurnTransform {
         self.transform
     }
+    /// Simulation time (s) of the current state.
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
+    /// Vehicles on the network now.
     pub fn n_vehicles(&self) -> usize {
         self.v_arc.len()
     }
+    /// Totals since the start (steps, vehicles placed, entered, exited).
     pub fn counters(&self) -> StepCounters {
         self.counters
     }
+    /// Stable id of each vehicle, in the order of the other per-vehicle slices.
     pub fn vehicle_ids(&self) -> &[u32] {
         &self.v_id
     }
+    /// The arc each vehicle is on.
     pub fn vehicle_arcs(&self) -> &[u32] {
         &self.v_arc
     }
+    /// Each vehicle's distance from the start of its arc (m).
     pub fn vehicle_positions_m(&self) -> &[f32] {
         &self.v_pos
     }
@@ -289,6 +304,7 @@ impl Simulation {
     pub fn vehicle_speeds_mps(&self) -> &[f32] {
         &self.v_speed
     }
+    /// Each vehicle's category (index into the config's vehicle categories).
     pub fn vehicle_categories(&self) -> &[u8] {
         &self.v_cat
     }

@@ -25,6 +25,7 @@ impl SpeedLaw {
             SpeedLaw::Paper => 1,
         }
     }
+    /// Name as in the config file and the logs (`continuous`, `paper`).
     pub fn name(self) -> &'static str {
         match self {
             SpeedLaw::Continuous => "continuous",
@@ -78,8 +79,11 @@ pub fn continuous_speed(occ: f32, alpha: f32, beta: f32, vf: f32, vj: f32) -> f3
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum TrafficState {
+    /// Occupancy at most alpha.
     Free = 0,
+    /// Occupancy above alpha, at most beta.
     Normal = 1,
+    /// Occupancy above beta.
     Jam = 2,
 }
 

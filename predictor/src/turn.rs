@@ -17,11 +17,14 @@
 
 use serde::Deserialize;
 
+/// How an arc's traffic becomes its weight as the next arc at a node (see the module doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum TurnTransform {
+    /// The quadratic fundamental diagram's congested branch (the default).
     #[default]
     Greenshields,
+    /// Every arc weighs 1: a pure random walk, for comparison and tests.
     Uniform,
 }
 
@@ -33,6 +36,7 @@ impl TurnTransform {
             TurnTransform::Uniform => 1,
         }
     }
+    /// Name as in the config file and the logs (`greenshields`, `uniform`).
     pub fn name(self) -> &'static str {
         match self {
             TurnTransform::Greenshields => "greenshields",

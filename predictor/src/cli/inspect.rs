@@ -11,6 +11,7 @@ use tdroute_common::{NetworkSpec, Snapshot};
 
 use super::{load_config, load_network_for, CliError};
 
+/// Arguments of `tdroute-predictor inspect` (docs/CLI.md).
 #[derive(Args, Debug)]
 pub struct InspectArgs {
     /// Snapshot file.
@@ -44,6 +45,8 @@ struct Slow {
     base: f32,
 }
 
+/// Runs `inspect`: prints a snapshot file's header and where it predicts the most delay, so a
+/// snapshot can be checked without a router.
 pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let snap =
         Snapshot::read_file(&a.file).map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;

@@ -17,6 +17,7 @@ pub mod probe;
 pub mod run;
 pub mod sim_args;
 
+/// The `tdroute-predictor` command line (`main.rs` parses it and calls [`Command`]'s handler).
 #[derive(Parser, Debug)]
 #[command(
     name = "tdroute-predictor",
@@ -24,10 +25,12 @@ pub mod sim_args;
     about = "Traffic model and travel-time prediction"
 )]
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands, one file each in this module.
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Simulate traffic, roll it over the horizon and write one snapshot file.
@@ -67,7 +70,9 @@ pub const EXIT_BUSY: i32 = 3;
 /// A failed command: the message printed as `error: ...` and the exit status.
 #[derive(Debug)]
 pub struct Failure {
+    /// Process exit status ([`EXIT_RUNTIME`], [`EXIT_USAGE`] or [`EXIT_BUSY`]).
     pub code: i32,
+    /// What went wrong and what was expected, printed after `error: `.
     pub message: String,
 }
 

@@ -14,8 +14,10 @@ use crate::{Predictor, Simulation};
 /// instead of saying what is wrong. (`run` is bounded by its /dev/shm check instead.)
 pub const MAX_SNAPSHOT_VALUES: usize = 1 << 30;
 
+/// Arguments of `tdroute-predictor predict` (docs/CLI.md).
 #[derive(Args, Debug)]
 pub struct PredictArgs {
+    /// Network, model, population and snapshot shape, shared with `run` and `probe`.
     #[command(flatten)]
     pub sim: SimArgs,
     /// Snapshot file to write (atomically).
@@ -23,6 +25,8 @@ pub struct PredictArgs {
     pub out: PathBuf,
 }
 
+/// Runs `predict`: warms the model up, rolls it over the horizon once and writes the snapshot
+/// file, the offline form of what `run` publishes.
 pub fn run(args: &PredictArgs) -> Result<(), CliError> {
     let a = &args.sim;
     let (cfg, net) = a.load()?;

@@ -20,6 +20,7 @@ use crate::probe::{
 };
 use crate::Predictor;
 
+/// Arguments of `tdroute-predictor probe` (docs/CLI.md).
 #[derive(Args, Debug)]
 pub struct ProbeArgs {
     /// The settings of the `predict` run that made the snapshot.
@@ -48,6 +49,8 @@ pub struct ProbeArgs {
     pub json: bool,
 }
 
+/// Runs `probe`: drives the routes of an `eval` per-pair CSV through independent runs of the
+/// model, to judge prediction when the future is not known exactly (docs/RESULTS.md).
 pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
     if a.runs < 2 {
         return Err(CliError(

@@ -16,6 +16,7 @@ use super::{CliError, Failure, EXIT_BUSY, EXIT_RUNTIME, EXIT_USAGE};
 use crate::publisher::{termination_requested, LivePublisher, LogFormat, Pacing, Stop};
 use crate::{Predictor, Simulation};
 
+/// Arguments of `tdroute-predictor run` (docs/CLI.md).
 #[derive(Args, Debug)]
 pub struct RunArgs {
     /// Network, config, population, snapshot shape, warm-up, seed (as for `predict`). The
@@ -140,6 +141,8 @@ fn transport_failure(e: IpcError) -> Failure {
     }
 }
 
+/// Runs `run`: the live publisher until SIGINT/SIGTERM or `--duration`; the error carries the
+/// exit status (busy service, bad input, transport failure).
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     check_args(a)?;
     lower_priority(a.nice)?;

@@ -16,6 +16,8 @@ use crate::config::ModelConfig;
 /// instead of saying so.
 pub const MAX_VEHICLES: usize = 100_000_000;
 
+/// The arguments every command that simulates shares (network, config, population, snapshot
+/// shape, warm-up, seed), so `predict`, `run` and `probe` build the same model from the same flags.
 #[derive(Args, Debug)]
 pub struct SimArgs {
     /// Road network: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX.
