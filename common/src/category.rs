@@ -25,12 +25,15 @@ use crate::LoadError;
 /// One road category. Speeds are stored in metres per second.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Category {
+    /// Name in configs and reports (`highway`, `arterial`, `local` by default).
     pub name: String,
     /// Speed on an empty road (m/s).
     pub free_flow_mps: f32,
     /// Speed in a jam (m/s); strictly positive so every travel time stays finite.
     pub jam_mps: f32,
+    /// Lanes per direction.
     pub lanes: u32,
+    /// Width of one lane (m).
     pub lane_width_m: f32,
 }
 
@@ -43,12 +46,15 @@ impl Category {
 
 /// Index of the default categories in [`CategoryTable::default`].
 pub const HIGHWAY: u8 = 0;
+/// Index of the default arterial category (arcs of at least `arterial_min_length_m`).
 pub const ARTERIAL: u8 = 1;
+/// Index of the default local-street category (every shorter arc).
 pub const LOCAL: u8 = 2;
 
 /// The categories of a network and the length thresholds that classify unlabelled arcs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CategoryTable {
+    /// The categories; an arc's category is an index into this list.
     pub categories: Vec<Category>,
     /// Arcs at least this long (m) become category 0 when the input has no class.
     pub highway_min_length_m: f32,
@@ -81,11 +87,16 @@ impl Default for CategoryTable {
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct CategoryToml {
+    /// Name of the category.
     pub name: String,
+    /// Speed on an empty road (km/h).
     pub free_flow_kmh: f32,
+    /// Speed in a jam (km/h); positive.
     pub jam_kmh: f32,
+    /// Lanes per direction (default 1).
     #[serde(default = "one")]
     pub lanes: u32,
+    /// Width of one lane (m, default 3.5).
     #[serde(default = "lane_width")]
     pub lane_width_m: f32,
 }
@@ -101,7 +112,9 @@ fn lane_width() -> f32 {
 #[derive(Deserialize, Default, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct ClassifyToml {
+    /// Arcs at least this long (m) are highways (default 2,000).
     pub highway_min_length_m: Option<f32>,
+    /// Arcs at least this long (m) are arterials (default 500).
     pub arterial_min_length_m: Option<f32>,
 }
 
@@ -111,8 +124,10 @@ pub struct ClassifyToml {
 #[derive(Deserialize, Default, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct RoadConfigToml {
+    /// The `[classify]` table, if given.
     #[serde(default)]
     pub classify: Option<ClassifyToml>,
+    /// The `[[category]]` tables, if given (they replace the defaults).
     #[serde(default)]
     pub category: Option<Vec<CategoryToml>>,
 }

@@ -15,6 +15,7 @@ pub struct LoadError {
 }
 
 impl LoadError {
+    /// An error in `path`, at `line` if there is one.
     pub fn new(path: impl Into<PathBuf>, line: Option<usize>, message: impl Into<String>) -> Self {
         LoadError {
             path: path.into(),
@@ -23,14 +24,17 @@ impl LoadError {
         }
     }
 
+    /// An error on one line of `path` (1-based).
     pub fn at_line(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {
         Self::new(path, Some(line), message)
     }
 
+    /// An error of the whole file (unreadable, empty, counts that do not add up).
     pub fn file(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
         Self::new(path, None, message)
     }
 
+    /// `path` could not be read.
     pub fn io(path: impl Into<PathBuf>, err: &std::io::Error) -> Self {
         Self::new(path, None, format!("cannot read: {err}"))
     }

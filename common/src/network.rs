@@ -9,7 +9,10 @@ use std::ops::Range;
 
 use crate::category::CategoryTable;
 
+/// A node id, `0..n_nodes`: the index into every per-node array.
 pub type NodeId = u32;
+/// An arc id, `0..n_arcs`: the CSR index, the same in the network, the snapshot payload and
+/// every route.
 pub type ArcId = u32;
 
 /// Marks "no such arc" in [`RoadNetwork::twin`].
@@ -21,13 +24,18 @@ pub enum CoordSystem {
     /// `x` = longitude, `y` = latitude, in degrees.
     LonLat,
     /// Planar coordinates; one unit is `metres_per_unit` metres.
-    Planar { metres_per_unit: f64 },
+    Planar {
+        /// Metres per coordinate unit.
+        metres_per_unit: f64,
+    },
 }
 
 /// A node position in the network's [`CoordSystem`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coord {
+    /// Longitude (degrees) or planar x.
     pub x: f64,
+    /// Latitude (degrees) or planar y.
     pub y: f64,
 }
 
@@ -78,9 +86,11 @@ impl RoadNetwork {
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Number of nodes.
     pub fn n_nodes(&self) -> usize {
         self.coords.len()
     }
+    /// Number of arcs (directed; a two-way road is two).
     pub fn n_arcs(&self) -> usize {
         self.head.len()
     }
@@ -89,10 +99,12 @@ impl RoadNetwork {
     pub fn out_arcs(&self, u: NodeId) -> Range<usize> {
         self.first_out[u as usize] as usize..self.first_out[u as usize + 1] as usize
     }
+    /// Node at the end of `arc`.
     #[inline]
     pub fn head(&self, arc: usize) -> NodeId {
         self.head[arc]
     }
+    /// Node at the start of `arc`.
     #[inline]
     pub fn tail(&self, arc: usize) -> NodeId {
         self.tail[arc]
@@ -102,14 +114,17 @@ impl RoadNetwork {
     pub fn twin(&self, arc: usize) -> ArcId {
         self.twin[arc]
     }
+    /// Length of `arc` (m).
     #[inline]
     pub fn length_m(&self, arc: usize) -> f32 {
         self.length_m[arc]
     }
+    /// Road category of `arc` (an index into [`Self::categories`]).
     #[inline]
     pub fn category_of(&self, arc: usize) -> u8 {
         self.category[arc]
     }
+    /// The road categories the network was loaded with (speeds, lanes).
     pub fn categories(&self) -> &CategoryTable {
         &self.categories
     }
@@ -118,9 +133,11 @@ impl RoadNetwork {
     pub fn free_flow_time_s(&self, arc: usize) -> f32 {
         self.length_m[arc] / self.categories.get(self.category[arc]).free_flow_mps
     }
+    /// Position of node `u` in [`Self::coord_system`].
     pub fn coord(&self, u: NodeId) -> Coord {
         self.coords[u as usize]
     }
+    /// What the coordinates mean (lon/lat or planar).
     pub fn coord_system(&self) -> CoordSystem {
         self.coord_system
     }
@@ -128,15 +145,20 @@ impl RoadNetwork {
     pub fn is_open(&self, u: NodeId) -> bool {
         self.open[u as usize]
     }
+    /// The CSR offsets (`n_nodes + 1` of them): the out-arcs of `u` are
+    /// `first_out[u]..first_out[u + 1]`.
     pub fn first_out(&self) -> &[u32] {
         &self.first_out
     }
+    /// The head of every arc, by arc id.
     pub fn heads(&self) -> &[NodeId] {
         &self.head
     }
+    /// The tail of every arc, by arc id (sorted: arcs are numbered by tail).
     pub fn tails(&self) -> &[NodeId] {
         &self.tail
     }
+    /// The length of every arc (m), by arc id.
     pub fn lengths_m(&self) -> &[f32] {
         &self.length_m
     }
@@ -237,6 +259,7 @@ pub struct NetworkBuilder {
 }
 
 impl NetworkBuilder {
+    /// An empty network named `name`; add nodes, then arcs and edges.
     pub fn new(name: impl Into<String>) -> Self {
         NetworkBuilder {
             name: name.into(),
@@ -245,21 +268,26 @@ impl NetworkBuilder {
         }
     }
 
+    /// A network named `name` with `n` nodes at the origin (coordinates set later with
+    /// [`Self::set_coord`], e.g. by a loader that reads them from another file).
     pub fn with_nodes(name: impl Into<String>, n: usize) -> Self {
         let mut b = Self::new(name);
         b.coords = vec![Coord { x: 0.0, y: 0.0 }; n];
         b
     }
 
+    /// Adds a node at `(x, y)`; returns its id (nodes are numbered in the order added).
     pub fn add_node(&mut self, x: f64, y: f64) -> NodeId {
         self.coords.push(Coord { x, y });
         (self.coords.len() - 1) as NodeId
     }
 
+    /// Moves node `u` to `(x, y)`.
     pub fn set_coord(&mut self, u: NodeId, x: f64, y: f64) {
         self.coords[u as usize] = Coord { x, y };
     }
 
+    /// Nodes added so far.
     pub fn n_nodes(&self) -> usize {
         self.coords.len()
     }

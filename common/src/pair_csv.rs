@@ -26,23 +26,41 @@ use crate::{ArcId, LoadError, NodeId};
 /// One row of the per-pair CSV.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PairRecord {
+    /// 0-based index of the pair.
     pub pair: usize,
+    /// Source node.
     pub from: NodeId,
+    /// Target node.
     pub to: NodeId,
+    /// Departure (s, simulation clock).
     pub depart: f64,
+    /// Static route: the sum of the departure-slot weights (the paper's `T`).
     pub static_planned: f64,
+    /// Static route driven under fifo evaluation of the prediction.
     pub static_realized: f64,
+    /// Paper-mode route: the time Algorithm 1 itself reports (step lookups).
     pub paper_own: f64,
+    /// Paper-mode route driven under fifo evaluation.
     pub paper_fifo: f64,
+    /// The exact earliest-arrival (fifo) route's travel time.
     pub fifo: f64,
+    /// Query latency of the static search (us).
     pub static_us: f64,
+    /// Query latency of the paper-mode search (us).
     pub paper_us: f64,
+    /// Query latency of the fifo search (us).
     pub fifo_us: f64,
+    /// Arc ids of the static route.
     pub static_arcs: Vec<ArcId>,
+    /// Arc ids of the paper-mode route.
     pub paper_arcs: Vec<ArcId>,
+    /// Arc ids of the fifo route.
     pub fifo_arcs: Vec<ArcId>,
+    /// Node ids of the static route.
     pub static_path: Vec<NodeId>,
+    /// Node ids of the paper-mode route.
     pub paper_path: Vec<NodeId>,
+    /// Node ids of the fifo route.
     pub fifo_path: Vec<NodeId>,
 }
 

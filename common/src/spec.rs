@@ -6,6 +6,9 @@ use std::str::FromStr;
 
 use crate::{load, CategoryTable, LoadError, RoadNetwork};
 
+/// Which network a command means, parsed from `builtin[:NAME]`, `sstd:PREFIX` or
+/// `dimacs:PREFIX` (docs/NETWORKS.md), so every tool names networks the same way and the
+/// service names derive from it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum NetworkSpec {
     /// A synthetic network compiled into the binary (see [`load::builtin`]).

@@ -29,6 +29,7 @@ use crate::{NetworkBuilder, NodeId, RoadNetwork};
 /// A subnetwork and where its nodes came from.
 #[derive(Debug, Clone)]
 pub struct Subset {
+    /// The subnetwork, with node ids `0..original.len()`.
     pub network: RoadNetwork,
     /// `original[i]` is the id in the source network of subset node `i` (increasing).
     pub original: Vec<NodeId>,
@@ -39,12 +40,23 @@ pub struct Subset {
 /// Why no subset could be cut.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SubsetError {
+    /// Fewer than 2 nodes were asked for.
     #[error("a subset needs at least 2 nodes, {0} requested")]
     TooSmall(usize),
+    /// The source network has fewer nodes than asked for.
     #[error("the network has {have} nodes, fewer than the {want} requested")]
-    NetworkTooSmall { want: usize, have: usize },
+    NetworkTooSmall {
+        /// Nodes asked for.
+        want: usize,
+        /// Nodes the network has.
+        have: usize,
+    },
+    /// No start node reaches enough nodes.
     #[error("no connected component of {want} nodes found from 64 seeded start nodes")]
-    NoLargeComponent { want: usize },
+    NoLargeComponent {
+        /// Nodes asked for.
+        want: usize,
+    },
 }
 
 fn splitmix64(x: u64) -> u64 {

@@ -6,11 +6,13 @@ use iceoryx2::prelude::ZeroCopySend;
 /// One field of a wire struct.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Field {
+    /// Field name, as in Rust and docs/WIRE.md.
     pub name: &'static str,
     /// Rust type, path stripped (`u64`, `[u32; 2048]`, `PathList`).
     pub ty: String,
     /// Byte offset from the start of the struct.
     pub offset: usize,
+    /// Size in bytes.
     pub size: usize,
 }
 
@@ -19,8 +21,11 @@ pub struct Field {
 pub struct Layout {
     /// The iceoryx2 type name other languages must use.
     pub type_name: &'static str,
+    /// Size of the struct in bytes.
     pub size: usize,
+    /// Alignment of the struct in bytes.
     pub align: usize,
+    /// The fields, by offset.
     pub fields: Vec<Field>,
 }
 

@@ -50,10 +50,15 @@ const _: () = assert!(stage::COUNT <= MAX_STAGES);
 pub struct LatencySummary {
     /// Samples recorded (0: the percentiles are meaningless).
     pub count: u64,
+    /// Median (ns).
     pub p50_ns: u64,
+    /// 90th percentile (ns).
     pub p90_ns: u64,
+    /// 99th percentile (ns).
     pub p99_ns: u64,
+    /// 99.9th percentile (ns).
     pub p999_ns: u64,
+    /// Largest sample (ns).
     pub max_ns: u64,
 }
 

@@ -40,8 +40,10 @@ fn parse_tag(s: &str) -> Result<(String, String), String> {
     Ok((k.to_string(), v.to_string()))
 }
 
+/// Arguments of `tdroute-router eval` (docs/CLI.md).
 #[derive(Debug, Args)]
 pub struct EvalArgs {
+    /// The network and snapshot to compare on.
     #[command(flatten)]
     pub source: SourceArgs,
     /// Number of random reachable source/destination pairs.

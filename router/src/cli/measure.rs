@@ -20,6 +20,7 @@ use crate::measure::{handoff_bench, plot};
 /// Exit code of a run cut short by SIGINT/SIGTERM (the report was still written).
 pub const EXIT_INTERRUPTED: i32 = 130;
 
+/// Arguments of `tdroute-router measure` (docs/CLI.md).
 #[derive(Debug, Args)]
 pub struct MeasureArgs {
     /// Network (default builtin:city; with --bench the paper's `cal` from the data folder).
@@ -84,6 +85,7 @@ pub struct MeasureArgs {
     /// TrueType font for the image's text (default: $TDROUTE_FONT or a system DejaVu/Liberation).
     #[arg(long, value_name = "TTF")]
     pub font: Option<PathBuf>,
+    /// Seed of the load's random endpoints.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Seconds to wait for the first snapshot to reach the router.
@@ -94,10 +96,13 @@ pub struct MeasureArgs {
 /// Arguments of the hidden `handoff-child` subcommand (see `tdroute_common::ipc::handoff`).
 #[derive(Debug, Args)]
 pub struct HandoffChildArgs {
+    /// The case and the service prefix, as the parent passes them.
     #[arg(num_args = 6, required = true, allow_hyphen_values = true)]
     pub words: Vec<String>,
 }
 
+/// Runs the publisher side of one hand-off case (the parent re-runs this executable as its
+/// child, so the bench needs no second binary); returns the exit status.
 pub fn handoff_child(a: &HandoffChildArgs) -> i32 {
     set_log_level_warn();
     let run = Case::from_args(&a.words)
@@ -227,6 +232,8 @@ fn machine() -> Value {
     })
 }
 
+/// Runs `measure`: the pipeline under load, then the report files; returns the exit status
+/// (0, 2 for bad input, 3 when the pipeline failed, 130 when interrupted).
 pub fn run(a: &MeasureArgs) -> i32 {
     let cfg = match config(a) {
         Ok(c) => c,

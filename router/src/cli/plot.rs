@@ -15,8 +15,10 @@ use crate::plot::network_map::{MapRoute, NetworkMap};
 use crate::plot::savings::Savings;
 use crate::plot::{render, Figure};
 
+/// Arguments of `tdroute-router plot` (docs/CLI.md).
 #[derive(Debug, Args)]
 pub struct PlotArgs {
+    /// The kind of picture.
     #[command(subcommand)]
     pub kind: PlotKind,
     /// Output prefix: writes PREFIX.png and PREFIX.svg.
@@ -27,6 +29,7 @@ pub struct PlotArgs {
     pub title: Option<String>,
 }
 
+/// The kinds of picture, one file each under [`crate::plot`].
 #[derive(Debug, Subcommand)]
 pub enum PlotKind {
     /// Heat map of a summary metric over alpha x beta (Figure 15 counterpart).
@@ -43,11 +46,13 @@ pub enum PlotKind {
         /// Per-pair CSV of `eval --csv`.
         #[arg(long, value_name = "FILE")]
         pairs_csv: PathBuf,
+        /// Histogram bins.
         #[arg(long, default_value_t = 40)]
         bins: usize,
     },
     /// Map coloured by predicted delay over free flow, with the routes of one pair.
     Map {
+        /// The network and snapshot to draw.
         #[command(flatten)]
         source: SourceArgs,
         /// Per-pair CSV of `eval --csv` on the same network and snapshot.
@@ -63,11 +68,14 @@ pub enum PlotKind {
     },
     /// Query latency (p50) against network size, from a summary CSV.
     Latency {
+        /// Summary CSV of `eval --summary-csv` with a `nodes` column (one row per network).
         #[arg(long, value_name = "FILE")]
         summary: PathBuf,
     },
 }
 
+/// Runs `plot`: prints the files written; exit 0, or 2 with `tdroute-router plot: ...` for bad
+/// input.
 pub fn run(args: &PlotArgs) -> i32 {
     match execute(args) {
         Ok(paths) => {

@@ -21,14 +21,23 @@ pub const SMALL: usize = 1_000;
 /// p50/p99 (ns) of every series of one case.
 #[derive(Debug, Clone)]
 pub struct CaseResult {
+    /// Name of the case in the table, CSV and JSON.
     pub label: String,
+    /// Its settings.
     pub case: Case,
+    /// Producer stamp -> subscriber holds the sample.
     pub transport: (u64, u64),
+    /// Validation of the received sample.
     pub validate: (u64, u64),
+    /// Producer stamp -> validated.
     pub received_validated: (u64, u64),
+    /// The same bytes through a Unix domain socket (the baseline).
     pub uds: (u64, u64),
+    /// Median loan + write of a snapshot (ns).
     pub write_ns: u64,
+    /// Median CRC of the payload on the publisher (ns).
     pub crc_ns: u64,
+    /// Loan + write of the first snapshot after the publisher was created (ns).
     pub first_write_ns: u64,
 }
 
@@ -48,6 +57,7 @@ impl CaseResult {
         }
     }
 
+    /// The case as one JSON object (microseconds).
     pub fn to_json(&self) -> Value {
         let us = |ns: u64| ns as f64 / 1e3;
         json!({
@@ -65,6 +75,7 @@ impl CaseResult {
 /// The cases and the target checks.
 #[derive(Debug, Clone)]
 pub struct HandoffResult {
+    /// Every case, in the order run.
     pub cases: Vec<CaseResult>,
 }
 
@@ -98,6 +109,7 @@ impl HandoffResult {
         b.uds.0 as f64 / b.received_validated.0.max(1) as f64
     }
 
+    /// Every case and the ratios against their targets, for `latency.json`.
     pub fn to_json(&self) -> Value {
         json!({
             "cases": self.cases.iter().map(CaseResult::to_json).collect::<Vec<_>>(),
@@ -109,6 +121,7 @@ impl HandoffResult {
         })
     }
 
+    /// One CSV row per case (`handoff.csv`).
     pub fn csv(&self) -> String {
         let mut s = String::from("case,payload_bytes,rounds,pause_us,transport_p50_us,transport_p99_us,validate_p50_us,validate_p99_us,received_validated_p50_us,received_validated_p99_us,uds_p50_us,uds_p99_us,write_p50_us,crc_p50_us\n");
         let us = |ns: u64| format!("{:.3}", ns as f64 / 1e3);
@@ -134,6 +147,7 @@ impl HandoffResult {
         s
     }
 
+    /// The table printed at the end of `measure --bench`.
     pub fn table(&self) -> String {
         let us = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
         let mut s = format!(

@@ -27,6 +27,7 @@ fn hist() -> Histogram<u64> {
 /// What the load does.
 #[derive(Debug, Clone, Copy)]
 pub struct LoadConfig {
+    /// How long the load runs.
     pub duration: Duration,
     /// Paced asks per second.
     pub rate_hz: f64,
@@ -34,6 +35,7 @@ pub struct LoadConfig {
     pub track: usize,
     /// Nodes of the network (random endpoints are drawn below it).
     pub n_nodes: u32,
+    /// Seed of the random endpoints.
     pub seed: u64,
     /// How often the router's status is sampled (active routes over time).
     pub status_every: Duration,
@@ -70,9 +72,11 @@ impl ClientHists {
 
 /// What happened during the load.
 pub struct LoadOutcome {
+    /// Latency histograms of every client-side stage.
     pub hists: ClientHists,
     /// Paced asks sent and answered.
     pub asked: u64,
+    /// Of those, answered `ok`.
     pub answered_ok: u64,
     /// Answers with another status, by status code (index = code, last = unknown codes).
     pub answered_other: [u64; 9],
@@ -82,10 +86,13 @@ pub struct LoadOutcome {
     pub tracked: u64,
     /// Track requests refused (status != ok).
     pub track_refused: u64,
+    /// Replan updates received for the tracked routes.
     pub updates: u64,
+    /// Tracked routes that finished (their last update arrived).
     pub finished: u64,
     /// Active routes reported by the router's status during the load (min, max, last).
     pub active_min: u32,
+    /// See `active_min`.
     pub active_max: u32,
     /// Status samples taken.
     pub status_samples: u64,

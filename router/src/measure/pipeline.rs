@@ -21,16 +21,23 @@ use tdroute_client::RouterClient;
 /// Everything one measurement run needs.
 #[derive(Debug, Clone)]
 pub struct PipelineConfig {
+    /// The network predictor and router run on.
     pub network: NetworkSpec,
+    /// Service-name prefix of the run's own services (keeps it apart from other pipelines).
     pub prefix: String,
+    /// How long the load runs.
     pub duration: Duration,
+    /// Paced asks per second.
     pub rate_hz: f64,
+    /// Routes kept tracked during the load.
     pub track: usize,
+    /// Seed of the load's random endpoints.
     pub seed: u64,
     /// Wall seconds between snapshots (predictor `--publish-period`, router `--period`).
     pub publish_period: f64,
     /// Predictor `--vehicles` / `--slots` (None: its defaults).
     pub vehicles: Option<usize>,
+    /// See `vehicles`.
     pub slots: Option<usize>,
     /// Predictor `--nice` (0: as inherited).
     pub predictor_nice: i32,
@@ -38,8 +45,11 @@ pub struct PipelineConfig {
     pub predictor_window_ms: f64,
     /// Router `--threads` and `--capacity`.
     pub router_threads: usize,
+    /// See `router_threads`.
     pub capacity: usize,
+    /// The `tdroute-predictor` executable to start.
     pub predictor_bin: PathBuf,
+    /// The `tdroute-router` executable to start.
     pub router_bin: PathBuf,
     /// Where the children's logs go.
     pub out_dir: PathBuf,
@@ -49,14 +59,21 @@ pub struct PipelineConfig {
 
 /// What a run produced.
 pub struct PipelineResult {
+    /// One row per measured stage, in pipeline order.
     pub rows: Vec<StageRow>,
+    /// What the client load saw.
     pub load: LoadOutcome,
+    /// The router's last status before it was stopped.
     pub status: RouterStatus,
+    /// Exit status of the predictor (None: killed by a signal).
     pub predictor_exit: Option<i32>,
+    /// Exit status of the router (None: killed by a signal).
     pub router_exit: Option<i32>,
     /// Services of the prefix still in shared memory after both stopped (should be empty).
     pub leftover: Vec<String>,
+    /// Nodes of the network.
     pub n_nodes: u32,
+    /// Arcs of the network.
     pub n_arcs: usize,
     /// Passes of the `replan_steady` row over the deadline.
     pub steady_misses: u64,

@@ -10,7 +10,9 @@ use std::time::{Duration, Instant};
 
 /// A started child process.
 pub struct Child {
+    /// Name used in messages (`predictor`, `router`).
     pub name: String,
+    /// File its stderr goes to.
     pub log: PathBuf,
     child: std::process::Child,
 }
@@ -46,6 +48,7 @@ impl Child {
         })
     }
 
+    /// Its process id.
     pub fn pid(&self) -> u32 {
         self.child.id()
     }

@@ -22,6 +22,7 @@ pub enum Source {
 }
 
 impl Source {
+    /// Name in the table, CSV and JSON.
     pub fn name(self) -> &'static str {
         match self {
             Source::Router => "router",
@@ -35,19 +36,28 @@ impl Source {
 /// Percentiles of one stage in ns; `None` where the source does not report that percentile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageRow {
+    /// Stage name (the router's stage names where it measures them).
     pub name: String,
     /// From which stamp to which, in words.
     pub span: String,
+    /// Who measured it.
     pub source: Source,
+    /// Samples.
     pub count: u64,
+    /// Median (ns).
     pub p50_ns: u64,
+    /// 90th percentile (ns).
     pub p90_ns: Option<u64>,
+    /// 99th percentile (ns).
     pub p99_ns: u64,
+    /// 99.9th percentile (ns).
     pub p999_ns: Option<u64>,
+    /// Largest sample (ns).
     pub max_ns: u64,
 }
 
 impl StageRow {
+    /// A row from the router's status summary of a stage.
     pub fn from_summary(name: &str, span: &str, source: Source, s: &LatencySummary) -> Self {
         StageRow {
             name: name.into(),
@@ -62,6 +72,7 @@ impl StageRow {
         }
     }
 
+    /// A row from a client-side histogram.
     pub fn from_hist(name: &str, span: &str, h: &Histogram<u64>) -> Self {
         let q = |q: f64| {
             if h.is_empty() {
@@ -102,6 +113,7 @@ impl StageRow {
         ]
     }
 
+    /// The row as one JSON object (microseconds).
     pub fn to_json(&self) -> Value {
         let opt = |v: Option<u64>| v.map_or(Value::Null, |ns| json!(Self::us(ns)));
         json!({

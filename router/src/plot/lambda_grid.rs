@@ -14,8 +14,11 @@ use super::{viridis, DrawResult, Figure};
 /// One value per (alpha, beta) cell.
 #[derive(Debug, Clone)]
 pub struct LambdaGrid {
+    /// Caption.
     pub title: String,
+    /// Name of the summary column shown (for the note under the map).
     pub metric: String,
+    /// `(alpha, beta, value)` per cell.
     pub cells: Vec<(f64, f64, f64)>,
 }
 

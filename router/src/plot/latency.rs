@@ -10,8 +10,10 @@ use super::chart::{self, mode_colour, LabelAreas, Style};
 use super::table::Table;
 use super::{DrawResult, Figure};
 
+/// The query-latency picture (`plot latency`): p50 per mode against the number of nodes.
 #[derive(Debug, Clone)]
 pub struct Latency {
+    /// Caption.
     pub title: String,
     /// (network name, nodes, [static, paper, fifo] p50 latency in us).
     pub rows: Vec<(String, f64, [f64; 3])>,

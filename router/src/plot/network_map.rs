@@ -26,21 +26,28 @@ const MAP: Style = Style {
 /// A route to draw: label, arcs, colour.
 #[derive(Debug, Clone)]
 pub struct MapRoute {
+    /// Legend entry.
     pub label: String,
+    /// The route's arcs, in order.
     pub arcs: Vec<ArcId>,
+    /// Line colour.
     pub colour: RGBColor,
 }
 
+/// The map picture (`plot map`): roads coloured by delay factor, routes on top.
 #[derive(Debug, Clone)]
 pub struct NetworkMap {
+    /// Caption.
     pub title: String,
     /// Per node: drawing position.
     pub pos: Vec<(f64, f64)>,
     /// Per drawn road: tail, head, delay factor.
     pub roads: Vec<(u32, u32, f64)>,
+    /// The routes to draw and their node sequences (first drawn on top).
     pub routes: Vec<(MapRoute, Vec<u32>)>,
     /// Upper end of the colour scale (99th percentile of the factors).
     pub scale_max: f64,
+    /// Whether node ids are written (small networks only).
     pub show_node_ids: bool,
 }
 
@@ -96,6 +103,7 @@ fn layered(net: &RoadNetwork) -> Vec<(f64, f64)> {
 }
 
 impl NetworkMap {
+    /// The map of `net` coloured by `snap`'s delays at `slot`, with `routes` over it.
     pub fn new(
         net: &RoadNetwork,
         snap: &SnapshotView,

@@ -14,16 +14,24 @@ use super::{DrawResult, Figure};
 /// caption says how many were left out.
 #[derive(Debug, Clone)]
 pub struct Savings {
+    /// Caption.
     pub title: String,
+    /// Nonzero savings of the fifo route (s).
     pub fifo: Vec<f64>,
+    /// Nonzero savings of the paper-mode route (s).
     pub paper: Vec<f64>,
+    /// Histogram bins.
     pub bins: usize,
+    /// All pairs, zero savings included (for the legend).
     pub pairs: usize,
+    /// Mean fifo saving over all pairs (s): the paper's lambda.
     pub lambda_fifo: f64,
+    /// Mean paper-mode saving over all pairs (s).
     pub lambda_paper: f64,
 }
 
 impl Savings {
+    /// The picture of the pairs of an `eval --csv` file, with `bins` bins.
     pub fn from_records(records: &[PairRecord], title: &str, bins: usize) -> Self {
         let fifo: Vec<f64> = records.iter().map(|r| r.fifo_saving()).collect();
         let paper: Vec<f64> = records.iter().map(|r| r.paper_saving()).collect();

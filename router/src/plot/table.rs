@@ -3,14 +3,20 @@
 
 use std::path::{Path, PathBuf};
 
+/// A CSV file in memory, cells as text, so the plots can name a missing column or a bad number
+/// with its file, row and column.
 #[derive(Debug, Clone)]
 pub struct Table {
+    /// Where it was read from (for error messages).
     pub path: PathBuf,
+    /// Column names.
     pub header: Vec<String>,
+    /// Data rows, each with one cell per column.
     pub rows: Vec<Vec<String>>,
 }
 
 impl Table {
+    /// Reads `path`; errors name the file and the row.
     pub fn read(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
@@ -42,6 +48,7 @@ impl Table {
         })
     }
 
+    /// Index of column `name`; the error lists the columns there are.
     pub fn column_index(&self, name: &str) -> Result<usize, String> {
         self.header.iter().position(|h| h == name).ok_or_else(|| {
             format!(
