@@ -19,6 +19,13 @@ pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 /// A plotters result of drawing on backend `DB`.
 pub type Drawn<T, DB> = Result<T, DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+/// The chart [`cartesian`] builds over the ranges `X` and `Y`.
+pub type Cartesian<'a, DB, X, Y> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<<X as AsRangedCoord>::CoordDescType, <Y as AsRangedCoord>::CoordDescType>,
+>;
+
 /// A picture that can be drawn on any plotters backend, so one drawing routine gives both the
 /// PNG and the SVG ([`render`]).
 pub trait Figure {
@@ -89,7 +96,7 @@ pub fn cartesian<'a, DB, X, Y>(
     areas: LabelAreas,
     x: X,
     y: Y,
-) -> Drawn<ChartContext<'a, DB, Cartesian2d<X::CoordDescType, Y::CoordDescType>>, DB>
+) -> Drawn<Cartesian<'a, DB, X, Y>, DB>
 where
     DB: DrawingBackend,
     X: AsRangedCoord,
