@@ -5,8 +5,8 @@
 //! by a [`spec::NetworkSpec`], read by [`load`]) and agree on it through its fingerprint. This
 //! crate must not depend on the routing engine, the route service, the predictor or any command
 //! line: they all depend on it. iceoryx2 enters only behind the `ipc` feature (off by default),
-//! which adds the shared-memory transport ([`ipc`]) and the request, response, replan and status
-//! payloads ([`wire`]); a user of the network and snapshot types alone (the routing engine, a
+//! which adds the shared-memory transport (`ipc`) and the request, response, replan and status
+//! payloads (`wire`); a user of the network and snapshot types alone (the routing engine, a
 //! tool reading snapshot files) leaves it off and does not build iceoryx2.
 
 pub mod alloc_count;
