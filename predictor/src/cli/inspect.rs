@@ -11,6 +11,7 @@ use tdroute_common::{NetworkSpec, Snapshot};
 
 use super::{load_config, load_network_for, CliError};
 
+/// Arguments of `tdroute-predictor inspect` (docs/CLI.md).
 #[derive(Args, Debug)]
 pub struct InspectArgs {
     /// Snapshot file.
@@ -44,6 +45,8 @@ struct Slow {
     base: f32,
 }
 
+/// Runs `inspect`: prints a snapshot file's header and where it predicts the most delay, so a
+/// snapshot can be checked without a router.
 pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let snap =
         Snapshot::read_file(&a.file).map_err(|e| CliError(format!("{}: {e}", a.file.display())))?;
@@ -52,7 +55,7 @@ pub fn run(a: &InspectArgs) -> Result<(), CliError> {
     let k_n = h.n_slots as usize;
     let n_arcs = h.n_arcs as usize;
     // `baseline_kind` is printed and put into the JSON: a reader must know whether "delay" means
-    // over free flow (the definition) or only over the snapshot's own minimum.
+    // over free flow (docs/CLI.md's definition) or only over the snapshot's own minimum.
     let (base, baseline_kind): (Vec<f32>, &str) = match &a.network {
         Some(spec) => {
             let cfg = load_config(a.config.as_deref())?;
