@@ -3,6 +3,12 @@
 //! `{prefix}/{network}/{service}` with service one of `snapshot`, `snapshot-event`, `route`,
 //! `status`, `request-event`, `replan`, `answer-event` (docs/WIRE.md). The prefix lets several
 //! demos and tests share a machine without seeing each other's services.
+//!
+//! [`running_routers`] finds the routers of a prefix from these names, so that a client need not
+//! be told the network when only one router runs (docs/CLI.md, "Finding the router").
+
+use iceoryx2::node::{NodeState, NodeView};
+use iceoryx2::prelude::*;
 
 use super::IpcError;
 
@@ -12,6 +18,18 @@ pub const DEFAULT_PREFIX: &str = "tdroute";
 pub const PREFIX_ENV: &str = "TDROUTE_PREFIX";
 /// iceoryx2's limit on a service name (bytes).
 const MAX_SERVICE_NAME: usize = 255;
+/// The service a running router is found by (request-response; only a router serves it).
+const ROUTE_SERVICE: &str = "route";
+/// Start of the iceoryx2 node name of every router process (`tdroute-router run`): clients and
+/// predictors open the same services under other node names, so this is how
+/// [`running_routers`] tells a router's node from theirs.
+pub const ROUTER_NODE_PREFIX: &str = "tdroute-router-";
+
+/// The node name a router process uses: [`ROUTER_NODE_PREFIX`] and its process id. One
+/// function for the router and for [`running_routers`], so the two cannot drift apart.
+pub fn router_node_name(pid: u32) -> String {
+    format!("{ROUTER_NODE_PREFIX}{pid}")
+}
 
 /// The prefix to use: the `--prefix` flag if given, else `$TDROUTE_PREFIX` if set and not
 /// empty, else [`DEFAULT_PREFIX`].
@@ -83,6 +101,7 @@ impl ServiceNames {
         Self::new(prefix, &spec.name())
     }
 
+    /// The prefix as given (it is used unchanged in the names).
     pub fn prefix(&self) -> &str {
         &self.prefix
     }
@@ -106,7 +125,7 @@ impl ServiceNames {
     }
     /// Request-response `RouteRequest -> RouteResponse`.
     pub fn route(&self) -> String {
-        self.name("route")
+        self.name(ROUTE_SERVICE)
     }
     /// Request-response `StatusRequest -> RouterStatus`.
     pub fn status(&self) -> String {
@@ -137,6 +156,63 @@ impl ServiceNames {
             self.answer_event(),
         ]
     }
+}
+
+/// The network part of `service` if it is the route service of a network under `prefix`
+/// (`{prefix}/{network}/route`, the network without `/`); `None` for any other name, including
+/// the services of a longer prefix that starts with this one (`prefix/x/{network}/route`).
+pub fn network_of_route_service<'a>(prefix: &str, service: &'a str) -> Option<&'a str> {
+    let rest = service.strip_prefix(prefix)?.strip_prefix('/')?;
+    let network = rest.strip_suffix(ROUTE_SERVICE)?.strip_suffix('/')?;
+    (!network.is_empty() && !network.contains('/')).then_some(network)
+}
+
+/// The networks (as they appear in service names, [`ServiceNames::network`]) that a live router
+/// serves under `prefix` right now: sorted, each once.
+///
+/// A network counts when its `route` service has a node that is alive and named by
+/// [`router_node_name`]. So the services a killed router left in shared memory do not count
+/// (iceoryx2 sees its node as dead), nor do services that only clients or a predictor hold open.
+/// It reads what the services and nodes have registered in shared memory (no port is opened, no
+/// request sent): a router that is alive but stuck still counts, and a call to it then times
+/// out. The cost grows with the number of services on the machine (each one's static config is
+/// read), about a millisecond for a few hundred.
+pub fn running_routers(prefix: &str) -> Result<Vec<String>, IpcError> {
+    // Validates the prefix the same way as every other name built from it.
+    ServiceNames::new(prefix, "x")?;
+    let mut found = Vec::new();
+    <ipc::Service as Service>::list(&Config::default(), |details| {
+        let name = details.static_details.name().as_str();
+        let Some(network) = network_of_route_service(prefix, name) else {
+            return CallbackProgression::Continue;
+        };
+        if !matches!(
+            details.static_details.messaging_pattern(),
+            iceoryx2::service::static_config::messaging_pattern::MessagingPattern::RequestResponse(_)
+        ) {
+            return CallbackProgression::Continue;
+        }
+        let served = details.dynamic_details.as_ref().is_some_and(|d| {
+            d.nodes.iter().any(|n| match n {
+                NodeState::Alive(view) => view
+                    .details()
+                    .as_ref()
+                    .is_some_and(|d| d.name().as_str().starts_with(ROUTER_NODE_PREFIX)),
+                _ => false,
+            })
+        });
+        if served {
+            found.push(network.to_string());
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| IpcError::Service {
+        service: format!("{prefix}/*/{ROUTE_SERVICE}"),
+        what: format!("cannot list the services: {e:?}"),
+    })?;
+    found.sort();
+    found.dedup();
+    Ok(found)
 }
 
 /// Converts to an iceoryx2 service name.
@@ -183,6 +259,38 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("iceoryx2 allows"));
+    }
+
+    #[test]
+    fn the_route_service_names_its_network_under_exactly_this_prefix() {
+        let n = ServiceNames::new("tests/1/a", "builtin:city").unwrap();
+        assert_eq!(
+            network_of_route_service("tests/1/a", &n.route()),
+            Some("builtin_city")
+        );
+        for other in n.all().iter().filter(|s| **s != n.route()) {
+            assert_eq!(network_of_route_service("tests/1/a", other), None, "{other}");
+        }
+        // A shorter prefix does not see the longer one's network as "a/builtin_city".
+        assert_eq!(network_of_route_service("tests/1", &n.route()), None);
+        assert_eq!(network_of_route_service("tests/1/", &n.route()), None);
+        assert_eq!(network_of_route_service("tests/1/ab", &n.route()), None);
+        assert_eq!(network_of_route_service("tests/1/a", "tests/1/a/route"), None);
+        assert_eq!(network_of_route_service("tests/1/a", "tests/1/a//route"), None);
+        assert_eq!(network_of_route_service("tests/1/a", "tests/1/a/cityroute"), None);
+    }
+
+    #[test]
+    fn no_router_runs_under_a_fresh_prefix_and_a_bad_prefix_is_refused() {
+        let p = format!("tdtest/{}/names-none", std::process::id());
+        assert_eq!(running_routers(&p).unwrap(), Vec::<String>::new());
+        assert!(running_routers("a//b").is_err());
+    }
+
+    #[test]
+    fn router_node_names_carry_the_prefix() {
+        assert!(router_node_name(42).starts_with(ROUTER_NODE_PREFIX));
+        assert!(router_node_name(42).ends_with("42"));
     }
 
     #[test]

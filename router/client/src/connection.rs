@@ -1,9 +1,10 @@
-//! A connection to one router (prefix + network).
+//! A connection to one router (prefix + network), named or found.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
+use tdroute_common::ipc::names::running_routers;
 use tdroute_common::ipc::{
     create_node, IpcError, IpcNode, ReplanQos, ReplanSubscriber, RouteClient, RpcQos, ServiceNames,
     StatusClient,
@@ -17,10 +18,13 @@ use crate::{ClientError, Query};
 
 /// How long a call waits for the router by default.
 pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(2);
+/// How often [`RouterClient::discover`] looks again while no router runs.
+const DISCOVER_STEP: Duration = Duration::from_millis(20);
 
 /// A router's answer, copied out of shared memory, with the client-side round trip.
 #[derive(Debug, Clone, Copy)]
 pub struct Answer {
+    /// The router's answer as it was in shared memory (status, path, arrival, flags, ...).
     pub response: RouteResponse,
     /// CLOCK_MONOTONIC ns: request sent -> answer received, measured here.
     pub round_trip_ns: u64,
@@ -29,6 +33,7 @@ pub struct Answer {
 /// A replan update for one of this client's tracked routes.
 #[derive(Debug, Clone, Copy)]
 pub struct Update {
+    /// The update as the router published it (route id, new path and arrival, flags).
     pub update: ReplanUpdate,
     /// CLOCK_MONOTONIC ns when this process received it.
     pub received_ns: u64,
@@ -70,9 +75,61 @@ impl RouterClient {
         Self::with_names(ServiceNames::new(prefix, network)?)
     }
 
+    /// Connects to the router running under `prefix` without being told its network, for a
+    /// client that only knows the prefix (`tdroute-router ask` without `--network`).
+    ///
+    /// Exactly one router running: connects to it. Several: [`ClientError::SeveralRouters`] with
+    /// their networks, at once (the caller must choose). None: looks again every 20 ms and gives
+    /// up with [`ClientError::NoRouterRunning`] once `wait` has passed (`Duration::ZERO`: look
+    /// once). A killed router's leftover services do not count ([`running_routers`]), and they
+    /// are removed here, since creating this client's node cleans up after dead nodes. SIGINT or
+    /// SIGTERM during the wait ends it with [`ClientError::Interrupted`].
+    pub fn discover(prefix: &str, wait: Duration) -> Result<Self, ClientError> {
+        let node = Self::node_for_this_process()?;
+        let deadline = Instant::now() + wait;
+        loop {
+            let mut found = running_routers(prefix)?;
+            match found.len() {
+                0 => {}
+                1 => {
+                    let network = found.pop().unwrap_or_default();
+                    return Self::with_node(node, ServiceNames::new(prefix, &network)?);
+                }
+                _ => {
+                    return Err(ClientError::SeveralRouters {
+                        prefix: prefix.to_string(),
+                        networks: found,
+                    })
+                }
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(ClientError::NoRouterRunning {
+                    prefix: prefix.to_string(),
+                    waited_ms: wait.as_millis(),
+                });
+            }
+            // A node wait, not a sleep: it turns SIGINT/SIGTERM into an error to return.
+            if node.wait(left.min(DISCOVER_STEP)).is_err() {
+                return Err(ClientError::Interrupted);
+            }
+        }
+    }
+
+    /// [`Self::connect`] with names built already (e.g. [`ServiceNames::for_spec`]).
     pub fn with_names(names: ServiceNames) -> Result<Self, ClientError> {
+        Self::with_node(Self::node_for_this_process()?, names)
+    }
+
+    fn node_for_this_process() -> Result<IpcNode, ClientError> {
+        Ok(create_node(&format!(
+            "tdroute-client-{}",
+            std::process::id()
+        ))?)
+    }
+
+    fn with_node(node: IpcNode, names: ServiceNames) -> Result<Self, ClientError> {
         let pid = std::process::id() as u64;
-        let node = create_node(&format!("tdroute-client-{pid}"))?;
         let rpc = RpcQos::default();
         Ok(RouterClient {
             route: RouteClient::open_route(&node, &names, &rpc)?,
@@ -99,8 +156,16 @@ impl RouterClient {
         self.client_id = id;
     }
 
+    /// How long each call waits for the router's answer from now on (default
+    /// [`DEFAULT_TIMEOUT`]); a call to a router that is not running fails at once instead.
     pub fn set_timeout(&mut self, t: Duration) {
         self.timeout = t;
+    }
+
+    /// The network part of the service names this client uses (as in
+    /// [`ServiceNames::network`]): the one found by [`Self::discover`], for example.
+    pub fn network(&self) -> &str {
+        self.names.network()
     }
 
     /// The id the next request will get.

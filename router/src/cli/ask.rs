@@ -8,22 +8,27 @@ use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteResponse};
 use tdroute_common::NodeId;
 
-use super::target::RouterTarget;
+use super::target::{exit_code, RouterTarget};
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR, EXIT_UNREACHABLE};
-use tdroute_client::{ClientError, Query, RouterClient};
+use tdroute_client::{Query, RouterClient};
 use tdroute_engine::Mode;
 
+/// The arguments of `ask` (docs/CLI.md): the router, the query, and how to follow it.
 #[derive(Debug, Args)]
 pub struct AskArgs {
+    /// Which router (`--network`, `--prefix`, `--timeout-ms`).
     #[command(flatten)]
     pub router: RouterTarget,
+    /// Origin node id.
     #[arg(long, value_name = "N")]
     pub from: NodeId,
+    /// Target node id.
     #[arg(long, value_name = "N")]
     pub to: NodeId,
     /// Departure (s, simulation clock). Default: now (the router's snapshot t0).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub depart: Option<f64>,
+    /// Routing mode, as for `route`.
     #[arg(long, default_value_t = Mode::Fifo)]
     pub mode: Mode,
     /// Keep the route active and print its replan updates.
@@ -154,6 +159,7 @@ fn code_of(s: u32) -> i32 {
     }
 }
 
+/// Runs `ask`; returns the exit code (module `cli`'s table, docs/CLI.md).
 pub fn run(args: &AskArgs) -> i32 {
     if let Some(d) = args.depart {
         if !d.is_finite() {
@@ -171,7 +177,7 @@ pub fn run(args: &AskArgs) -> i32 {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e}");
-            return EXIT_NO_ROUTER;
+            return exit_code(&e);
         }
     };
     // iceoryx2 installs its SIGINT/SIGTERM handler on the first signal check, not when the node
@@ -192,13 +198,9 @@ pub fn run(args: &AskArgs) -> i32 {
     let answer = if args.track { c.track(&q) } else { c.ask(&q) };
     let a = match answer {
         Ok(a) => a,
-        Err(e @ ClientError::NoRouter { .. }) => {
-            eprintln!("error: {e}");
-            return EXIT_NO_ROUTER;
-        }
         Err(e) => {
             eprintln!("error: {e}");
-            return EXIT_NO_ROUTER;
+            return exit_code(&e);
         }
     };
     let r = &a.response;

@@ -4,12 +4,14 @@ use clap::Args;
 use serde_json::json;
 use tdroute_common::wire::response::status;
 
-use super::target::RouterTarget;
-use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR};
+use super::target::{exit_code, RouterTarget};
+use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_ROUTER_ERROR};
 use tdroute_client::CancelOutcome;
 
+/// The arguments of `cancel` (docs/CLI.md).
 #[derive(Debug, Args)]
 pub struct CancelArgs {
+    /// Which router (`--network`, `--prefix`, `--timeout-ms`).
     #[command(flatten)]
     pub router: RouterTarget,
     /// The route: `route_id` of the tracking answer (`ask --track --json`), i.e. its request id.
@@ -35,6 +37,7 @@ fn outcome(o: CancelOutcome) -> (&'static str, i32) {
     }
 }
 
+/// Runs `cancel`; returns the exit code (0 cancelled, 2 bad input, 3 no router, 4 refused).
 pub fn run(args: &CancelArgs) -> i32 {
     let result = args.router.connect().and_then(|mut c| {
         c.set_client_id(args.client_id);
@@ -44,7 +47,7 @@ pub fn run(args: &CancelArgs) -> i32 {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: {e}");
-            return EXIT_NO_ROUTER;
+            return exit_code(&e);
         }
     };
     let (name, code) = outcome(o);

@@ -14,6 +14,7 @@ macro_rules! say {
     }};
 }
 
+pub mod arcs;
 pub mod ask;
 pub mod cancel;
 #[cfg(feature = "tools")]
@@ -83,6 +84,8 @@ pub enum Command {
     Plot(plot::PlotArgs),
     /// Cut a connected subnetwork of N nodes and write it as sstd:OUT.
     Subset(subset::SubsetArgs),
+    /// Print the network's arcs in CSR order (the snapshot's columns), for foreign readers.
+    Arcs(arcs::ArcsArgs),
 }
 
 /// Parses the arguments and runs the subcommand; returns the process exit code.
@@ -110,6 +113,7 @@ pub fn main() -> i32 {
         #[cfg(feature = "tools")]
         Command::Plot(args) => plot::run(&args),
         Command::Subset(args) => subset::run(&args),
+        Command::Arcs(args) => arcs::run(&args),
         #[cfg(feature = "tools")]
         Command::Measure(args) => measure::run(&args),
         #[cfg(feature = "tools")]

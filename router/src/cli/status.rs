@@ -6,13 +6,16 @@ use tdroute_common::snapshot::Reason;
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::RouterStatus;
 
-use super::target::RouterTarget;
-use super::{EXIT_NO_ROUTER, EXIT_OK};
+use super::target::{exit_code, RouterTarget};
+use super::EXIT_OK;
 
+/// The arguments of `status` (docs/CLI.md).
 #[derive(Debug, Args)]
 pub struct StatusArgs {
+    /// Which router (`--network`, `--prefix`, `--timeout-ms`).
     #[command(flatten)]
     pub router: RouterTarget,
+    /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
 }
@@ -127,6 +130,7 @@ fn print_human(s: &RouterStatus) {
     }
 }
 
+/// Runs `status`; returns the exit code (0, 2 bad input, 3 no router).
 pub fn run(args: &StatusArgs) -> i32 {
     let status = args.router.connect().and_then(|mut c| c.status());
     match status {
@@ -140,7 +144,7 @@ pub fn run(args: &StatusArgs) -> i32 {
         }
         Err(e) => {
             eprintln!("error: {e}");
-            EXIT_NO_ROUTER
+            exit_code(&e)
         }
     }
 }

@@ -44,7 +44,9 @@ impl RouterPorts {
     /// Creates the node and every port, sized for `max_clients` clients at once; refuses if
     /// another router serves `names`.
     pub fn open(names: &ServiceNames, max_clients: usize) -> Result<Self, IpcError> {
-        let node = create_node(&format!("tdroute-router-{}", std::process::id()))?;
+        let node = create_node(&tdroute_common::ipc::names::router_node_name(
+            std::process::id(),
+        ))?;
         let rpc = RpcQos::for_clients(max_clients);
         Ok(RouterPorts {
             route: RouteServer::create_route(&node, names, &rpc)?,
