@@ -2,32 +2,15 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
 use tdroute_common::snapshot::Expected;
 use tdroute_common::Snapshot;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tdroute-predictor"))
-}
-
-fn tmp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "tdroute-predictor-cli-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use tdroute_test_support::{stderr, Scratch};
 
 fn run(args: &[&str]) -> Output {
-    bin().args(args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    tdroute_test_support::run(env!("CARGO_BIN_EXE_tdroute-predictor"), args)
 }
 
 fn predict(out: &Path, seed: &str) -> Output {
@@ -52,8 +35,8 @@ fn predict(out: &Path, seed: &str) -> Output {
 
 #[test]
 fn predict_writes_a_snapshot_the_router_accepts_and_inspect_reads_it() {
-    let d = tmp_dir("ok");
-    let out = d.join("s.snap");
+    let d = Scratch::new("predictor-ok");
+    let out = d.path("s.snap");
     let o = predict(&out, "4");
     assert!(o.status.success(), "{}", stderr(&o));
     let snap = Snapshot::read_file(&out).unwrap();
@@ -65,10 +48,10 @@ fn predict_writes_a_snapshot_the_router_accepts_and_inspect_reads_it() {
     );
     assert_eq!(snap.header.params.seed, 4);
     // Same seed, byte-identical file; another seed, another file.
-    let again = d.join("t.snap");
+    let again = d.path("t.snap");
     assert!(predict(&again, "4").status.success());
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
-    let other = d.join("u.snap");
+    let other = d.path("u.snap");
     assert!(predict(&other, "5").status.success());
     assert_ne!(std::fs::read(&out).unwrap(), std::fs::read(&other).unwrap());
 
@@ -111,14 +94,14 @@ fn predict_writes_a_snapshot_the_router_accepts_and_inspect_reads_it() {
 
 #[test]
 fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
-    let d = tmp_dir("bad");
-    let out = d.join("never.snap");
+    let d = Scratch::new("predictor-bad");
+    let out = d.path("never.snap");
     let o_s = out.to_str().unwrap();
-    let unknown = d.join("unknown.toml");
+    let unknown = d.path("unknown.toml");
     std::fs::write(&unknown, "alpha = 0.1\nbogus = 3\n").unwrap();
-    let order = d.join("order.toml");
+    let order = d.path("order.toml");
     std::fs::write(&order, "alpha = 0.4\nbeta = 0.2\n").unwrap();
-    let neg = d.join("neg.toml");
+    let neg = d.path("neg.toml");
     std::fs::write(
         &neg,
         "[[category]]\nname = 'x'\nfree_flow_kmh = -3\njam_kmh = 1\n",
@@ -243,10 +226,10 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
     ]);
     assert!(stderr(&o).contains("unknown.toml"), "{}", stderr(&o));
     // A truncated snapshot is refused by inspect.
-    let good = d.join("good.snap");
+    let good = d.path("good.snap");
     assert!(predict(&good, "1").status.success());
     let bytes = std::fs::read(&good).unwrap();
-    let cut = d.join("cut.snap");
+    let cut = d.path("cut.snap");
     std::fs::write(&cut, &bytes[..bytes.len() - 4]).unwrap();
     let o = run(&["inspect", cut.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
@@ -270,10 +253,10 @@ fn the_example_in_config_md_is_a_valid_config() {
 
 #[test]
 fn an_open_node_beyond_the_network_is_named_with_its_config_file() {
-    let d = tmp_dir("open");
-    let cfg = d.join("open.toml");
+    let d = Scratch::new("predictor-open");
+    let cfg = d.path("open.toml");
     std::fs::write(&cfg, "open_nodes = [0, 999999]\n").unwrap();
-    let out = d.join("never.snap");
+    let out = d.path("never.snap");
     let o = run(&[
         "predict",
         "--network",
@@ -294,8 +277,8 @@ fn an_open_node_beyond_the_network_is_named_with_its_config_file() {
 /// allocation after the network is loaded.
 #[test]
 fn oversized_runs_are_refused_before_allocating() {
-    let d = tmp_dir("huge");
-    let out = d.join("never.snap");
+    let d = Scratch::new("predictor-huge");
+    let out = d.path("never.snap");
     let o_s = out.to_str().unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (

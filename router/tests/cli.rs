@@ -2,10 +2,11 @@
 //! batch mode, and every exit code (0 route, 1 unreachable, 2 bad input).
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 use tdroute_common::{load::builtin, CategoryTable, Snapshot};
+use tdroute_test_support::{self as support, code, stderr, stdout, Scratch};
 
 fn table4() -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -15,45 +16,7 @@ fn table4() -> String {
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tdroute-router"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exited")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
-
-/// A scratch directory of this test binary, removed at the end of each test that uses it.
-struct Scratch(PathBuf);
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("tdroute-cli-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
-        Scratch(d)
-    }
-    fn file(&self, name: &str, text: &str) -> String {
-        let p = self.0.join(name);
-        std::fs::write(&p, text).unwrap();
-        p.display().to_string()
-    }
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
+    support::run(env!("CARGO_BIN_EXE_tdroute-router"), args)
 }
 
 #[test]
@@ -479,5 +442,115 @@ fn cancel_and_max_clients_bad_input_exits_2() {
             "{}",
             stderr(&o)
         );
+    }
+}
+
+/// `arcs --json` as (header, one object per arc).
+fn arcs_json(spec: &str) -> (Value, Vec<Value>) {
+    let o = run(&["arcs", "--network", spec, "--json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let mut lines = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap_or_else(|e| panic!("{e}: {l}")))
+        .collect::<Vec<_>>()
+        .into_iter();
+    let header = lines.next().expect("a header line");
+    (header, lines.collect())
+}
+
+#[test]
+fn the_arc_table_round_trips_to_the_network_in_csr_order() {
+    let net = builtin::load("city", &CategoryTable::default()).unwrap();
+    let (h, arcs) = arcs_json("builtin:city");
+    assert_eq!(h["n_arcs"], net.n_arcs());
+    assert_eq!(h["n_nodes"], net.n_nodes());
+    assert_eq!(h["network"], net.name());
+    assert_eq!(h["service_network"], "city");
+    assert_eq!(h["fingerprint"], format!("{:#018x}", net.fingerprint()));
+    assert_eq!(arcs.len(), net.n_arcs());
+    let mut last_tail = 0;
+    for (a, v) in arcs.iter().enumerate() {
+        assert_eq!(v["arc"], a, "ids are dense 0..n_arcs in line order");
+        let (u, w) = (v["from"].as_u64().unwrap(), v["to"].as_u64().unwrap());
+        assert_eq!((u as u32, w as u32), (net.tail(a), net.head(a)), "arc {a}");
+        assert!(u >= last_tail, "sorted by tail at arc {a}");
+        last_tail = u;
+        assert!(net.out_arcs(u as u32).contains(&a));
+        assert_eq!(v["length_m"].as_f64().unwrap() as f32, net.length_m(a));
+        assert_eq!(
+            v["free_flow_s"].as_f64().unwrap() as f32,
+            net.free_flow_time_s(a)
+        );
+        let twin = v["twin"].as_u64().map_or(u32::MAX, |t| t as u32);
+        assert_eq!(twin, net.twin(a));
+        assert_eq!(v["parallel"], 0, "the city has no parallel roads");
+    }
+    // The text form: a comment line, the CSV header, then the same arcs.
+    let o = run(&["arcs", "--network", "builtin:city"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    let first = lines.next().unwrap();
+    assert!(first.starts_with("# network "), "{first}");
+    assert!(first.contains(&format!("{:#018x}", net.fingerprint())), "{first}");
+    assert_eq!(
+        lines.next(),
+        Some("arc,from,to,length_m,category,free_flow_s,twin,parallel")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), net.n_arcs());
+    for (a, r) in rows.iter().enumerate() {
+        assert_eq!(r[0].parse::<usize>().unwrap(), a);
+        assert_eq!(r[1].parse::<u32>().unwrap(), net.tail(a));
+        assert_eq!(r[2].parse::<u32>().unwrap(), net.head(a));
+        assert_eq!(r[3].parse::<f32>().unwrap(), net.length_m(a));
+        assert_eq!(r[4], arcs[a]["category"]);
+    }
+}
+
+#[test]
+fn parallel_arcs_get_ranks_in_input_order() {
+    let s = Scratch::new("arcs-parallel");
+    // Two parallel arcs 1 -> 2 (the second longer), one 2 -> 1, one 2 -> 3; nodes from 1.
+    s.file(
+        "par.gr",
+        "p sp 3 4\na 1 2 100\na 2 3 70\na 1 2 300\na 2 1 100\n",
+    );
+    let spec = format!("dimacs:{}", s.path("par").display());
+    let (h, arcs) = arcs_json(&spec);
+    assert_eq!(h["n_arcs"], 4);
+    let key = |v: &Value| (v["from"].as_u64().unwrap(), v["to"].as_u64().unwrap());
+    let parallel: Vec<&Value> = arcs.iter().filter(|v| key(v) == (0, 1)).collect();
+    assert_eq!(parallel.len(), 2, "{arcs:?}");
+    assert_eq!((&parallel[0]["parallel"], &parallel[1]["parallel"]), (&0.into(), &1.into()));
+    // Ids by tail, then input order: the 10 m arc (read first) has the smaller id.
+    assert!(parallel[0]["arc"].as_u64() < parallel[1]["arc"].as_u64());
+    assert_eq!(parallel[0]["length_m"], 10.0);
+    assert_eq!(parallel[1]["length_m"], 30.0);
+    // Node 1's arcs come after node 0's: 1 -> 2 was read before 1 -> 0.
+    let tail1: Vec<(u64, u64)> = arcs.iter().map(key).filter(|k| k.0 == 1).collect();
+    assert_eq!(tail1, vec![(1, 2), (1, 0)]);
+}
+
+#[test]
+fn arcs_bad_input_exits_2() {
+    let s = Scratch::new("arcs-bad");
+    let bad = s.file("bad.gr", "p sp 2 1\na 1 7 10\n");
+    let bad = format!("dimacs:{}", bad.trim_end_matches(".gr"));
+    for (args, what) in [
+        (vec!["arcs"], "--network"),
+        (vec!["arcs", "--network", "nonsense:x"], "nonsense"),
+        (vec!["arcs", "--network", "sstd:/nonexistent/x"], "/nonexistent/x"),
+        (vec!["arcs", "--network", &bad], "bad.gr:2"),
+        (
+            vec!["arcs", "--network", "builtin", "--config", "/nonexistent/c.toml"],
+            "c.toml",
+        ),
+        (vec!["arcs", "--network", "builtin", "--jsn"], "--jsn"),
+    ] {
+        let o = run(&args);
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+        assert!(stdout(&o).is_empty(), "{args:?}: nothing on stdout");
     }
 }

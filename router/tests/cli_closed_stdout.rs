@@ -1,4 +1,5 @@
-//! `tdroute-router route ... | head`: a reader that has gone away is not a crash. With stdout
+//! `tdroute-router route ... | head` (and `arcs ... | head`): a reader that has gone away is not
+//! a crash. With stdout
 //! a pipe whose read end is already closed, every write fails with EPIPE; the binary must still
 //! exit with the query's code and not panic ("failed printing to stdout").
 
@@ -43,5 +44,15 @@ fn a_closed_stdout_keeps_the_exit_code_and_does_not_panic() {
         let (code, err) = run_closed(&all);
         assert_eq!(code, Some(want), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    // The arc table: its first write fails, and nothing more is tried or reported.
+    for json in [false, true] {
+        let mut args = vec!["arcs", "--network", "builtin:city"];
+        if json {
+            args.push("--json");
+        }
+        let (code, err) = run_closed(&args);
+        assert_eq!(code, Some(0), "{args:?}: {err}");
+        assert!(err.is_empty(), "{args:?}: {err}");
     }
 }

@@ -1,11 +1,16 @@
-//! Helpers shared by the process tests (tests/tests/) and the test publisher binary.
+//! Helpers shared by the process tests (tests/tests/) and the test publisher binary: the
+//! snapshots the publisher sends, `ask` argument lists, and shared-memory checks. Running
+//! processes, scratch directories and prefixes come from `tdroute-test-support`, re-exported
+//! here.
 
-use std::path::PathBuf;
 use std::str::FromStr;
 
 use tdroute_common::ipc::{IpcError, SnapshotPublisher};
 use tdroute_common::snapshot::seal_payload;
 use tdroute_common::{RoadNetwork, SnapshotHeader};
+pub use tdroute_test_support::{
+    bin, code, eventually, prefix, run, run_with_timeout, stderr, stdout, Proc, Scratch,
+};
 
 /// Which snapshot the test publisher sends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,107 +111,6 @@ pub fn publish_one(
     Ok(())
 }
 
-/// Where cargo put this test's binaries: the test executable is `target/<profile>/deps/x-hash`.
-pub fn bin(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("current exe");
-    let dir = exe
-        .parent()
-        .and_then(|d| d.parent())
-        .expect("target/<profile>");
-    let p = dir.join(name);
-    assert!(
-        p.exists(),
-        "{} not built (run through `cargo test -p tdroute-tests`)",
-        p.display()
-    );
-    p
-}
-
-/// A child process killed (SIGKILL) and reaped when dropped, so a failing test leaves nothing
-/// running.
-pub struct Proc {
-    pub child: std::process::Child,
-    pub name: String,
-}
-
-impl Proc {
-    /// Starts `bin(name)` with `args`, stdout piped (tests read it), stderr inherited.
-    pub fn start(name: &str, args: &[&str]) -> Proc {
-        let child = std::process::Command::new(bin(name))
-            .args(args)
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::inherit())
-            .spawn()
-            .unwrap_or_else(|e| panic!("start {name}: {e}"));
-        Proc {
-            child,
-            name: name.to_string(),
-        }
-    }
-
-    pub fn pid(&self) -> u32 {
-        self.child.id()
-    }
-
-    /// kill -9 and reap.
-    pub fn kill9(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-
-    /// SIGTERM, then waits up to `timeout` for the exit code (SIGKILL if it does not stop).
-    pub fn terminate(&mut self, timeout: std::time::Duration) -> Option<i32> {
-        // SAFETY: plain kill(2) on our own child's pid.
-        unsafe { libc_kill(self.child.id() as i32, 15) };
-        let until = std::time::Instant::now() + timeout;
-        while std::time::Instant::now() < until {
-            if let Ok(Some(s)) = self.child.try_wait() {
-                return s.code();
-            }
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
-        self.kill9();
-        None
-    }
-
-    /// Whether it is still running.
-    pub fn alive(&mut self) -> bool {
-        matches!(self.child.try_wait(), Ok(None))
-    }
-
-    /// Reads stdout lines in a background thread, forwarding them to a channel.
-    pub fn lines(&mut self) -> std::sync::mpsc::Receiver<String> {
-        use std::io::BufRead;
-        let out = self
-            .child
-            .stdout
-            .take()
-            .expect("stdout piped and not taken yet");
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for l in std::io::BufReader::new(out).lines().map_while(Result::ok) {
-                if tx.send(l).is_err() {
-                    break;
-                }
-            }
-        });
-        rx
-    }
-}
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        if self.alive() {
-            self.kill9();
-        }
-    }
-}
-
-extern "C" {
-    #[link_name = "kill"]
-    fn libc_kill(pid: i32, sig: i32) -> i32;
-}
-
 /// `ask` arguments for a route from `from` to `to` on the router of `prefix`/`network`, then
 /// `extra` (e.g. `--depart`, `--track`, `--json`).
 pub fn ask_args<'a>(
@@ -229,25 +133,6 @@ pub fn ask_args<'a>(
     ];
     v.extend_from_slice(extra);
     v
-}
-
-/// A service-name prefix no other test, run or demo uses.
-pub fn prefix(test: &str) -> String {
-    format!("tdtest/{}/{test}", std::process::id())
-}
-
-/// Polls `f` every 20 ms until it returns `Some` or `timeout` passes.
-pub fn eventually<T>(timeout: std::time::Duration, mut f: impl FnMut() -> Option<T>) -> Option<T> {
-    let until = std::time::Instant::now() + timeout;
-    loop {
-        if let Some(v) = f() {
-            return Some(v);
-        }
-        if std::time::Instant::now() >= until {
-            return None;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
 }
 
 /// The status of the router on (`prefix`, `network`), or None if none answers.

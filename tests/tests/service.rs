@@ -5,7 +5,10 @@ use std::time::Duration;
 
 use tdroute_client::{Query, RouterClient};
 use tdroute_common::wire::response::status;
-use tdroute_tests::{ask_args, assert_no_services_left, bin, eventually, prefix, Proc};
+use tdroute_tests::{
+    ask_args, assert_no_services_left, bin, code, eventually, prefix, run, stderr, stdout, Proc,
+    Scratch,
+};
 
 fn client(prefix: &str, name: &str) -> RouterClient {
     tdroute_common::ipc::set_log_level_warn();
@@ -122,19 +125,18 @@ fn a_tracked_route_gets_an_update_when_a_new_snapshot_changes_its_arrival() {
     assert_eq!(u.path.as_slice().first(), Some(&0));
     assert_eq!(u.path.as_slice().last(), Some(&288));
     // The CLI shows the same: one JSON line for the answer and one per update.
-    let out = std::process::Command::new(bin("td-router"))
-        .args(ask_args(
+    let out = run(
+        bin("td-router"),
+        &ask_args(
             &p,
             net,
             "5",
             "200",
             &["--track", "--updates", "2", "--json"],
-        ))
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{out:?}");
-    let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
-        .unwrap()
+        ),
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let lines: Vec<serde_json::Value> = stdout(&out)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
@@ -167,20 +169,15 @@ fn a_tracked_route_gets_an_update_when_a_new_snapshot_changes_its_arrival() {
 }
 
 /// A 4-node DIMACS network where node 4 has no way out and node 1 no way in.
-fn one_way_network(dir: &std::path::Path) -> String {
-    std::fs::create_dir_all(dir).unwrap();
-    std::fs::write(
-        dir.join("oneway.gr"),
-        "p sp 4 3\na 1 2 100\na 2 3 100\na 3 4 100\n",
-    )
-    .unwrap();
-    format!("dimacs:{}", dir.join("oneway").display())
+fn one_way_network(dir: &Scratch) -> String {
+    dir.file("oneway.gr", "p sp 4 3\na 1 2 100\na 2 3 100\na 3 4 100\n");
+    format!("dimacs:{}", dir.path("oneway").display())
 }
 
 #[test]
 fn unreachable_and_unknown_targets_get_statuses_and_exit_codes() {
     let p = prefix("unreach");
-    let dir = std::env::temp_dir().join(format!("tdroute-test-{}", std::process::id()));
+    let dir = Scratch::new("oneway");
     let net = one_way_network(&dir);
     let _pb = Proc::start(
         "td-test-publisher",
@@ -201,22 +198,15 @@ fn unreachable_and_unknown_targets_get_statuses_and_exit_codes() {
         c.ask(&Query::new(0, 4)).unwrap().response.status,
         status::UNKNOWN_NODE
     );
-    let code = |from: &str, to: &str, prefix: &str| {
-        std::process::Command::new(bin("td-router"))
-            .args(ask_args(prefix, &net, from, to, &["--timeout-ms", "300"]))
-            .output()
-            .unwrap()
-            .status
-            .code()
+    let ask = |from: &str, to: &str, prefix: &str| {
+        code(&run(
+            bin("td-router"),
+            &ask_args(prefix, &net, from, to, &["--timeout-ms", "300"]),
+        ))
     };
-    assert_eq!(code("0", "3", &p), Some(0));
-    assert_eq!(code("3", "0", &p), Some(1));
-    assert_eq!(code("0", "9", &p), Some(2));
-    assert_eq!(
-        code("0", "3", "tdtest/nobody/here"),
-        Some(3),
-        "no router answering"
-    );
+    assert_eq!(ask("0", "3", &p), 0);
+    assert_eq!(ask("3", "0", &p), 1);
+    assert_eq!(ask("0", "9", &p), 2);
+    assert_eq!(ask("0", "3", "tdtest/nobody/here"), 3, "no router answering");
     assert!(r.alive(), "router survived every bad request");
-    let _ = std::fs::remove_dir_all(&dir);
 }

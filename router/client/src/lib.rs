@@ -5,9 +5,19 @@
 //! It is the wire types and iceoryx2 (both from `tdroute-common` with its `ipc` feature) and
 //! nothing else: it must not depend on the routing engine, the service, a command-line parser,
 //! plotting or progress bars, so that an in-vehicle program that only asks for routes compiles
-//! little. A test (`tests/dependencies.rs`) fails if clap, plotters or indicatif enter its
-//! dependency tree. `cargo tree -p tdroute-client -e normal --prefix none | sort -u | wc -l`
-//! counts its crates.
+//! little. Its normal dependency tree is **66 crates in all** (itself, `tdroute-common`, the
+//! `iceoryx2` family, `thiserror`, and what those need: `serde`, `toml`, `flate2`, `crc32fast`,
+//! `libc`, ...), counted with
+//!
+//! ```text
+//! cargo tree -p tdroute-client -e normal --prefix none | sed 's/ (\*)$//' | sort -u | wc -l
+//! ```
+//!
+//! A test (`tests/dependencies.rs`) fails if clap, plotters, indicatif or the engine enter that
+//! tree, and if the count above is no longer true.
+//!
+//! Without the network's name, [`RouterClient::discover`] connects to the one router running
+//! under a prefix ([`running_routers`] lists them).
 //!
 //! ```no_run
 //! use tdroute_client::{Query, RouterClient};
@@ -23,5 +33,7 @@ mod error;
 mod query;
 
 pub use connection::{Answer, CancelOutcome, RouterClient, Update, DEFAULT_TIMEOUT};
+/// The networks of the routers running under a prefix (re-exported from the transport).
+pub use tdroute_common::ipc::names::running_routers;
 pub use error::ClientError;
 pub use query::Query;

@@ -9,9 +9,13 @@ use tdroute_common::Mode;
 /// A route query; `depart: None` departs at the router's "now" (its snapshot's `t0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Query {
+    /// Origin node id.
     pub from: NodeId,
+    /// Target node id.
     pub to: NodeId,
+    /// Departure (s, simulation clock); `None`: the router's now.
     pub depart: Option<f64>,
+    /// Which search the router runs (docs/ROUTING.md).
     pub mode: Mode,
 }
 

@@ -1,0 +1,23 @@
+//! tdroute-test-support: what the tests that run tdroute's binaries share, so each test file
+//! states only what it tests. A dev-dependency of the crates whose tests start processes
+//! (`router/tests/cli.rs`, `predictor/tests/cli.rs`, the cross-process tests in `tests/`).
+//!
+//! - [`run`] / [`run_with_timeout`]: run a binary to the end, killed and reported if it hangs;
+//!   [`code`], [`stdout`], [`stderr`] read the result.
+//! - [`Scratch`]: a directory of files for one test, removed when the test ends.
+//! - [`Proc`]: a long-running child (router, predictor), killed and reaped when dropped.
+//! - [`bin`]: where cargo put a binary of the package under test; [`prefix`]: an iceoryx2
+//!   service-name prefix no other test or demo uses; [`eventually`]: poll until a condition
+//!   holds or a timeout passes.
+
+mod bins;
+mod proc;
+mod run;
+mod scratch;
+mod wait;
+
+pub use bins::{bin, prefix};
+pub use proc::Proc;
+pub use run::{code, run, run_with_timeout, stderr, stdout, DEFAULT_TIMEOUT};
+pub use scratch::Scratch;
+pub use wait::eventually;
