@@ -124,6 +124,9 @@ fn only_a_killed_router_is_no_router() {
     let p = prefix("discover-killed");
     let mut r = router(&p, "builtin:small");
     wait_up(&p, "builtin:small");
+    // A client keeps the router's services open after it dies: services alone are no router.
+    tdroute_common::ipc::set_log_level_warn();
+    let holder = tdroute_client::RouterClient::connect(&p, "small").unwrap();
     r.kill9();
     let o = cli(&p, 300, &["status"]);
     assert_eq!(code(&o), 3, "{}", stderr(&o));
@@ -132,7 +135,8 @@ fn only_a_killed_router_is_no_router() {
         "{}",
         stderr(&o)
     );
-    // Looking cleaned up after the dead router: nothing of it is left in shared memory.
+    // Looking cleaned up after the dead router; once the client goes too, nothing is left.
+    drop(holder);
     tdroute_tests::assert_no_services_left(&p, "small");
 }
 
