@@ -2,9 +2,17 @@
 //!
 //! Tests and benches on real data call [`require`]. Without the file they print a clear `SKIP`
 //! line and return `None`, unless `TDROUTE_REQUIRE_DATA=1` is set (as `.ci/run` does), in which
-//! case a missing file is a failure: CI never passes by skipping.
+//! case a missing file is a failure: CI never passes by skipping. Cargo hides what passing
+//! tests print, so each skip is also appended to the file named by [`SKIP_LOG_ENV`], if set:
+//! `launch_scripts/test.sh` counts them and says how many tests skipped.
 
-use std::path::PathBuf;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Environment variable naming a file that [`require`] appends one line to per skip:
+/// `TEST<TAB>MISSING_FILE`, where TEST is the test executable and the test's thread name (libtest
+/// names a test's thread after the test).
+pub const SKIP_LOG_ENV: &str = "TDROUTE_SKIP_LOG";
 
 /// The data folder: `$TDROUTE_DATA_DIR`, else `shared/data` beside the repository checkout.
 pub fn data_dir() -> PathBuf {
@@ -38,5 +46,32 @@ pub fn require(relative: &str, probe_suffix: &str) -> Option<PathBuf> {
         panic!("TDROUTE_REQUIRE_DATA=1 and {msg}");
     }
     eprintln!("SKIP: {msg}");
+    if let Some(log) = std::env::var_os(SKIP_LOG_ENV) {
+        log_skip(Path::new(&log), Path::new(&probe));
+    }
     None
+}
+
+/// Appends `TEST<TAB>missing` to `log` (see [`SKIP_LOG_ENV`]); best effort: a skip is never
+/// turned into a failure by an unwritable log.
+fn log_skip(log: &Path, missing: &Path) {
+    let exe = std::env::current_exe()
+        .ok()
+        .and_then(|e| e.file_name().map(|f| f.to_string_lossy().into_owned()))
+        .unwrap_or_default();
+    let thread = std::thread::current();
+    // Tests run on the main thread (one test thread, custom harnesses) are told apart by file.
+    let test = match thread.name() {
+        Some(name) if name != "main" => name.to_string(),
+        _ => format!("main:{}", missing.display()),
+    };
+    let line = format!("{exe}::{test}\t{}\n", missing.display());
+    if let Ok(mut f) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(log)
+    {
+        // One write of the whole line: appends of parallel tests do not interleave.
+        let _ = f.write_all(line.as_bytes());
+    }
 }
