@@ -554,3 +554,30 @@ fn arcs_bad_input_exits_2() {
         assert!(stdout(&o).is_empty(), "{args:?}: nothing on stdout");
     }
 }
+
+#[test]
+fn the_arc_table_of_oldenburg_tells_its_parallel_roads_apart() {
+    let Some(prefix) = tdroute_common::data::require("tpq-road-networks/OL", ".cnode") else {
+        return;
+    };
+    let spec = format!("sstd:{}", prefix.display());
+    let net = tdroute_common::load::sstd::load(&prefix, &CategoryTable::default()).unwrap();
+    let (h, arcs) = arcs_json(&spec);
+    assert_eq!(h["fingerprint"], format!("{:#018x}", net.fingerprint()));
+    assert_eq!(arcs.len(), net.n_arcs());
+    let mut keys = std::collections::HashSet::new();
+    for (a, v) in arcs.iter().enumerate() {
+        assert_eq!(v["arc"], a);
+        assert_eq!(
+            (v["from"].as_u64().unwrap() as u32, v["to"].as_u64().unwrap() as u32),
+            (net.tail(a), net.head(a))
+        );
+        assert!(
+            keys.insert((v["from"].clone(), v["to"].clone(), v["parallel"].clone())),
+            "(from, to, parallel) is unique: {v}"
+        );
+    }
+    // NETWORKS.md: OL has 6 parallel edges, two arcs each.
+    let extra = arcs.iter().filter(|v| v["parallel"] != 0).count();
+    assert_eq!(extra, 12);
+}
