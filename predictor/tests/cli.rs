@@ -89,7 +89,6 @@ fn predict_writes_a_snapshot_the_router_accepts_and_inspect_reads_it() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("another network"), "{}", stderr(&o));
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -234,7 +233,6 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
     let o = run(&["inspect", cut.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("wrong size"), "{}", stderr(&o));
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
@@ -270,7 +268,6 @@ fn an_open_node_beyond_the_network_is_named_with_its_config_file() {
     let want = format!("{}: open_nodes: node 999999 does not exist", cfg.display());
     assert!(stderr(&o).contains(&want), "{}", stderr(&o));
     assert!(!out.exists());
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// Sizes the machine cannot hold are refused up front (exit 2) instead of aborting on a failed
@@ -298,5 +295,4 @@ fn oversized_runs_are_refused_before_allocating() {
         assert!(stderr(&o).contains(want), "{extra:?}: {}", stderr(&o));
         assert!(!out.exists());
     }
-    let _ = std::fs::remove_dir_all(&d);
 }

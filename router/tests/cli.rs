@@ -492,7 +492,10 @@ fn the_arc_table_round_trips_to_the_network_in_csr_order() {
     let mut lines = text.lines();
     let first = lines.next().unwrap();
     assert!(first.starts_with("# network "), "{first}");
-    assert!(first.contains(&format!("{:#018x}", net.fingerprint())), "{first}");
+    assert!(
+        first.contains(&format!("{:#018x}", net.fingerprint())),
+        "{first}"
+    );
     assert_eq!(
         lines.next(),
         Some("arc,from,to,length_m,category,free_flow_s,twin,parallel")
@@ -522,7 +525,10 @@ fn parallel_arcs_get_ranks_in_input_order() {
     let key = |v: &Value| (v["from"].as_u64().unwrap(), v["to"].as_u64().unwrap());
     let parallel: Vec<&Value> = arcs.iter().filter(|v| key(v) == (0, 1)).collect();
     assert_eq!(parallel.len(), 2, "{arcs:?}");
-    assert_eq!((&parallel[0]["parallel"], &parallel[1]["parallel"]), (&0.into(), &1.into()));
+    assert_eq!(
+        (&parallel[0]["parallel"], &parallel[1]["parallel"]),
+        (&0.into(), &1.into())
+    );
     // Ids by tail, then input order: the 10 m arc (read first) has the smaller id.
     assert!(parallel[0]["arc"].as_u64() < parallel[1]["arc"].as_u64());
     assert_eq!(parallel[0]["length_m"], 10.0);
@@ -540,10 +546,19 @@ fn arcs_bad_input_exits_2() {
     for (args, what) in [
         (vec!["arcs"], "--network"),
         (vec!["arcs", "--network", "nonsense:x"], "nonsense"),
-        (vec!["arcs", "--network", "sstd:/nonexistent/x"], "/nonexistent/x"),
+        (
+            vec!["arcs", "--network", "sstd:/nonexistent/x"],
+            "/nonexistent/x",
+        ),
         (vec!["arcs", "--network", &bad], "bad.gr:2"),
         (
-            vec!["arcs", "--network", "builtin", "--config", "/nonexistent/c.toml"],
+            vec![
+                "arcs",
+                "--network",
+                "builtin",
+                "--config",
+                "/nonexistent/c.toml",
+            ],
             "c.toml",
         ),
         (vec!["arcs", "--network", "builtin", "--jsn"], "--jsn"),
@@ -569,7 +584,10 @@ fn the_arc_table_of_oldenburg_tells_its_parallel_roads_apart() {
     for (a, v) in arcs.iter().enumerate() {
         assert_eq!(v["arc"], a);
         assert_eq!(
-            (v["from"].as_u64().unwrap() as u32, v["to"].as_u64().unwrap() as u32),
+            (
+                v["from"].as_u64().unwrap() as u32,
+                v["to"].as_u64().unwrap() as u32
+            ),
             (net.tail(a), net.head(a))
         );
         assert!(

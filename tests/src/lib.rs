@@ -15,6 +15,7 @@ pub use tdroute_test_support::{
 /// Which snapshot the test publisher sends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// A valid snapshot (the router accepts it).
     Good,
     /// Checksum does not match the payload.
     Checksum,

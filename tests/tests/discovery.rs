@@ -25,7 +25,15 @@ fn wait_up(p: &str, network: &str) {
     eventually(Duration::from_secs(20), || {
         let o = run(
             bin("td-router"),
-            &["status", "--network", network, "--prefix", p, "--timeout-ms", "500"],
+            &[
+                "status",
+                "--network",
+                network,
+                "--prefix",
+                p,
+                "--timeout-ms",
+                "500",
+            ],
         );
         (code(&o) == 0).then_some(())
     })
@@ -40,7 +48,14 @@ fn one_router_is_found_without_network() {
     let p = prefix("discover-one");
     let _pb = Proc::start(
         "td-test-publisher",
-        &["--network", "builtin:city", "--prefix", &p, "--period-ms", "200"],
+        &[
+            "--network",
+            "builtin:city",
+            "--prefix",
+            &p,
+            "--period-ms",
+            "200",
+        ],
     );
     let _r = router(&p, "builtin:city");
     wait_up(&p, "builtin:city");
@@ -88,13 +103,25 @@ fn two_routers_need_network_and_a_killed_one_does_not_count() {
     // --network still chooses.
     let o = run(
         bin("td-router"),
-        &["status", "--network", "builtin:small", "--prefix", &p, "--json"],
+        &[
+            "status",
+            "--network",
+            "builtin:small",
+            "--prefix",
+            &p,
+            "--json",
+        ],
     );
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     // A router killed with SIGKILL leaves its services behind; they must not count.
     city.kill9();
     let o = cli(&p, 2000, &["status", "--json"]);
-    assert_eq!(code(&o), 0, "the small router alone is found: {}", stderr(&o));
+    assert_eq!(
+        code(&o),
+        0,
+        "the small router alone is found: {}",
+        stderr(&o)
+    );
     let o = cli(&p, 2000, &CANCEL);
     assert_eq!(code(&o), 4, "{}", stderr(&o));
 }

@@ -207,6 +207,10 @@ fn unreachable_and_unknown_targets_get_statuses_and_exit_codes() {
     assert_eq!(ask("0", "3", &p), 0);
     assert_eq!(ask("3", "0", &p), 1);
     assert_eq!(ask("0", "9", &p), 2);
-    assert_eq!(ask("0", "3", "tdtest/nobody/here"), 3, "no router answering");
+    assert_eq!(
+        ask("0", "3", "tdtest/nobody/here"),
+        3,
+        "no router answering"
+    );
     assert!(r.alive(), "router survived every bad request");
 }

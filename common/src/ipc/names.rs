@@ -188,7 +188,9 @@ pub fn running_routers(prefix: &str) -> Result<Vec<String>, IpcError> {
         };
         if !matches!(
             details.static_details.messaging_pattern(),
-            iceoryx2::service::static_config::messaging_pattern::MessagingPattern::RequestResponse(_)
+            iceoryx2::service::static_config::messaging_pattern::MessagingPattern::RequestResponse(
+                _
+            )
         ) {
             return CallbackProgression::Continue;
         }
@@ -269,15 +271,28 @@ mod tests {
             Some("builtin_city")
         );
         for other in n.all().iter().filter(|s| **s != n.route()) {
-            assert_eq!(network_of_route_service("tests/1/a", other), None, "{other}");
+            assert_eq!(
+                network_of_route_service("tests/1/a", other),
+                None,
+                "{other}"
+            );
         }
         // A shorter prefix does not see the longer one's network as "a/builtin_city".
         assert_eq!(network_of_route_service("tests/1", &n.route()), None);
         assert_eq!(network_of_route_service("tests/1/", &n.route()), None);
         assert_eq!(network_of_route_service("tests/1/ab", &n.route()), None);
-        assert_eq!(network_of_route_service("tests/1/a", "tests/1/a/route"), None);
-        assert_eq!(network_of_route_service("tests/1/a", "tests/1/a//route"), None);
-        assert_eq!(network_of_route_service("tests/1/a", "tests/1/a/cityroute"), None);
+        assert_eq!(
+            network_of_route_service("tests/1/a", "tests/1/a/route"),
+            None
+        );
+        assert_eq!(
+            network_of_route_service("tests/1/a", "tests/1/a//route"),
+            None
+        );
+        assert_eq!(
+            network_of_route_service("tests/1/a", "tests/1/a/cityroute"),
+            None
+        );
     }
 
     #[test]

@@ -33,7 +33,7 @@ mod error;
 mod query;
 
 pub use connection::{Answer, CancelOutcome, RouterClient, Update, DEFAULT_TIMEOUT};
-/// The networks of the routers running under a prefix (re-exported from the transport).
-pub use tdroute_common::ipc::names::running_routers;
 pub use error::ClientError;
 pub use query::Query;
+/// The networks of the routers running under a prefix (re-exported from the transport).
+pub use tdroute_common::ipc::names::running_routers;

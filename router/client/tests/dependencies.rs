@@ -67,7 +67,13 @@ fn the_client_has_no_cli_plotting_or_progress_bar_crates() {
     assert!(n.contains("tdroute-client"), "{n:?}");
     assert!(n.contains("iceoryx2"), "{n:?}");
     assert!(n.contains("tdroute-common"), "{n:?}");
-    for banned in ["clap", "plotters", "indicatif", "tdroute-engine", "tdroute-router"] {
+    for banned in [
+        "clap",
+        "plotters",
+        "indicatif",
+        "tdroute-engine",
+        "tdroute-router",
+    ] {
         assert!(
             !n.contains(banned),
             "{banned} is in tdroute-client's dependency tree: {n:?}"
@@ -85,7 +91,10 @@ fn the_client_has_no_cli_plotting_or_progress_bar_crates() {
 fn the_engine_has_no_transport() {
     let n = tree("tdroute-engine");
     let n = names(&n);
-    assert!(n.contains("tdroute-engine") && n.contains("tdroute-common"), "{n:?}");
+    assert!(
+        n.contains("tdroute-engine") && n.contains("tdroute-common"),
+        "{n:?}"
+    );
     for banned in ["iceoryx2", "clap", "plotters", "indicatif"] {
         assert!(
             !n.iter().any(|c| c.starts_with(banned)),

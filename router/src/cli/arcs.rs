@@ -60,8 +60,7 @@ pub fn run(args: &ArcsArgs) -> i32 {
     };
     let mut out = BufWriter::new(std::io::stdout().lock());
     // A write error can only be a reader that went away: nothing is left to tell.
-    let _ = write_table(&net, &args.network.name(), args.json, &mut out)
-        .and_then(|()| out.flush());
+    let _ = write_table(&net, &args.network.name(), args.json, &mut out).and_then(|()| out.flush());
     EXIT_OK
 }
 
@@ -84,7 +83,9 @@ pub fn parallel_ranks(net: &RoadNetwork) -> Vec<u32> {
 /// An `f32` as the JSON number with its shortest decimal form (`1.1`, not
 /// `1.100000023841858`), which parses back to the same `f32`; `null` if not finite.
 fn short(x: f32) -> Value {
-    format!("{x}").parse::<f64>().map_or(Value::Null, |v| json!(v))
+    format!("{x}")
+        .parse::<f64>()
+        .map_or(Value::Null, |v| json!(v))
 }
 
 /// The header: which network, so a reader can check it against a snapshot's header
@@ -207,9 +208,7 @@ mod tests {
         assert_eq!(lines[1], COLUMNS.join(","));
         assert_eq!(lines.len(), 2 + net.n_arcs());
         // The one-way 0 -> 1 has no twin: an empty field.
-        let oneway = (0..net.n_arcs())
-            .find(|&a| net.twin(a) == NO_ARC)
-            .unwrap();
+        let oneway = (0..net.n_arcs()).find(|&a| net.twin(a) == NO_ARC).unwrap();
         assert!(lines[2 + oneway].ends_with(",,1"), "{}", lines[2 + oneway]);
 
         let mut js = Vec::new();

@@ -2,9 +2,10 @@
 //! [`main`].
 //!
 //! Exit codes shared by every subcommand: 0 success, 1 the answer is "no route" (target
-//! unreachable), 2 bad input (arguments, files, snapshot validation, unknown nodes); the
-//! commands that talk to a running router add 3 (no router answering / transport failure) and
-//! 4 (the router answered with another error: no snapshot yet, capacity full, ...).
+//! unreachable), 2 bad input (arguments, files, snapshot validation, unknown nodes, several
+//! routers and no `--network`); the commands that talk to a running router add 3 (no router
+//! answering or, without `--network`, none running / transport failure) and 4 (the router
+//! answered with another error: no snapshot yet, capacity full, ...).
 
 /// `println!` that ignores a closed stdout (e.g. piped into `head`) instead of panicking.
 macro_rules! say {

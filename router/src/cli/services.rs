@@ -10,10 +10,13 @@ use tdroute_common::NetworkSpec;
 
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK};
 
+/// The arguments of `services` (docs/CLI.md).
 #[derive(Debug, Args)]
 pub struct ServicesArgs {
+    /// Network spec whose services to list (only its name is used).
     #[arg(long, value_name = "SPEC")]
     pub network: NetworkSpec,
+    /// Service-name prefix (default $TDROUTE_PREFIX or `tdroute`).
     #[arg(long, value_name = "P")]
     pub prefix: Option<String>,
 }

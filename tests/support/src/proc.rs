@@ -26,9 +26,10 @@ impl Proc {
     /// Starts the program at `path` with `args`, stdout piped, stderr inherited.
     pub fn spawn<S: AsRef<OsStr>>(path: impl AsRef<Path>, args: &[S]) -> Proc {
         let path = path.as_ref();
-        let name = path
-            .file_name()
-            .map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into());
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |f| f.to_string_lossy().into(),
+        );
         let child = Command::new(path)
             .args(args)
             .stdin(Stdio::null())
@@ -110,7 +111,13 @@ mod tests {
 
     #[test]
     fn terminate_gives_the_exit_code_and_drop_kills() {
-        let mut p = Proc::spawn("sh", &["-c", "trap 'exit 7' TERM; echo up; while :; do sleep 0.05; done"]);
+        let mut p = Proc::spawn(
+            "sh",
+            &[
+                "-c",
+                "trap 'exit 7' TERM; echo up; while :; do sleep 0.05; done",
+            ],
+        );
         let up = p.lines().recv_timeout(Duration::from_secs(10)).unwrap();
         assert_eq!(up, "up");
         assert_eq!(p.terminate(Duration::from_secs(10)), Some(7));

@@ -126,7 +126,10 @@ mod tests {
             )
         });
         let msg = r.expect_err("timed out").downcast::<String>().unwrap();
-        assert!(msg.contains("did not finish") && msg.contains("started"), "{msg}");
+        assert!(
+            msg.contains("did not finish") && msg.contains("started"),
+            "{msg}"
+        );
         assert!(t.elapsed() < Duration::from_secs(10));
     }
 }

@@ -15,10 +15,7 @@ impl Scratch {
     /// Creates the directory `tdroute-test-{tag}-{pid}-{n}`; panics if it cannot.
     pub fn new(tag: &str) -> Self {
         let n = NEXT.fetch_add(1, Ordering::Relaxed);
-        let d = std::env::temp_dir().join(format!(
-            "tdroute-test-{tag}-{}-{n}",
-            std::process::id()
-        ));
+        let d = std::env::temp_dir().join(format!("tdroute-test-{tag}-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d)
             .unwrap_or_else(|e| panic!("create scratch dir {}: {e}", d.display()));
