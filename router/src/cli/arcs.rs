@@ -126,7 +126,7 @@ pub fn write_table(
         )?;
         writeln!(out, "{}", COLUMNS.join(","))?;
     }
-    for a in 0..net.n_arcs() {
+    for (a, &parallel) in ranks.iter().enumerate() {
         let twin = net.twin(a);
         let twin = (twin != NO_ARC).then_some(twin);
         let category = &cats.get(net.category_of(a)).name;
@@ -139,7 +139,7 @@ pub fn write_table(
                 "category": category,
                 "free_flow_s": short(net.free_flow_time_s(a)),
                 "twin": twin,
-                "parallel": ranks[a],
+                "parallel": parallel,
             });
             writeln!(out, "{v}")?;
         } else {
@@ -151,7 +151,7 @@ pub fn write_table(
                 net.length_m(a),
                 net.free_flow_time_s(a),
                 twin.map_or(String::new(), |t| t.to_string()),
-                ranks[a]
+                parallel
             )?;
         }
     }
