@@ -2,9 +2,10 @@
 //! [`main`].
 //!
 //! Exit codes shared by every subcommand: 0 success, 1 the answer is "no route" (target
-//! unreachable), 2 bad input (arguments, files, snapshot validation, unknown nodes); the
-//! commands that talk to a running router add 3 (no router answering / transport failure) and
-//! 4 (the router answered with another error: no snapshot yet, capacity full, ...).
+//! unreachable), 2 bad input (arguments, files, snapshot validation, unknown nodes, several
+//! routers and no `--network`); the commands that talk to a running router add 3 (no router
+//! answering or, without `--network`, none running / transport failure) and 4 (the router
+//! answered with another error: no snapshot yet, capacity full, ...).
 
 /// `println!` that ignores a closed stdout (e.g. piped into `head`) instead of panicking.
 macro_rules! say {
@@ -14,6 +15,7 @@ macro_rules! say {
     }};
 }
 
+pub mod arcs;
 pub mod ask;
 pub mod cancel;
 #[cfg(feature = "tools")]
@@ -83,6 +85,8 @@ pub enum Command {
     Plot(plot::PlotArgs),
     /// Cut a connected subnetwork of N nodes and write it as sstd:OUT.
     Subset(subset::SubsetArgs),
+    /// Print the network's arcs in CSR order (the snapshot's columns), for foreign readers.
+    Arcs(arcs::ArcsArgs),
 }
 
 /// Parses the arguments and runs the subcommand; returns the process exit code.
@@ -110,6 +114,7 @@ pub fn main() -> i32 {
         #[cfg(feature = "tools")]
         Command::Plot(args) => plot::run(&args),
         Command::Subset(args) => subset::run(&args),
+        Command::Arcs(args) => arcs::run(&args),
         #[cfg(feature = "tools")]
         Command::Measure(args) => measure::run(&args),
         #[cfg(feature = "tools")]
