@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use fixtures::{city, snap};
 use tdroute_common::clock::now_ns;
-use tdroute_common::drive::drive_path;
+use tdroute_common::traverse::traverse_fifo;
 use tdroute_common::wire::boxed_zeroed;
 use tdroute_common::wire::request::{flags as rflags, mode};
 use tdroute_common::wire::response::status;
@@ -80,7 +80,7 @@ fn static_mode_reports_the_realized_arrival_and_the_planned_travel_time() {
         .map(|&a| f64::from(view.profile(a as usize)[k]))
         .sum();
     // Realized: the same path driven under fifo evaluation from the departure.
-    let realized = drive_path(&view, &arcs, T0);
+    let realized = traverse_fifo(&view, &arcs, T0);
     assert!(
         close(resp.travel_time_s, planned),
         "travel_time_s {} is the planned time {planned}",
