@@ -20,6 +20,10 @@
 //! It compares [`all_threads`] (every thread, e.g. worker pools) or [`this_thread`] (immune to
 //! other tests running in parallel) before and after the code under test. Allocations and
 //! reallocations count; frees do not.
+//!
+//! One of the crate's unsafe modules (see the crate docs): the `GlobalAlloc` impl.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -41,7 +45,9 @@ fn count() {
     let _ = MINE.try_with(|c| c.set(c.get() + 1));
 }
 
-// SAFETY: every call is forwarded unchanged to `System`; counting touches no heap memory.
+// SAFETY: every call is forwarded unchanged to `System`, which upholds the `GlobalAlloc`
+// contract; counting touches only an atomic and a const-initialised thread-local, never the
+// heap (so it cannot recurse into the allocator).
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         count();

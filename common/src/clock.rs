@@ -3,6 +3,10 @@
 //! `std::time::Instant` cannot be sent to another process (its epoch is opaque), so every
 //! cross-process timestamp (snapshot producer time, request send time, ...) is
 //! `clock_gettime(CLOCK_MONOTONIC)` in nanoseconds.
+//!
+//! One of the crate's unsafe modules (see the crate docs): the `clock_gettime` call.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
 
 /// Nanoseconds of CLOCK_MONOTONIC (since an unspecified boot-time epoch shared by all
 /// processes of this machine).
@@ -12,7 +16,8 @@ pub fn now_ns() -> u64 {
         tv_sec: 0,
         tv_nsec: 0,
     };
-    // SAFETY: `ts` is a valid out-pointer; CLOCK_MONOTONIC always exists on Linux.
+    // SAFETY: `ts` is a live local `timespec`, a valid out-pointer for the call; the call keeps
+    // no reference to it. CLOCK_MONOTONIC always exists on Linux (the rc is checked in debug).
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
     debug_assert_eq!(rc, 0);
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64

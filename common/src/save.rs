@@ -16,6 +16,7 @@
 //!   x is 200: lengths do not depend on coordinates there, pictures only move.
 //! - SSTD edges are undirected: an arc and its twin are written as one edge. A one-way arc, or a
 //!   twin pair whose two lengths differ, cannot be written; the writer refuses such a network.
+#![warn(missing_docs)]
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -26,9 +27,13 @@ use crate::{CoordSystem, RoadNetwork};
 /// What [`write_sstd`] wrote.
 #[derive(Debug, Clone)]
 pub struct Written {
+    /// The node file (`PREFIX.cnode`).
     pub cnode: PathBuf,
+    /// The edge file (`PREFIX.cedge`).
     pub cedge: PathBuf,
+    /// Nodes written.
     pub n_nodes: usize,
+    /// Undirected edges written (one per arc and its twin).
     pub n_edges: usize,
     /// Metres the planar x coordinates were shifted by (0 when none was needed).
     pub x_shift_m: f64,
@@ -36,9 +41,12 @@ pub struct Written {
 
 /// Why a network cannot be written as SSTD.
 #[derive(Debug, thiserror::Error)]
+#[allow(missing_docs)] // the variants are documented; their fields are named by the messages
 pub enum SaveError {
+    /// Writing or renaming a file failed.
     #[error("{path}: {err}")]
     Io { path: PathBuf, err: std::io::Error },
+    /// The network has an arc SSTD cannot express.
     #[error("arc {arc} ({tail} -> {head}) is one-way or differs from its twin: SSTD edges are undirected")]
     NotUndirected { arc: usize, tail: u32, head: u32 },
 }

@@ -1,4 +1,4 @@
-//! The snapshot: the one contract between predictor and router (DESIGN.md section 3).
+//! The snapshot: the one contract between predictor and router (docs/WIRE.md).
 //!
 //! A fixed-size `repr(C)` [`SnapshotHeader`] followed by the payload `f32[n_arcs * n_slots]`,
 //! arc-major: `tt[arc * n_slots + k]` is the predicted time (s) to traverse `arc` at the speed of
@@ -6,6 +6,20 @@
 //! holds. A snapshot file is exactly the header bytes followed by the payload bytes, the same bytes
 //! as the shared-memory sample, so files, tests and the IPC path share one format. All numbers are
 //! little-endian (the only byte order the tool runs on); see docs/WIRE.md for offsets.
+//!
+//! A [`SnapshotView`] is what arrived: nothing about it is trusted. [`SnapshotView::validate`]
+//! turns it into a [`ValidView`], the only kind of view the routing engine prepares, so an
+//! unchecked snapshot (no slots, wrong arc count, reserved flags set, payload of the wrong size,
+//! bad values) cannot reach a search. [`Validated`] keeps that proof with an owned snapshot
+//! source (a shared-memory sample, a [`Snapshot`]) so it need not be checked again.
+//!
+//! The byte views of the header and payload are this module's only `unsafe` code (`bytes.rs`).
+#![warn(missing_docs)]
+
+mod bytes;
+mod valid;
+
+pub use valid::{SnapshotSource, ValidView, Validated};
 
 use std::io::Write;
 use std::path::Path;
@@ -31,7 +45,9 @@ pub const NOT_FROM_MODEL: u32 = u32::MAX;
 pub struct ModelParams {
     /// Seed of the predictor run.
     pub seed: u64,
+    /// The speed law's `alpha` (docs/MODEL.md).
     pub alpha: f32,
+    /// The speed law's `beta` (docs/MODEL.md).
     pub beta: f32,
     /// Simulation step (s).
     pub sim_dt_s: f32,
@@ -41,6 +57,7 @@ pub struct ModelParams {
     pub speed_law: u32,
     /// Identifier of the next-arc transform (see the predictor docs).
     pub turn_transform: u32,
+    /// Reserved, zero (room for more provenance without a layout change).
     pub reserved: [u32; 6],
 }
 
@@ -71,12 +88,17 @@ pub struct SnapshotHeader {
     pub t0_s: f64,
     /// Slot length (s).
     pub slot_s: f64,
+    /// Number of time slots per arc (at least 1 in a valid snapshot).
     pub n_slots: u32,
+    /// Number of arcs; must be the network's.
     pub n_arcs: u32,
     /// CRC-32 (IEEE) of the payload bytes.
     pub checksum: u32,
-    /// Reserved, zero.
+    /// Reserved, zero: a consumer refuses a snapshot with any bit set
+    /// ([`SnapshotError::FlagsSet`]), so a future producer can give bits a meaning that an old
+    /// router must not ignore.
     pub flags: u32,
+    /// Provenance of the values (not checked).
     pub params: ModelParams,
 }
 
@@ -122,16 +144,10 @@ impl SnapshotHeader {
 
     /// The header's bytes exactly as they are on the wire and in a file.
     pub fn as_bytes(&self) -> &[u8] {
-        // SAFETY: repr(C), 128 bytes, no padding (checked above), every field plain data.
-        unsafe {
-            std::slice::from_raw_parts(
-                self as *const Self as *const u8,
-                std::mem::size_of::<Self>(),
-            )
-        }
+        bytes::header_bytes(self)
     }
 
-    /// Reads a header from the first 128 bytes; checks only the magic, version and size.
+    /// Reads a header from the first 128 bytes; checks only the magic, version, size and flags.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, SnapshotError> {
         let size = std::mem::size_of::<Self>();
         if bytes.len() < size {
@@ -140,9 +156,7 @@ impl SnapshotHeader {
                 found: bytes.len(),
             });
         }
-        // SAFETY: every bit pattern is a valid SnapshotHeader (integers, floats, byte arrays);
-        // read_unaligned copes with any alignment of `bytes`.
-        let h: Self = unsafe { std::ptr::read_unaligned(bytes.as_ptr() as *const Self) };
+        let h = bytes::read_header(bytes);
         h.check_format()?;
         Ok(h)
     }
@@ -161,39 +175,62 @@ impl SnapshotHeader {
                 found: self.header_size,
             });
         }
+        if self.flags != 0 {
+            return Err(SnapshotError::FlagsSet { found: self.flags });
+        }
         Ok(())
     }
 }
 
 /// Why a snapshot was refused. Each failure has its own variant and [`SnapshotError::reason`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[allow(missing_docs)] // the fields are named by the messages
 pub enum SnapshotError {
+    /// The file could not be read (the message names the path).
     #[error("cannot read snapshot: {0}")]
     Io(String),
+    /// `magic` is not [`SNAPSHOT_MAGIC`]: not a snapshot at all.
     #[error("not a snapshot: magic {found:?}, expected {SNAPSHOT_MAGIC:?}")]
     BadMagic { found: [u8; 8] },
+    /// A layout this build does not know.
     #[error("unsupported snapshot layout version {found}, expected {SNAPSHOT_VERSION}")]
     UnsupportedVersion { found: u32 },
+    /// `header_size` is not 128.
     #[error("header_size {found}, expected 128")]
     BadHeaderSize { found: u32 },
-    #[error("wrong size: {found} bytes where the header announces {expected}")]
+    /// The reserved `flags` are not zero: a producer meant something this build does not know.
+    #[error("reserved header flags {found:#010x} set, expected 0")]
+    FlagsSet { found: u32 },
+    /// Fewer bytes (or values) than the header announces.
+    #[error("truncated: {found} bytes where the header announces {expected}")]
     Truncated { expected: usize, found: usize },
+    /// More bytes (or values) than the header announces: not a truncation, but just as wrong.
+    #[error("too long: {found} bytes where the header announces {expected}")]
+    TooLong { expected: usize, found: usize },
+    /// The header's fingerprint is not the network's.
     #[error(
         "snapshot is for another network: fingerprint {found:#018x}, expected {expected:#018x}"
     )]
     WrongFingerprint { expected: u64, found: u64 },
+    /// `n_arcs` is not the network's arc count.
     #[error("snapshot has {found} arcs, the network has {expected}")]
     WrongArcCount { expected: u32, found: u32 },
+    /// `n_slots` is 0: there is no travel time to look up.
     #[error("snapshot has no time slots (n_slots = 0)")]
     ZeroSlots,
+    /// `slot_s` is zero, negative, infinite or NaN.
     #[error("slot length {0} s is not a positive finite number")]
     BadSlotLength(f64),
+    /// `t0_s` is infinite or NaN.
     #[error("t0 {0} s is not finite")]
     BadT0(f64),
+    /// The payload's CRC-32 is not the header's `checksum`.
     #[error("payload checksum {found:#010x}, header says {expected:#010x}")]
     ChecksumMismatch { expected: u32, found: u32 },
+    /// A travel time is NaN or infinite (the first one, in payload order).
     #[error("travel time of arc {arc} in slot {slot} is not finite")]
     NonFinite { arc: u32, slot: u32 },
+    /// A travel time is zero or negative (the first one, in payload order).
     #[error("travel time of arc {arc} in slot {slot} is {value}, expected > 0")]
     NonPositive { arc: u32, slot: u32, value: f32 },
 }
@@ -203,8 +240,13 @@ impl SnapshotError {
     pub fn reason(&self) -> Reason {
         use SnapshotError::*;
         match self {
-            Io(_) | Truncated { .. } | ZeroSlots | WrongArcCount { .. } => Reason::Size,
-            BadMagic { .. } | UnsupportedVersion { .. } | BadHeaderSize { .. } => Reason::Format,
+            Io(_) | Truncated { .. } | TooLong { .. } | ZeroSlots | WrongArcCount { .. } => {
+                Reason::Size
+            }
+            BadMagic { .. }
+            | UnsupportedVersion { .. }
+            | BadHeaderSize { .. }
+            | FlagsSet { .. } => Reason::Format,
             WrongFingerprint { .. } => Reason::Network,
             BadSlotLength(_) | BadT0(_) => Reason::Header,
             ChecksumMismatch { .. } => Reason::Checksum,
@@ -213,19 +255,27 @@ impl SnapshotError {
     }
 }
 
-/// Classes of rejection, counted separately by the router.
+/// Classes of rejection, counted separately by the router (the status counters of
+/// docs/WIRE.md, in this order: the numbers are part of the wire contract).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u32)]
 pub enum Reason {
+    /// Not a snapshot of this layout: magic, version, header size, reserved flags.
     Format = 0,
+    /// Dimensions or size: no slots, wrong arc count, payload too short or too long.
     Size = 1,
+    /// For another network (fingerprint).
     Network = 2,
+    /// Header numbers: slot length, t0.
     Header = 3,
+    /// Payload checksum.
     Checksum = 4,
+    /// A travel time that is not finite and positive.
     Values = 5,
 }
 
 impl Reason {
+    /// Every reason, in counter order.
     pub const ALL: [Reason; 6] = [
         Reason::Format,
         Reason::Size,
@@ -234,6 +284,7 @@ impl Reason {
         Reason::Checksum,
         Reason::Values,
     ];
+    /// The counter's name in the status output (`snapshots_rejected.<name>`).
     pub fn name(self) -> &'static str {
         match self {
             Reason::Format => "format",
@@ -248,8 +299,7 @@ impl Reason {
 
 /// The payload bytes of `tt` (no copy).
 pub fn payload_bytes(tt: &[f32]) -> &[u8] {
-    // SAFETY: f32 has no padding and any byte view of it is valid.
-    unsafe { std::slice::from_raw_parts(tt.as_ptr() as *const u8, std::mem::size_of_val(tt)) }
+    bytes::f32_bytes(tt)
 }
 
 /// CRC-32 of the payload bytes.
@@ -266,14 +316,17 @@ pub fn seal_payload(header: &mut SnapshotHeader, tt: &[f32]) {
 /// Values per chunk of the fused checksum + value pass of validation (64 KB: fits in L2).
 const VALIDATE_CHUNK: usize = 16 * 1024;
 
-/// What a router expects of every snapshot.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What a router expects of every snapshot: the network it loaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Expected {
+    /// [`crate::RoadNetwork::fingerprint`].
     pub fingerprint: u64,
+    /// [`crate::RoadNetwork::n_arcs`].
     pub n_arcs: u32,
 }
 
 impl Expected {
+    /// What a snapshot for `net` must announce.
     pub fn of(net: &crate::RoadNetwork) -> Self {
         Expected {
             fingerprint: net.fingerprint(),
@@ -282,38 +335,47 @@ impl Expected {
     }
 }
 
-/// A borrowed snapshot: a header and its payload, e.g. straight out of shared memory.
+/// A borrowed snapshot as it arrived: a header and its payload, e.g. straight out of shared
+/// memory. Nothing about it is checked; [`Self::validate`] makes the [`ValidView`] that the
+/// routing engine takes.
 #[derive(Debug, Clone, Copy)]
 pub struct SnapshotView<'a> {
+    /// The header as received.
     pub header: &'a SnapshotHeader,
+    /// The payload as received (`n_arcs * n_slots` values in a valid snapshot).
     pub tt: &'a [f32],
 }
 
 impl<'a> SnapshotView<'a> {
+    /// A view of `header` and `tt`, unchecked.
     pub fn new(header: &'a SnapshotHeader, tt: &'a [f32]) -> Self {
         SnapshotView { header, tt }
     }
 
+    /// The header's slot count.
     #[inline]
     pub fn n_slots(&self) -> usize {
         self.header.n_slots as usize
     }
 
     /// The travel-time profile of one arc, one value per slot.
+    ///
+    /// # Panics
+    /// If `arc` is past the payload (never on a [`ValidView`] for an arc of its network).
     #[inline]
     pub fn profile(&self, arc: usize) -> &'a [f32] {
         let k = self.n_slots();
         &self.tt[arc * k..arc * k + k]
     }
 
-    /// Slot of simulation time `t`, clamped to `[0, n_slots - 1]`.
+    /// Slot of simulation time `t`, clamped to `[0, n_slots - 1]` (0 if there are no slots).
     #[inline]
     pub fn slot_of(&self, t: f64) -> usize {
         let k = ((t - self.header.t0_s) / self.header.slot_s).floor();
         if k <= 0.0 {
             0
         } else {
-            (k as usize).min(self.n_slots() - 1)
+            (k as usize).min(self.n_slots().saturating_sub(1))
         }
     }
 
@@ -323,9 +385,11 @@ impl<'a> SnapshotView<'a> {
         self.header.t0_s + (k as f64 + 1.0) * self.header.slot_s
     }
 
-    /// Every check a consumer makes before it uses a snapshot, in a fixed order: format, network,
-    /// dimensions, header numbers, checksum, then every value finite and positive.
-    pub fn validate(&self, expected: &Expected) -> Result<(), SnapshotError> {
+    /// Every check a consumer makes before it uses a snapshot, in a fixed order: format
+    /// (magic, version, header size, reserved flags), network, dimensions, header numbers,
+    /// size, checksum, then every value finite and positive. The checked view is the only
+    /// kind the routing engine prepares.
+    pub fn validate(&self, expected: &Expected) -> Result<ValidView<'a>, SnapshotError> {
         self.validate_with(expected, PayloadCheck::of)
     }
 
@@ -336,8 +400,9 @@ impl<'a> SnapshotView<'a> {
         &self,
         expected: &Expected,
         scan: impl FnOnce(&[f32]) -> PayloadCheck,
-    ) -> Result<(), SnapshotError> {
-        self.checked_with(Some(expected), scan)
+    ) -> Result<ValidView<'a>, SnapshotError> {
+        self.checked_with(Some(expected), scan)?;
+        Ok(ValidView::checked(*self))
     }
 
     /// The checks that need no network: header numbers, sizes, checksum, values.
@@ -377,12 +442,7 @@ impl<'a> SnapshotView<'a> {
         if !h.t0_s.is_finite() {
             return Err(SnapshotError::BadT0(h.t0_s));
         }
-        if self.tt.len() != h.payload_len() {
-            return Err(SnapshotError::Truncated {
-                expected: h.payload_len() * 4,
-                found: self.tt.len() * 4,
-            });
-        }
+        check_len(h.payload_len().saturating_mul(4), self.tt.len() * 4)?;
         // The checksum verdict comes first; the slow path only runs to name the offending value.
         let PayloadCheck { crc, values_ok } = scan(self.tt);
         let found = crc.finalize();
@@ -408,6 +468,16 @@ impl<'a> SnapshotView<'a> {
             });
         }
         Ok(())
+    }
+}
+
+/// `found` bytes where `expected` are announced: [`SnapshotError::Truncated`] if fewer,
+/// [`SnapshotError::TooLong`] if more.
+fn check_len(expected: usize, found: usize) -> Result<(), SnapshotError> {
+    match found.cmp(&expected) {
+        std::cmp::Ordering::Less => Err(SnapshotError::Truncated { expected, found }),
+        std::cmp::Ordering::Greater => Err(SnapshotError::TooLong { expected, found }),
+        std::cmp::Ordering::Equal => Ok(()),
     }
 }
 
@@ -443,10 +513,13 @@ impl PayloadCheck {
     }
 }
 
-/// An owned snapshot.
+/// An owned snapshot (files, tests, the predictor's reference path). Its fields are open for
+/// building one; what a consumer uses goes through [`SnapshotView::validate`] first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
+    /// The header (call [`Snapshot::seal`] after changing the payload).
     pub header: SnapshotHeader,
+    /// The payload, arc-major.
     pub tt: Vec<f32>,
 }
 
@@ -480,6 +553,7 @@ impl Snapshot {
         s
     }
 
+    /// The unchecked view of this snapshot.
     pub fn view(&self) -> SnapshotView<'_> {
         SnapshotView {
             header: &self.header,
@@ -504,13 +578,10 @@ impl Snapshot {
     /// the content checks are [`SnapshotView::validate`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, SnapshotError> {
         let header = SnapshotHeader::from_bytes(bytes)?;
-        let expected = 128 + header.payload_len() * 4;
-        if bytes.len() != expected {
-            return Err(SnapshotError::Truncated {
-                expected,
-                found: bytes.len(),
-            });
-        }
+        check_len(
+            header.payload_len().saturating_mul(4).saturating_add(128),
+            bytes.len(),
+        )?;
         let tt = bytes[128..]
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))

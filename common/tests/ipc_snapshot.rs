@@ -178,3 +178,44 @@ fn shm_check_refuses_a_service_larger_than_dev_shm() {
         "nothing may be created when the check fails"
     );
 }
+
+/// A sample can be shared with and sent to other threads (the router's workers read it in
+/// place): they read the same bytes; dropped on its own thread it is released, dropped on
+/// another it is leaked (never released off its thread), and receiving goes on.
+#[test]
+fn samples_are_read_on_other_threads_and_released_only_on_their_own() {
+    let (node, names) = (node("threads"), names("threads"));
+    let qos = SnapshotQos::default();
+    let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let exp = Expected {
+        fingerprint: FP,
+        n_arcs: ARCS as u32,
+    };
+    let snap = pattern_snapshot(FP, ARCS, SLOTS, 1);
+    publish(&p, &snap);
+    let got = std::sync::Arc::new(sub.wait_latest(Duration::from_secs(5)).unwrap().unwrap());
+    let readers: Vec<_> = (0..2)
+        .map(|_| {
+            let (got, want) = (got.clone(), snap.tt.clone());
+            std::thread::spawn(move || {
+                got.view().validate(&exp).unwrap();
+                assert_eq!(got.payload(), &want[..]);
+            })
+        })
+        .collect();
+    for r in readers {
+        r.join().unwrap();
+    }
+    drop(got); // the last clone, on the receiving thread: released
+    for seq in 2..6 {
+        let s = pattern_snapshot(FP, ARCS, SLOTS, seq);
+        publish(&p, &s);
+        let got = sub.wait_latest(Duration::from_secs(5)).unwrap().unwrap();
+        assert_eq!(got.header().sequence, seq);
+        if seq == 2 {
+            // Dropped on another thread: leaked, not released there.
+            std::thread::spawn(move || drop(got)).join().unwrap();
+        }
+    }
+}

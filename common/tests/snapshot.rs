@@ -116,12 +116,51 @@ fn every_validation_failure_is_detected() {
     let mut s = good.clone();
     s.header.n_slots = 0;
     assert_eq!(expect_err(&s, &net), SnapshotError::ZeroSlots);
+    // Also with an empty payload that matches the (empty) dimensions and is sealed.
+    s.tt.clear();
+    s.seal();
+    assert_eq!(expect_err(&s, &net), SnapshotError::ZeroSlots);
+    assert_eq!(SnapshotError::ZeroSlots.reason(), Reason::Size);
 
     let mut s = good.clone();
-    s.header.n_slots = 6; // payload no longer matches the dimensions
-    assert!(matches!(
+    s.header.n_slots = 6; // the header announces fewer values than the payload has
+    let n = net.n_arcs();
+    assert_eq!(
         expect_err(&s, &net),
-        SnapshotError::Truncated { .. }
+        SnapshotError::TooLong {
+            expected: n * 6 * 4,
+            found: n * 7 * 4
+        }
+    );
+    assert_eq!(expect_err(&s, &net).reason(), Reason::Size);
+    s.header.n_slots = 8; // ... more values than the payload has
+    assert_eq!(
+        expect_err(&s, &net),
+        SnapshotError::Truncated {
+            expected: n * 8 * 4,
+            found: n * 7 * 4
+        }
+    );
+
+    // Reserved flags: any bit refuses the snapshot (docs/WIRE.md: reserved, 0), as a format
+    // error, before the network is even looked at.
+    for bit in [0, 7, 31] {
+        let mut s = good.clone();
+        s.header.flags = 1 << bit;
+        s.header.fingerprint ^= 1;
+        let e = expect_err(&s, &net);
+        assert_eq!(e, SnapshotError::FlagsSet { found: 1 << bit });
+        assert_eq!(e.reason(), Reason::Format);
+        assert!(e.to_string().contains("flags"), "{e}");
+    }
+
+    // Header values so large that their byte count overflows: refused, no panic.
+    let mut s = good.clone();
+    s.header.n_slots = u32::MAX;
+    s.header.n_arcs = u32::MAX;
+    assert!(matches!(
+        s.view().validate_self(),
+        Err(SnapshotError::Truncated { .. })
     ));
 
     let mut s = good.clone();
@@ -186,10 +225,19 @@ fn bytes_of_the_wrong_size_are_refused() {
     ));
     let mut longer = bytes.clone();
     longer.extend_from_slice(&[0; 4]);
-    assert!(matches!(
+    assert_eq!(
         Snapshot::from_bytes(&longer),
-        Err(SnapshotError::Truncated { .. })
-    ));
+        Err(SnapshotError::TooLong {
+            expected: bytes.len(),
+            found: bytes.len() + 4
+        })
+    );
+    let mut flagged = bytes.clone();
+    flagged[68] = 2; // `flags`, offset 68
+    assert_eq!(
+        Snapshot::from_bytes(&flagged),
+        Err(SnapshotError::FlagsSet { found: 2 })
+    );
     let mut garbage = bytes;
     garbage[..8].copy_from_slice(b"GARBAGE!");
     assert!(matches!(
@@ -218,4 +266,27 @@ fn slot_lookup_clamps_and_slot_ends_line_up() {
     assert_eq!(v.slot_of(1e9), 6);
     assert_eq!(v.slot_end(0), 3630.0);
     assert_eq!(v.profile(2).len(), 7);
+}
+
+/// Only validation makes a `ValidView`, and `Validated` keeps the proof with its source.
+#[test]
+fn validated_views_come_from_validation_only() {
+    use tdroute_common::snapshot::Validated;
+    let (net, good) = sample();
+    let exp = Expected::of(&net);
+    let v = good.view().validate(&exp).unwrap();
+    assert_eq!((v.n_slots(), v.n_arcs()), (7, net.n_arcs()));
+    assert_eq!(v.expected(), exp);
+    assert_eq!(v.tt().len(), net.n_arcs() * 7);
+    assert_eq!(v.profile(2), good.view().profile(2));
+    let held = Validated::new(good.clone(), &exp).unwrap();
+    assert_eq!(held.view().header().sequence, 42);
+    assert_eq!(held.source(), &good);
+    let mut bad = good.clone();
+    bad.header.flags = 1;
+    assert_eq!(
+        Validated::new(bad, &exp).err(),
+        Some(SnapshotError::FlagsSet { found: 1 })
+    );
+    assert_eq!(held.into_source(), good);
 }

@@ -70,7 +70,7 @@ proptest! {
                 all.combine(&PayloadCheck::of(&tt[w[0]..w[1]]));
             }
             all
-        });
+        }).map(|_| ());
         prop_assert_eq!(format!("{split:?}"), format!("{want:?}"));
     }
 }

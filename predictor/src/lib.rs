@@ -12,6 +12,7 @@
 //! - [`cli`]: the `tdroute-predictor` subcommands (`main.rs` only dispatches).
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod cli;
 pub mod config;

@@ -23,13 +23,13 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use tdroute_common::clock::now_ns;
-use tdroute_common::snapshot::Expected;
+use tdroute_common::snapshot::{Expected, Validated};
 use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{RouteRequest, RouteResponse};
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
-use tdroute_engine::{PreparedBuffers, PreparedSnapshot, RoutingNetwork};
+use tdroute_engine::{Prepared, RoutingNetwork, Serial};
 use tdroute_router::service::{
-    OwnedSnapshot, RouterCore, ServiceConfig, SnapshotHolder, SnapshotOutcome,
+    OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome,
 };
 
 const N_SLOTS: usize = 60;
@@ -85,7 +85,7 @@ fn main() {
     let depart_s = support::env_count("TDROUTE_BENCH_DEPART_S", 0) as f64;
     let changed = support::env_count("TDROUTE_BENCH_CHANGED_PCT", 20).min(100) as u64;
     let net = spec.load(&CategoryTable::default()).expect("load network");
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
     let n = net.n_nodes() as u64;
     let base = std::env::var("TDROUTE_BENCH_SNAPSHOT")
         .ok()
@@ -110,17 +110,19 @@ fn main() {
     let rounds = 12;
     // The serial part of a pass: accepting the snapshot (validation) and preparing it.
     let (mut prep_ms, mut check_ms) = (Vec::new(), Vec::new());
-    let mut buf = PreparedBuffers::default();
+    // One preparation recomputed in place per snapshot, as the router's is.
+    let mut prepared: Option<Prepared<OwnedSnapshot>> = None;
     for seq in 2..2 + rounds {
         let s = snapshot(&net, seq, changed, base);
-        let view = s.view();
         let t = Instant::now();
-        view.validate(&Expected::of(&net)).expect("valid");
+        let valid = Validated::new(s, &Expected::of(&net)).expect("valid");
         check_ms.push(t.elapsed().as_secs_f64() * 1e3);
         let t = Instant::now();
-        let p = PreparedSnapshot::new_reusing(&rn, view, buf);
+        match &mut prepared {
+            Some(p) => drop(p.replace(valid, &Serial).expect("same network")),
+            None => prepared = Some(Prepared::new(rn.clone(), valid, &Serial).expect("same network")),
+        }
         prep_ms.push(t.elapsed().as_secs_f64() * 1e3);
-        buf = p.into_buffers();
     }
     println!(
         "per snapshot, serial: validation p50 {:.1} ms, preparation (payload scan, chain sums, past-horizon landmarks) p50 {:.1} ms",
@@ -134,7 +136,7 @@ fn main() {
             threads,
             ..ServiceConfig::default()
         };
-        let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
+        let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg);
         core.handle_snapshot(snapshot(&net, 1, changed, base), |_| true);
         let mut resp: Box<RouteResponse> = tdroute_common::wire::boxed_zeroed();
         let mut x = 12345u64;

@@ -11,6 +11,10 @@
 //! --no-default-features` builds the slim service and CLI without plotters, indicatif or rand.
 //! This crate must not hold routing algorithms (they are the engine's) nor wire types (common's).
 
+// Unsafe code only in `service::pool::scoped` (running the engine's borrowed preparation
+// closures on the worker pool), which allows it for itself.
+#![deny(unsafe_code)]
+
 pub mod cli;
 #[cfg(feature = "tools")]
 pub mod compare;

@@ -61,7 +61,7 @@ fn best_simple_path(net: &RoadNetwork, v: &SnapshotView, s: NodeId, t: NodeId, d
 fn table4_paper_walk_and_exact_fifo() {
     let (net, snap) = tdroute_common::load::profile::load(&table4()).unwrap();
     let rn = RoutingNetwork::new(Arc::new(net));
-    let prepared = PreparedSnapshot::new(&rn, snap.view());
+    let prepared = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let mut router = Searcher::new(&rn);
     let r = evaluate_pair(&mut router, &prepared, 0, 9, 0.0, &mut Scratch::default()).unwrap();
     assert_eq!(r.paper_path, vec![0, 1, 3, 7, 9]);
@@ -122,7 +122,7 @@ fn fifo_is_never_beaten_by_any_simple_path_on_random_small_cases() {
     std::fs::create_dir_all(&dir).unwrap();
     let snap = random_snapshot(&net, 3, &dir.join("s.tdsnap"));
     let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let prepared = PreparedSnapshot::new(&rn, snap.view());
+    let prepared = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let mut router = Searcher::new(&rn);
     let opts = EvalOptions {
         pairs: 25,

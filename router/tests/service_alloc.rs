@@ -1,4 +1,4 @@
-//! The router's steady-state work allocates nothing (issue 4): accepting a snapshot (validate,
+//! The router's steady-state work allocates nothing: accepting a snapshot (validate,
 //! prepare, replan every active route on all workers, build the updates) and answering route
 //! and status requests, also while a replanning pass runs (every other round stalls the pass
 //! by holding a slot's lock and answers the requests meanwhile), counted with a global
@@ -36,13 +36,13 @@ fn snapshot(net: &tdroute_common::RoadNetwork, seq: u64) -> OwnedSnapshot {
 fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
     let spec: NetworkSpec = "builtin:city".parse().unwrap();
     let net = spec.load(&CategoryTable::default()).unwrap();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
     let cfg = ServiceConfig {
         capacity: 64,
         threads: 2,
         ..ServiceConfig::default()
     };
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg);
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg);
     let snaps: Vec<OwnedSnapshot> = (1..=30).map(|s| snapshot(&net, s)).collect();
     let mut snaps = snaps.into_iter();
     let mut resp = tdroute_common::wire::boxed_zeroed::<RouteResponse>();
@@ -51,7 +51,7 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
     let n = net.n_nodes() as u32;
     let mut updates = 0u64;
     let mut during_pass = 0u64;
-    let mut run = |core: &mut RouterCore<'_, OwnedSnapshot>, round: u64| {
+    let mut run = |core: &mut RouterCore<OwnedSnapshot>, round: u64| {
         let s = snaps.next().unwrap();
         let mut publish = |src: &tdroute_router::service::UpdateSource| {
             src.fill(&mut update);

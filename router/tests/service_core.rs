@@ -33,8 +33,8 @@ fn cfg(capacity: usize) -> ServiceConfig {
 #[test]
 fn statuses_capacity_and_rejections() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(1));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg(1));
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let mut st = RouterStatus::default();
     let now = tdroute_common::clock::now_ns;
@@ -76,7 +76,7 @@ fn statuses_capacity_and_rejections() {
     assert_eq!(resp.path.as_slice().first(), Some(&0));
     assert_eq!(resp.path.as_slice().last(), Some(&288));
     // Same answer as a search of our own on the same snapshot.
-    let prep = PreparedSnapshot::new(&rn, good.view());
+    let prep = PreparedSnapshot::new(&rn, good.view()).expect("valid snapshot");
     let mut route = Route::default();
     Searcher::new(&rn)
         .route(&prep, &TdQuery::new(0, 288, 600.0, Mode::Fifo), &mut route)
@@ -120,8 +120,8 @@ fn statuses_capacity_and_rejections() {
 #[test]
 fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(64));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg(64));
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let now = tdroute_common::clock::now_ns;
     let s1 = snap(&net, 1, 0.0);
@@ -140,7 +140,7 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
         core.handle_request(&req, now(), &mut resp);
         assert_eq!(resp.status, status::OK);
         // Recompute the entry times the router keeps, from a search of our own.
-        let prep = PreparedSnapshot::new(&rn, s1.view());
+        let prep = PreparedSnapshot::new(&rn, s1.view()).expect("valid snapshot");
         let mut r = Route::default();
         Searcher::new(&rn)
             .route(
@@ -166,7 +166,7 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
             ups.push(*u);
             true
         });
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         let mut router = Searcher::new(&rn);
         for u in &ups {
             assert_eq!((u.client_id, u.snapshot_sequence), (5, seq));
@@ -248,12 +248,12 @@ fn replanning_follows_the_vehicle_and_matches_fresh_searches() {
 #[test]
 fn cancel_frees_the_slot_for_the_owner_only() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(2));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg(2));
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let mut st = RouterStatus::default();
     let now = tdroute_common::clock::now_ns;
-    let cancel = |core: &mut RouterCore<'_, OwnedSnapshot>, resp: &mut RouteResponse, id, cid| {
+    let cancel = |core: &mut RouterCore<OwnedSnapshot>, resp: &mut RouteResponse, id, cid| {
         core.handle_request(&RouteRequest::cancel(id, cid), now(), resp);
         assert_eq!((resp.request_id, resp.client_id), (id, cid), "echoed");
         resp.status
@@ -262,7 +262,7 @@ fn cancel_frees_the_slot_for_the_owner_only() {
     assert_eq!(cancel(&mut core, &mut resp, 1, 5), status::NOT_FOUND);
     core.handle_snapshot(owned(&snap(&net, 1, 0.0)), |_| true);
     let track =
-        |core: &mut RouterCore<'_, OwnedSnapshot>, resp: &mut RouteResponse, id, cid, depart| {
+        |core: &mut RouterCore<OwnedSnapshot>, resp: &mut RouteResponse, id, cid, depart| {
             let mut req = RouteRequest::new(id, cid, 0, 288);
             req.flags = rflags::KEEP_ACTIVE;
             req.departure_s = depart;
@@ -334,8 +334,8 @@ fn cancel_frees_the_slot_for_the_owner_only() {
 #[test]
 fn routes_of_disconnected_clients_expire() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(4));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg(4));
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let now = tdroute_common::clock::now_ns;
     core.handle_snapshot(owned(&snap(&net, 1, 0.0)), |_| true);
@@ -362,14 +362,14 @@ fn routes_of_disconnected_clients_expire() {
 fn departures_outside_the_range_are_bad_requests() {
     use tdroute_engine::MAX_DEPARTURE_OFFSET_S as MAX;
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg(4));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg(4));
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let now = tdroute_common::clock::now_ns;
     let t0 = 3600.0;
     let s = snap(&net, 1, t0);
     core.handle_snapshot(owned(&s), |_| true);
-    let prep = PreparedSnapshot::new(&rn, s.view());
+    let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
     let mut own = Route::default();
     let request = |id: u64, departure_s: f64, keep: bool| {
         let mut r = RouteRequest::new(id, 9, 3, 250);

@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use fixtures::{city, snap};
 use tdroute_common::clock::now_ns;
-use tdroute_common::drive::drive_path;
+use tdroute_common::traverse::traverse_fifo as drive_path;
 use tdroute_common::wire::boxed_zeroed;
 use tdroute_common::wire::request::{flags as rflags, mode};
 use tdroute_common::wire::response::status;
@@ -32,7 +32,7 @@ fn cfg() -> ServiceConfig {
     }
 }
 
-fn accept(core: &mut RouterCore<'_, OwnedSnapshot>, s: &Snapshot) {
+fn accept(core: &mut RouterCore<OwnedSnapshot>, s: &Snapshot) {
     let held = OwnedSnapshot::new(s.clone(), now_ns());
     assert!(matches!(
         core.handle_snapshot(held, |_| true),
@@ -60,8 +60,8 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn static_mode_reports_the_realized_arrival_and_the_planned_travel_time() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg());
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg());
     let s = snap(&net, 1, T0);
     accept(&mut core, &s);
     let view = s.view();
@@ -110,8 +110,8 @@ fn static_mode_reports_the_realized_arrival_and_the_planned_travel_time() {
 #[test]
 fn depart_now_wins_over_departure_s() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg());
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg());
     accept(&mut core, &snap(&net, 1, T0));
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let later = T0 + 1500.0;
@@ -157,15 +157,15 @@ fn depart_now_wins_over_departure_s() {
 #[test]
 fn requests_answered_counts_every_route_request_and_no_status_request() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, cfg());
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), cfg());
     let mut resp: Box<RouteResponse> = boxed_zeroed();
     let mut st = RouterStatus::default();
-    let mut counts = |core: &RouterCore<'_, OwnedSnapshot>| {
+    let mut counts = |core: &RouterCore<OwnedSnapshot>| {
         core.status(0, now_ns(), &mut st);
         (st.requests_answered, st.requests_failed)
     };
-    let mut ask = |core: &mut RouterCore<'_, OwnedSnapshot>, req: RouteRequest| {
+    let mut ask = |core: &mut RouterCore<OwnedSnapshot>, req: RouteRequest| {
         core.handle_request(&req, now_ns(), &mut resp);
         resp.status
     };

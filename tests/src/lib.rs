@@ -3,6 +3,8 @@
 //! processes, scratch directories and prefixes come from `tdroute-test-support`, re-exported
 //! here.
 
+#![forbid(unsafe_code)]
+
 use std::str::FromStr;
 
 use tdroute_common::ipc::{IpcError, SnapshotPublisher};

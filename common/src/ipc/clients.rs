@@ -14,6 +14,7 @@
 //! router uses one node, two listeners and three notifiers. [`EventQos::for_clients`] counts
 //! those; a client beyond the limit gets [`super::IpcError::Full`] when it connects (or, for
 //! the replan subscriber, when it first tracks), never a hang.
+#![warn(missing_docs)]
 
 /// Clients at once when `tdroute-router run` is started without `--max-clients`.
 pub const DEFAULT_MAX_CLIENTS: usize = 16;
@@ -29,8 +30,11 @@ const SPARE_PORTS: usize = 8;
 /// Limits of the `request-event` and `answer-event` services (the router's events).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct EventQos {
+    /// Listener ports the event service admits.
     pub max_listeners: usize,
+    /// Notifier ports the event service admits.
     pub max_notifiers: usize,
+    /// Nodes (processes) that may open it.
     pub max_nodes: usize,
 }
 
@@ -55,6 +59,8 @@ impl Default for EventQos {
 /// is (creating it with the defaults only if it does not exist yet).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Side {
+    /// Creates the service with its limits (refuses one that exists with smaller ones).
     Router,
+    /// Opens the service as it is.
     Client,
 }

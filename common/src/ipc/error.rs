@@ -1,24 +1,32 @@
 //! Errors of the transport layer: each names the service and says what to do about it.
+#![warn(missing_docs)]
 
 /// A transport failure. `Display` names the service and the cause.
 #[derive(Debug, thiserror::Error)]
+#[allow(missing_docs)] // the variants are documented; their fields are named by the messages
 pub enum IpcError {
+    /// A service name iceoryx2 does not accept (prefix or network).
     #[error("bad service name: {0}")]
     BadName(String),
+    /// The process's iceoryx2 node could not be created.
     #[error("cannot create iceoryx2 node: {0}")]
     Node(String),
+    /// A service could not be created or opened.
     #[error("cannot create or open service {service}: {what}")]
     Service { service: String, what: String },
+    /// A second snapshot publisher for the same network and prefix.
     #[error(
         "service {service} already has a publisher (only one predictor may publish snapshots \
          for a network and prefix); stop the other one or use another --prefix"
     )]
     PublisherExists { service: String },
+    /// A second router for the same network and prefix.
     #[error(
         "service {service} already has a server (only one router may serve a network and \
          prefix); stop the other one or use another --prefix"
     )]
     ServerExists { service: String },
+    /// /dev/shm cannot hold the service's worst case.
     #[error(
         "not enough shared memory for {service}: it may need up to {needed} bytes ({needed_mib} \
          MiB) but {path} has {available} bytes free; enlarge it (e.g. `mount -o remount,size=2G \
@@ -31,28 +39,34 @@ pub enum IpcError {
         needed_mib: u64,
         available: u64,
     },
+    /// The router already has as many clients as it admits.
     #[error(
         "service {service} has no room for another client ({what}): the router takes at most \
          `tdroute-router run --max-clients` clients at once; wait for one to disconnect or \
          restart the router with a larger --max-clients"
     )]
     Full { service: String, what: String },
+    /// The service exists with limits smaller than this process needs.
     #[error(
         "service {service} exists with smaller limits than this process needs ({what}): it was \
          created by processes started earlier (clients started before the router, or left from \
          a router with a smaller --max-clients); stop them or use another --prefix"
     )]
     TooSmall { service: String, what: String },
+    /// `statvfs` of the shared-memory filesystem failed.
     #[error("cannot query free space of {path}: {err}")]
     ShmQuery { path: String, err: String },
+    /// An operation on a port (loan, send, receive, ...) failed.
     #[error("{op} on {service} failed: {what}")]
     Port {
         service: String,
         op: &'static str,
         what: String,
     },
+    /// A snapshot loan longer than the publisher was created for.
     #[error("snapshot of {len} values does not fit the service's {max} values")]
     TooLarge { len: usize, max: usize },
+    /// The WaitSet could not be created, attached to, or waited on.
     #[error("waiting failed: {0}")]
     Wait(String),
 }

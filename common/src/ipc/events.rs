@@ -3,6 +3,7 @@
 //!
 //! Events coalesce: one wake-up may stand for many notifications, so a woken side always drains
 //! its data port completely.
+#![warn(missing_docs)]
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;

@@ -11,6 +11,7 @@
 //! ([`Case::evict_bytes`], [`Case::delay_us`], [`Case::rewrite`]): a small payload after the
 //! publisher streamed 40 MB through its caches, a small payload published after as long an
 //! idle wait as writing 40 MB takes, and a big payload whose values are not rewritten per round.
+#![warn(missing_docs)]
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::os::unix::net::UnixStream;
@@ -47,6 +48,7 @@ pub struct Case {
 }
 
 impl Case {
+    /// `rounds` hand-offs of `n_values` floats, rewriting the payload each time, no eviction.
     pub fn new(n_values: usize, rounds: usize) -> Self {
         Case {
             n_values,

@@ -1,5 +1,5 @@
 //! The transport between predictor, router and clients: iceoryx2 0.10 shared memory
-//! (DESIGN.md section 6, docs/WIRE.md).
+//! (docs/ARCHITECTURE.md, docs/WIRE.md).
 //!
 //! - [`SnapshotPublisher`] / [`SnapshotSubscriber`]: latest-wins `[f32]` snapshots with the
 //!   [`crate::SnapshotHeader`] as user header, written and read in place.

@@ -1,4 +1,5 @@
 //! Node creation with an explicit default config and dead-node cleanup.
+#![warn(missing_docs)]
 
 use iceoryx2::prelude::*;
 

@@ -1,5 +1,9 @@
 //! Replan updates: the router publishes one [`ReplanUpdate`] per tracked route whose path or
 //! arrival changed; clients subscribe and filter on their `client_id`.
+//!
+//! One of the crate's unsafe modules (see the crate docs): zeroed update loans.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
 
 use std::mem::MaybeUninit;
 use std::time::{Duration, Instant};
@@ -27,6 +31,7 @@ pub struct ReplanQos {
     /// Updates a subscriber buffers; with safe overflow the oldest are dropped when a client
     /// falls further behind (the router never blocks on a client).
     pub subscriber_buffer: usize,
+    /// Nodes (processes) that may open the service.
     pub max_nodes: usize,
     /// Limits of `answer-event` (shared with the route and status services).
     pub events: EventQos,
@@ -110,12 +115,15 @@ pub struct ReplanLoan {
 }
 
 impl ReplanLoan {
+    /// The update to fill (zeroed at loan).
     pub fn update_mut(&mut self) -> &mut ReplanUpdate {
         self.sample.payload_mut()
     }
 }
 
 impl ReplanPublisher {
+    /// The router's publisher of `names.replan()`, sized by `qos` (its /dev/shm need checked
+    /// first).
     pub fn create(node: &IpcNode, names: &ServiceNames, qos: &ReplanQos) -> Result<Self, IpcError> {
         let service = names.replan();
         shm::check_space(shm::SHM_PATH, &service, qos.worst_case_bytes())?;
@@ -147,11 +155,12 @@ impl ReplanPublisher {
             .loan_uninit()
             .map_err(|e| IpcError::port(&self.service, "loan", e))?;
         let slot: &mut MaybeUninit<ReplanUpdate> = s.payload_mut();
-        // SAFETY: all-zero bytes are a valid ReplanUpdate (integers, floats, arrays).
+        // SAFETY: `slot` is the loan's payload, valid for writing one `ReplanUpdate`.
         unsafe { std::ptr::write_bytes(slot.as_mut_ptr(), 0, 1) };
-        Ok(ReplanLoan {
-            sample: unsafe { s.assume_init() },
-        })
+        // SAFETY: every byte of the payload was just written, and all-zero bytes are a valid
+        // `ReplanUpdate` (it is `wire::Zeroable`: integers, floats and arrays, no padding).
+        let sample = unsafe { s.assume_init() };
+        Ok(ReplanLoan { sample })
     }
 
     /// Sends one update (stamping `published_ns`); call [`Self::notify`] after a batch.
@@ -171,6 +180,7 @@ impl ReplanPublisher {
 /// A received update, in shared memory (derefs to [`ReplanUpdate`]).
 pub struct ReplanSample {
     sample: Sample<ipc::Service, ReplanUpdate, ()>,
+    /// CLOCK_MONOTONIC (ns) when this process took it.
     pub received_ns: u64,
 }
 
@@ -190,6 +200,7 @@ pub struct ReplanSubscriber {
 }
 
 impl ReplanSubscriber {
+    /// A client's subscription to `names.replan()` (opened as it is, or created with `qos`).
     pub fn open(node: &IpcNode, names: &ServiceNames, qos: &ReplanQos) -> Result<Self, IpcError> {
         let service = names.replan();
         let factory = qos.open_or_create(node, &service, Side::Client)?;
@@ -217,6 +228,7 @@ impl ReplanSubscriber {
         self.answers.listener()
     }
 
+    /// Drains pending notifications (events coalesce; call this on every wake-up).
     pub fn drain_events(&self) -> Result<u64, IpcError> {
         self.answers.drain(|_| {})
     }

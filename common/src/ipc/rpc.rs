@@ -1,5 +1,9 @@
 //! Request-response wrappers (route and status services): typed server and client, each paired
 //! with the wake-up events (`request-event` clients -> router, `answer-event` router -> clients).
+//!
+//! One of the crate's unsafe modules (see the crate docs): zeroed response loans.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
 
 use std::fmt::Debug;
 use std::mem::MaybeUninit;
@@ -28,7 +32,8 @@ use crate::wire::{RouteRequest, RouteResponse, RouterStatus, StatusRequest};
 /// # Safety
 /// Implement only for `repr(C)` plain-data types for which all-zero bytes are a valid value.
 pub unsafe trait ZeroValid: Debug + ZeroCopySend + Copy + 'static {}
-// SAFETY: all four are repr(C) structs of integers, floats and arrays of them.
+// SAFETY (the four impls): repr(C) structs of integers, floats and arrays of them, without
+// padding (common/src/wire/layout.rs checks), so all-zero bytes are a valid value.
 unsafe impl ZeroValid for RouteResponse {}
 unsafe impl ZeroValid for RouterStatus {}
 unsafe impl ZeroValid for RouteRequest {}
@@ -42,6 +47,7 @@ pub struct RpcQos {
     /// Requests one client may have in flight (a `Pending` counts until it is dropped). The
     /// server's buffer per client has this size, so requests are never dropped for lack of room.
     pub max_active_requests_per_client: usize,
+    /// Nodes (processes) that may open the service.
     pub max_nodes: usize,
     /// Limits of `request-event` and `answer-event`.
     pub events: EventQos,
@@ -139,6 +145,7 @@ pub struct RpcRequest<Req: ZeroValid, Resp: ZeroValid> {
 }
 
 impl<Req: ZeroValid, Resp: ZeroValid> RpcRequest<Req, Resp> {
+    /// The request, in shared memory.
     pub fn payload(&self) -> &Req {
         self.active.payload()
     }
@@ -182,6 +189,7 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcServer<Req, Resp> {
         })
     }
 
+    /// The service name.
     pub fn service(&self) -> &str {
         &self.service
     }
@@ -248,13 +256,15 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcServer<Req, Resp> {
             .loan_uninit()
             .map_err(|e| IpcError::port(&self.service, "loan response", e))?;
         let slot: &mut MaybeUninit<Resp> = loan.payload_mut();
-        // SAFETY: Resp: ZeroValid, so all-zero bytes are a valid Resp.
+        // SAFETY: `slot` is the loan's payload, valid for writing one `Resp`; after the write
+        // every byte is zero, a valid `Resp` since `Resp: ZeroValid`.
         let resp = unsafe {
             std::ptr::write_bytes(slot.as_mut_ptr(), 0, 1);
             slot.assume_init_mut()
         };
         fill(request.active.payload(), resp);
-        // SAFETY: fully initialised above.
+        // SAFETY: the payload was fully initialised above (zeroed, then written by `fill`
+        // through `&mut Resp`, which cannot de-initialise it).
         let loan = unsafe { loan.assume_init() };
         let sent_ns = now_ns();
         loan.send()
@@ -347,6 +357,7 @@ impl<Req: ZeroValid, Resp: ZeroValid> RpcClient<Req, Resp> {
         })
     }
 
+    /// The service name.
     pub fn service(&self) -> &str {
         &self.service
     }
@@ -453,6 +464,7 @@ impl StatusServer {
 }
 
 impl RouteClient {
+    /// A client of the router's route service for `names`.
     pub fn open_route(
         node: &IpcNode,
         names: &super::ServiceNames,
@@ -469,6 +481,7 @@ impl RouteClient {
 }
 
 impl StatusClient {
+    /// A client of the router's status service for `names`.
     pub fn open_status(
         node: &IpcNode,
         names: &super::ServiceNames,

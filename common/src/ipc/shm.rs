@@ -3,6 +3,10 @@
 //! tmpfs allocates pages lazily: a publisher whose data segment does not fit gets created fine
 //! and is then killed by SIGBUS on its first write. Checking `statvfs` against the service's
 //! worst-case size first turns that into a clear error.
+//!
+//! One of the crate's unsafe modules (see the crate docs): the `statvfs` call.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
 
 use super::IpcError;
 
@@ -15,8 +19,10 @@ pub fn free_bytes(path: &str) -> Result<u64, IpcError> {
         path: path.into(),
         err: e.to_string(),
     })?;
-    // SAFETY: zeroed statvfs is a valid out-struct; `c` is a NUL-terminated path.
+    // SAFETY: `statvfs` is a C struct of integers, for which all-zero bytes are a valid value.
     let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a NUL-terminated string alive for the call, `st` a live out-struct; the
+    // call keeps no pointer to either.
     let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
     if rc != 0 {
         return Err(IpcError::ShmQuery {

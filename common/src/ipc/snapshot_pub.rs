@@ -1,5 +1,13 @@
 //! The predictor's side of the snapshot service: loan a shared-memory sample, write the
 //! snapshot straight into it, publish and notify.
+//!
+//! One of the crate's unsafe modules (see the crate docs): the payload of a loan is handed out
+//! initialised, which this module ensures by writing every value of a sample itself before the
+//! first loan of it (not by relying on fresh shared memory being zero).
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
+
+use std::cell::RefCell;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::publisher::Publisher;
@@ -25,6 +33,11 @@ pub struct SnapshotPublisher {
     events: EventPair,
     _factory: PortFactory<ipc::Service, [f32], SnapshotHeader>,
     max_values: usize,
+    /// The samples whose payload this publisher has initialised: (address of the payload,
+    /// values written). A sample's bytes are only ever written by this publisher (subscribers
+    /// read), so once written they stay initialised for every later loan of the same sample.
+    /// Sized for every sample of the service at start: no allocation per loan.
+    initialised: RefCell<Vec<(usize, usize)>>,
 }
 
 /// A loaned shared-memory sample being written. Dropping it without
@@ -33,9 +46,10 @@ pub struct SnapshotPublisher {
 /// The payload slice is handed out as `&mut [f32]`, not `MaybeUninit`, and is **not** cleared
 /// per loan (clearing 40 MB is a memset as long as writing the snapshot itself). Its contents
 /// are unspecified: zeros, or the values of an older snapshot; the writer must overwrite every
-/// element. This is sound because the bytes are always initialised — the segment is
-/// kernel-zeroed tmpfs memory that is only ever written with `f32` values — and every bit
-/// pattern is a valid `f32`.
+/// element. The header is written in full by [`SnapshotPublisher::loan`]. This is sound
+/// because the publisher writes every payload value of a sample itself (zeros) the first time
+/// it loans that sample, before handing it out; from then on only `f32` values are written
+/// into it, and every bit pattern is a valid `f32`.
 pub struct SnapshotLoan {
     sample: SampleMut<ipc::Service, [f32], SnapshotHeader>,
 }
@@ -45,23 +59,29 @@ impl SnapshotLoan {
     pub fn parts(&mut self) -> (&mut SnapshotHeader, &mut [f32]) {
         let header: *mut SnapshotHeader = self.sample.user_header_mut();
         let payload = self.sample.payload_mut();
-        // SAFETY: the user header and the payload are disjoint regions of the sample, so the
-        // two mutable borrows do not alias; both live as long as `&mut self`.
+        // SAFETY: `header` points at the sample's user header, valid for as long as the sample
+        // is loaned (`&mut self`); the payload is a disjoint region of the same chunk (iceoryx2
+        // lays the user header out before the payload), so the two mutable borrows returned
+        // do not alias, and both are tied to `&mut self`.
         (unsafe { &mut *header }, payload)
     }
 
+    /// The header, to write in place.
     pub fn header_mut(&mut self) -> &mut SnapshotHeader {
         self.sample.user_header_mut()
     }
 
+    /// The payload, to write in place (every value: see the type's doc).
     pub fn payload_mut(&mut self) -> &mut [f32] {
         self.sample.payload_mut()
     }
 
+    /// The header as written so far.
     pub fn header(&self) -> &SnapshotHeader {
         self.sample.user_header()
     }
 
+    /// The payload as written so far.
     pub fn payload(&self) -> &[f32] {
         self.sample.payload()
     }
@@ -71,6 +91,7 @@ impl SnapshotLoan {
         self.sample.payload().len()
     }
 
+    /// No payload values (a snapshot of an empty network).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -122,6 +143,9 @@ impl SnapshotPublisher {
             events,
             _factory: factory,
             max_values,
+            initialised: RefCell::new(Vec::with_capacity(
+                usize::try_from(qos.samples()).unwrap_or(0).min(1 << 16),
+            )),
         };
         p.prefault(qos.publisher_max_loaned)?;
         p.events.notify(snapshot_event::PUBLISHER_CONNECTED)?;
@@ -138,9 +162,11 @@ impl SnapshotPublisher {
                 .publisher
                 .loan_slice_uninit(self.max_values)
                 .map_err(|e| IpcError::port(&self.service, "loan", e))?;
-            for v in s.payload_mut() {
+            let payload = s.payload_mut();
+            for v in payload.iter_mut() {
                 v.write(0.0);
             }
+            self.mark_initialised(payload.as_ptr() as usize, payload.len());
             held.push(s);
         }
         Ok(())
@@ -174,10 +200,41 @@ impl SnapshotPublisher {
             .publisher
             .loan_slice_uninit(len)
             .map_err(|e| IpcError::port(&self.service, "loan", e))?;
+        // Every byte of the header (128, no padding) is written here.
         *s.user_header_mut() = header;
-        // SAFETY: see SnapshotLoan: the bytes are initialised and any bit pattern is an f32.
+        let payload = s.payload_mut();
+        let addr = payload.as_ptr() as usize;
+        if !self.is_initialised(addr, payload.len()) {
+            // First loan of this sample (or a longer payload than before): write it all.
+            for v in payload.iter_mut() {
+                v.write(0.0);
+            }
+            self.mark_initialised(addr, payload.len());
+        }
+        // SAFETY: every value of the payload has been written by this publisher: just above,
+        // or on an earlier loan of the same sample (same address in the publisher's static
+        // data segment, at least as many values, recorded in `initialised`), and since then
+        // only with `f32` values (by loan writers and `prefault`). The header was assigned
+        // in full above.
         let sample = unsafe { s.assume_init() };
         Ok(SnapshotLoan { sample })
+    }
+
+    /// Whether the first `len` values of the payload at `addr` have been written.
+    fn is_initialised(&self, addr: usize, len: usize) -> bool {
+        self.initialised
+            .borrow()
+            .iter()
+            .any(|&(a, n)| a == addr && n >= len)
+    }
+
+    /// Records that the first `len` values of the payload at `addr` are written.
+    fn mark_initialised(&self, addr: usize, len: usize) {
+        let mut all = self.initialised.borrow_mut();
+        match all.iter_mut().find(|(a, _)| *a == addr) {
+            Some((_, n)) => *n = (*n).max(len),
+            None => all.push((addr, len)),
+        }
     }
 
     /// Sends the loan to every subscriber (and into the history), then notifies

@@ -1,5 +1,6 @@
 //! The snapshot service's QoS, shared by publisher and subscriber so that whichever starts
 //! first creates the service the other one expects, and its worst-case memory size.
+#![warn(missing_docs)]
 
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
@@ -8,7 +9,7 @@ use super::names::service_name;
 use super::{IpcError, IpcNode};
 use crate::snapshot::SnapshotHeader;
 
-/// Latest-wins settings of the snapshot service (DESIGN.md section 6).
+/// Latest-wins settings of the snapshot service (docs/WIRE.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SnapshotQos {
     /// Routers (and tools) that may subscribe at once. Every subscriber costs

@@ -1,5 +1,13 @@
 //! The router's side of the snapshot service: wake on `snapshot-event`, take the newest
 //! sample, read it in place.
+//!
+//! One of the crate's unsafe modules (see the crate docs): [`SnapshotSample`] is `Send` and
+//! `Sync`, so the router's replanning threads can read a sample in place while they hold it.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
+
+use std::mem::ManuallyDrop;
+use std::thread::ThreadId;
 
 use std::time::{Duration, Instant};
 
@@ -14,13 +22,50 @@ use super::names::ServiceNames;
 use super::snapshot_qos::SnapshotQos;
 use super::{IpcError, IpcNode};
 use crate::clock::now_ns;
-use crate::snapshot::{SnapshotHeader, SnapshotView};
+use crate::snapshot::{SnapshotHeader, SnapshotSource, SnapshotView};
 
 /// A received snapshot, still in shared memory. Holding it keeps the sample borrowed (at most
 /// `subscriber_max_borrowed` at once, 2 by default: the current one and the next).
+///
+/// It can be shared with and sent to other threads (the router's replanning workers hold it in
+/// an `Arc` while they read it), although an iceoryx2 `ipc::Service` sample cannot: its
+/// bookkeeping (the subscriber's shared state behind a single-threaded `Rc`) must be touched
+/// on the thread that received it only. So this wrapper gives other threads nothing but the
+/// sample's bytes, and a drop on another thread leaks the sample rather than release it there
+/// (the router drops its samples on its event-loop thread; a leak can only happen when a
+/// worker outlives the router's core, and costs one sample of the subscriber's budget).
 pub struct SnapshotSample {
-    sample: Sample<ipc::Service, [f32], SnapshotHeader>,
+    sample: ManuallyDrop<Sample<ipc::Service, [f32], SnapshotHeader>>,
     received_ns: u64,
+    /// The thread that received it: the only one that may release it.
+    owner: ThreadId,
+}
+
+// SAFETY: what another thread can do with a `SnapshotSample` it was sent: read the header and
+// payload (plain data at fixed addresses of the mapped chunk, which stays mapped and is not
+// written by the publisher while the sample is borrowed, i.e. as long as the Sample exists),
+// read `received_ns`, and drop it, which off the `owner` thread does not run the Sample's
+// drop (see `Drop`), so iceoryx2's single-threaded state is never touched there.
+unsafe impl Send for SnapshotSample {}
+// SAFETY: `&SnapshotSample` gives only the reads above (`view`, `header`, `payload`,
+// `received_ns`, `Debug`), which are shared reads of immutable bytes: safe from any number of
+// threads at once.
+unsafe impl Sync for SnapshotSample {}
+
+impl Drop for SnapshotSample {
+    fn drop(&mut self) {
+        if std::thread::current().id() == self.owner {
+            // SAFETY: dropped once, here, and `self.sample` is not used afterwards.
+            unsafe { ManuallyDrop::drop(&mut self.sample) };
+        }
+        // Elsewhere: leaked (see the type's doc).
+    }
+}
+
+impl SnapshotSource for SnapshotSample {
+    fn view(&self) -> SnapshotView<'_> {
+        SnapshotSample::view(self)
+    }
 }
 
 impl SnapshotSample {
@@ -29,10 +74,12 @@ impl SnapshotSample {
         SnapshotView::new(self.sample.user_header(), self.sample.payload())
     }
 
+    /// The header, in place (unchecked: see [`SnapshotView::validate`]).
     pub fn header(&self) -> &SnapshotHeader {
         self.sample.user_header()
     }
 
+    /// The payload, in place (unchecked).
     pub fn payload(&self) -> &[f32] {
         self.sample.payload()
     }
@@ -82,6 +129,7 @@ impl SnapshotSubscriber {
         })
     }
 
+    /// The service name.
     pub fn service(&self) -> &str {
         &self.service
     }
@@ -127,8 +175,9 @@ impl SnapshotSubscriber {
             newest = recv()?;
         }
         Ok(newest.map(|sample| SnapshotSample {
-            sample,
+            sample: ManuallyDrop::new(sample),
             received_ns: now_ns(),
+            owner: std::thread::current().id(),
         }))
     }
 

@@ -1,6 +1,12 @@
 //! One wait primitive for the process loops: a WaitSet over listeners plus an optional
 //! deadline (no busy polling).
+//!
+//! One of the crate's unsafe modules (see the crate docs): the attachment guards borrow the
+//! WaitSet that lives beside them in the same struct.
+#![warn(missing_docs)]
+#![allow(unsafe_code)]
 
+use std::ptr::NonNull;
 use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
@@ -14,7 +20,10 @@ use super::IpcError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Wake {
     /// At least one attached listener fired; the bits of `fired` say which (attachment order).
-    Events { fired: u32 },
+    Events {
+        /// Bit `i`: listener `i` (in attachment order) fired.
+        fired: u32,
+    },
     /// The timeout passed with no event.
     Timeout,
     /// SIGINT or SIGTERM arrived: shut down. iceoryx2 installs handlers for both, so a process
@@ -32,12 +41,28 @@ pub enum Wake {
 /// descriptors in a `Vec` it allocates on each wake-up with events; a loop that must be
 /// allocation-free cannot use a WaitSet (a single `Listener::timed_wait` does not allocate).
 pub struct Waiter<'l> {
-    // Guards borrow the waitset; declared first so they drop before it.
+    /// Borrow `*waitset` (their `'static` is nominal: they never leave this struct, and
+    /// [`Drop`] drops them before it frees the WaitSet).
     guards: Vec<WaitSetGuard<'static, 'l, ipc::Service>>,
-    waitset: Box<WaitSet<ipc::Service>>,
+    /// From `Box::leak`, freed in [`Drop`] (`Box::from_raw`). A raw pointer rather than a
+    /// `Box`: moving a `Box` asserts unique access to its contents, which would invalidate the
+    /// guards' shared borrows of it; moving a raw pointer asserts nothing, and the WaitSet
+    /// itself never moves.
+    waitset: NonNull<WaitSet<ipc::Service>>,
+}
+
+impl Drop for Waiter<'_> {
+    fn drop(&mut self) {
+        // Every borrow of the WaitSet ends here, before it is freed.
+        self.guards.clear();
+        // SAFETY: `waitset` came from `Box::leak` in `attach_all` and is freed only here,
+        // once; no guard (the only borrowers) is left.
+        drop(unsafe { Box::from_raw(self.waitset.as_ptr()) });
+    }
 }
 
 impl<'l> Waiter<'l> {
+    /// A waiter on `listeners` (1 to 32): bit `i` of [`Wake::Events`] is `listeners[i]`.
     pub fn new(listeners: &[&'l Listener<ipc::Service>]) -> Result<Self, IpcError> {
         let mut all: [Option<&'l dyn Attachable>; 32] = [None; 32];
         for (a, l) in all.iter_mut().zip(listeners) {
@@ -77,23 +102,31 @@ impl<'l> Waiter<'l> {
                 "need 1..=32 listeners, got {n_listeners}"
             )));
         }
-        let waitset = Box::new(
-            WaitSetBuilder::new()
-                .create::<ipc::Service>()
-                .map_err(|e| IpcError::Wait(format!("create WaitSet: {e:?}")))?,
-        );
-        // SAFETY: the WaitSet lives in a Box that is never moved out of and is dropped after
-        // every guard (field order), so extending the borrow to 'static for the guards is sound.
-        let ws: &'static WaitSet<ipc::Service> =
-            unsafe { &*(waitset.as_ref() as *const WaitSet<ipc::Service>) };
-        let mut guards = Vec::with_capacity(items.len());
+        let waitset = WaitSetBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(|e| IpcError::Wait(format!("create WaitSet: {e:?}")))?;
+        // Built before the first attachment, so an error below frees the WaitSet (Drop).
+        let mut waiter = Waiter {
+            guards: Vec::with_capacity(items.len()),
+            waitset: NonNull::from(Box::leak(Box::new(waitset))),
+        };
+        // SAFETY: the pointer is valid until `Drop` frees it, which first drops every guard,
+        // and nothing mutates the WaitSet; so a shared borrow of it that only the guards keep
+        // (never handed out of this struct) is valid for as long as any guard exists.
+        let ws: &'static WaitSet<ipc::Service> = unsafe { waiter.waitset.as_ref() };
         for a in items.iter().flatten() {
-            guards.push(
-                ws.attach_notification(*a)
-                    .map_err(|e| IpcError::Wait(format!("attach listener: {e:?}")))?,
-            );
+            let guard = ws
+                .attach_notification(*a)
+                .map_err(|e| IpcError::Wait(format!("attach listener: {e:?}")))?;
+            waiter.guards.push(guard);
         }
-        Ok(Waiter { guards, waitset })
+        Ok(waiter)
+    }
+
+    fn waitset(&self) -> &WaitSet<ipc::Service> {
+        // SAFETY: valid from `attach_all` until `Drop` (see the field), and only ever borrowed
+        // shared.
+        unsafe { self.waitset.as_ref() }
     }
 
     /// Blocks until an event, the timeout (`None`: wait forever) or a termination signal.
@@ -109,7 +142,7 @@ impl<'l> Waiter<'l> {
             CallbackProgression::Continue
         };
         let r = self
-            .waitset
+            .waitset()
             .wait_and_process_once_with_timeout(on_event, timeout.unwrap_or(Duration::MAX))
             .map_err(|e| IpcError::Wait(format!("{e:?}")))?;
         Ok(match r {

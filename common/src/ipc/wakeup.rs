@@ -9,6 +9,7 @@
 //! implements it for `StreamingSocket`. The pair is non-blocking: a wake-up never blocks the
 //! sender (a full socket buffer already means a wake-up is pending), and draining never
 //! blocks the receiver. Neither side allocates.
+#![warn(missing_docs)]
 
 use std::fmt::Debug;
 

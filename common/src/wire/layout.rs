@@ -78,6 +78,7 @@ pub fn field_type<T, F>(_: fn(&T) -> &F) -> (String, usize) {
 }
 
 #[doc(hidden)]
+#[allow(unsafe_code)] // the crate's unsafe modules: see the crate docs
 pub fn type_name_of<T: ZeroCopySend>() -> &'static str {
     // SAFETY: `type_name` is only `unsafe` because implementors must not lie about ZeroCopySend;
     // calling it is harmless.

@@ -118,15 +118,10 @@ fn lower_priority(nice: i32) -> Result<(), Failure> {
     if nice == 0 {
         return Ok(());
     }
-    // SAFETY: plain system call on this process; no memory is passed.
-    let rc = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, nice) };
-    if rc != 0 {
-        return Err(Failure {
-            code: EXIT_RUNTIME,
-            message: format!("--nice {nice}: {}", std::io::Error::last_os_error()),
-        });
-    }
-    Ok(())
+    tdroute_common::process::set_niceness(nice).map_err(|e| Failure {
+        code: EXIT_RUNTIME,
+        message: format!("--nice {nice}: {e}"),
+    })
 }
 
 fn transport_failure(e: IpcError) -> Failure {

@@ -93,13 +93,13 @@ fn main() {
     let mut prep_ms: Vec<f64> = (0..11)
         .map(|_| {
             let t = Instant::now();
-            let p = PreparedSnapshot::new(&rn, snap.view());
+            let p = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
             std::hint::black_box(p.potential_scale());
             t.elapsed().as_secs_f64() * 1e3
         })
         .collect();
     prep_ms.sort_by(f64::total_cmp);
-    let prep = PreparedSnapshot::new(&rn, snap.view());
+    let prep = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let n = net.n_nodes() as u32;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let queries: Vec<(u32, u32, f64)> = (0..n_queries)
@@ -173,7 +173,7 @@ fn main() {
         }
     }
     next.seal();
-    let prep_next = PreparedSnapshot::new(&rn, next.view());
+    let prep_next = PreparedSnapshot::new(&rn, next.view()).expect("valid snapshot");
     router.set_astar(true);
     router.set_hierarchy(false);
     // The plans, and their targets' distances as a tracked route keeps them.

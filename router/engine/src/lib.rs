@@ -53,7 +53,7 @@ pub mod traverse;
 pub use departure::{relative_departure, MAX_DEPARTURE_OFFSET_S};
 pub use distances::TargetDistances;
 pub use parallel::{Parallel, Serial, MAX_WORKERS};
-pub use prepared::{PreparedBuffers, PreparedSnapshot};
+pub use prepared::{Prepared, PreparedSnapshot};
 pub use query::TdQuery;
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};
@@ -70,6 +70,7 @@ mod tests {
         fn send<T: Send>() {}
         send_sync::<super::RoutingNetwork>();
         send_sync::<super::PreparedSnapshot<'static>>();
+        send_sync::<super::Prepared<tdroute_common::Snapshot>>();
         send::<super::Searcher>();
     }
 }

@@ -749,7 +749,7 @@ mod tests {
                 }
             }
             s.seal();
-            let prep = PreparedSnapshot::new(&rn, s.view());
+            let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
             let mut slow = Searcher::new(&rn);
             slow.set_astar(false);
             slow.set_chains(false);
@@ -830,8 +830,8 @@ mod tests {
             }
             after.seal();
             let (p0, p1) = (
-                PreparedSnapshot::new(&rn, before.view()),
-                PreparedSnapshot::new(&rn, after.view()),
+                PreparedSnapshot::new(&rn, before.view()).expect("valid snapshot"),
+                PreparedSnapshot::new(&rn, after.view()).expect("valid snapshot"),
             );
             let (mut plain, mut bounded) = (Searcher::new(&rn), Searcher::new(&rn));
             let (mut old, mut want) = (Route::default(), Route::default());

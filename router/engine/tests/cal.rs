@@ -35,7 +35,7 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
             *x *= rng.gen_range(lo..hi);
         }
         s.seal();
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         if lo < 1.0 {
             assert!(prep.potential_scale() < 1.0);
         }

@@ -77,7 +77,7 @@ fn just_inside_the_range_answers_like_the_slot_reference() {
     let mut checked = 0;
     for t0 in [0.0, 3600.0, -2.5e6] {
         let s = snapshot(&net, t0, 1);
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         let horizon = N_SLOTS as f64 * SLOT_S;
         for _ in 0..20 {
             let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
@@ -130,7 +130,7 @@ fn outside_the_range_and_non_numbers_are_refused() {
     let mut out = Route::default();
     for t0 in [0.0, 3600.0, 1e12] {
         let s = snapshot(&net, t0, 2);
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         let mut plan = Route::default();
         searcher
             .route(&prep, &TdQuery::new(0, 5, t0, Mode::Fifo), &mut plan)
@@ -187,14 +187,14 @@ fn precision_does_not_depend_on_the_absolute_clock() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let n = net.n_nodes() as u32;
     let base = snapshot(&net, 0.0, 5);
-    let p0 = PreparedSnapshot::new(&rn, base.view());
+    let p0 = PreparedSnapshot::new(&rn, base.view()).expect("valid snapshot");
     let mut searcher = Searcher::new(&rn);
     let (mut a, mut b) = (Route::default(), Route::default());
     let (mut ra, mut rb) = (Route::default(), Route::default());
     let mut checked = 0;
     for t0 in [1.7e9, 1e15, 1e16] {
         let far = snapshot(&net, t0, 5);
-        let p1 = PreparedSnapshot::new(&rn, far.view());
+        let p1 = PreparedSnapshot::new(&rn, far.view()).expect("valid snapshot");
         for _ in 0..30 {
             let (from, to) = (rng.gen_range(0..n), rng.gen_range(0..n));
             // Offsets the clock value represents exactly (multiples of 2 s), across the slots.

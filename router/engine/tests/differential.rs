@@ -75,7 +75,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
                 LowerBoundSource::PerSnapshot
             }
         );
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         // Every combination of TD-A* and chain pass-through must give the exact answer.
         let mut routers: Vec<Searcher> = (0..8)
             .map(|c| {
@@ -151,7 +151,7 @@ fn static_equals_floyd_warshall_and_realizes_under_fifo() {
         let net = random_network(rng, n, m, i % 4 != 0);
         let s = random_snapshot(rng, &net, 0.3, 3.0);
         let rn = RoutingNetwork::new(net.clone());
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         let mut router = Searcher::new(&rn);
         let mut r = Route::default();
         for q in 0..4 {
@@ -230,7 +230,7 @@ fn paper_mode_equals_literal_algorithm_1() {
         let net = random_network(rng, n, m, true);
         let s = random_snapshot(rng, &net, 0.2, 4.0);
         let rn = RoutingNetwork::new(net.clone());
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         let mut router = Searcher::new(&rn);
         let mut r = Route::default();
         for _ in 0..4 {
@@ -289,7 +289,7 @@ fn errors_for_unknown_nodes_and_unreachable_targets() {
     ));
     let s = random_snapshot(&mut rng, &net, 1.0, 2.0);
     let rn = RoutingNetwork::new(net.clone());
-    let prep = PreparedSnapshot::new(&rn, s.view());
+    let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
     let mut router = Searcher::new(&rn);
     let mut r = Route::default();
     for mode in Mode::ALL {
@@ -335,7 +335,7 @@ fn astar_and_chains_match_dijkstra_on_builtin_city() {
     for (lo, hi) in [(1.0, 3.0), (0.4, 2.0)] {
         let s = random_snapshot(&mut rng, &net, lo, hi);
         let rn = RoutingNetwork::new(net.clone());
-        let prep = PreparedSnapshot::new(&rn, s.view());
+        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         assert!(prep.potential_scale() > 0.0);
         let mut reference = Searcher::new(&rn);
         reference.set_astar(false);

@@ -24,7 +24,7 @@ fn queries_allocate_nothing_after_warm_up() {
     }
     s.seal();
     let rn = RoutingNetwork::new(net.clone());
-    let prep = PreparedSnapshot::new(&rn, s.view());
+    let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
     let mut router = Searcher::new(&rn);
     let mut route = Route::default();
     let n = net.n_nodes() as u32;

@@ -38,7 +38,7 @@ fn paper_mode_reproduces_the_papers_walk_and_fifo_static_match_brute_force() {
     let (net, snap) = table4();
     assert_eq!(net.n_nodes(), 10);
     let rn = RoutingNetwork::new(net.clone());
-    let prep = PreparedSnapshot::new(&rn, snap.view());
+    let prep = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let mut router = Searcher::new(&rn);
     let mut r = Route::default();
 

@@ -96,7 +96,8 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
         return Err(bad("--pairs must be at least 1"));
     }
     let rn = RoutingNetwork::new(net.clone());
-    let prepared = PreparedSnapshot::new(&rn, snap.view());
+    let prepared = PreparedSnapshot::new(&rn, snap.view())
+        .map_err(|e| bad(format!("invalid snapshot: {e}")))?;
     let mut searcher = Searcher::new(&rn);
     let opts = EvalOptions {
         pairs: args.pairs,

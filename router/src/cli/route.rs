@@ -56,7 +56,13 @@ pub fn run(args: &RouteArgs) -> i32 {
         }
     };
     let rn = RoutingNetwork::new(net);
-    let prep = PreparedSnapshot::new(&rn, snap.view());
+    let prep = match PreparedSnapshot::new(&rn, snap.view()) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: invalid snapshot: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
     let mut searcher = Searcher::new(&rn);
     if let Some(path) = &args.queries {
         return batch(path, args.mode, &prep, &mut searcher);

@@ -97,12 +97,12 @@ pub fn run(args: &RunArgs) -> i32 {
         }
     };
     set_log_level_warn();
-    let rn = RoutingNetwork::new(std::sync::Arc::new(net));
+    let rn = std::sync::Arc::new(RoutingNetwork::new(std::sync::Arc::new(net)));
     let log = Log {
         json: args.json_log,
         verbose: args.verbose,
     };
-    match event_loop::run(&rn, &names, cfg, &log) {
+    match event_loop::run(rn, &names, cfg, &log) {
         Ok(()) => 0,
         Err(e) => {
             eprintln!("error: {e}");

@@ -67,8 +67,8 @@ impl Child {
         if let Some(code) = self.exited() {
             return code;
         }
-        // SAFETY: kill(2) on the pid of our own, not yet reaped child.
-        unsafe { libc::kill(self.child.id() as i32, libc::SIGTERM) };
+        // Our own, not yet reaped child: the pid cannot have been reused.
+        let _ = tdroute_common::process::terminate(self.child.id());
         let until = Instant::now() + grace;
         while Instant::now() < until {
             if let Some(code) = self.exited() {

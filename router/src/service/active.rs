@@ -33,10 +33,14 @@ pub const ARRIVAL_EPS_S: f64 = 1e-6;
 /// What the last replanning did to a slot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
+    /// Nothing to tell the client (or already told).
     Unchanged,
+    /// A new plan: the arrival changed, and maybe the path.
     Changed {
+        /// The remaining path differs from the old one.
         path_changed: bool,
     },
+    /// Arrived: the slot is freed after its last update.
     Finished,
     /// The search failed (cannot happen with a validated snapshot on a fixed network; kept
     /// so a bug ends the route with a status instead of a crash).
@@ -46,21 +50,28 @@ pub enum Outcome {
 /// One tracked route.
 #[derive(Debug)]
 pub struct Slot {
+    /// Holds a tracked route.
     pub used: bool,
+    /// The tracking request's `request_id`.
     pub route_id: u64,
+    /// The tracking request's `client_id` (only it may cancel).
     pub client_id: u64,
     /// The transport port the tracking request came from (iceoryx2 `UniqueClientId`), 0 if
     /// unknown; the route expires when that port disconnects ([`ActiveRoutes::expire`]).
     pub origin: u128,
+    /// The target.
     pub to: NodeId,
+    /// The mode the route was asked in (replanned in the same).
     pub mode: Mode,
     /// The remaining plan: `path[i]` is reached at `times[i]`; the last time is the arrival.
     pub path: PathList<NodeId>,
+    /// When the plan reaches each node of `path`.
     pub times: PathList<f64>,
     /// The arcs between the path's nodes (`arcs[i]` leaves `path[i]`).
     pub arcs: PathList<ArcId>,
     /// Arrival before the last replanning (what the client was told).
     pub old_arrival: f64,
+    /// What the last replanning did.
     pub outcome: Outcome,
     /// The replanning pass ([`ActiveRoutes::epoch`]) during which the route was inserted: it
     /// was planned on that pass's snapshot, so that pass leaves it alone.
@@ -238,6 +249,7 @@ impl ActiveRoutes {
 
     /// Keeps `r` active; `false` if every slot is taken or `r` is longer than a slot holds
     /// ([`MAX_PATH_NODES`]).
+    #[cfg(test)]
     pub fn insert(&mut self, route_id: u64, client_id: u64, r: &Route) -> bool {
         self.insert_from(route_id, client_id, 0, r, None)
     }

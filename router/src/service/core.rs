@@ -21,12 +21,18 @@
 //!   one is dropped (latest wins: only the newest matters) and counted as *superseded* and as a
 //!   deadline miss, since its updates were never published. The pass in progress is never
 //!   aborted, so updates keep coming even when passes take longer than the snapshot period.
+//!
+//! **Nothing a worker reads can be freed under it.** The network is an `Arc`, the snapshot and
+//! its preparation another (`current.rs`), the pass's state a third, and a worker holds clones
+//! of all three while it works. Dropping or forgetting the core while a pass runs therefore
+//! cannot make a worker read freed memory (the pass finishes on what it holds); no lifetime is
+//! erased and no destructor has to run for this to hold.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
-use tdroute_common::snapshot::{Expected, PayloadCheck, Reason};
+use tdroute_common::snapshot::{Expected, PayloadCheck, Reason, ValidView, Validated};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::{
@@ -35,14 +41,14 @@ use tdroute_common::wire::{
 
 use super::active::{ActiveRoutes, Cancelled, Outcome, Slot};
 use super::config::ServiceConfig;
-use super::current::{Current, SharedPrepared};
+use super::current::Current;
 use super::holder::SnapshotHolder;
 use super::pool::{Job, WorkerPool};
 use super::stats::Stats;
 use tdroute_common::ipc::WakeSender;
 use tdroute_engine::MAX_WORKERS;
 use tdroute_engine::{
-    Mode, Parallel, Route, RouteError, RoutingNetwork, Searcher, Serial, TdQuery,
+    Mode, Parallel, Prepared, Route, RouteError, RoutingNetwork, Searcher, Serial, TdQuery,
 };
 
 /// Routes handed to a worker at a time while replanning.
@@ -79,13 +85,17 @@ struct Replanner {
     plan: Route,
 }
 
-/// What happened to an incoming snapshot.
+/// What happened to an incoming snapshot ([`RouterCore::handle_snapshot`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SnapshotOutcome {
+    /// Valid, made current, and its pass ran.
     Accepted {
+        /// Replan updates published.
         updates: usize,
+        /// Received -> last update published took longer than the deadline.
         deadline_missed: bool,
     },
+    /// Refused, for this reason; the previous snapshot stays current.
     Rejected(Reason),
 }
 
@@ -97,8 +107,10 @@ pub enum SnapshotOffer {
     /// Valid, but a pass is running: kept pending until it ends. `superseded`: an older
     /// pending snapshot was dropped for it.
     Queued {
+        /// An older pending snapshot was dropped for this one.
         superseded: bool,
     },
+    /// Refused, for this reason; nothing changed.
     Rejected(Reason),
 }
 
@@ -111,6 +123,7 @@ pub struct PassEnd {
     pub received_ns: u64,
     /// Received -> last update published (the `replan` stage of this pass).
     pub replan_ns: u64,
+    /// Replan updates published.
     pub updates: usize,
     /// Snapshot received -> last update published took longer than the deadline.
     pub deadline_missed: bool,
@@ -118,8 +131,11 @@ pub struct PassEnd {
 
 /// What the replanning workers share with the event-loop thread. Set by the event loop
 /// before a pass starts, read-only (or behind the slot locks) while it runs.
-struct PassShared<'n> {
-    prepared: SharedPrepared<'n>,
+struct PassShared<H: SnapshotHolder> {
+    /// The pass's snapshot and its preparation (a clone of the current one), from the pass's
+    /// start to its end; `None` between passes, so the current one is not shared then and the
+    /// next install can recycle it.
+    prepared: Mutex<Option<Arc<Prepared<H>>>>,
     slots: Arc<[Mutex<Slot>]>,
     workers: Box<[Mutex<Replanner>]>,
     /// Next chunk to claim.
@@ -134,12 +150,20 @@ struct PassShared<'n> {
     finished_ns: AtomicU64,
 }
 
-impl Job for PassShared<'_> {
+impl<H: SnapshotHolder> PassShared<H> {
+    fn prepared(&self) -> MutexGuard<'_, Option<Arc<Prepared<H>>>> {
+        self.prepared.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl<H: SnapshotHolder> Job for PassShared<H> {
     fn work(&self, w: usize) {
-        let prep = self.prepared.read().unwrap_or_else(|e| e.into_inner());
-        let Some(prep) = prep.as_ref() else {
+        // Our own clone, for the whole pass: what we read lives as long as we read it.
+        let Some(held) = self.prepared().clone() else {
             return;
         };
+        let prep = held.get();
+        let prep = &prep;
         let t0 = f64::from_bits(self.t0_bits.load(Ordering::Relaxed));
         let epoch = self.epoch.load(Ordering::Relaxed);
         let mut wk = self.workers[w].lock().unwrap_or_else(|e| e.into_inner());
@@ -211,45 +235,87 @@ struct Running {
 }
 
 /// The router without its transport.
-pub struct RouterCore<'n, H: SnapshotHolder> {
+///
+/// Nothing it lends out outlives the snapshot it came from: a view of the current snapshot
+/// borrows the core, so it cannot be kept past the next install:
+///
+/// ```compile_fail
+/// use std::sync::Arc;
+/// use tdroute_common::{CategoryTable, NetworkSpec, Snapshot};
+/// use tdroute_engine::RoutingNetwork;
+/// use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig};
+/// let spec: NetworkSpec = "builtin:small".parse().unwrap();
+/// let net = spec.load(&CategoryTable::default()).unwrap();
+/// let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+/// let mut core = RouterCore::new(rn, ServiceConfig::default());
+/// let snap = |seq| OwnedSnapshot::new(Snapshot::free_flow(&net, 4, 60.0), seq);
+/// core.handle_snapshot(snap(1), |_| true);
+/// let view = core.snapshot().unwrap();
+/// core.handle_snapshot(snap(2), |_| true); // error: `core` is borrowed by `view`
+/// println!("{}", view.header().sequence);
+/// ```
+///
+/// To keep a snapshot past an install, hold its preparation ([`Self::prepared`], an `Arc`):
+///
+/// ```
+/// use std::sync::Arc;
+/// use tdroute_common::{CategoryTable, NetworkSpec, Snapshot};
+/// use tdroute_engine::RoutingNetwork;
+/// use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig};
+/// let spec: NetworkSpec = "builtin:small".parse().unwrap();
+/// let net = spec.load(&CategoryTable::default()).unwrap();
+/// let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+/// let mut core = RouterCore::new(rn, ServiceConfig::default());
+/// let snap = |seq| {
+///     let mut s = Snapshot::free_flow(&net, 4, 60.0);
+///     s.header.sequence = seq;
+///     OwnedSnapshot::new(s, 0)
+/// };
+/// core.handle_snapshot(snap(1), |_| true);
+/// let kept = core.prepared().unwrap();
+/// core.handle_snapshot(snap(2), |_| true);
+/// drop(core);
+/// assert_eq!(kept.get().view().header.sequence, 1);
+/// ```
+pub struct RouterCore<H: SnapshotHolder> {
     expected: Expected,
     cfg: ServiceConfig,
-    current: Current<'n, H>,
-    pass: Arc<PassShared<'n>>,
+    current: Current<H>,
+    pass: Arc<PassShared<H>>,
     /// The caller's own search engine, for requests (the workers' may be busy).
     request: Worker,
     pool: WorkerPool,
     active: ActiveRoutes,
+    /// Counters and latency histograms (the status's).
     pub stats: Stats,
     stale: bool,
     running: Option<Running>,
     /// A validated snapshot that arrived while a pass runs.
-    pending: Option<H>,
+    pending: Option<Validated<H>>,
 }
 
-impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
+impl<H: SnapshotHolder> RouterCore<H> {
     /// Allocates everything: `cfg.capacity` slots, `cfg.threads` workers (threads spawned now).
-    pub fn new(rn: &'n RoutingNetwork, cfg: ServiceConfig) -> Self {
+    pub fn new(rn: Arc<RoutingNetwork>, cfg: ServiceConfig) -> Self {
         Self::with_waker(rn, cfg, None)
     }
 
     /// Like [`Self::new`]; `waker` is woken each time the workers finish a pass (the event
     /// loop's WaitSet watches its receiver, so it needs no polling to learn of it).
     pub fn with_waker(
-        rn: &'n RoutingNetwork,
+        rn: Arc<RoutingNetwork>,
         cfg: ServiceConfig,
         waker: Option<WakeSender>,
     ) -> Self {
         let threads = cfg.threads.max(1);
-        let current = Current::new(rn);
-        let active = ActiveRoutes::new(cfg.capacity, Some(rn));
+        let active = ActiveRoutes::new(cfg.capacity, Some(&rn));
         let pass = Arc::new(PassShared {
-            prepared: current.shared(),
+            prepared: Mutex::new(None),
             slots: active.slots.clone(),
             workers: (0..threads)
                 .map(|_| {
                     Mutex::new(Replanner {
-                        engine: Worker::new(rn),
+                        engine: Worker::new(&rn),
                         plan: route_buffer(),
                     })
                 })
@@ -266,9 +332,9 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         RouterCore {
             expected: Expected::of(rn.network()),
             cfg,
-            current,
             pass,
-            request: Worker::new(rn),
+            request: Worker::new(&rn),
+            current: Current::new(rn),
             pool: WorkerPool::new(threads, waker),
             active,
             stats: Stats::new(),
@@ -278,14 +344,28 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         }
     }
 
+    /// The configuration it was made with.
     pub fn config(&self) -> &ServiceConfig {
         &self.cfg
     }
+    /// A snapshot has been accepted (requests can be answered).
     pub fn has_snapshot(&self) -> bool {
         self.current.meta().is_some()
     }
+    /// The current snapshot's sequence (0 before the first).
     pub fn snapshot_sequence(&self) -> u64 {
         self.current.meta().map_or(0, |c| c.sequence)
+    }
+    /// The current snapshot, validated; borrowed from the core, so it cannot outlive the next
+    /// install (see the type's doc).
+    pub fn snapshot(&self) -> Option<ValidView<'_>> {
+        self.current.get().map(|p| p.snapshot().view())
+    }
+    /// The current snapshot with its preparation, shared: it stays alive (and unchanged) as
+    /// long as the clone is held, installs or not. Holding it across an install makes that
+    /// install allocate a fresh preparation instead of recycling this one.
+    pub fn prepared(&self) -> Option<Arc<Prepared<H>>> {
+        self.current.get().cloned()
     }
     /// A replanning pass is in flight (started and not yet ended by [`Self::poll_pass`]).
     pub fn replanning(&self) -> bool {
@@ -310,13 +390,15 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     /// The newest validated snapshot's receive time (pending or current).
     fn newest_received_ns(&self) -> Option<u64> {
         match &self.pending {
-            Some(p) => Some(p.received_ns()),
+            Some(p) => Some(p.source().received_ns()),
             None => self.current.meta().map(|m| m.received_ns),
         }
     }
+    /// Routes tracked now.
     pub fn active_routes(&self) -> usize {
         self.active.len()
     }
+    /// No snapshot arrived within the configured staleness limit ([`Self::tick`]).
     pub fn is_stale(&self) -> bool {
         self.stale
     }
@@ -357,12 +439,11 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         match self.offer_snapshot(holder) {
             SnapshotOffer::Rejected(r) => SnapshotOutcome::Rejected(r),
             SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {
-                let end = self
-                    .finish_pass(&mut publish)
-                    .expect("an accepted snapshot runs a pass");
+                // An accepted snapshot always runs a pass (`None` cannot happen).
+                let end = self.finish_pass(&mut publish);
                 SnapshotOutcome::Accepted {
-                    updates: end.updates,
-                    deadline_missed: end.deadline_missed,
+                    updates: end.map_or(0, |e| e.updates),
+                    deadline_missed: end.is_some_and(|e| e.deadline_missed),
                 }
             }
         }
@@ -374,10 +455,10 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     /// [`Self::poll_pass`] afterwards and whenever the workers signal the end of a pass.
     pub fn offer_snapshot(&mut self, holder: H) -> SnapshotOffer {
         let received = holder.received_ns();
-        let header = *holder.view().header;
+        let produced = holder.view().header.producer_timestamp_ns;
         self.stats.record(
             stage::SNAPSHOT_TRANSPORT,
-            elapsed_ns(header.producer_timestamp_ns, received),
+            elapsed_ns(produced, received),
         );
         // Between passes the workers are idle: they share the payload scan (checksum and
         // values); during a pass the loop thread scans alone rather than wait for them.
@@ -386,26 +467,40 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         } else {
             &Serial
         };
-        if let Err(e) = holder
-            .view()
-            .validate_with(&self.expected, |tt| parallel_check(tt, par))
+        let valid = match Validated::new_with(holder, &self.expected, |tt| parallel_check(tt, par))
         {
-            let r = e.reason();
-            self.stats.reject(r);
-            return SnapshotOffer::Rejected(r);
-        }
+            Ok(v) => v,
+            Err(e) => {
+                let r = e.reason();
+                self.stats.reject(r);
+                return SnapshotOffer::Rejected(r);
+            }
+        };
         self.stats
             .record(stage::SNAPSHOT_VALIDATE, elapsed_ns(received, now_ns()));
         self.stats.accepted += 1;
         self.stale = false;
         if self.running.is_some() {
             let superseded = self.release_pending().is_some();
-            self.pending = Some(holder);
+            self.pending = Some(valid);
             return SnapshotOffer::Queued { superseded };
         }
-        self.current.install(holder, &self.pool);
+        if let Err(r) = self.install(valid) {
+            return SnapshotOffer::Rejected(r);
+        }
         self.start_pass();
         SnapshotOffer::Accepted
+    }
+
+    /// Makes `valid` current (between passes). A refusal (a snapshot validated for another
+    /// network: not possible here, since validation used this network) is counted.
+    fn install(&mut self, valid: Validated<H>) -> Result<(), Reason> {
+        self.current.install(valid, &self.pool).map_err(|e| {
+            let r = e.reason();
+            self.stats.accepted = self.stats.accepted.saturating_sub(1);
+            self.stats.reject(r);
+            r
+        })
     }
 
     /// Drops the pending snapshot (if any) and counts it as superseded and as a deadline
@@ -415,11 +510,14 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         let p = self.pending.take()?;
         self.stats.superseded += 1;
         self.stats.deadline_misses += 1;
-        Some(p.view().header.sequence)
+        Some(p.view().header().sequence)
     }
 
+    /// Starts the current snapshot's pass (called right after an install).
     fn start_pass(&mut self) {
-        let meta = *self.current.meta().expect("a snapshot is installed");
+        let Some(meta) = self.current.meta() else {
+            return;
+        };
         debug_assert!(self.running.is_none() && self.pool.is_idle());
         self.active.epoch += 1;
         let p = &self.pass;
@@ -431,14 +529,13 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         for d in p.done.iter() {
             d.store(false, Ordering::Relaxed);
         }
+        *p.prepared() = self.current.get().cloned();
         let started = !self.active.is_empty();
         if started {
-            let job: *const PassShared<'n> = Arc::as_ptr(&self.pass);
-            let job: *const (dyn Job + 'n) = job;
-            // SAFETY: `self.pass` lives as long as `self`, whose Drop waits for the pool to be
-            // idle; while the pass runs its state is touched only through atomics and locks
-            // (the pool's start is a lock release: the stores above happen before).
-            unsafe { self.pool.start(job) };
+            // The pool's start is a lock release: the stores above happen before the workers
+            // read them. A clone of an existing `Arc`: no allocation.
+            let job: Arc<dyn Job> = self.pass.clone();
+            self.pool.start(job);
         }
         self.running = Some(Running {
             sequence: meta.sequence,
@@ -468,6 +565,8 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             return None;
         }
         self.running = None;
+        // The pass's clone goes: the next install may recycle the preparation in place.
+        self.pass.prepared().take();
         let now = now_ns();
         let searched = match self.pass.finished_ns.load(Ordering::Relaxed) {
             f if run.started && f > 0 => f,
@@ -482,8 +581,9 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
             self.stats.deadline_misses += 1;
         }
         if let Some(next) = self.pending.take() {
-            self.current.install(next, &self.pool);
-            self.start_pass();
+            if self.install(next).is_ok() {
+                self.start_pass();
+            }
         }
         Some(PassEnd {
             sequence: run.sequence,
@@ -596,7 +696,7 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         if req.cancels() {
             return self.cancel(req.request_id, req.client_id);
         }
-        let Some(cur) = self.current.meta().copied() else {
+        let (Some(cur), Some(held)) = (self.current.meta(), self.current.get()) else {
             return status::NO_SNAPSHOT;
         };
         if self.stale {
@@ -619,11 +719,10 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
         };
         // The request thread's own engine: the workers may be replanning on this snapshot.
         let Worker { router, route } = &mut self.request;
-        let prep = self.current.read();
-        let prep = prep.as_ref().expect("a snapshot is installed");
+        let prep = held.get();
         let t = now_ns();
         let query = TdQuery::new(req.from, req.to, depart, mode);
-        let r = router.route(prep, &query, route);
+        let r = router.route(&prep, &query, route);
         out.compute_ns = elapsed_ns(t, now_ns());
         self.stats
             .record(stage::ROUTE_COMPUTE, out.compute_ns.max(1));
@@ -704,13 +803,6 @@ impl<'n, H: SnapshotHolder> RouterCore<'n, H> {
     }
 }
 
-impl<H: SnapshotHolder> Drop for RouterCore<'_, H> {
-    fn drop(&mut self) {
-        // No worker may outlive what the running pass points at.
-        self.pool.wait_idle();
-    }
-}
-
 /// A replanned route, ready to be written into a loaned [`ReplanUpdate`].
 pub struct UpdateSource<'a> {
     slot: &'a Slot,
@@ -753,6 +845,7 @@ impl UpdateSource<'_> {
         }
     }
 
+    /// The tracked route's id (the request's `request_id`).
     pub fn route_id(&self) -> u64 {
         self.slot.route_id
     }

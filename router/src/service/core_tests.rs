@@ -56,7 +56,7 @@ impl Seen {
 }
 
 fn track(
-    core: &mut RouterCore<'_, OwnedSnapshot>,
+    core: &mut RouterCore<OwnedSnapshot>,
     id: u64,
     from: u32,
     to: u32,
@@ -73,7 +73,7 @@ fn track(
 }
 
 fn fresh_arrival(rn: &RoutingNetwork, s: &Snapshot, from: u32, to: u32, depart: f64) -> Route {
-    let prep = PreparedSnapshot::new(rn, s.view());
+    let prep = PreparedSnapshot::new(rn, s.view()).expect("valid snapshot");
     let mut r = Route::default();
     Searcher::new(rn)
         .route(&prep, &TdQuery::new(from, to, depart, Mode::Fifo), &mut r)
@@ -89,8 +89,8 @@ fn pair(i: u32, n: u32) -> (u32, u32) {
 #[test]
 fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, one_worker(64));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), one_worker(64));
     let n = net.n_nodes() as u32;
     let s1 = snap(&net, 1, 0.0);
     assert!(matches!(
@@ -216,8 +216,8 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
 #[test]
 fn a_slot_freed_during_a_pass_is_reused_without_a_bogus_update() {
     let net = city();
-    let rn = RoutingNetwork::new(Arc::new(net.clone()));
-    let mut core: RouterCore<'_, OwnedSnapshot> = RouterCore::new(&rn, one_worker(32));
+    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), one_worker(32));
     let n = net.n_nodes() as u32;
     let s1 = snap(&net, 1, 0.0);
     core.handle_snapshot(owned(&s1), |_| true);

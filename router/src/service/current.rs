@@ -1,102 +1,75 @@
-//! The snapshot in use: the held sample and its [`PreparedSnapshot`], kept together.
+//! The snapshot in use: the validated holder and its preparation, owned together
+//! ([`tdroute_engine::Prepared`]) in an `Arc` that the replanning workers clone for a pass.
 //!
-//! The preparation sits in a shared read-write cell because two threads read it at once while a
-//! replanning pass runs: the replanning workers (the pass) and the event-loop thread (route
-//! requests answered meanwhile, on the same snapshot). It is replaced only between passes
-//! (`install` takes the write lock, which no one contends then).
+//! Two threads read it at once while a pass runs: the workers (through their clones) and the
+//! event-loop thread (requests answered meanwhile, on the same snapshot). Nothing borrows
+//! across an install: a new snapshot replaces the `Arc`'s contents in place when no one else
+//! holds it (between passes the workers have dropped their clones: no allocation per
+//! snapshot), or a fresh `Arc` takes its place while the old one lives on with its holders.
 
-use std::sync::{Arc, RwLock, RwLockReadGuard};
+use std::sync::Arc;
 
-use tdroute_common::SnapshotView;
+use tdroute_common::snapshot::{SnapshotError, Validated};
+use tdroute_engine::{Parallel, Prepared, RoutingNetwork};
 
 use super::holder::SnapshotHolder;
-use tdroute_engine::{Parallel, PreparedBuffers, PreparedSnapshot, RoutingNetwork};
 
-/// The preparation of the held snapshot, shared with the replanning workers. Its `'n` is
-/// partly nominal: the view inside borrows the holder kept in [`Current`], which clears the
-/// cell before it releases the holder.
-pub type SharedPrepared<'n> = Arc<RwLock<Option<PreparedSnapshot<'n>>>>;
-
-/// What is known of the held snapshot without looking at its bytes.
+/// What is known of the held snapshot without looking at its payload.
 #[derive(Debug, Clone, Copy)]
-pub struct Meta {
+pub(crate) struct Meta {
     /// Its `t0_s`: "now" on the simulation clock for requests that depart now.
-    pub t0_s: f64,
-    pub sequence: u64,
-    pub received_ns: u64,
+    pub(crate) t0_s: f64,
+    pub(crate) sequence: u64,
+    pub(crate) received_ns: u64,
+}
+
+impl Meta {
+    fn of<H: SnapshotHolder>(p: &Prepared<H>) -> Self {
+        let h = p.snapshot().view().header();
+        Meta {
+            t0_s: h.t0_s,
+            sequence: h.sequence,
+            received_ns: p.snapshot().source().received_ns(),
+        }
+    }
 }
 
 /// The accepted snapshot (if any) and its preparation.
-pub struct Current<'n, H: SnapshotHolder> {
-    rn: &'n RoutingNetwork,
-    prepared: SharedPrepared<'n>,
-    /// The buffers of the previous preparation, recycled by the next.
-    spare: PreparedBuffers,
-    held: Option<(H, Meta)>,
+pub(crate) struct Current<H: SnapshotHolder> {
+    rn: Arc<RoutingNetwork>,
+    installed: Option<Arc<Prepared<H>>>,
 }
 
-impl<'n, H: SnapshotHolder> Current<'n, H> {
-    pub fn new(rn: &'n RoutingNetwork) -> Self {
+impl<H: SnapshotHolder> Current<H> {
+    pub(crate) fn new(rn: Arc<RoutingNetwork>) -> Self {
         Current {
             rn,
-            prepared: Arc::new(RwLock::new(None)),
-            spare: PreparedBuffers::default(),
-            held: None,
+            installed: None,
         }
     }
 
-    /// The cell the replanning workers read (a clone of the handle, taken once at start).
-    pub fn shared(&self) -> SharedPrepared<'n> {
-        self.prepared.clone()
+    pub(crate) fn meta(&self) -> Option<Meta> {
+        self.installed.as_deref().map(Meta::of)
     }
 
-    pub fn meta(&self) -> Option<&Meta> {
-        self.held.as_ref().map(|(_, m)| m)
+    /// The prepared snapshot; `None` before the first one.
+    pub(crate) fn get(&self) -> Option<&Arc<Prepared<H>>> {
+        self.installed.as_ref()
     }
 
-    /// The preparation of the held snapshot, borrowed no longer than `self` (covariance
-    /// shortens `'n`). `None` before the first snapshot.
-    pub fn read(&self) -> RwLockReadGuard<'_, Option<PreparedSnapshot<'_>>> {
-        self.prepared.read().unwrap_or_else(|e| e.into_inner())
-    }
-
-    pub fn view(&self) -> Option<SnapshotView<'_>> {
-        self.held.as_ref().map(|(h, _)| h.view())
-    }
-
-    /// Makes `holder` (validated for `rn`'s network) current; the previous one is released.
-    /// Blocks while a reader holds the cell: call it only when no replanning pass runs.
-    /// The preparation's parallel parts run on `par` (the replanning pool, idle then).
-    pub fn install(&mut self, holder: H, par: &dyn Parallel) {
-        let mut cell = self.prepared.write().unwrap_or_else(|e| e.into_inner());
-        // The old preparation borrows the old holder: drop it first.
-        if let Some(old) = cell.take() {
-            self.spare = old.into_buffers();
+    /// Makes `snap` current and prepares it, the parallel parts on `par` (the replanning pool,
+    /// idle then); the previous holder is released here, on the caller's thread, unless
+    /// someone still holds the previous preparation (then it lives on with them). Refused only
+    /// for a snapshot validated for another network (the current one stays).
+    pub(crate) fn install(
+        &mut self,
+        snap: Validated<H>,
+        par: &dyn Parallel,
+    ) -> Result<(), SnapshotError> {
+        match self.installed.as_mut().and_then(Arc::get_mut) {
+            Some(p) => drop(p.replace(snap, par)?),
+            None => self.installed = Some(Arc::new(Prepared::new(self.rn.clone(), snap, par)?)),
         }
-        drop(self.held.take());
-        let view = holder.view();
-        // SAFETY: SnapshotHolder guarantees the bytes do not move while `holder` lives; the
-        // holder is kept in `self.held` until the preparation is dropped (above, and in Drop).
-        let view: SnapshotView<'n> = unsafe { std::mem::transmute(view) };
-        let meta = Meta {
-            t0_s: view.header.t0_s,
-            sequence: view.header.sequence,
-            received_ns: holder.received_ns(),
-        };
-        let buf = std::mem::take(&mut self.spare);
-        *cell = Some(PreparedSnapshot::new_parallel(self.rn, view, buf, par));
-        drop(cell);
-        self.held = Some((holder, meta));
-    }
-}
-
-impl<H: SnapshotHolder> Drop for Current<'_, H> {
-    fn drop(&mut self) {
-        // The preparation before the holder it borrows (a worker's clone of the cell may
-        // outlive us, but then it holds `None`).
-        self.prepared
-            .write()
-            .unwrap_or_else(|e| e.into_inner())
-            .take();
+        Ok(())
     }
 }

@@ -12,6 +12,7 @@
 //! `Vec` per wake-up with events (measured by `common/tests/ipc_alloc.rs`). Those are the only
 //! exceptions.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use tdroute_common::clock::now_ns;
@@ -29,10 +30,15 @@ use tdroute_engine::RoutingNetwork;
 /// The ports of a router.
 pub struct RouterPorts {
     // Ports before the node (drop order).
+    /// The predictor's snapshots.
     pub snapshots: SnapshotSubscriber,
+    /// Route requests (and cancels).
     pub route: RouteServer,
+    /// Status requests.
     pub status: StatusServer,
+    /// Replan updates of tracked routes.
     pub replan: ReplanPublisher,
+    /// The node all ports belong to (dropped last).
     pub node: IpcNode,
 }
 
@@ -60,14 +66,14 @@ impl RouterPorts {
 
 /// Runs until SIGINT/SIGTERM. Returns the error that stopped it, if any.
 pub fn run(
-    rn: &RoutingNetwork,
+    rn: Arc<RoutingNetwork>,
     names: &ServiceNames,
     cfg: ServiceConfig,
     log: &Log,
 ) -> Result<(), IpcError> {
     let ports = RouterPorts::open(names, cfg.max_clients)?;
     let (wake_tx, wake_rx): (_, WakeReceiver) = tdroute_common::ipc::wake_pair()?;
-    let mut core: RouterCore<'_, SnapshotSample> = RouterCore::with_waker(rn, cfg, Some(wake_tx));
+    let mut core: RouterCore<SnapshotSample> = RouterCore::with_waker(rn, cfg, Some(wake_tx));
     log.event("started", &[("services", names.route().as_str())]);
     // The status server's listener sits on the same request event as the route server's:
     // one attachment wakes for both. The wake-up (bit 2) is the workers' "pass done".
@@ -157,7 +163,7 @@ pub fn run(
 /// Publishes the updates the workers have finished and logs each pass that ended (a pass may
 /// end at once, e.g. with no routes tracked, and start the pending snapshot's).
 fn publish_ready(
-    core: &mut RouterCore<'_, SnapshotSample>,
+    core: &mut RouterCore<SnapshotSample>,
     ports: &RouterPorts,
     log: &Log,
 ) -> Result<(), IpcError> {

@@ -7,12 +7,14 @@ use super::core::PassEnd;
 /// Where and how to log.
 #[derive(Debug, Clone, Copy)]
 pub struct Log {
+    /// One JSON object per line instead of `key=value` text.
     pub json: bool,
     /// Log every accepted snapshot too (otherwise only misses).
     pub verbose: bool,
 }
 
 impl Log {
+    /// Writes event `what` with its `fields` to stderr.
     pub fn event(&self, what: &str, fields: &[(&str, &str)]) {
         if self.json {
             let mut m = serde_json::Map::new();

@@ -6,31 +6,30 @@
 //! router's event-loop thread stays free to answer requests while a pass runs. The last worker
 //! to finish a job wakes whoever started it: [`WorkerPool::wait_idle`] (a condition variable)
 //! and, if the pool was given one, a [`WakeSender`] the event loop's WaitSet watches.
+//!
+//! A job is an `Arc<dyn Job>` that owns (through `Arc`s) everything it reads, so a worker can
+//! never see freed memory, whatever happens to whoever started it: dropping the pool during a
+//! job does not wait for it (the workers finish it and exit on their own), and forgetting the
+//! pool only leaks it. The one exception, [`WorkerPool::run`] for the engine's borrowed
+//! closures, blocks until the job is done (`scoped.rs`).
 
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 
 use tdroute_common::ipc::WakeSender;
 
-/// Work a pool runs once on every worker, `work(w)` for `w` in `0..workers()`.
-pub trait Job: Sync {
+mod scoped;
+
+/// Work a pool runs once on every worker, `work(w)` for `w` in `0..workers()`. `'static` and
+/// shared: what it reads, it owns (e.g. `Arc`s of the network and the snapshot).
+pub(crate) trait Job: Send + Sync + 'static {
+    /// Worker `w`'s part.
     fn work(&self, w: usize);
 }
 
-impl<F: Fn(usize) + Sync> Job for F {
-    fn work(&self, w: usize) {
-        self(w)
-    }
-}
-
-#[derive(Clone, Copy)]
-struct JobPtr(*const (dyn Job + 'static)); // 'static only nominally: see `start`
-                                           // SAFETY: the pointee is `Sync`, and `start`'s caller keeps it alive until the pool is idle.
-unsafe impl Send for JobPtr {}
-
 struct State {
     epoch: u64,
-    job: Option<JobPtr>,
+    job: Option<Arc<dyn Job>>,
     busy: usize,
     shutdown: bool,
     waker: Option<WakeSender>,
@@ -43,14 +42,19 @@ struct Shared {
 }
 
 /// `workers()` worker threads.
-pub struct WorkerPool {
+pub(crate) struct WorkerPool {
     shared: Arc<Shared>,
     threads: Vec<JoinHandle<()>>,
+    /// The job [`Self::run`] starts (`scoped.rs`), allocated once.
+    borrowed: Arc<scoped::BorrowedJob>,
 }
 
 impl WorkerPool {
     /// A pool of `workers` (>= 1) threads; `waker` (if any) is woken each time a job ends.
-    pub fn new(workers: usize, waker: Option<WakeSender>) -> Self {
+    ///
+    /// # Panics
+    /// If the operating system refuses to start a thread (at start-up only).
+    pub(crate) fn new(workers: usize, waker: Option<WakeSender>) -> Self {
         let shared = Arc::new(Shared {
             state: Mutex::new(State {
                 epoch: 0,
@@ -71,10 +75,15 @@ impl WorkerPool {
                     .expect("spawn replanning worker")
             })
             .collect();
-        WorkerPool { shared, threads }
+        WorkerPool {
+            shared,
+            threads,
+            borrowed: Arc::default(),
+        }
     }
 
-    pub fn workers(&self) -> usize {
+    /// Number of worker threads.
+    pub(crate) fn workers(&self) -> usize {
         self.threads.len()
     }
 
@@ -83,45 +92,30 @@ impl WorkerPool {
     }
 
     /// Starts `job.work(w)` on every worker and returns at once. A job still running is waited
-    /// for first.
-    ///
-    /// # Safety
-    /// `job` must stay valid, and must not be mutated other than through its own
-    /// synchronisation, until the pool is idle again ([`Self::is_idle`] returns true or
-    /// [`Self::wait_idle`] returned). Dropping the pool waits for that.
-    pub unsafe fn start(&self, job: *const (dyn Job + '_)) {
-        // SAFETY: only the lifetime is erased; the caller keeps the job alive (see above).
-        let ptr: *const (dyn Job + 'static) = unsafe { std::mem::transmute(job) };
+    /// for first. The pool keeps a clone of `job` until the next job starts (cloning an `Arc`
+    /// allocates nothing).
+    pub(crate) fn start(&self, job: Arc<dyn Job>) {
         let mut st = self.lock();
         while st.busy > 0 {
             st = self.shared.done.wait(st).unwrap_or_else(|e| e.into_inner());
         }
-        st.job = Some(JobPtr(ptr));
+        st.job = Some(job);
         st.epoch += 1;
         st.busy = self.threads.len();
         self.shared.start.notify_all();
     }
 
     /// No job running (every worker returned from the last one).
-    pub fn is_idle(&self) -> bool {
+    pub(crate) fn is_idle(&self) -> bool {
         self.lock().busy == 0
     }
 
     /// Blocks (no spinning) until no job is running.
-    pub fn wait_idle(&self) {
+    pub(crate) fn wait_idle(&self) {
         let mut st = self.lock();
         while st.busy > 0 {
             st = self.shared.done.wait(st).unwrap_or_else(|e| e.into_inner());
         }
-        st.job = None;
-    }
-
-    /// Runs `job(w)` once on every worker, in parallel, and returns when all are done.
-    pub fn run(&self, job: &(dyn Fn(usize) + Sync)) {
-        let job: &dyn Job = &job;
-        // SAFETY: we wait below, while `job` is borrowed.
-        unsafe { self.start(job) };
-        self.wait_idle();
     }
 }
 
@@ -133,17 +127,19 @@ fn worker(sh: &Shared, w: usize) {
             while st.epoch == seen && !st.shutdown {
                 st = sh.start.wait(st).unwrap_or_else(|e| e.into_inner());
             }
-            if st.shutdown {
+            if st.shutdown && st.epoch == seen {
                 return;
             }
             seen = st.epoch;
-            st.job.expect("a job is set with each epoch")
+            st.job.clone()
         };
-        // SAFETY: `start`'s caller keeps the job alive until `busy` reaches 0, which needs us.
-        let r =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*job.0).work(w) }));
-        if r.is_err() {
-            eprintln!("error: replanning worker {w} panicked (its routes keep their old plan)");
+        if let Some(job) = job {
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job.work(w)));
+            if r.is_err() {
+                eprintln!("error: replanning worker {w} panicked (its routes keep their old plan)");
+            }
+            // Our clone goes before we report done: once the pool is idle, no worker holds one.
+            drop(job);
         }
         let mut st = sh.state.lock().unwrap_or_else(|e| e.into_inner());
         st.busy -= 1;
@@ -157,15 +153,19 @@ fn worker(sh: &Shared, w: usize) {
 }
 
 impl Drop for WorkerPool {
+    /// Tells the workers to exit. Idle ones are joined; if a job is running, its workers finish
+    /// it and exit on their own (they own what they read), so a drop never waits for a pass.
     fn drop(&mut self) {
-        self.wait_idle();
-        {
+        let busy = {
             let mut st = self.lock();
             st.shutdown = true;
             self.shared.start.notify_all();
-        }
-        for t in self.threads.drain(..) {
-            let _ = t.join();
+            st.busy
+        };
+        if busy == 0 {
+            for t in self.threads.drain(..) {
+                let _ = t.join();
+            }
         }
     }
 }
@@ -210,36 +210,62 @@ mod tests {
         }
     }
 
+    /// Marks which workers ran it, each after taking the gate.
+    struct Gated {
+        gate: Mutex<()>,
+        ran: AtomicUsize,
+        caller: std::thread::ThreadId,
+    }
+    impl Job for Gated {
+        fn work(&self, w: usize) {
+            assert_ne!(std::thread::current().id(), self.caller, "the caller is no worker");
+            let _g = self.gate.lock().unwrap_or_else(|e| e.into_inner());
+            self.ran.fetch_or(1 << w, Ordering::Relaxed);
+        }
+    }
+
     /// `start` returns while the job runs (the caller is not a worker), the job runs on every
     /// worker, and its end wakes the waker once.
     #[test]
     fn start_returns_at_once_and_the_end_wakes() {
         let (tx, rx) = tdroute_common::ipc::wake_pair().unwrap();
         let pool = WorkerPool::new(2, Some(tx));
-        let gate = Mutex::new(());
-        let ran = AtomicUsize::new(0);
-        let job = |w: usize| {
-            let _g = gate.lock().unwrap();
-            ran.fetch_or(1 << w, Ordering::Relaxed);
-        };
-        let held = gate.lock().unwrap();
-        let caller = std::thread::current().id();
-        let job2 = |w: usize| {
-            assert_ne!(
-                std::thread::current().id(),
-                caller,
-                "the caller is no worker"
-            );
-            job(w)
-        };
-        unsafe { pool.start(&job2) };
+        let job = Arc::new(Gated {
+            gate: Mutex::new(()),
+            ran: AtomicUsize::new(0),
+            caller: std::thread::current().id(),
+        });
+        let held = job.gate.lock().unwrap();
+        pool.start(job.clone());
         // The job cannot finish while we hold the gate, yet `start` returned.
         assert!(!pool.is_idle());
         assert_eq!(rx.drain(), 0, "no wake-up before the end");
         drop(held);
         pool.wait_idle();
-        assert_eq!(ran.load(Ordering::Relaxed), 0b11, "both workers ran it");
+        assert_eq!(job.ran.load(Ordering::Relaxed), 0b11, "both workers ran it");
         assert!(pool.is_idle());
         assert_eq!(rx.drain(), 1, "one wake-up per job");
+    }
+
+    /// Dropping the pool while a job runs does not wait for it, and the job (which owns what
+    /// it reads) still finishes on the workers.
+    #[test]
+    fn a_drop_during_a_job_neither_waits_nor_cuts_it_short() {
+        let pool = WorkerPool::new(2, None);
+        let job = Arc::new(Gated {
+            gate: Mutex::new(()),
+            ran: AtomicUsize::new(0),
+            caller: std::thread::current().id(),
+        });
+        let held = job.gate.lock().unwrap();
+        pool.start(job.clone());
+        drop(pool); // returns although the job cannot finish yet
+        assert_eq!(job.ran.load(Ordering::Relaxed), 0);
+        drop(held);
+        let t = std::time::Instant::now();
+        while job.ran.load(Ordering::Relaxed) != 0b11 {
+            assert!(t.elapsed().as_secs() < 20, "the job never finished");
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
     }
 }

@@ -11,12 +11,20 @@ const MAX_NS: u64 = 3_600_000_000_000;
 /// What the router counts; copied into [`RouterStatus`] on request.
 pub struct Stats {
     hist: Vec<Histogram<u64>>,
+    /// Snapshots that passed validation.
     pub accepted: u64,
+    /// Snapshots refused, per [`Reason`] (its number is the index).
     pub rejected: [u64; N_REASONS],
+    /// Route requests answered (any status).
     pub requests_answered: u64,
+    /// Route requests answered with a status other than OK.
     pub requests_failed: u64,
+    /// Replan updates sent.
     pub updates_published: u64,
+    /// Replan updates that could not be sent (no free sample, port error).
     pub publish_failures: u64,
+    /// Passes whose last update came later than the deadline after the snapshot arrived (and
+    /// superseded snapshots).
     pub deadline_misses: u64,
     /// Valid snapshots dropped, before their replanning pass started, for a newer one (also
     /// counted in `deadline_misses`; see `core.rs`). Logged, not in the wire status.
@@ -38,6 +46,7 @@ impl Default for Stats {
 }
 
 impl Stats {
+    /// All zero, the histograms allocated (once: recording never allocates).
     pub fn new() -> Self {
         Stats {
             // 3 significant digits, 1 ns .. 1 h: fixed size, recording never allocates.
@@ -64,10 +73,12 @@ impl Stats {
         self.hist[s].saturating_record(ns.max(1));
     }
 
+    /// Counts a refused snapshot.
     pub fn reject(&mut self, reason: Reason) {
         self.rejected[reason as usize] += 1;
     }
 
+    /// Count and quantiles of stage `s`, as the status reports them.
     pub fn summary(&self, s: usize) -> LatencySummary {
         let h = &self.hist[s];
         if h.is_empty() {

@@ -1,5 +1,6 @@
 //! Load client: sends `--requests` route requests (up to `--window` in flight), checks every
 //! answer belongs to its request and comes exactly once, and prints one JSON summary line.
+#![forbid(unsafe_code)]
 use std::collections::VecDeque;
 use std::time::Duration;
 

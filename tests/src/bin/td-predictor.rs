@@ -1,4 +1,5 @@
 //! `tdroute-predictor` under another name, built by `cargo test` for the process tests.
+#![forbid(unsafe_code)]
 use clap::Parser;
 
 fn main() {

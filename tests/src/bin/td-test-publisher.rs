@@ -1,6 +1,7 @@
 //! Test publisher: publishes snapshots of a network on the snapshot service, good ones whose
 //! travel times change with the sequence number (so routes get replanned), or one bad kind.
 //! Runs until SIGINT/SIGTERM (or `--exit` after the last one), answering late subscribers.
+#![forbid(unsafe_code)]
 use std::process::exit;
 use std::time::{Duration, Instant};
 
