@@ -55,7 +55,10 @@ mod tests {
 
     #[test]
     fn a_child_is_terminated() {
-        let mut child = std::process::Command::new("sleep").arg("30").spawn().unwrap();
+        let mut child = std::process::Command::new("sleep")
+            .arg("30")
+            .spawn()
+            .unwrap();
         terminate(child.id()).unwrap();
         let status = child.wait().unwrap();
         use std::os::unix::process::ExitStatusExt;

@@ -28,9 +28,7 @@ use tdroute_common::wire::request::flags;
 use tdroute_common::wire::{RouteRequest, RouteResponse};
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
 use tdroute_engine::{Prepared, RoutingNetwork, Serial};
-use tdroute_router::service::{
-    OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome,
-};
+use tdroute_router::service::{OwnedSnapshot, RouterCore, ServiceConfig, SnapshotOutcome};
 
 const N_SLOTS: usize = 60;
 
@@ -120,7 +118,9 @@ fn main() {
         let t = Instant::now();
         match &mut prepared {
             Some(p) => drop(p.replace(valid, &Serial).expect("same network")),
-            None => prepared = Some(Prepared::new(rn.clone(), valid, &Serial).expect("same network")),
+            None => {
+                prepared = Some(Prepared::new(rn.clone(), valid, &Serial).expect("same network"))
+            }
         }
         prep_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }

@@ -138,7 +138,10 @@ fn a_pass_outlives_a_dropped_core_and_reads_valid_data() {
     drop(core);
     assert!(t.elapsed() < Duration::from_secs(5), "the drop waited");
     let alive = weak_rn.upgrade();
-    assert!(alive.is_some(), "the stalled worker still holds the network");
+    assert!(
+        alive.is_some(),
+        "the stalled worker still holds the network"
+    );
     drop(alive);
     drop(gate);
     expect_replanned(&slots, &before, &net, &s2);
@@ -160,7 +163,10 @@ fn a_pass_outlives_a_forgotten_core_and_reads_valid_data() {
     std::mem::forget(core);
     drop(gate);
     expect_replanned(&slots, &before, &net, &s2);
-    assert!(weak_rn.upgrade().is_some(), "leaked with the forgotten core");
+    assert!(
+        weak_rn.upgrade().is_some(),
+        "leaked with the forgotten core"
+    );
 }
 
 /// A preparation held across installs keeps its snapshot, unchanged, after the core is gone.
@@ -220,7 +226,11 @@ fn malformed_snapshots_are_refused_with_their_reason() {
             }),
             Reason::Size,
         ),
-        ("reserved flags", resealed(&|s| s.header.flags = 4), Reason::Format),
+        (
+            "reserved flags",
+            resealed(&|s| s.header.flags = 4),
+            Reason::Format,
+        ),
         (
             "payload too long",
             resealed(&|s| s.tt.extend(vec![1.0; n_slots])),

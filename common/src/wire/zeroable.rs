@@ -27,4 +27,3 @@ pub fn boxed_zeroed<T: Zeroable>() -> Box<T> {
     // SAFETY: `Zeroable` promises that all-zero bytes are a valid `T`.
     Box::new(unsafe { std::mem::zeroed() })
 }
-

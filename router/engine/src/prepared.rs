@@ -128,8 +128,12 @@ impl SnapshotTables {
             self.horizon.recycle(lm);
         }
         scan(&snap.view(), &mut self.mins, &mut self.last, par);
-        self.tail = rn.chains.suffix_sums(&self.last, std::mem::take(&mut self.tail));
-        self.chain_min = rn.chains.sums(&self.mins, std::mem::take(&mut self.chain_min));
+        self.tail = rn
+            .chains
+            .suffix_sums(&self.last, std::mem::take(&mut self.tail));
+        self.chain_min = rn
+            .chains
+            .sums(&self.mins, std::mem::take(&mut self.chain_min));
         let (last, tail, horizon) = (&self.last, &self.tail, &mut self.horizon);
         self.late = rn.core.has_landmarks().then(|| {
             let ls = LastSlot { last, tails: tail };
@@ -205,7 +209,10 @@ impl<'a> PreparedSnapshot<'a> {
     /// The past-the-horizon landmarks and the time from which they hold (relative to the
     /// snapshot's start).
     pub(crate) fn late_landmarks(&self) -> Option<(&Landmarks, f64)> {
-        self.tables.late.as_ref().map(|lm| (lm, self.tables.late_from))
+        self.tables
+            .late
+            .as_ref()
+            .map(|lm| (lm, self.tables.late_from))
     }
 
     /// Interior node `t`'s distances from and to the late landmarks (`horizon::target_row`).
@@ -248,7 +255,6 @@ impl<'a> PreparedSnapshot<'a> {
         self.tables.own.as_ref().or(self.rn.landmarks.as_ref())
     }
 }
-
 
 /// A validated snapshot, its [`PreparedSnapshot`] tables and the network they are for, owned
 /// together and borrowing nothing: [`Self::get`] lends the prepared view for as long as it is
@@ -312,7 +318,11 @@ impl<S: SnapshotSource> Prepared<S> {
 
     /// The prepared view, for searches.
     pub fn get(&self) -> PreparedSnapshot<'_> {
-        PreparedSnapshot::over(&self.rn, self.snap.view(), TablesRef::Borrowed(&self.tables))
+        PreparedSnapshot::over(
+            &self.rn,
+            self.snap.view(),
+            TablesRef::Borrowed(&self.tables),
+        )
     }
 
     /// The validated snapshot.
@@ -448,10 +458,16 @@ mod tests {
         foreign.seal();
         let v = foreign.view().validate(&other).unwrap();
         let e = PreparedSnapshot::from_valid(&rn, v).err();
-        assert!(matches!(e, Some(SnapshotError::WrongFingerprint { .. })), "{e:?}");
+        assert!(
+            matches!(e, Some(SnapshotError::WrongFingerprint { .. })),
+            "{e:?}"
+        );
         let valid = Validated::new(foreign, &other).unwrap();
         let e = Prepared::new(Arc::new(rn), valid, &Serial).err();
-        assert!(matches!(e, Some(SnapshotError::WrongFingerprint { .. })), "{e:?}");
+        assert!(
+            matches!(e, Some(SnapshotError::WrongFingerprint { .. })),
+            "{e:?}"
+        );
     }
 
     /// `replace` recomputes the tables for the new snapshot: the same as a fresh preparation.
@@ -468,13 +484,23 @@ mod tests {
         let mut p = Prepared::new(rn.clone(), Validated::new(a, &exp).unwrap(), &Serial).unwrap();
         let scale_a = p.get().potential_scale();
         let old = p.replace(Validated::new(b.clone(), &exp).unwrap(), &Serial);
-        assert_eq!(old.unwrap().view().n_slots(), 4, "the old snapshot comes back");
+        assert_eq!(
+            old.unwrap().view().n_slots(),
+            4,
+            "the old snapshot comes back"
+        );
         let fresh = PreparedSnapshot::new(&rn, b.view()).unwrap();
         let got = p.get();
         assert_eq!(got.view().n_slots(), 6);
         assert_eq!(got.tables.mins, fresh.tables.mins);
         assert_eq!(got.tables.last, fresh.tables.last);
-        assert_eq!(got.potential_scale().to_bits(), fresh.potential_scale().to_bits());
-        assert!(scale_a > got.potential_scale(), "the tables changed with the snapshot");
+        assert_eq!(
+            got.potential_scale().to_bits(),
+            fresh.potential_scale().to_bits()
+        );
+        assert!(
+            scale_a > got.potential_scale(),
+            "the tables changed with the snapshot"
+        );
     }
 }

@@ -456,10 +456,8 @@ impl<H: SnapshotHolder> RouterCore<H> {
     pub fn offer_snapshot(&mut self, holder: H) -> SnapshotOffer {
         let received = holder.received_ns();
         let produced = holder.view().header.producer_timestamp_ns;
-        self.stats.record(
-            stage::SNAPSHOT_TRANSPORT,
-            elapsed_ns(produced, received),
-        );
+        self.stats
+            .record(stage::SNAPSHOT_TRANSPORT, elapsed_ns(produced, received));
         // Between passes the workers are idle: they share the payload scan (checksum and
         // values); during a pass the loop thread scans alone rather than wait for them.
         let par: &dyn Parallel = if self.running.is_none() {

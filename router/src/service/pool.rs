@@ -218,7 +218,11 @@ mod tests {
     }
     impl Job for Gated {
         fn work(&self, w: usize) {
-            assert_ne!(std::thread::current().id(), self.caller, "the caller is no worker");
+            assert_ne!(
+                std::thread::current().id(),
+                self.caller,
+                "the caller is no worker"
+            );
             let _g = self.gate.lock().unwrap_or_else(|e| e.into_inner());
             self.ran.fetch_or(1 << w, Ordering::Relaxed);
         }

@@ -54,9 +54,8 @@ impl WorkerPool {
         let _one_at_a_time = b.runs.lock().unwrap_or_else(|e| e.into_inner());
         // SAFETY: only the lifetime is erased (same pointer, same vtable); the pointer is
         // reachable only through `current` until it is cleared below, after the wait.
-        let erased: Erased = unsafe {
-            std::mem::transmute::<*const (dyn Fn(usize) + Sync + '_), Erased>(job)
-        };
+        let erased: Erased =
+            unsafe { std::mem::transmute::<*const (dyn Fn(usize) + Sync + '_), Erased>(job) };
         *b.current() = Some(Ptr(erased));
         self.start(b.clone());
         // Neither call can unwind (poisoned locks are taken over), so this always runs
