@@ -10,6 +10,7 @@
 //! tool reading snapshot files) leaves it off and does not build iceoryx2.
 
 pub mod alloc_count;
+pub mod bounded;
 pub mod category;
 pub mod clock;
 pub mod data;

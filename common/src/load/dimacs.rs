@@ -3,7 +3,10 @@
 //!
 //! - `.gr`: `c` comment lines, one `p sp n m` line, then `a u v w` lines, nodes numbered from 1
 //!   (stored 0-based). Each `a` line is one directed arc; the builder pairs reverse arcs as twins.
-//!   The number of `a` lines must equal `m`.
+//!   The number of `a` lines must equal `m`, and `n` must be backed by the file: at most one
+//!   node per byte of the `.gr` text (or of the `.co`, which has a line per node). A larger `n`
+//!   is refused at the `p` line before anything is allocated for it, so the memory a network
+//!   takes is bounded by a multiple of its files' size.
 //! - **Weights.** A `-d` file (name containing `-d.`, and any name that is not `-t`) holds
 //!   decimetres: length = w / 10 m. A `-t` file (name containing `-t.`) holds travel times in the
 //!   challenge's own unit, while tdroute stores lengths and derives times from categories. The
@@ -11,8 +14,10 @@
 //!   the median metres per time unit over the DE arcs longer than 50 m (`-d` weight / `-t`
 //!   weight has median 0.4 dm there, p10 0.4, p90 0.6), so lengths keep the file's travel-time
 //!   ratios and are of the right order. Use the `-d` file when true distances matter.
-//! - Weight 0 becomes [`super::MIN_LENGTH_M`]. **Self-loop arcs (`u == v`) are dropped** (DE has
-//!   448), so a loaded network has `m` minus the self loops arcs. Parallel arcs are kept.
+//! - Weight 0 becomes [`super::MIN_LENGTH_M`]; a weight whose length exceeds
+//!   [`super::MAX_LENGTH_M`] is refused with its line. **Self-loop arcs (`u == v`) are
+//!   dropped** (DE has 448), so a loaded network has `m` minus the self loops arcs. Parallel
+//!   arcs are kept.
 //! - `.co`: `p aux sp co n` (same `n`), then exactly one `v id x y` per node, x and y being
 //!   longitude and latitude times 1e6 ([`CoordSystem::LonLat`]). For a `-t` file without its own
 //!   `.co` the `-d` sibling's is used (the challenge ships one per state). Without any `.co` every
@@ -21,7 +26,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::clamp_length;
+use super::checked_length;
 use super::text::{numbered_lines, parse, read_text, stem, with_suffix};
 use crate::{CategoryTable, CoordSystem, LoadError, NetworkBuilder, NodeId, RoadNetwork};
 
@@ -75,25 +80,46 @@ pub fn load_with_unit(
         )
     })?;
     let name = stem(prefix);
-    let (n, arcs) = read_graph(&gr)?;
-    let mut b = NetworkBuilder::with_nodes(name.clone(), n);
+    let graph = read_graph(&gr)?;
+    let n = graph.n;
     let co = existing(prefix, ".co").or_else(|| {
         let sibling = name.replace("-t.", "-d.");
         (sibling != name)
             .then(|| existing(&prefix.with_file_name(sibling), ".co"))
             .flatten()
     });
-    let system = match co {
-        Some(co) => {
-            read_coords(&co, n, &mut b)?;
+    let co_text = co.as_ref().map(|p| read_text(p)).transpose()?;
+    // The node count is a number in the file: believe it only as far as the file backs it
+    // (one node per byte of the graph or coordinate text), before allocating.
+    let backed = graph.text_bytes.max(co_text.as_deref().map_or(0, str::len));
+    if n > backed {
+        return Err(LoadError::at_line(
+            &gr,
+            graph.problem_line,
+            format!(
+                "field n: {n} nodes, more than the {backed} bytes of the file{}: expected at \
+                 most one node per byte",
+                match &co {
+                    Some(p) => format!(" and of {}", p.display()),
+                    None => String::new(),
+                }
+            ),
+        ));
+    }
+    let mut b = NetworkBuilder::with_nodes(name.clone(), n);
+    let system = match (co, co_text) {
+        (Some(co), Some(text)) => {
+            read_coords(&co, &text, n, &mut b)?;
             CoordSystem::LonLat
         }
-        None => CoordSystem::Planar {
+        _ => CoordSystem::Planar {
             metres_per_unit: 1.0,
         },
     };
-    for (u, v, w) in arcs {
-        let len = clamp_length(unit.metres(w));
+    for (u, v, w, ln) in graph.arcs {
+        let len = checked_length(unit.metres(w)).map_err(|why| {
+            LoadError::at_line(&gr, ln, format!("field w: weight {w}: expected {why}"))
+        })?;
         b.add_arc(u, v, len, categories.classify(len));
     }
     Ok(b.build(system, categories.clone()))
@@ -107,11 +133,23 @@ fn existing(prefix: &Path, ext: &str) -> Option<PathBuf> {
         .find(|p| p.exists())
 }
 
-/// One `a u v w` line, 0-based.
-type RawArc = (NodeId, NodeId, u64);
+/// One `a u v w` line, 0-based, with its line number.
+type RawArc = (NodeId, NodeId, u64, usize);
 
-/// Node count and the arcs (self loops removed).
-fn read_graph(path: &Path) -> Result<(usize, Vec<RawArc>), LoadError> {
+/// What a `.gr` file holds.
+struct Graph {
+    /// The node count of the `p` line (not yet checked against the file, see `load_with_unit`).
+    n: usize,
+    /// Line of the `p` line.
+    problem_line: usize,
+    /// Length of the text (after gunzip), which bounds the node count it can declare.
+    text_bytes: usize,
+    /// The arcs, self loops removed.
+    arcs: Vec<RawArc>,
+}
+
+/// Reads the problem line and the arcs.
+fn read_graph(path: &Path) -> Result<Graph, LoadError> {
     let text = read_text(path)?;
     let mut problem: Option<(usize, usize, usize)> = None; // (n, m, line)
     let mut arcs = Vec::new();
@@ -146,7 +184,8 @@ fn read_graph(path: &Path) -> Result<(usize, Vec<RawArc>), LoadError> {
                         format!("field n: {n} nodes is too many"),
                     ));
                 }
-                arcs.reserve(m.min(1 << 26));
+                // An `a` line has at least 8 bytes (`a 1 2 0\n`): reserve no more than fit.
+                arcs.reserve(m.min(text.len() / 8));
                 problem = Some((n, m, ln));
             }
             "a" => {
@@ -182,7 +221,7 @@ fn read_graph(path: &Path) -> Result<(usize, Vec<RawArc>), LoadError> {
                 let w: u64 = parse(path, ln, toks[3], "w", "a non-negative integer weight")?;
                 n_arc_lines += 1;
                 if u != v {
-                    arcs.push((u, v, w));
+                    arcs.push((u, v, w, ln));
                 }
             }
             _ => {
@@ -207,16 +246,20 @@ fn read_graph(path: &Path) -> Result<(usize, Vec<RawArc>), LoadError> {
             format!("the problem line announces {m} arcs, the file has {n_arc_lines} `a` lines"),
         ));
     }
-    Ok((n, arcs))
+    Ok(Graph {
+        n,
+        problem_line: pline,
+        text_bytes: text.len(),
+        arcs,
+    })
 }
 
 /// Reads `v id x y` (lon/lat x 1e6) into the builder; every node must get exactly one.
-fn read_coords(path: &Path, n: usize, b: &mut NetworkBuilder) -> Result<(), LoadError> {
-    let text = read_text(path)?;
+fn read_coords(path: &Path, text: &str, n: usize, b: &mut NetworkBuilder) -> Result<(), LoadError> {
     let mut seen_p = false;
     let mut line_of = vec![0usize; n];
     let mut count = 0usize;
-    for (ln, line) in numbered_lines(&text) {
+    for (ln, line) in numbered_lines(text) {
         let toks: Vec<&str> = line.split_whitespace().collect();
         match toks[0] {
             "c" => {}

@@ -9,7 +9,12 @@
 //!
 //! Shared policies:
 //! - Lengths below [`MIN_LENGTH_M`] (zero-length edges, weight-0 arcs) are raised to it, so every
-//!   travel time is positive.
+//!   travel time is positive; lengths above [`MAX_LENGTH_M`] are refused with the line, so every
+//!   travel time is finite.
+//! - Every count a file declares must be backed by what the file holds: a DIMACS `p` line's
+//!   node count and the largest node id of a profile CSV are at most one node per byte of the
+//!   file, so memory is sized by the file, never by a number in it. Input
+//!   files are read up to [`MAX_INPUT_BYTES`].
 //! - Self-loop edges/arcs (`u == v`) in SSTD and DIMACS files are dropped: they never lie on a
 //!   shortest path and a loop would only add a degenerate "road" to the traffic model.
 //! - Parallel edges are kept, each as its own arcs.
@@ -24,11 +29,32 @@ pub mod profile;
 pub mod sstd;
 pub(crate) mod text;
 
+pub use text::MAX_INPUT_BYTES;
+
 /// The smallest arc length (m) a loader produces: 0.1 m, one DIMACS distance unit (a decimetre),
 /// so a clamped zero-length arc is never longer than the shortest real arc of a DIMACS file.
 pub const MIN_LENGTH_M: f32 = 0.1;
 
+/// The longest arc a loader accepts (m): 10,000 km, a quarter of the equator. A longer arc is
+/// a broken file (a stray exponent in a distance column, a scale meant for another file), and
+/// refusing it keeps every travel time the model derives from a length (length / speed, with
+/// speeds bounded as in docs/CONFIG.md) finite in `f32`.
+pub const MAX_LENGTH_M: f64 = 1e7;
+
 /// `length_m` raised to [`MIN_LENGTH_M`].
 pub fn clamp_length(length_m: f64) -> f32 {
     (length_m as f32).max(MIN_LENGTH_M)
+}
+
+/// [`clamp_length`] of a length that must be at most [`MAX_LENGTH_M`]; the error says so
+/// (the caller adds the file, line and field).
+pub fn checked_length(length_m: f64) -> Result<f32, String> {
+    if length_m <= MAX_LENGTH_M {
+        Ok(clamp_length(length_m))
+    } else {
+        Err(format!(
+            "an arc length of at most {MAX_LENGTH_M:e} m (10,000 km), found {} m",
+            crate::bounded::compact(length_m)
+        ))
+    }
 }

@@ -14,8 +14,10 @@
 //!   length is the greatest common divisor of `time - t0` over all rows (1 s if every row has the
 //!   same time), `n_slots = (max time - t0) / slot + 1`, and each arc's steps are expanded into
 //!   `tt[arc * n_slots + k]`, `arc` being the CSR arc id of `(from, to)` in the built network.
-//! - Node ids are `0..=max id`. Profile arcs have no geometry: **every arc is 1 m long, category 0,
-//!   and every coordinate is 0** (planar). Only the snapshot's travel times are meaningful.
+//! - Node ids are `0..=max id` (unused ids are isolated nodes), and the file must back them: the
+//!   largest id must be below the file's length in bytes, or the row holding it is refused
+//!   before anything is allocated for it. Profile arcs have no geometry:
+//!   **every arc is 1 m long, category 0, and every coordinate is 0** (planar). Only the snapshot's travel times are meaningful.
 //! - A repeated `(arc, time)` with the same value is accepted once; with another value it is an
 //!   error naming both lines. Malformed rows, travel times that are not positive and finite,
 //!   times with more than 3 decimals, an arc without a `t0` breakpoint, a bad or missing header
@@ -26,7 +28,9 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use super::text::{numbered_lines, read_text};
-use crate::{CategoryTable, CoordSystem, LoadError, NetworkBuilder, RoadNetwork, Snapshot};
+use crate::{
+    CategoryTable, CoordSystem, LoadError, NetworkBuilder, RoadNetwork, Snapshot, SnapshotHeader,
+};
 
 /// The only accepted header.
 pub const HEADER: &str = "from,to,time,travel_time";
@@ -62,7 +66,7 @@ pub fn load(path: &Path) -> Result<(RoadNetwork, Snapshot), LoadError> {
     let mut arc_index: HashMap<(u32, u32), usize> = HashMap::new();
     let mut arcs: Vec<((u32, u32), usize)> = Vec::new(); // (from, to), first line
     let mut points: Vec<HashMap<i64, (f32, usize)>> = Vec::new();
-    let mut max_node = 0u32;
+    let mut max_node = (0u32, 0usize); // (largest node id, its first line)
     for (ln, line) in lines {
         let toks: Vec<&str> = line.split(',').map(str::trim).collect();
         if toks.len() != 4 {
@@ -108,7 +112,9 @@ pub fn load(path: &Path) -> Result<(RoadNetwork, Snapshot), LoadError> {
                 ),
             ));
         }
-        max_node = max_node.max(from).max(to);
+        if from.max(to) > max_node.0 {
+            max_node = (from.max(to), ln);
+        }
         let a = *arc_index.entry((from, to)).or_insert_with(|| {
             arcs.push(((from, to), ln));
             points.push(HashMap::new());
@@ -136,6 +142,20 @@ pub fn load(path: &Path) -> Result<(RoadNetwork, Snapshot), LoadError> {
         ));
     }
 
+    // The node count follows from the largest id, a number in the file: believe it only as far
+    // as the file backs it (one node per byte), before allocating.
+    if max_node.0 as usize >= text.len() {
+        return Err(LoadError::at_line(
+            path,
+            max_node.1,
+            format!(
+                "node id {} is larger than the file ({} bytes): expected node ids 0..n-1 with n \
+                 at most one per byte of the file",
+                max_node.0,
+                text.len()
+            ),
+        ));
+    }
     let all_times = || points.iter().flat_map(|p| p.keys().copied());
     let t0 = all_times().min().expect("at least one row");
     let t_max = all_times().max().expect("at least one row");
@@ -169,7 +189,7 @@ pub fn load(path: &Path) -> Result<(RoadNetwork, Snapshot), LoadError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "profile".into());
-    let mut b = NetworkBuilder::with_nodes(name, max_node as usize + 1);
+    let mut b = NetworkBuilder::with_nodes(name, max_node.0 as usize + 1);
     for &((from, to), _) in &arcs {
         b.add_arc(from, to, 1.0, 0);
     }
@@ -179,14 +199,27 @@ pub fn load(path: &Path) -> Result<(RoadNetwork, Snapshot), LoadError> {
         },
         CategoryTable::default(),
     );
-    let mut snap = Snapshot::filled(
+    let n_values = net.n_arcs() * n_slots;
+    let mut tt = Vec::new();
+    tt.try_reserve_exact(n_values).map_err(|_| {
+        LoadError::file(
+            path,
+            format!(
+                "{} arcs x {n_slots} slots of {} s: cannot hold {n_values} travel times in memory",
+                arcs.len(),
+                slot_ms as f64 / 1000.0
+            ),
+        )
+    })?;
+    tt.resize(n_values, 0.0);
+    let header = SnapshotHeader::new(
         net.fingerprint(),
-        net.n_arcs(),
-        n_slots,
+        net.n_arcs() as u32,
+        n_slots as u32,
         t0 as f64 / 1000.0,
         slot_ms as f64 / 1000.0,
-        0.0,
     );
+    let mut snap = Snapshot { header, tt };
     for (a, &((from, to), _)) in arcs.iter().enumerate() {
         let csr = net
             .out_arcs(from)

@@ -17,13 +17,14 @@
 //!     **9 m per unit**; the median edge (17 units) is 153 m, the 90th percentile 690 m.
 //!   - any other stem: 1 m per unit. [`load_with_scale`] overrides the scale (and forces the
 //!     planar interpretation) for other files.
-//! - Edges with length below [`super::MIN_LENGTH_M`] are raised to it; self-loop edges are
-//!   dropped; parallel edges are kept (OL has 6, TG 77 exact duplicates).
+//! - Edges with length below [`super::MIN_LENGTH_M`] are raised to it, edges longer than
+//!   [`super::MAX_LENGTH_M`] are refused with their line; self-loop edges are dropped; parallel
+//!   edges are kept (OL has 6, TG 77 exact duplicates).
 //! - The network name is the file stem (`cal`, `OL`, `TG`).
 
 use std::path::Path;
 
-use super::clamp_length;
+use super::checked_length;
 use super::text::{fields, numbered_lines, parse, parse_finite, read_text, stem, with_suffix};
 use crate::network::{haversine_m, Coord};
 use crate::{CategoryTable, CoordSystem, LoadError, NetworkBuilder, NodeId, RoadNetwork};
@@ -55,7 +56,10 @@ pub fn load_with_scale(
         if !(s.is_finite() && s > 0.0) {
             return Err(LoadError::file(
                 prefix,
-                format!("metres per unit must be a positive finite number, got {s}"),
+                format!(
+                    "metres per unit must be a positive finite number, got {}",
+                    crate::bounded::compact(s)
+                ),
             ));
         }
     }
@@ -110,7 +114,17 @@ pub fn load_with_scale(
         } else {
             dist * scale
         };
-        let len = clamp_length(metres);
+        let len = checked_length(metres).map_err(|why| {
+            let what = if lonlat {
+                "the great-circle length between its nodes".to_string()
+            } else {
+                format!(
+                    "field L2Distance: '{d}' x {} m per unit",
+                    crate::bounded::compact(scale)
+                )
+            };
+            LoadError::at_line(&edge_path, ln, format!("{what}: expected {why}"))
+        })?;
         b.add_edge(u, v, len, categories.classify(len));
     }
     if !seen_edge {

@@ -24,15 +24,33 @@ pub(crate) fn stem(prefix: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// The most bytes a loader reads from one input file (after gunzip): 8 GiB, four times the
+/// largest DIMACS graph of the challenge. Beyond it the file is refused instead of read, so an
+/// endless stream (`/dev/zero`, a FIFO that never ends) or a gzip bomb cannot exhaust memory.
+pub const MAX_INPUT_BYTES: u64 = 8 << 30;
+
+/// Bytes read per step from a stream whose length is not known in advance.
+const CHUNK: usize = 1 << 20;
+
 /// The whole file as UTF-8 text, gunzipped when the name ends in `.gz`.
+///
+/// Memory is sized by what the file holds: a regular file's length is known up front, a stream
+/// (FIFO, device, gzip output) is read in chunks; every buffer is grown with `try_reserve`, so a
+/// file larger than the memory available is an error naming it, never an abort.
 pub(crate) fn read_text(path: &Path) -> Result<String, LoadError> {
-    let raw = std::fs::read(path).map_err(|e| LoadError::io(path, &e))?;
+    let mut file = std::fs::File::open(path).map_err(|e| LoadError::io(path, &e))?;
+    let meta = file.metadata().map_err(|e| LoadError::io(path, &e))?;
+    if meta.is_dir() {
+        return Err(LoadError::file(path, "is a directory: expected a file"));
+    }
+    let hint = if meta.is_file() { meta.len() } else { 0 };
+    let raw = read_bounded(path, &mut file, hint, &|e| LoadError::io(path, &e))?;
     let bytes = if path.extension().is_some_and(|e| e == "gz") {
-        let mut out = Vec::with_capacity(raw.len() * 4);
-        flate2::read::GzDecoder::new(&raw[..])
-            .read_to_end(&mut out)
-            .map_err(|e| LoadError::file(path, format!("cannot decompress gzip data: {e}")))?;
-        out
+        let mut gz = flate2::read::GzDecoder::new(&raw[..]);
+        let hint = (raw.len() as u64).saturating_mul(4).min(MAX_INPUT_BYTES);
+        read_bounded(path, &mut gz, hint, &|e| {
+            LoadError::file(path, format!("cannot decompress gzip data: {e}"))
+        })?
     } else {
         raw
     };
@@ -43,6 +61,58 @@ pub(crate) fn read_text(path: &Path) -> Result<String, LoadError> {
             .count();
         LoadError::at_line(path, line, "expected UTF-8 text")
     })
+}
+
+/// Reads `r` to its end, at most [`MAX_INPUT_BYTES`], reserving `hint` bytes first; `io_error`
+/// words a failed read.
+fn read_bounded(
+    path: &Path,
+    r: &mut dyn Read,
+    hint: u64,
+    io_error: &dyn Fn(std::io::Error) -> LoadError,
+) -> Result<Vec<u8>, LoadError> {
+    let too_big = || {
+        LoadError::file(
+            path,
+            format!("larger than {MAX_INPUT_BYTES} bytes: expected a smaller input file"),
+        )
+    };
+    let no_memory = |want: usize| {
+        LoadError::file(
+            path,
+            format!("cannot hold {want} bytes in memory: expected a file that fits"),
+        )
+    };
+    if hint > MAX_INPUT_BYTES {
+        return Err(too_big());
+    }
+    let mut out: Vec<u8> = Vec::new();
+    // One byte more than the hint, so reaching the end needs no second reservation.
+    let first = (hint as usize).saturating_add(1);
+    out.try_reserve_exact(first).map_err(|_| no_memory(first))?;
+    loop {
+        if out.len() == out.capacity() {
+            let more = out.len().max(CHUNK);
+            out.try_reserve(more)
+                .map_err(|_| no_memory(out.len() + more))?;
+        }
+        let start = out.len();
+        out.resize(out.capacity(), 0);
+        let n = loop {
+            match r.read(&mut out[start..]) {
+                Ok(n) => break n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(io_error(e)),
+            }
+        };
+        out.truncate(start + n);
+        if n == 0 {
+            return Ok(out);
+        }
+        if out.len() as u64 > MAX_INPUT_BYTES {
+            return Err(too_big());
+        }
+    }
 }
 
 /// Non-blank lines with their 1-based line numbers (a trailing `\r` is dropped).
