@@ -13,12 +13,19 @@ use std::ops::{Bound, RangeBounds};
 /// Parses `text` as a number within `range`, or says what was expected: `what` in interval
 /// notation, e.g. `expected seconds in (0, 86400]`. NaN and infinities are never in range.
 pub fn parse_in(text: &str, range: impl RangeBounds<f64>, what: &str) -> Result<f64, String> {
-    let expected = || format!("expected {what} in {}", interval(&range));
-    let v: f64 = text.trim().parse().map_err(|_| expected())?;
+    match text.trim().parse::<f64>() {
+        Ok(v) => check_in(v, range, what),
+        Err(_) => Err(format!("expected {what} in {}", interval(&range))),
+    }
+}
+
+/// `v` if it is finite and within `range`, else the message of [`parse_in`]: for values that
+/// did not come through a parser (set in code, read from a file).
+pub fn check_in(v: f64, range: impl RangeBounds<f64>, what: &str) -> Result<f64, String> {
     if v.is_finite() && range.contains(&v) {
         Ok(v)
     } else {
-        Err(expected())
+        Err(format!("expected {what} in {}", interval(&range)))
     }
 }
 
@@ -47,10 +54,14 @@ pub fn interval(range: &impl RangeBounds<f64>) -> String {
     s
 }
 
-/// `x` as a short string: plain digits for ordinary magnitudes, scientific notation beyond
-/// (`Display` of `1e300` is 301 digits, of `1e-300` a wall of zeros).
-pub fn compact(x: f64) -> String {
-    let a = x.abs();
+/// `x` (an `f32` or `f64`) as a short string: plain digits for ordinary magnitudes, scientific
+/// notation beyond (`Display` of `1e300` is 301 digits, of `1e-300` a wall of zeros). An `f32`
+/// prints as typed (`1e-37`, not its `f64` widening).
+pub fn compact<T>(x: T) -> String
+where
+    T: Copy + Into<f64> + std::fmt::Display + std::fmt::LowerExp,
+{
+    let a = x.into().abs();
     if a == 0.0 || !a.is_finite() || (1e-4..1e9).contains(&a) {
         format!("{x}")
     } else {
@@ -90,5 +101,7 @@ mod tests {
         assert_eq!(compact(1e300), "1e300");
         assert_eq!(compact(1e-300), "1e-300");
         assert_eq!(compact(f64::INFINITY), "inf");
+        assert_eq!(compact(1e-37f32), "1e-37");
+        assert_eq!(compact(130f32), "130");
     }
 }

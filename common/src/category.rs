@@ -20,6 +20,7 @@
 use serde::Deserialize;
 use std::path::Path;
 
+use crate::bounded::compact;
 use crate::LoadError;
 
 /// One road category. Speeds are stored in metres per second.
@@ -43,6 +44,15 @@ impl Category {
         self.lanes as f32 * self.lane_width_m
     }
 }
+
+/// Accepted free-flow speeds (km/h), inclusive: walking pace to well above any motorway.
+pub const FREE_FLOW_KMH: (f32, f32) = (1.0, 500.0);
+/// Slowest accepted jam speed (km/h); the fastest is the category's free-flow speed.
+pub const JAM_KMH_MIN: f32 = 0.1;
+/// Accepted lane counts.
+pub const LANES: std::ops::RangeInclusive<u32> = 1..=16;
+/// Accepted lane widths (m), inclusive.
+pub const LANE_WIDTH_M: (f32, f32) = (0.5, 10.0);
 
 /// Index of the default categories in [`CategoryTable::default`].
 pub const HIGHWAY: u8 = 0;
@@ -170,16 +180,20 @@ impl CategoryTable {
                     "at most 255 categories are supported",
                 ));
             }
-            table.categories = list
-                .into_iter()
-                .map(|c| Category {
+            let mut categories = Vec::with_capacity(list.len());
+            for (i, c) in list.into_iter().enumerate() {
+                let cat = Category {
                     name: c.name,
                     free_flow_mps: c.free_flow_kmh / 3.6,
                     jam_mps: c.jam_kmh / 3.6,
                     lanes: c.lanes,
                     lane_width_m: c.lane_width_m,
-                })
-                .collect();
+                };
+                check_category(i, &cat, (c.free_flow_kmh, c.jam_kmh))
+                    .map_err(|m| LoadError::file(origin, m))?;
+                categories.push(cat);
+            }
+            table.categories = categories;
         }
         if let Some(cl) = classify {
             if let Some(v) = cl.highway_min_length_m {
@@ -228,26 +242,14 @@ impl CategoryTable {
     }
 
     /// Checks every speed and threshold; the error names the category and the field.
+    ///
+    /// The ranges ([`FREE_FLOW_KMH`], [`JAM_KMH_MIN`], [`LANES`], [`LANE_WIDTH_M`]) keep every
+    /// travel time derived from them finite: an arc of at most
+    /// [`crate::load::MAX_LENGTH_M`] at the slowest jam speed takes 3.6e8 s, far inside `f32`.
     pub fn validate(&self, origin: &Path) -> Result<(), LoadError> {
         for (i, c) in self.categories.iter().enumerate() {
-            let at = |field: &str, what: &str| {
-                LoadError::file(origin, format!("category {i} ({}): {field} {what}", c.name))
-            };
-            if !(c.free_flow_mps.is_finite() && c.free_flow_mps > 0.0) {
-                return Err(at("free_flow_kmh", "must be a positive number"));
-            }
-            if !(c.jam_mps.is_finite() && c.jam_mps > 0.0) {
-                return Err(at("jam_kmh", "must be a positive number"));
-            }
-            if c.jam_mps > c.free_flow_mps {
-                return Err(at("jam_kmh", "must not exceed free_flow_kmh"));
-            }
-            if c.lanes == 0 {
-                return Err(at("lanes", "must be at least 1"));
-            }
-            if !(c.lane_width_m.is_finite() && c.lane_width_m > 0.0) {
-                return Err(at("lane_width_m", "must be a positive number"));
-            }
+            check_category(i, c, (c.free_flow_mps * 3.6, c.jam_mps * 3.6))
+                .map_err(|m| LoadError::file(origin, m))?;
         }
         let (h, a) = (self.highway_min_length_m, self.arterial_min_length_m);
         if !(h.is_finite() && a.is_finite() && a >= 0.0 && h >= a) {
@@ -258,4 +260,63 @@ impl CategoryTable {
         }
         Ok(())
     }
+}
+
+/// Checks one category against the documented ranges; `shown` = (free-flow, jam) speed in
+/// km/h as the user wrote them, for the message. The comparisons are on m/s, as stored.
+fn check_category(i: usize, c: &Category, shown: (f32, f32)) -> Result<(), String> {
+    let at = |field: &str, what: String| format!("category {i} ({}): {field} {what}", c.name);
+    if !(c.free_flow_mps.is_finite()
+        && c.free_flow_mps >= FREE_FLOW_KMH.0 / 3.6
+        && c.free_flow_mps <= FREE_FLOW_KMH.1 / 3.6)
+    {
+        return Err(at(
+            "free_flow_kmh",
+            format!(
+                "must be a positive number: expected km/h in [{}, {}], found {}",
+                FREE_FLOW_KMH.0,
+                FREE_FLOW_KMH.1,
+                compact(shown.0)
+            ),
+        ));
+    }
+    if !(c.jam_mps.is_finite() && c.jam_mps >= JAM_KMH_MIN / 3.6) {
+        return Err(at(
+            "jam_kmh",
+            format!(
+                "must be a positive number: expected km/h in [{JAM_KMH_MIN}, free_flow_kmh], \
+                 found {}",
+                compact(shown.1)
+            ),
+        ));
+    }
+    if c.jam_mps > c.free_flow_mps {
+        return Err(at("jam_kmh", "must not exceed free_flow_kmh".into()));
+    }
+    if !LANES.contains(&c.lanes) {
+        return Err(at(
+            "lanes",
+            format!(
+                "must be at least 1: expected {}..={}, found {}",
+                LANES.start(),
+                LANES.end(),
+                c.lanes
+            ),
+        ));
+    }
+    if !(c.lane_width_m.is_finite()
+        && c.lane_width_m >= LANE_WIDTH_M.0
+        && c.lane_width_m <= LANE_WIDTH_M.1)
+    {
+        return Err(at(
+            "lane_width_m",
+            format!(
+                "must be a positive number: expected metres in [{}, {}], found {}",
+                LANE_WIDTH_M.0,
+                LANE_WIDTH_M.1,
+                compact(c.lane_width_m)
+            ),
+        ));
+    }
+    Ok(())
 }

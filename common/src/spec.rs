@@ -29,6 +29,17 @@ impl NetworkSpec {
         }
     }
 
+    /// Whether `categories` suits this network before loading it: a built-in network needs
+    /// [`load::builtin::CATEGORIES_USED`] categories, file networks any number. The error is
+    /// about the config the table came from (`[[category]]: ...`): the caller prefixes that
+    /// file's name, as for every other config error.
+    pub fn check_categories(&self, categories: &CategoryTable) -> Result<(), String> {
+        match self {
+            NetworkSpec::Builtin(_) => load::builtin::check_categories(categories),
+            NetworkSpec::Sstd(_) | NetworkSpec::Dimacs(_) => Ok(()),
+        }
+    }
+
     /// The short name processes put into service names (`ipc::ServiceNames`): the built-in
     /// network's name, or the last path component of a file prefix (`sstd:/data/cal` -> `cal`).
     /// Predictor and router started with the same spec therefore meet on the same services.

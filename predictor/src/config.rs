@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use tdroute_common::bounded::compact;
 use tdroute_common::category::{CategoryToml, ClassifyToml};
 use tdroute_common::{CategoryTable, RoadNetwork};
 
@@ -83,6 +84,43 @@ impl Default for InflowConfig {
         }
     }
 }
+
+/// The ranges [`ModelConfig::validate`] accepts beyond the road categories' own
+/// (`tdroute_common::category`), listed in docs/CONFIG.md. They keep the model's arithmetic
+/// finite (every product of a weight, a length and a speed fits an `f32`) and its loops bounded
+/// (`dt_s` sets the steps per simulated second, `inflow.max_count` the vehicles per draw).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Largest `alpha` and `beta` (occupancy thresholds; the continuous law's occupancy is a
+    /// fraction of the road surface, the paper law's a few metres at most).
+    pub occupancy_max: f64,
+    /// Simulation step range (s).
+    pub dt_s: (f64, f64),
+    /// Largest `exit_weight` and vehicle `share`.
+    pub weight_max: f64,
+    /// Largest vehicle width (m); every vehicle size and speed must be positive.
+    pub vehicle_thickness_m: f64,
+    /// Largest vehicle length (m, including its gap at a standstill).
+    pub vehicle_length_m: f64,
+    /// Largest vehicle maximum speed (km/h).
+    pub vehicle_speed_kmh: f64,
+    /// Longest `inflow.period_s` (s).
+    pub inflow_period_s_max: f64,
+    /// Largest `inflow.max_count`.
+    pub inflow_max_count: u32,
+}
+
+/// The documented bounds of every model key (docs/CONFIG.md).
+pub const BOUNDS: Bounds = Bounds {
+    occupancy_max: 1000.0,
+    dt_s: (0.01, 600.0),
+    weight_max: 1e6,
+    vehicle_thickness_m: 10.0,
+    vehicle_length_m: 100.0,
+    vehicle_speed_kmh: 500.0,
+    inflow_period_s_max: 86_400.0,
+    inflow_max_count: 10_000,
+};
 
 /// All parameters of the traffic model. `Default` gives the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
@@ -216,29 +254,43 @@ impl ModelConfig {
 
     fn validate_at(&self, origin: &Path) -> Result<(), ConfigError> {
         let err = |m: String| Err(ConfigError::new(origin, m));
-        let pos = |x: f64| x.is_finite() && x > 0.0;
-        if !(self.alpha.is_finite() && self.alpha >= 0.0) {
-            return err(format!("alpha = {}: expected a number >= 0", self.alpha));
-        }
-        if !self.beta.is_finite() || self.alpha >= self.beta {
+        let b = &BOUNDS;
+        // `x` within [lo, hi] (NaN never is).
+        let within = |x: f64, (lo, hi): (f64, f64)| x >= lo && x <= hi;
+        if !within(self.alpha as f64, (0.0, b.occupancy_max)) {
             return err(format!(
-                "alpha = {} and beta = {}: expected alpha < beta",
-                self.alpha, self.beta
+                "alpha = {}: expected a number >= 0 and at most {}",
+                compact(self.alpha),
+                b.occupancy_max
             ));
         }
-        if !pos(self.dt_s) {
-            return err(format!("dt_s = {}: expected a positive number", self.dt_s));
+        if !(self.alpha < self.beta && self.beta as f64 <= b.occupancy_max) {
+            return err(format!(
+                "alpha = {} and beta = {}: expected alpha < beta <= {}",
+                compact(self.alpha),
+                compact(self.beta),
+                b.occupancy_max
+            ));
+        }
+        if !within(self.dt_s, b.dt_s) {
+            return err(format!(
+                "dt_s = {}: expected a positive number of seconds in [{}, {}]",
+                compact(self.dt_s),
+                b.dt_s.0,
+                b.dt_s.1
+            ));
         }
         if !(self.jam_weight > 0.0 && self.jam_weight <= 1.0) {
             return err(format!(
                 "jam_weight = {}: expected a number in (0, 1]",
-                self.jam_weight
+                compact(self.jam_weight)
             ));
         }
-        if !(self.exit_weight.is_finite() && self.exit_weight >= 0.0) {
+        if !within(self.exit_weight as f64, (0.0, b.weight_max)) {
             return err(format!(
-                "exit_weight = {}: expected a number >= 0",
-                self.exit_weight
+                "exit_weight = {}: expected a number >= 0 and at most {}",
+                compact(self.exit_weight),
+                b.weight_max
             ));
         }
         self.categories
@@ -256,17 +308,44 @@ impl ModelConfig {
         let mut share_sum = 0.0;
         for (i, v) in self.vehicles.iter().enumerate() {
             let at = |f: &str, what: &str| err(format!("vehicle {i} ({}): {f} {what}", v.name));
-            if !(v.share.is_finite() && v.share >= 0.0) {
-                return at("share", "must be a number >= 0");
+            let range = |f: &str, x: f32, hi: f64, unit: &str| {
+                at(
+                    f,
+                    &format!(
+                        "must be a positive number: expected {unit} in (0, {hi}], found {}",
+                        compact(x)
+                    ),
+                )
+            };
+            if !within(v.share as f64, (0.0, b.weight_max)) {
+                return at(
+                    "share",
+                    &format!(
+                        "must be a number >= 0 and at most {}, found {}",
+                        b.weight_max,
+                        compact(v.share)
+                    ),
+                );
             }
-            if !pos(v.thickness_m as f64) {
-                return at("thickness_m", "must be a positive number");
+            let positive_to = |x: f32, hi: f64| x > 0.0 && x as f64 <= hi;
+            if !positive_to(v.thickness_m, b.vehicle_thickness_m) {
+                return range(
+                    "thickness_m",
+                    v.thickness_m,
+                    b.vehicle_thickness_m,
+                    "metres",
+                );
             }
-            if !pos(v.length_m as f64) {
-                return at("length_m", "must be a positive number");
+            if !positive_to(v.length_m, b.vehicle_length_m) {
+                return range("length_m", v.length_m, b.vehicle_length_m, "metres");
             }
-            if !pos(v.max_speed_kmh as f64) {
-                return at("max_speed_kmh", "must be a positive number");
+            if !positive_to(v.max_speed_kmh, b.vehicle_speed_kmh) {
+                return range(
+                    "max_speed_kmh",
+                    v.max_speed_kmh,
+                    b.vehicle_speed_kmh,
+                    "km/h",
+                );
             }
             if v.max_speed_kmh < max_jam_kmh - 1e-3 {
                 return at(
@@ -287,19 +366,27 @@ impl ModelConfig {
         if !(f.initial_mean.is_finite() && f.initial_mean >= 0.0) {
             return err(format!(
                 "inflow.initial_mean = {}: expected a number >= 0",
-                f.initial_mean
+                compact(f.initial_mean)
             ));
         }
         if !(0.0..=3.0).contains(&f.sigma) {
             return err(format!(
                 "inflow.sigma = {}: expected a number in [0, 3]",
-                f.sigma
+                compact(f.sigma)
             ));
         }
-        if !pos(f.period_s) || f.period_s < self.dt_s {
+        if !(f.period_s >= self.dt_s && f.period_s <= b.inflow_period_s_max) {
             return err(format!(
-                "inflow.period_s = {}: expected a number >= dt_s ({})",
-                f.period_s, self.dt_s
+                "inflow.period_s = {}: expected a number >= dt_s ({}) and at most {}",
+                compact(f.period_s),
+                compact(self.dt_s),
+                b.inflow_period_s_max
+            ));
+        }
+        if f.max_count > b.inflow_max_count {
+            return err(format!(
+                "inflow.max_count = {}: expected at most {} vehicles per open node and draw",
+                f.max_count, b.inflow_max_count
             ));
         }
         Ok(())

@@ -9,6 +9,15 @@ use crate::simulation::Simulation;
 /// The smallest travel time written (s), so a zero-length arc still gets a positive value.
 pub const MIN_TRAVEL_TIME_S: f32 = 1e-3;
 
+/// A cancellable rollout asks its stop callback after this many simulation steps (and after
+/// every slot), so a long horizon stops within a few milliseconds of a request.
+pub const STEPS_PER_STOP_CHECK: u32 = 64;
+
+/// A stop callback that never stops.
+fn never() -> bool {
+    false
+}
+
 /// Owns the rollout copy and the per-arc accumulators; after the first prediction for a network
 /// it allocates nothing (buffers are reused).
 #[derive(Debug)]
@@ -111,7 +120,22 @@ impl Predictor {
         progress: &mut dyn FnMut(usize, usize),
     ) {
         let stream = Self::prediction_stream_seed(live);
-        self.rollout_seeded(live, stream, header, tt, progress);
+        self.rollout_seeded(live, stream, header, tt, progress, &mut never);
+    }
+
+    /// [`Self::rollout_into`] that gives up as soon as `stop()` says so (it is asked every
+    /// [`STEPS_PER_STOP_CHECK`] steps): returns false then, with `header` and `tt` partly
+    /// written, to be thrown away. For a live publisher that must honour SIGTERM and its
+    /// duration even in the middle of a long horizon.
+    pub fn rollout_into_until(
+        &mut self,
+        live: &Simulation,
+        header: &mut SnapshotHeader,
+        tt: &mut [f32],
+        stop: &mut dyn FnMut() -> bool,
+    ) -> bool {
+        let stream = Self::prediction_stream_seed(live);
+        self.rollout_seeded(live, stream, header, tt, &mut |_, _| {}, stop)
     }
 
     /// The random stream a prediction from `live` rolls forward with (derived from the run's
@@ -128,7 +152,7 @@ impl Predictor {
     }
 
     /// The rollout behind every prediction, with an explicit random stream; leaves the checksum
-    /// stale (see [`Self::rollout_into`]).
+    /// stale (see [`Self::rollout_into`]). Returns false if `stop` ended it early.
     fn rollout_seeded(
         &mut self,
         live: &Simulation,
@@ -136,7 +160,8 @@ impl Predictor {
         header: &mut SnapshotHeader,
         tt: &mut [f32],
         progress: &mut dyn FnMut(usize, usize),
-    ) {
+        stop: &mut dyn FnMut() -> bool,
+    ) -> bool {
         let net = live.net().clone();
         let n_arcs = net.n_arcs();
         let k_n = self.n_slots;
@@ -162,8 +187,16 @@ impl Predictor {
             let end = t0 + (k + 1) as f64 * self.slot_s;
             self.speed_sum.fill(0.0);
             self.count.fill(0);
+            let mut steps = 0u32;
             while work.time_s() + half_dt <= end {
                 work.step_recording(&mut self.speed_sum, &mut self.count);
+                steps += 1;
+                if steps.is_multiple_of(STEPS_PER_STOP_CHECK) && stop() {
+                    return false;
+                }
+            }
+            if stop() {
+                return false;
             }
             for arc in 0..n_arcs {
                 let ff = net.free_flow_time_s(arc);
@@ -200,6 +233,7 @@ impl Predictor {
             turn_transform: live.turn_transform().code(),
             reserved: [0; 6],
         };
+        true
     }
 
     /// Convenience: a new owned snapshot (sequence 0, timestamp 0).
@@ -216,6 +250,18 @@ impl Predictor {
         self.rollout_with(live, Self::prediction_stream_seed(live), progress)
     }
 
+    /// [`Self::predict_with`] that gives up as soon as `stop()` says so (asked every
+    /// [`STEPS_PER_STOP_CHECK`] steps): `None` then. For a long batch prediction that must stop
+    /// on SIGTERM.
+    pub fn predict_until(
+        &mut self,
+        live: &Simulation,
+        progress: &mut dyn FnMut(usize, usize),
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Option<Snapshot> {
+        self.rollout_until(live, Self::prediction_stream_seed(live), progress, stop)
+    }
+
     /// [`Self::rollout`] with a progress callback: a new owned snapshot.
     fn rollout_with(
         &mut self,
@@ -223,6 +269,18 @@ impl Predictor {
         stream_seed: u64,
         progress: &mut dyn FnMut(usize, usize),
     ) -> Snapshot {
+        self.rollout_until(live, stream_seed, progress, &mut never)
+            .expect("a rollout that is never stopped completes")
+    }
+
+    /// [`Self::rollout_with`], `None` if `stop` ended it early.
+    fn rollout_until(
+        &mut self,
+        live: &Simulation,
+        stream_seed: u64,
+        progress: &mut dyn FnMut(usize, usize),
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Option<Snapshot> {
         let n_arcs = live.net().n_arcs();
         let mut snap = Snapshot::filled(
             live.net().fingerprint(),
@@ -232,8 +290,17 @@ impl Predictor {
             self.slot_s,
             0.0,
         );
-        self.rollout_seeded(live, stream_seed, &mut snap.header, &mut snap.tt, progress);
+        if !self.rollout_seeded(
+            live,
+            stream_seed,
+            &mut snap.header,
+            &mut snap.tt,
+            progress,
+            stop,
+        ) {
+            return None;
+        }
         seal_payload(&mut snap.header, &snap.tt);
-        snap
+        Some(snap)
     }
 }

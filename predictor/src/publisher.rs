@@ -28,6 +28,7 @@
 //! counts it.
 
 use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use hdrhistogram::Histogram;
@@ -36,6 +37,10 @@ use tdroute_common::ipc::{IpcError, SnapshotPublisher, Waiter, Wake};
 use tdroute_common::SnapshotHeader;
 
 use crate::{Predictor, Simulation};
+
+/// The live loop asks its stop conditions (signal, duration, catch-up budget) every this many
+/// simulation steps while catching up.
+pub const STEPS_PER_CHECK: u64 = 64;
 
 /// How the per-publish log line is written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,11 +60,14 @@ pub struct Pacing {
     pub speed_factor: f64,
     /// Wall time between publishes.
     pub publish_period: Duration,
-    /// Stop after this much wall time (`None`: until SIGINT/SIGTERM).
+    /// Stop after this much wall time (`None`: until SIGINT/SIGTERM), counted from `start`.
     pub duration: Option<Duration>,
+    /// When `duration` starts counting (`None`: when [`LivePublisher::run`] starts). The CLI
+    /// sets the process start, so the warm-up counts too.
+    pub start: Option<Instant>,
     /// A cycle steps the live simulation by at most this many periods' worth of simulated
-    /// time; if the machine cannot keep up, the simulation lags the wall clock (reported as
-    /// `lag`) instead of never publishing.
+    /// time, and for at most one period of wall time; if the machine cannot keep up, the
+    /// simulation lags the wall clock (reported as `lag`) instead of never publishing.
     pub max_catch_up_periods: u32,
     /// After each publish the predictor does nothing for at least this long (no live steps, no
     /// rollout), leaving the cores to the subscribers' work on the new snapshot. Zero: the next
@@ -75,6 +83,7 @@ impl Pacing {
             speed_factor,
             publish_period,
             duration: None,
+            start: None,
             max_catch_up_periods: 4,
             router_window: Duration::ZERO,
         }
@@ -274,12 +283,30 @@ impl LivePublisher {
     /// Steps the live simulation until its clock reaches `target_s` (to the nearest step), at
     /// most `max_steps` steps. Returns the steps taken.
     pub fn advance_to(&mut self, target_s: f64, max_steps: u64) -> u64 {
+        self.advance_until(target_s, max_steps, None, &mut || false)
+    }
+
+    /// [`Self::advance_to`] bounded in wall time too: it also returns once `deadline` has
+    /// passed or `stop()` says so (both asked every [`STEPS_PER_CHECK`] steps). The catch-up of
+    /// one wake-up then never takes longer than the caller allows, whatever the speed factor.
+    pub fn advance_until(
+        &mut self,
+        target_s: f64,
+        max_steps: u64,
+        deadline: Option<Instant>,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> u64 {
         let start = now_ns();
         let dt = self.sim.dt_s();
         let mut n = 0;
         while n < max_steps && self.sim.time_s() + 0.5 * dt <= target_s {
             self.sim.step();
             n += 1;
+            if n.is_multiple_of(STEPS_PER_CHECK)
+                && (deadline.is_some_and(|d| Instant::now() >= d) || stop())
+            {
+                break;
+            }
         }
         self.pending_steps += n;
         self.pending_advance_ns += elapsed_ns(start, now_ns());
@@ -289,6 +316,18 @@ impl LivePublisher {
     /// One publish: loan a sample, roll the horizon out into it, seal, send, notify. The
     /// sequence goes up by one per publish, starting at 1.
     pub fn publish(&mut self, publisher: &SnapshotPublisher) -> Result<Cycle, IpcError> {
+        let cycle = self.publish_until(publisher, &mut || false)?;
+        Ok(cycle.expect("a publish that is never stopped completes"))
+    }
+
+    /// [`Self::publish`] that gives up when `stop()` says so during the rollout (asked every
+    /// few steps, see [`crate::predictor::STEPS_PER_STOP_CHECK`]): `Ok(None)`, nothing sent,
+    /// the loan returned unsent, the sequence unchanged.
+    pub fn publish_until(
+        &mut self,
+        publisher: &SnapshotPublisher,
+        stop: &mut dyn FnMut() -> bool,
+    ) -> Result<Option<Cycle>, IpcError> {
         let t_start = now_ns();
         let net = self.sim.net();
         let mut header = SnapshotHeader::new(
@@ -300,9 +339,12 @@ impl LivePublisher {
         );
         header.sequence = self.sequence + 1;
         let mut loan = publisher.loan(header)?;
-        {
+        let done = {
             let (h, tt) = loan.parts();
-            self.predictor.rollout_into(&self.sim, h, tt);
+            self.predictor.rollout_into_until(&self.sim, h, tt, stop)
+        };
+        if !done {
+            return Ok(None);
         }
         let t_rolled = now_ns();
         loan.seal();
@@ -326,7 +368,7 @@ impl LivePublisher {
             overrun: false,
         };
         self.timings.record(&cycle);
-        Ok(cycle)
+        Ok(Some(cycle))
     }
 
     /// The paced loop: publish at once, then every `pacing.publish_period`, advancing the live
@@ -350,13 +392,38 @@ impl LivePublisher {
         .max(1.0) as u64;
         let wall0 = Instant::now();
         let sim0 = self.sim.time_s();
-        let stop_at = pacing.duration.map(|d| wall0 + d);
+        let stop_at = pacing
+            .duration
+            .and_then(|d| pacing.start.unwrap_or(wall0).checked_add(d));
+        let duration_over = || stop_at.is_some_and(|s| Instant::now() >= s);
+        // Asked inside the long parts of a cycle (catch-up steps, the rollout).
+        let mut stop = || termination_requested() || duration_over();
+        let why = || {
+            if termination_requested() {
+                Stop::Signal
+            } else {
+                Stop::Duration
+            }
+        };
         let mut next = wall0;
         loop {
+            if termination_requested() {
+                return Ok(Stop::Signal);
+            }
+            if duration_over() {
+                return Ok(Stop::Duration);
+            }
             let now = Instant::now();
             let target = sim0 + pacing.speed_factor * (now - wall0).as_secs_f64();
-            self.advance_to(target, max_steps);
-            let mut cycle = self.publish(publisher)?;
+            // One wake-up catches up for at most one period of wall time, so a speed factor the
+            // machine cannot follow makes the simulation lag instead of never publishing.
+            self.advance_until(target, max_steps, Some(now + period), &mut stop);
+            if stop() {
+                return Ok(why());
+            }
+            let Some(mut cycle) = self.publish_until(publisher, &mut stop)? else {
+                return Ok(why());
+            };
             // Drains our own SAMPLE notification and connects subscribers that appeared during
             // the rollout (they get this snapshot from the history at once).
             publisher.handle_events()?;
@@ -461,10 +528,21 @@ pub fn write_cycle(
     }
 }
 
-/// Whether SIGINT or SIGTERM arrived since the last call. iceoryx2's signal handler (the one its
-/// WaitSet consults) records them; the first call installs it, so call this once at start-up,
-/// before any long work, or the default action of SIGTERM would kill the process. Consumes the
-/// request: remember the answer.
+/// Set once a termination request was seen: iceoryx2's handler forgets a signal once asked.
+static TERMINATION: AtomicBool = AtomicBool::new(false);
+
+/// Whether SIGINT or SIGTERM has arrived. iceoryx2's signal handler (the one its WaitSet
+/// consults) records them; the first call installs it, so call this once at start-up, before
+/// any long work, or the default action of SIGTERM would kill the process. Sticky: once true,
+/// every later call is true too (the handler itself forgets a signal once asked, and a WaitSet
+/// that consumed one reports it as `Wake::Shutdown`).
 pub fn termination_requested() -> bool {
-    iceoryx2_bb_posix::signal::SignalHandler::termination_requested()
+    if TERMINATION.load(Ordering::Relaxed) {
+        return true;
+    }
+    let now = iceoryx2_bb_posix::signal::SignalHandler::termination_requested();
+    if now {
+        TERMINATION.store(true, Ordering::Relaxed);
+    }
+    now
 }

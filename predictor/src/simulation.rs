@@ -50,6 +50,10 @@ pub const SORT_EVERY_STEPS: u64 = 32;
 /// a vehicle that would cross more stops at the start of the last arc reached.
 pub const MAX_HOPS_PER_STEP: usize = 32;
 
+/// The most vehicles a simulation holds: external inflow stops adding vehicles at this
+/// population (a few GB of state), so no configuration grows memory without bound.
+pub const MAX_POPULATION: usize = 100_000_000;
+
 /// What a vehicle at the end of an arc does next (Algorithm 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum NextArc {
@@ -561,7 +565,7 @@ impl Simulation {
 
     /// The paper's external traffic: at every open node draw `round(N(mean, sigma))`, clamped to
     /// `[0, max_count]`; that many vehicles enter on out-arcs chosen by Algorithm 4, and the
-    /// count becomes the node's next mean.
+    /// count becomes the node's next mean. Vehicles beyond [`MAX_POPULATION`] do not enter.
     fn external_inflow(&mut self) {
         let tables = Arc::clone(&self.tables);
         for (j, &node) in tables.open_nodes.iter().enumerate() {
@@ -570,6 +574,9 @@ impl Simulation {
             let count = x.round().clamp(0.0, self.inflow.max_count as f32);
             self.inflow_mean[j] = count;
             for _ in 0..count as u32 {
+                if self.v_arc.len() >= MAX_POPULATION {
+                    break;
+                }
                 if let NextArc::Arc(b) = self.draw_next(node, None) {
                     let cat = self.draw_category();
                     self.push_vehicle(b, 0.0, cat);

@@ -17,16 +17,27 @@ pub const DEFAULT: &str = "city";
 /// Every built-in name.
 pub const NAMES: [&str; 2] = ["city", "small"];
 
+/// Road categories a built-in network uses: 0 (highway), 1 (arterial), 2 (local).
+pub const CATEGORIES_USED: usize = 3;
+
+/// Whether `categories` has every category the built-in networks use; the error is worded for
+/// the config file the table came from (`[[category]]: ...`), which the caller names.
+pub fn check_categories(categories: &CategoryTable) -> Result<(), String> {
+    let n = categories.categories.len();
+    if n < CATEGORIES_USED {
+        return Err(format!(
+            "[[category]]: built-in networks use categories 0 (highway), 1 (arterial) and 2 \
+             (local): expected at least {CATEGORIES_USED}, found {n}"
+        ));
+    }
+    Ok(())
+}
+
 /// The built-in network `name` (one of [`NAMES`]) with road categories from `categories`
 /// (which must hold at least highway, arterial and local), so that the project runs, and its
 /// tests and demo work, without any data file.
 pub fn load(name: &str, categories: &CategoryTable) -> Result<RoadNetwork, LoadError> {
-    if categories.categories.len() < 3 {
-        return Err(LoadError::file(
-            "",
-            "built-in networks use categories 0 (highway), 1 (arterial) and 2 (local): give at least 3",
-        ));
-    }
+    check_categories(categories).map_err(|m| LoadError::file("", m))?;
     match name {
         "city" => Ok(grid_city("builtin-city", 17, 250.0, 4, categories)),
         "small" => Ok(grid_city("builtin-small", 5, 200.0, 2, categories)),

@@ -88,7 +88,7 @@ impl From<CliError> for Failure {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Predict(a) => Ok(predict::run(&a)?),
+        Command::Predict(a) => predict::run(&a),
         Command::Inspect(a) => Ok(inspect::run(&a)?),
         Command::Run(a) => run::run(&a),
         Command::Probe(a) => Ok(probe::run(&a)?),
@@ -115,6 +115,13 @@ pub fn load_network_for(
     cfg: &ModelConfig,
     config_file: Option<&Path>,
 ) -> Result<Arc<RoadNetwork>, CliError> {
+    // A config that does not suit the network is the config's error: it names the file.
+    spec.check_categories(cfg.categories()).map_err(|m| {
+        CliError(match config_file {
+            Some(p) => format!("{}: {m}", p.display()),
+            None => format!("config: {m}"),
+        })
+    })?;
     let net = spec
         .load(cfg.categories())
         .map_err(|e| CliError(format!("network {spec}: {e}")))?;

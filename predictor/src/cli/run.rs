@@ -3,9 +3,11 @@
 //! `--duration`), then removes its shared memory and prints its stage timings.
 
 use std::io::{LineWriter, Write};
-use std::time::Duration;
+use std::ops::Bound::{Excluded, Included};
+use std::time::{Duration, Instant};
 
 use clap::Args;
+use tdroute_common::bounded::{compact, parse_in};
 use tdroute_common::ipc::{
     create_node, resolve_prefix, set_log_level_warn, IpcError, ServiceNames, SnapshotPublisher,
     SnapshotQos,
@@ -24,17 +26,18 @@ pub struct RunArgs {
     /// service name.
     #[command(flatten)]
     pub sim: SimArgs,
-    /// Simulated seconds per wall-clock second.
-    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    /// Simulated seconds per wall-clock second, 0.001 to 1000000.
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true, value_parser = speed_factor)]
     pub speed_factor: f64,
-    /// Wall-clock seconds between publishes.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    /// Wall-clock seconds between publishes, 0.001 to 3600.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = publish_period)]
     pub publish_period: f64,
     /// Service-name prefix (default: $TDROUTE_PREFIX, else `tdroute`).
     #[arg(long)]
     pub prefix: Option<String>,
-    /// Stop after this many wall-clock seconds (default: run until SIGINT/SIGTERM).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Stop after this many wall-clock seconds from the start, warm-up included, at most
+    /// 31536000 (default: run until SIGINT/SIGTERM).
+    #[arg(long, allow_negative_numbers = true, value_parser = duration)]
     pub duration: Option<f64>,
     /// Log one JSON object per line on stderr instead of text lines.
     #[arg(long)]
@@ -61,46 +64,64 @@ pub struct RunArgs {
         long,
         value_name = "MS",
         default_value_t = 0.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = router_window
     )]
     pub router_window: f64,
 }
 
-fn positive(flag: &str, v: f64, what: &str) -> Result<(), CliError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(CliError(format!("{flag} {v}: expected {what}")))
-    }
+/// `--speed-factor` range: a thousandth of real time to 1,000,000 simulated seconds (11.6
+/// days) per wall second.
+pub const SPEED_FACTOR: (f64, f64) = (1e-3, 1e6);
+/// `--publish-period` range (s): 1 ms to one hour.
+pub const PUBLISH_PERIOD_S: (f64, f64) = (1e-3, 3600.0);
+/// Longest `--duration` (s): 365 days.
+pub const MAX_DURATION_S: f64 = 31_536_000.0;
+
+fn speed_factor(text: &str) -> Result<f64, String> {
+    parse_in(
+        text,
+        SPEED_FACTOR.0..=SPEED_FACTOR.1,
+        "simulated seconds per wall second",
+    )
 }
 
-/// Checks every argument that can be checked without loading anything.
+fn publish_period(text: &str) -> Result<f64, String> {
+    parse_in(
+        text,
+        PUBLISH_PERIOD_S.0..=PUBLISH_PERIOD_S.1,
+        "a number of seconds",
+    )
+}
+
+fn duration(text: &str) -> Result<f64, String> {
+    parse_in(
+        text,
+        (Excluded(0.0), Included(MAX_DURATION_S)),
+        "a number of seconds",
+    )
+}
+
+/// `--router-window`: milliseconds from 0 to below the longest period (checked against the
+/// period given in [`check_args`]).
+fn router_window(text: &str) -> Result<f64, String> {
+    parse_in(
+        text,
+        0.0..PUBLISH_PERIOD_S.1 * 1e3,
+        "milliseconds below the publish period",
+    )
+}
+
+/// Checks every argument that can be checked without loading anything (the ranges of single
+/// flags are checked by their parsers, see docs/CLI.md).
 fn check_args(a: &RunArgs) -> Result<(), CliError> {
-    positive(
-        "--speed-factor",
-        a.speed_factor,
-        "a positive number of simulated seconds per wall second",
-    )?;
-    positive(
-        "--publish-period",
-        a.publish_period,
-        "a positive number of seconds",
-    )?;
-    if a.publish_period < 1e-3 {
-        return Err(CliError(format!(
-            "--publish-period {}: expected at least 0.001 s",
-            a.publish_period
-        )));
-    }
-    if let Some(d) = a.duration {
-        positive("--duration", d, "a positive number of seconds")?;
-    }
     let period_ms = a.publish_period * 1e3;
-    if !(a.router_window.is_finite() && a.router_window >= 0.0 && a.router_window < period_ms) {
+    if a.router_window >= period_ms {
         return Err(CliError(format!(
             "--router-window {}: expected milliseconds from 0 to below the publish period \
-             ({period_ms} ms)",
-            a.router_window
+             ({} ms)",
+            compact(a.router_window),
+            compact(period_ms)
         )));
     }
     if !(0..=19).contains(&a.nice) {
@@ -144,6 +165,8 @@ fn transport_failure(e: IpcError) -> Failure {
 /// Runs `run`: the live publisher until SIGINT/SIGTERM or `--duration`; the error carries the
 /// exit status (busy service, bad input, transport failure).
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
+    // `--duration` counts from here: loading and warm-up are part of the run.
+    let started = Instant::now();
     check_args(a)?;
     lower_priority(a.nice)?;
     let sim_args = &a.sim;
@@ -175,9 +198,11 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         .map_err(transport_failure)?;
     let mut sim = Simulation::new(net.clone(), &cfg, sim_args.vehicles, sim_args.seed);
     let warm_steps = sim_args.warmup_steps(&cfg);
+    let duration = a.duration.map(Duration::from_secs_f64);
+    let over = || duration.is_some_and(|d| started.elapsed() >= d);
     let mut done = 0;
-    while done < warm_steps && !stop {
-        let n = (warm_steps - done).min(256);
+    while done < warm_steps && !stop && !over() {
+        let n = (warm_steps - done).min(64);
         for _ in 0..n {
             sim.step();
         }
@@ -199,10 +224,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     );
     let period = Duration::from_secs_f64(a.publish_period);
     let mut pacing = Pacing::new(a.speed_factor, period);
-    pacing.duration = a.duration.map(Duration::from_secs_f64);
+    pacing.duration = duration;
+    pacing.start = Some(started);
     pacing.router_window = Duration::from_secs_f64(a.router_window / 1e3);
     let how = if stop {
         Stop::Signal
+    } else if over() {
+        Stop::Duration
     } else {
         let _ = start_line(&mut stderr, format, &names, &net, a, payload_len);
         live.run(&publisher, &pacing, &mut stderr, format)
@@ -246,12 +274,12 @@ fn start_line(
              time (nice {}, router window {} ms, pid {})",
             net.n_arcs(),
             a.sim.slots,
-            a.sim.slot_seconds,
+            compact(a.sim.slot_seconds),
             (payload_len * 4) as f64 / 1e6,
-            a.publish_period,
-            a.speed_factor,
+            compact(a.publish_period),
+            compact(a.speed_factor),
             a.nice,
-            a.router_window,
+            compact(a.router_window),
             std::process::id()
         ),
     }

@@ -1,10 +1,12 @@
 //! The arguments `predict` and `run` share (network, config, population, snapshot shape, seed)
 //! and their checks, so both commands accept and refuse the same things with the same words.
 
+use std::ops::Bound::{self, Excluded, Included};
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::Args;
+use tdroute_common::bounded::{check_in, compact, parse_in};
 use tdroute_common::{NetworkSpec, RoadNetwork};
 
 use super::{load_config, load_network_for, CliError};
@@ -13,8 +15,31 @@ use crate::config::ModelConfig;
 /// Most vehicles a run may start with. The structure-of-arrays state is 18 bytes per vehicle
 /// before sort buffers and the room reserved for entering vehicles, so this is a few GB: a
 /// larger number is most likely a typo, and an allocation failure would abort the process
-/// instead of saying so.
-pub const MAX_VEHICLES: usize = 100_000_000;
+/// instead of saying so. Inflow never grows the population beyond it either
+/// ([`crate::simulation::MAX_POPULATION`]).
+pub const MAX_VEHICLES: usize = crate::simulation::MAX_POPULATION;
+
+/// Longest `--slot-seconds` (one day): a slot is a step of the travel-time profile, and the
+/// rollout simulates every second of every slot.
+pub const MAX_SLOT_SECONDS: f64 = 86_400.0;
+
+/// Longest `--warmup` (seven days of simulated traffic, far more than any network needs to
+/// fill up); the warm-up runs as fast as the machine goes, shows progress and stops on SIGTERM.
+pub const MAX_WARMUP_SECONDS: f64 = 604_800.0;
+
+const SLOT_RANGE: (Bound<f64>, Bound<f64>) = (Excluded(0.0), Included(MAX_SLOT_SECONDS));
+const WARMUP_RANGE: std::ops::RangeInclusive<f64> = 0.0..=MAX_WARMUP_SECONDS;
+const SECONDS: &str = "a number of seconds";
+
+/// `--slot-seconds`: seconds in (0, [`MAX_SLOT_SECONDS`]].
+pub fn slot_seconds(text: &str) -> Result<f64, String> {
+    parse_in(text, SLOT_RANGE, SECONDS)
+}
+
+/// `--warmup`: seconds in [0, [`MAX_WARMUP_SECONDS`]].
+pub fn warmup_seconds(text: &str) -> Result<f64, String> {
+    parse_in(text, WARMUP_RANGE, SECONDS)
+}
 
 /// The arguments every command that simulates shares (network, config, population, snapshot
 /// shape, warm-up, seed), so `predict`, `run` and `probe` build the same model from the same flags.
@@ -32,11 +57,11 @@ pub struct SimArgs {
     /// Time slots in the snapshot.
     #[arg(long, default_value_t = 60)]
     pub slots: usize,
-    /// Length of one slot (s).
-    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    /// Length of one slot (s), at most 86400.
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true, value_parser = slot_seconds)]
     pub slot_seconds: f64,
-    /// Seconds simulated before the (first) prediction starts (t0 = warm-up).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    /// Seconds simulated before the (first) prediction starts (t0 = warm-up), at most 604800.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = warmup_seconds)]
     pub warmup: f64,
     /// Seed of every random draw; same seed, same snapshot bytes.
     #[arg(long, default_value_t = 1)]
@@ -56,18 +81,15 @@ impl SimArgs {
                 u32::MAX
             )));
         }
-        if !(self.slot_seconds.is_finite() && self.slot_seconds > 0.0) {
-            return Err(CliError(format!(
-                "--slot-seconds {}: expected a positive number of seconds",
-                self.slot_seconds
-            )));
-        }
-        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
-            return Err(CliError(format!(
-                "--warmup {}: expected a number of seconds >= 0",
-                self.warmup
-            )));
-        }
+        // A `SimArgs` built in code skips clap's parsers: check the same ranges again.
+        check_in(self.slot_seconds, SLOT_RANGE, SECONDS).map_err(|e| {
+            CliError(format!(
+                "--slot-seconds {}: {e}",
+                compact(self.slot_seconds)
+            ))
+        })?;
+        check_in(self.warmup, WARMUP_RANGE, SECONDS)
+            .map_err(|e| CliError(format!("--warmup {}: {e}", compact(self.warmup))))?;
         if self.vehicles > MAX_VEHICLES {
             return Err(CliError(format!(
                 "--vehicles {}: expected at most {MAX_VEHICLES}",
@@ -78,7 +100,8 @@ impl SimArgs {
         if self.slot_seconds < cfg.dt_s {
             return Err(CliError(format!(
                 "--slot-seconds {} is shorter than the simulation step dt_s = {}",
-                self.slot_seconds, cfg.dt_s
+                compact(self.slot_seconds),
+                compact(cfg.dt_s)
             )));
         }
         let net = load_network_for(&self.network, &cfg, self.config.as_deref())?;
