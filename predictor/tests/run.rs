@@ -382,17 +382,32 @@ fn sigterm_exits_0_and_leaves_no_shared_memory() {
     assert!(existing_services(&names(&p)).unwrap().is_empty());
 }
 
+/// Runs `run ARGS`, which must exit within a few seconds (a refused argument is refused before
+/// anything long starts); killed and reported otherwise.
 fn run_bad(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(BIN)
+    let mut child = Command::new(BIN)
         .arg("run")
         .args(args)
         .stdin(Stdio::null())
-        .output()
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
         .expect("spawn");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
+    let start = Instant::now();
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break st;
+        }
+        if start.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("run {args:?} did not exit within 10 s");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    (status.code(), err)
 }
 
 /// `--nice N` lowers the running predictor's priority (field 19 of /proc/PID/stat) and says so
@@ -422,12 +437,36 @@ fn bad_arguments_exit_2_with_a_clear_message() {
     let base = ["--network", "builtin:city", "--prefix", &p];
     let cases: &[(&[&str], &str)] = &[
         (&["--slots", "0"], "--slots must be at least 1"),
-        (&["--slot-seconds", "0"], "--slot-seconds 0"),
-        (&["--speed-factor", "-2"], "--speed-factor -2"),
-        (&["--speed-factor", "NaN"], "--speed-factor NaN"),
-        (&["--publish-period", "0"], "--publish-period 0"),
-        (&["--warmup", "-1"], "--warmup -1"),
-        (&["--duration", "0"], "--duration 0"),
+        // Range errors come from the flags' parsers: clap echoes the text as typed.
+        (
+            &["--slot-seconds", "0"],
+            "'0' for '--slot-seconds <SLOT_SECONDS>': expected a number of seconds in (0, 86400]",
+        ),
+        (&["--slot-seconds", "1e300"], "'1e300' for '--slot-seconds"),
+        (
+            &["--speed-factor", "-2"],
+            "'-2' for '--speed-factor <SPEED_FACTOR>': expected simulated seconds per wall \
+             second in [0.001, 1000000]",
+        ),
+        (&["--speed-factor", "NaN"], "'NaN' for '--speed-factor"),
+        (&["--speed-factor", "1e300"], "'1e300' for '--speed-factor"),
+        (&["--speed-factor", "inf"], "'inf' for '--speed-factor"),
+        (
+            &["--publish-period", "0"],
+            "'0' for '--publish-period <PUBLISH_PERIOD>': expected a number of seconds in \
+             [0.001, 3600]",
+        ),
+        (&["--publish-period", "1e300"], "'1e300' for '--publish-period"),
+        (&["--warmup", "-1"], "'-1' for '--warmup <WARMUP>'"),
+        (
+            &["--warmup", "1e300"],
+            "'1e300' for '--warmup <WARMUP>': expected a number of seconds in [0, 604800]",
+        ),
+        (&["--duration", "0"], "'0' for '--duration <DURATION>'"),
+        (
+            &["--duration", "1e300"],
+            "'1e300' for '--duration <DURATION>': expected a number of seconds in (0, 31536000]",
+        ),
         (
             &["--nice", "20"],
             "--nice 20: expected a niceness from 0 to 19",
@@ -437,8 +476,8 @@ fn bad_arguments_exit_2_with_a_clear_message() {
             &["--router-window", "1000"],
             "--router-window 1000: expected milliseconds from 0 to below the publish period (1000 ms)",
         ),
-        (&["--router-window", "-5"], "--router-window -5"),
-        (&["--router-window", "NaN"], "--router-window NaN"),
+        (&["--router-window", "-5"], "'-5' for '--router-window <MS>'"),
+        (&["--router-window", "NaN"], "'NaN' for '--router-window <MS>'"),
         (&["--vehicles", "many"], "--vehicles"),
         (&["--bogus"], "--bogus"),
         (
