@@ -1,8 +1,10 @@
 //! `tdroute-router run`: load the network, then serve routes until SIGINT/SIGTERM.
 
+use std::ops::Bound::{Excluded, Included};
 use std::time::Duration;
 
 use clap::Args;
+use tdroute_common::bounded::{compact, parse_in};
 use tdroute_common::ipc::{resolve_prefix, set_log_level_warn, ServiceNames};
 use tdroute_common::NetworkSpec;
 
@@ -31,11 +33,11 @@ pub struct RunArgs {
     /// The snapshot is stale after this many expected periods without a new one.
     #[arg(long, value_name = "K", default_value_t = 3.0)]
     pub stale_after: f64,
-    /// Expected time between snapshots (wall-clock seconds).
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    /// Expected time between snapshots (wall-clock seconds), 0.001 to 3600.
+    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = period_s)]
     pub period: f64,
-    /// Replanning deadline, snapshot received -> last update published (ms).
-    #[arg(long, value_name = "D", default_value_t = 50.0)]
+    /// Replanning deadline, snapshot received -> last update published (ms), at most 60000.
+    #[arg(long, value_name = "D", default_value_t = 50.0, value_parser = deadline_ms)]
     pub deadline_ms: f64,
     /// Replanning worker threads (the event-loop thread answers requests meanwhile, it does not
     /// replan).
@@ -53,20 +55,41 @@ pub struct RunArgs {
     pub verbose: bool,
 }
 
-fn secs(opt: &str, s: f64) -> Result<Duration, String> {
+/// `--period` range (s): as the predictor's `--publish-period`.
+pub const PERIOD_S: (f64, f64) = (1e-3, 3600.0);
+/// Longest `--deadline-ms` (one minute; a deadline is a fraction of the period).
+pub const MAX_DEADLINE_MS: f64 = 60_000.0;
+
+/// `--period`: seconds in [`PERIOD_S`]; clap's error echoes the text as typed.
+fn period_s(text: &str) -> Result<f64, String> {
+    parse_in(text, PERIOD_S.0..=PERIOD_S.1, "a number of seconds")
+}
+
+/// `--deadline-ms`: milliseconds in (0, [`MAX_DEADLINE_MS`]].
+fn deadline_ms(text: &str) -> Result<f64, String> {
+    parse_in(
+        text,
+        (Excluded(0.0), Included(MAX_DEADLINE_MS)),
+        "a positive number of milliseconds",
+    )
+}
+
+/// A value the parsers above accepted (or one set in code) as a `Duration`; `shown` is the
+/// flag's value in its own unit, for the message.
+fn secs(opt: &str, s: f64, shown: f64) -> Result<Duration, String> {
     Duration::try_from_secs_f64(s)
         .ok()
         .filter(|d| !d.is_zero())
-        .ok_or_else(|| format!("{opt} {s}: expected a positive number"))
+        .ok_or_else(|| format!("{opt} {}: expected a positive number", compact(shown)))
 }
 
 pub fn run(args: &RunArgs) -> i32 {
     let cfg = match (|| -> Result<ServiceConfig, String> {
         let cfg = ServiceConfig {
             capacity: args.capacity,
-            period: secs("--period", args.period)?,
+            period: secs("--period", args.period, args.period)?,
             stale_after: args.stale_after,
-            deadline: secs("--deadline-ms", args.deadline_ms / 1000.0)?,
+            deadline: secs("--deadline-ms", args.deadline_ms / 1000.0, args.deadline_ms)?,
             threads: args.threads,
             max_clients: args.max_clients,
         };
@@ -87,9 +110,7 @@ pub fn run(args: &RunArgs) -> i32 {
             return EXIT_BAD_INPUT;
         }
     };
-    let net = match super::source::categories(args.config.as_deref())
-        .and_then(|cats| args.network.load(&cats).map_err(|e| e.to_string()))
-    {
+    let net = match super::source::load_network(&args.network, args.config.as_deref()) {
         Ok(n) => n,
         Err(e) => {
             eprintln!("error: {e}");

@@ -34,6 +34,21 @@ pub fn categories(config: Option<&std::path::Path>) -> Result<CategoryTable, Str
     }
 }
 
+/// The network `spec` with the road categories of `--config FILE` (or the defaults). A config
+/// that does not suit the network (too few categories for a built-in one) is the config's
+/// error and names its file.
+pub fn load_network(
+    spec: &NetworkSpec,
+    config: Option<&std::path::Path>,
+) -> Result<RoadNetwork, String> {
+    let cats = categories(config)?;
+    spec.check_categories(&cats).map_err(|m| match config {
+        Some(p) => format!("{}: {m}", p.display()),
+        None => m,
+    })?;
+    spec.load(&cats).map_err(|e| e.to_string())
+}
+
 impl SourceArgs {
     /// Loads the network and the snapshot and checks that they belong together.
     pub fn load(&self) -> Result<(Arc<RoadNetwork>, Snapshot), String> {
@@ -43,8 +58,7 @@ impl SourceArgs {
             (net, snap, path.clone())
         } else {
             let spec = self.network.as_ref().ok_or("give --profile or --network")?;
-            let cats = categories(self.config.as_deref())?;
-            let net = spec.load(&cats).map_err(|e| e.to_string())?;
+            let net = load_network(spec, self.config.as_deref())?;
             let path = self.snapshot.clone().ok_or("--network needs --snapshot")?;
             let snap =
                 Snapshot::read_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -42,6 +42,10 @@ pub struct SubsetArgs {
     pub json: bool,
 }
 
+/// Most seeds `--best-of` tries: each is a whole region growing, so a larger count is a typo
+/// that would run for hours.
+pub const MAX_BEST_OF: u64 = 10_000;
+
 pub fn run(args: &SubsetArgs) -> i32 {
     match execute(args) {
         Ok(()) => EXIT_OK,
@@ -53,11 +57,14 @@ pub fn run(args: &SubsetArgs) -> i32 {
 }
 
 fn execute(args: &SubsetArgs) -> Result<(), String> {
+    if args.best_of == 0 || args.best_of > MAX_BEST_OF {
+        return Err(format!(
+            "--best-of {}: expected 1..={MAX_BEST_OF} seeds to try",
+            args.best_of
+        ));
+    }
     let cats = CategoryTable::default();
     let net = args.network.load(&cats).map_err(|e| e.to_string())?;
-    if args.best_of == 0 {
-        return Err("--best-of must be at least 1".into());
-    }
     let mut best: Option<(usize, u64, tdroute_common::subset::Subset)> = None;
     for seed in args.seed..args.seed.saturating_add(args.best_of) {
         let s = cut_with(&net, args.nodes, seed, args.growth)

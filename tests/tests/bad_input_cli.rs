@@ -1,0 +1,242 @@
+//! The issue's careless-user inputs against both binaries, each under a memory limit: a count
+//! or id a file cannot back, a length that overflows `f32`, a flag value echoed as typed, a
+//! config that does not suit a built-in network. Each exits 2 at once with `FILE:LINE` (or the
+//! flag, or the config file) instead of aborting, hanging or failing later as an internal error.
+
+mod limited;
+
+use std::time::Duration;
+
+use limited::{run_limited, Outcome, Scratch, MEMORY_LIMIT};
+
+const ROUTER: &str = env!("CARGO_BIN_EXE_td-router");
+const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
+const WALL: Duration = Duration::from_secs(30);
+
+fn run(bin: &str, args: &[&str], dir: &Scratch) -> Outcome {
+    run_limited(bin, args, &dir.0, MEMORY_LIMIT, WALL)
+}
+
+/// Exit 2, quickly, with `needle` on stderr and none of the failure signs.
+fn refused(o: &Outcome, needle: &str) {
+    o.clean(&[2]).unwrap();
+    assert!(
+        o.stderr.contains(needle),
+        "expected {needle:?} in {}",
+        o.stderr
+    );
+    assert!(o.elapsed < Duration::from_secs(10), "took {:?}", o.elapsed);
+}
+
+/// A valid snapshot of builtin:small, for the commands that need one.
+fn small_snapshot(dir: &Scratch) -> String {
+    let s = dir.path("small.snap");
+    let o = run(
+        PREDICTOR,
+        &[
+            "predict",
+            "--network",
+            "builtin:small",
+            "--vehicles",
+            "50",
+            "--slots",
+            "2",
+            "--out",
+            s.to_str().unwrap(),
+        ],
+        dir,
+    );
+    o.clean(&[0]).unwrap();
+    s.to_str().unwrap().to_string()
+}
+
+#[test]
+fn dimacs_node_count_the_file_cannot_back_exits_2_from_route_and_predict() {
+    let dir = Scratch::new("bad-input-dimacs");
+    let gr = dir.path("h.gr");
+    std::fs::write(&gr, "p sp 4000000000 2\na 1 2 10\na 2 1 10\n").unwrap();
+    let spec = format!("dimacs:{}", dir.path("h").display());
+    let snap = small_snapshot(&dir);
+    let want = format!("{}:1: field n: 4000000000 nodes", gr.display());
+    let o = run(
+        ROUTER,
+        &[
+            "route",
+            "--network",
+            &spec,
+            "--snapshot",
+            &snap,
+            "--from",
+            "0",
+            "--to",
+            "1",
+        ],
+        &dir,
+    );
+    refused(&o, &want);
+    let out = dir.path("x.snap");
+    let o = run(
+        PREDICTOR,
+        &[
+            "predict",
+            "--network",
+            &spec,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    refused(&o, &want);
+    assert!(!out.exists());
+}
+
+#[test]
+fn profile_node_id_the_file_cannot_back_exits_2() {
+    let dir = Scratch::new("bad-input-profile");
+    let p = dir.path("p.csv");
+    std::fs::write(&p, "from,to,time,travel_time\n0,1,0,5\n1,4000000000,0,5\n").unwrap();
+    let o = run(
+        ROUTER,
+        &[
+            "route",
+            "--profile",
+            p.to_str().unwrap(),
+            "--from",
+            "0",
+            "--to",
+            "1",
+        ],
+        &dir,
+    );
+    refused(&o, &format!("{}:3: node id 4000000000", p.display()));
+}
+
+#[test]
+fn sstd_length_infinite_in_f32_is_refused_by_the_loader_not_by_snapshot_validation() {
+    let dir = Scratch::new("bad-input-sstd");
+    std::fs::write(dir.path("n.cnode"), "0 200 0\n1 300 0\n2 400 0\n").unwrap();
+    std::fs::write(dir.path("n.cedge"), "0 0 1 100\n1 1 2 1e39\n").unwrap();
+    let spec = format!("sstd:{}", dir.path("n").display());
+    let out = dir.path("x.snap");
+    let o = run(
+        PREDICTOR,
+        &[
+            "predict",
+            "--network",
+            &spec,
+            "--vehicles",
+            "10",
+            "--slots",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    refused(
+        &o,
+        &format!(
+            "{}:2: field L2Distance: '1e39' x 1 m per unit",
+            dir.path("n.cedge").display()
+        ),
+    );
+}
+
+#[test]
+fn router_flags_echo_the_value_as_typed() {
+    let dir = Scratch::new("bad-input-router-flags");
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--deadline-ms=-1"],
+            "invalid value '-1' for '--deadline-ms <D>': expected a positive number of \
+             milliseconds in (0, 60000]",
+        ),
+        (&["--deadline-ms", "1e300"], "'1e300' for '--deadline-ms"),
+        (&["--deadline-ms", "NaN"], "'NaN' for '--deadline-ms"),
+        (&["--deadline-ms", "0"], "'0' for '--deadline-ms"),
+        (
+            &["--period", "1e300"],
+            "invalid value '1e300' for '--period <S>': expected a number of seconds in \
+             [0.001, 3600]",
+        ),
+        (&["--period", "1e-300"], "'1e-300' for '--period"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec![
+            "run",
+            "--network",
+            "builtin:small",
+            "--prefix",
+            "tdbad/never",
+        ];
+        args.extend_from_slice(extra);
+        let o = run(ROUTER, &args, &dir);
+        refused(&o, needle);
+        assert!(!o.stderr.contains("-0.001"), "{}", o.stderr);
+    }
+}
+
+#[test]
+fn one_category_on_a_builtin_network_names_the_config_file_in_every_command() {
+    let dir = Scratch::new("bad-input-cats");
+    let cfg = dir.path("one.toml");
+    std::fs::write(
+        &cfg,
+        "[[category]]\nname = 'a'\nfree_flow_kmh = 50\njam_kmh = 5\n",
+    )
+    .unwrap();
+    let c = cfg.to_str().unwrap();
+    let snap = small_snapshot(&dir);
+    let want = format!(
+        "error: {c}: [[category]]: built-in networks use categories 0 (highway), 1 (arterial) \
+         and 2 (local): expected at least 3, found 1"
+    );
+    let out = dir.path("x.snap");
+    let runs: [(&str, Vec<&str>); 3] = [
+        (
+            PREDICTOR,
+            vec![
+                "predict",
+                "--network",
+                "builtin:small",
+                "--config",
+                c,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        ),
+        (
+            ROUTER,
+            vec![
+                "route",
+                "--network",
+                "builtin:small",
+                "--snapshot",
+                &snap,
+                "--config",
+                c,
+                "--from",
+                "0",
+                "--to",
+                "1",
+            ],
+        ),
+        (
+            ROUTER,
+            vec![
+                "run",
+                "--network",
+                "builtin:small",
+                "--config",
+                c,
+                "--prefix",
+                "tdbad/never",
+            ],
+        ),
+    ];
+    for (bin, args) in runs {
+        let o = run(bin, &args, &dir);
+        refused(&o, &want);
+        assert!(o.stderr.starts_with(&want), "{args:?}: {}", o.stderr);
+    }
+}
