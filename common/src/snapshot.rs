@@ -379,7 +379,7 @@ impl<'a> SnapshotView<'a> {
         }
         if self.tt.len() != h.payload_len() {
             return Err(SnapshotError::Truncated {
-                expected: h.payload_len() * 4,
+                expected: h.payload_len().saturating_mul(4),
                 found: self.tt.len() * 4,
             });
         }
@@ -504,7 +504,7 @@ impl Snapshot {
     /// the content checks are [`SnapshotView::validate`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, SnapshotError> {
         let header = SnapshotHeader::from_bytes(bytes)?;
-        let expected = 128 + header.payload_len() * 4;
+        let expected = header.payload_len().saturating_mul(4).saturating_add(128);
         if bytes.len() != expected {
             return Err(SnapshotError::Truncated {
                 expected,
@@ -519,10 +519,49 @@ impl Snapshot {
     }
 
     /// Reads a snapshot file (format and size checked, content not: see [`SnapshotView::validate`]).
+    ///
+    /// The header is read and checked first, and the payload sized by it and by the file's
+    /// length: a stream that never ends (`/dev/zero`, a FIFO) or a header announcing more than
+    /// the file holds is an error, not an unbounded read (see `load::text::read_bounded`).
     pub fn read_file(path: &Path) -> Result<Self, SnapshotError> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| SnapshotError::Io(format!("{}: {e}", path.display())))?;
-        Self::from_bytes(&bytes)
+        use std::io::Read;
+        let io = |e: std::io::Error| SnapshotError::Io(format!("{}: {e}", path.display()));
+        let mut f = std::fs::File::open(path).map_err(io)?;
+        let meta = f.metadata().map_err(io)?;
+        if meta.is_dir() {
+            return Err(SnapshotError::Io(format!(
+                "{}: is a directory, expected a snapshot file",
+                path.display()
+            )));
+        }
+        let mut head = Vec::with_capacity(128);
+        (&mut f).take(128).read_to_end(&mut head).map_err(io)?;
+        let header = SnapshotHeader::from_bytes(&head)?;
+        let expected = header.payload_len().saturating_mul(4).saturating_add(128);
+        if meta.is_file() && meta.len() != expected as u64 {
+            return Err(SnapshotError::Truncated {
+                expected,
+                found: meta.len() as usize,
+            });
+        }
+        // One byte more than announced, so a longer stream shows as the wrong size.
+        let want = (expected - 128) as u64 + 1;
+        let hint = if meta.is_file() { want - 1 } else { 0 };
+        let payload = crate::load::text::read_bounded(path, &mut (&mut f).take(want), hint, &|e| {
+            crate::LoadError::io(path, &e)
+        })
+        .map_err(|e| SnapshotError::Io(e.to_string()))?;
+        if payload.len() != expected - 128 {
+            return Err(SnapshotError::Truncated {
+                expected,
+                found: 128 + payload.len(),
+            });
+        }
+        let tt = payload
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        Ok(Snapshot { header, tt })
     }
 
     /// Writes the snapshot to `path` atomically: a temporary file beside it, then a rename, so a

@@ -117,6 +117,14 @@ fn streams_are_read_and_directories_refused() {
     std::fs::create_dir_all(d.path("dir.csv")).unwrap();
     let e = profile::load(&d.path("dir.csv")).unwrap_err();
     assert_err(&e, &d.path("dir.csv"), None, &["directory"]);
+    // A device never ends (or is not text): refused before reading.
+    let e = profile::load(std::path::Path::new("/dev/zero")).unwrap_err();
+    assert_err(
+        &e,
+        std::path::Path::new("/dev/zero"),
+        None,
+        &["is a device"],
+    );
     // A FIFO (length unknown in advance) is read in chunks to its end.
     let fifo = d.path("f.csv");
     let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();

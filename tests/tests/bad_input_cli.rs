@@ -240,3 +240,68 @@ fn one_category_on_a_builtin_network_names_the_config_file_in_every_command() {
         assert!(o.stderr.starts_with(&want), "{args:?}: {}", o.stderr);
     }
 }
+
+/// `/dev/zero` never ends and a FIFO has no length: a snapshot or profile read from either is
+/// refused from its header or its kind, not read until memory runs out.
+#[test]
+fn endless_and_special_input_files_are_refused_without_reading_them_whole() {
+    let dir = Scratch::new("bad-input-special");
+    let route_snap = |snap: &str| {
+        run(
+            ROUTER,
+            &[
+                "route",
+                "--network",
+                "builtin:small",
+                "--snapshot",
+                snap,
+                "--from",
+                "0",
+                "--to",
+                "1",
+            ],
+            &dir,
+        )
+    };
+    refused(&route_snap("/dev/zero"), "/dev/zero: not a snapshot: magic");
+    refused(
+        &run(PREDICTOR, &["inspect", "/dev/zero"], &dir),
+        "/dev/zero: not a snapshot",
+    );
+    refused(
+        &run(
+            ROUTER,
+            &[
+                "route",
+                "--profile",
+                "/dev/zero",
+                "--from",
+                "0",
+                "--to",
+                "1",
+            ],
+            &dir,
+        ),
+        "/dev/zero: is a device: expected a file or a pipe",
+    );
+    // A FIFO whose header announces 2^32 x 2^32 values, then ends.
+    let good = std::fs::read(small_snapshot(&dir)).unwrap();
+    let mut head = good[..128].to_vec();
+    let at = std::mem::offset_of!(tdroute_common::SnapshotHeader, n_slots);
+    head[at..at + 8].copy_from_slice(&[0xff; 8]);
+    let fifo = dir.path("snap.fifo");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: `c` is a valid NUL-terminated path that outlives the call.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let writer = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            let mut body = head;
+            body.extend_from_slice(&[0u8; 4096]);
+            let _ = std::fs::write(&fifo, body);
+        })
+    };
+    let o = route_snap(fifo.to_str().unwrap());
+    writer.join().unwrap();
+    refused(&o, "wrong size: 4224 bytes where the header announces");
+}

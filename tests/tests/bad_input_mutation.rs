@@ -458,12 +458,33 @@ fn mutated_configs_never_crash_hang_or_exhaust_memory() {
 /// content checks behind it are reached too.
 #[derive(Debug, Clone)]
 enum BinEdit {
-    U32 { field: usize, value: usize },
-    F64 { field: usize, value: usize },
-    Payload { index: usize, value: usize },
-    Byte { pos: usize, byte: u8 },
-    Truncate { pos: usize },
-    Append { len: usize },
+    U32 {
+        field: usize,
+        value: usize,
+    },
+    /// Both size fields at once (n_slots, n_arcs), so their product reaches the extremes.
+    Sizes {
+        slots: usize,
+        arcs: usize,
+    },
+    F64 {
+        field: usize,
+        value: usize,
+    },
+    Payload {
+        index: usize,
+        value: usize,
+    },
+    Byte {
+        pos: usize,
+        byte: u8,
+    },
+    Truncate {
+        pos: usize,
+    },
+    Append {
+        len: usize,
+    },
 }
 
 const U32_FIELDS: &[usize] = &[
@@ -503,6 +524,7 @@ const F32_VALUES: &[f32] = &[0.0, -1.0, f32::NAN, f32::INFINITY, 1e-45, 3.4e38, 
 fn bin_edit() -> impl Strategy<Value = BinEdit> {
     prop_oneof![
         3 => (0..U32_FIELDS.len(), 0..U32_VALUES.len()).prop_map(|(field, value)| BinEdit::U32 { field, value }),
+        2 => (0..U32_VALUES.len(), 0..U32_VALUES.len()).prop_map(|(slots, arcs)| BinEdit::Sizes { slots, arcs }),
         3 => (0..F64_FIELDS.len(), 0..F64_VALUES.len()).prop_map(|(field, value)| BinEdit::F64 { field, value }),
         2 => (any::<usize>(), 0..F32_VALUES.len()).prop_map(|(index, value)| BinEdit::Payload { index, value }),
         1 => (any::<usize>(), any::<u8>()).prop_map(|(pos, byte)| BinEdit::Byte { pos, byte }),
@@ -517,6 +539,12 @@ fn apply_bin(b: &mut Vec<u8>, e: &BinEdit) {
         BinEdit::U32 { field, value } if n >= 128 => {
             let at = U32_FIELDS[field];
             b[at..at + 4].copy_from_slice(&U32_VALUES[value].to_le_bytes());
+        }
+        BinEdit::Sizes { slots, arcs } if n >= 128 => {
+            let at = std::mem::offset_of!(SnapshotHeader, n_slots);
+            b[at..at + 4].copy_from_slice(&U32_VALUES[slots].to_le_bytes());
+            let at = std::mem::offset_of!(SnapshotHeader, n_arcs);
+            b[at..at + 4].copy_from_slice(&U32_VALUES[arcs].to_le_bytes());
         }
         BinEdit::F64 { field, value } if n >= 128 => {
             let at = F64_FIELDS[field];

@@ -3,6 +3,7 @@
 
 use std::ffi::OsString;
 use std::io::Read;
+use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -40,8 +41,17 @@ const CHUNK: usize = 1 << 20;
 pub(crate) fn read_text(path: &Path) -> Result<String, LoadError> {
     let mut file = std::fs::File::open(path).map_err(|e| LoadError::io(path, &e))?;
     let meta = file.metadata().map_err(|e| LoadError::io(path, &e))?;
-    if meta.is_dir() {
+    let kind = meta.file_type();
+    if kind.is_dir() {
         return Err(LoadError::file(path, "is a directory: expected a file"));
+    }
+    // A device never ends (`/dev/zero`, `/dev/urandom`) or is not text: refused before reading.
+    // Pipes and FIFOs are read (to their end, bounded).
+    if kind.is_char_device() || kind.is_block_device() {
+        return Err(LoadError::file(
+            path,
+            "is a device: expected a file or a pipe",
+        ));
     }
     let hint = if meta.is_file() { meta.len() } else { 0 };
     let raw = read_bounded(path, &mut file, hint, &|e| LoadError::io(path, &e))?;
@@ -65,7 +75,7 @@ pub(crate) fn read_text(path: &Path) -> Result<String, LoadError> {
 
 /// Reads `r` to its end, at most [`MAX_INPUT_BYTES`], reserving `hint` bytes first; `io_error`
 /// words a failed read.
-fn read_bounded(
+pub(crate) fn read_bounded(
     path: &Path,
     r: &mut dyn Read,
     hint: u64,
