@@ -523,3 +523,21 @@ fn run_at_the_largest_speed_factor_keeps_publishing_and_stops_on_time() {
         .iter()
         .any(|e| e["event"] == "stop" && e["reason"] == "duration"));
 }
+
+#[test]
+fn probe_refuses_a_run_count_it_could_not_hold() {
+    let (code, err) = run(&[
+        "probe",
+        "--network",
+        "builtin:small",
+        "--pairs-csv",
+        "/nonexistent.csv",
+        "--runs",
+        "18446744073709551615",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("--runs 18446744073709551615: expected at most 10000 runs"),
+        "{err}"
+    );
+}

@@ -49,6 +49,10 @@ pub struct ProbeArgs {
     pub json: bool,
 }
 
+/// Most `--runs`: each is a whole rollout of the horizon, so more is a typo that would run for
+/// days (and a larger count would not fit the per-run table in memory).
+pub const MAX_RUNS: usize = 10_000;
+
 /// Runs `probe`: drives the routes of an `eval` per-pair CSV through independent runs of the
 /// model, to judge prediction when the future is not known exactly (docs/RESULTS.md).
 pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
@@ -56,6 +60,12 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
         return Err(CliError(
             "--runs must be at least 2 (a confidence interval needs two runs)".into(),
         ));
+    }
+    if a.runs > MAX_RUNS {
+        return Err(CliError(format!(
+            "--runs {}: expected at most {MAX_RUNS} runs",
+            a.runs
+        )));
     }
     let (cfg, net) = a.sim.load()?;
     let mut records = pair_csv::read(&a.pairs_csv).map_err(|e| CliError(e.to_string()))?;
