@@ -98,12 +98,7 @@ fn profile_node_id_beyond_the_file_is_refused_with_its_line() {
         "m.csv",
         "from,to,time,travel_time\n4294967295,0,0,5\n0,1,0,5\n",
     );
-    assert_err(
-        &profile::load(&p).unwrap_err(),
-        &p,
-        Some(2),
-        &["4294967295"],
-    );
+    assert_err(profile::load(&p).unwrap_err(), &p, Some(2), &["4294967295"]);
     // Unused ids below the bound are isolated nodes, as before.
     let p = d.write("gap.csv", "from,to,time,travel_time\n0,9,0,5\n");
     let (net, _) = profile::load(&p).unwrap();

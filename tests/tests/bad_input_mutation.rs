@@ -567,7 +567,7 @@ fn apply_bin(b: &mut Vec<u8>, e: &BinEdit) {
 
 /// Recomputes the checksum field over the payload, when there is a whole number of values.
 fn reseal(b: &mut [u8]) {
-    if b.len() < 128 || (b.len() - 128) % 4 != 0 {
+    if b.len() < 128 || !(b.len() - 128).is_multiple_of(4) {
         return;
     }
     let tt: Vec<f32> = b[128..]
