@@ -40,8 +40,11 @@ pub fn run_stream_seed(probe_seed: u64, run: usize) -> u64 {
 /// The three routes of one pair, driven through one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Driven {
+    /// Realized travel time (s) of the static route.
     pub static_s: f64,
+    /// Realized travel time (s) of the paper route.
     pub paper_s: f64,
+    /// Realized travel time (s) of the fifo route.
     pub fifo_s: f64,
 }
 
@@ -61,7 +64,9 @@ pub fn drive_all(run: &Snapshot, records: &[PairRecord]) -> Vec<Driven> {
 /// What one probe run gave over all pairs.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RunSummary {
+    /// Index of the run (0-based; `usize::MAX` for the prediction itself).
     pub run: usize,
+    /// The random stream the run drew from ([`run_stream_seed`]).
     pub stream_seed: u64,
     /// Mean over pairs of `static - fifo` (s): the realized lambda of the fifo route.
     pub lambda_fifo: f64,
@@ -71,9 +76,12 @@ pub struct RunSummary {
     pub share_fifo_faster: f64,
     /// Share of pairs where the fifo route was slower than the static route in this run.
     pub share_fifo_slower: f64,
+    /// Mean realized travel time (s) of the static routes, the scale the lambdas compare to.
     pub mean_static_s: f64,
 }
 
+/// Sums up the driven routes `d` of run `run` (stream `stream_seed`): the per-run row of the
+/// probe report, from which the confidence intervals over runs are taken.
 pub fn summarize(run: usize, stream_seed: u64, d: &[Driven]) -> RunSummary {
     let n = d.len().max(1) as f64;
     let eps = |x: f64| 1e-9 * x.abs().max(1.0);
@@ -99,11 +107,14 @@ pub fn summarize(run: usize, stream_seed: u64, d: &[Driven]) -> RunSummary {
 /// Mean and 95 % confidence half-width over runs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Estimate {
+    /// Mean over the runs.
     pub mean: f64,
+    /// Half-width of the 95 % confidence interval of the mean.
     pub ci95: f64,
 }
 
 impl Estimate {
+    /// The estimate from one value per run, so a realized lambda is reported with its spread.
     pub fn of(xs: &[f64]) -> Self {
         let (mean, ci95) = mean_ci95(xs);
         Estimate { mean, ci95 }

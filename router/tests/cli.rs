@@ -517,6 +517,7 @@ fn departures_outside_the_range_exit_2() {
         assert_eq!(v[i]["line"], i + 1);
     }
     assert!(v[1]["travel_time"].as_f64().unwrap() > 0.0);
+}
 
 /// `arcs --json` as (header, one object per arc).
 fn arcs_json(spec: &str) -> (Value, Vec<Value>) {

@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use fixtures::{city, snap};
 use tdroute_common::clock::now_ns;
-use tdroute_common::drive::drive_path;
+use tdroute_common::traverse::traverse_fifo as drive_path;
 use tdroute_common::wire::boxed_zeroed;
 use tdroute_common::wire::request::{flags as rflags, mode};
 use tdroute_common::wire::response::status;
