@@ -113,9 +113,13 @@ impl Drop for Proc {
 
 /// Runs the binary to its end (at most 10 s): exit code and stderr.
 fn run(args: &[&str]) -> (Option<i32>, String) {
-    let mut p = Proc::start(args);
-    let code = p.exit_within(Duration::from_secs(10));
-    (code, p.stderr())
+    let mut cmd = Command::new(BIN);
+    cmd.args(args);
+    let out = tdroute_test_support::run_with_timeout(&mut cmd, Duration::from_secs(10));
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn predict_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {

@@ -385,29 +385,13 @@ fn sigterm_exits_0_and_leaves_no_shared_memory() {
 /// Runs `run ARGS`, which must exit within a few seconds (a refused argument is refused before
 /// anything long starts); killed and reported otherwise.
 fn run_bad(args: &[&str]) -> (Option<i32>, String) {
-    let mut child = Command::new(BIN)
-        .arg("run")
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(st) = child.try_wait().unwrap() {
-            break st;
-        }
-        if start.elapsed() > Duration::from_secs(10) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("run {args:?} did not exit within 10 s");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
-    (status.code(), err)
+    let mut cmd = Command::new(BIN);
+    cmd.arg("run").args(args);
+    let out = tdroute_test_support::run_with_timeout(&mut cmd, Duration::from_secs(10));
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
 }
 
 /// `--nice N` lowers the running predictor's priority (field 19 of /proc/PID/stat) and says so

@@ -14,7 +14,7 @@ const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
 const WALL: Duration = Duration::from_secs(30);
 
 fn run(bin: &str, args: &[&str], dir: &Scratch) -> Outcome {
-    run_limited(bin, args, &dir.0, MEMORY_LIMIT, WALL)
+    run_limited(bin, args, dir.dir(), MEMORY_LIMIT, WALL)
 }
 
 /// Exit 2, quickly, with `needle` on stderr and none of the failure signs.

@@ -346,7 +346,7 @@ fn mutate(
     exercise: impl Fn(&Path) -> Result<(), TestCaseError>,
 ) {
     let scratch = Scratch::new(tag);
-    let dir = scratch.0.clone();
+    let dir = scratch.dir().to_path_buf();
     let strategy = (
         0..seeds.len(),
         0..4usize,
@@ -581,7 +581,7 @@ fn reseal(b: &mut [u8]) {
 #[test]
 fn mutated_snapshot_files_never_crash_hang_or_exhaust_memory() {
     let scratch = Scratch::new("mut-snapshot");
-    let dir = scratch.0.clone();
+    let dir = scratch.dir().to_path_buf();
     let good = dir.join("good.snap");
     let o = run(
         PREDICTOR,
