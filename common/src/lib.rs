@@ -34,6 +34,7 @@
 #![deny(unsafe_code)]
 
 pub mod alloc_count;
+pub mod bounded;
 pub mod category;
 pub mod clock;
 pub mod data;

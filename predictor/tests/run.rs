@@ -382,13 +382,12 @@ fn sigterm_exits_0_and_leaves_no_shared_memory() {
     assert!(existing_services(&names(&p)).unwrap().is_empty());
 }
 
+/// Runs `run ARGS`, which must exit within a few seconds (a refused argument is refused before
+/// anything long starts); killed and reported otherwise.
 fn run_bad(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(BIN)
-        .arg("run")
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("spawn");
+    let mut cmd = Command::new(BIN);
+    cmd.arg("run").args(args);
+    let out = tdroute_test_support::run_with_timeout(&mut cmd, Duration::from_secs(10));
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).to_string(),
@@ -422,12 +421,36 @@ fn bad_arguments_exit_2_with_a_clear_message() {
     let base = ["--network", "builtin:city", "--prefix", &p];
     let cases: &[(&[&str], &str)] = &[
         (&["--slots", "0"], "--slots must be at least 1"),
-        (&["--slot-seconds", "0"], "--slot-seconds 0"),
-        (&["--speed-factor", "-2"], "--speed-factor -2"),
-        (&["--speed-factor", "NaN"], "--speed-factor NaN"),
-        (&["--publish-period", "0"], "--publish-period 0"),
-        (&["--warmup", "-1"], "--warmup -1"),
-        (&["--duration", "0"], "--duration 0"),
+        // Range errors come from the flags' parsers: clap echoes the text as typed.
+        (
+            &["--slot-seconds", "0"],
+            "'0' for '--slot-seconds <SLOT_SECONDS>': expected a number of seconds in (0, 86400]",
+        ),
+        (&["--slot-seconds", "1e300"], "'1e300' for '--slot-seconds"),
+        (
+            &["--speed-factor", "-2"],
+            "'-2' for '--speed-factor <SPEED_FACTOR>': expected simulated seconds per wall \
+             second in [0.001, 1000000]",
+        ),
+        (&["--speed-factor", "NaN"], "'NaN' for '--speed-factor"),
+        (&["--speed-factor", "1e300"], "'1e300' for '--speed-factor"),
+        (&["--speed-factor", "inf"], "'inf' for '--speed-factor"),
+        (
+            &["--publish-period", "0"],
+            "'0' for '--publish-period <PUBLISH_PERIOD>': expected a number of seconds in \
+             [0.001, 3600]",
+        ),
+        (&["--publish-period", "1e300"], "'1e300' for '--publish-period"),
+        (&["--warmup", "-1"], "'-1' for '--warmup <WARMUP>'"),
+        (
+            &["--warmup", "1e300"],
+            "'1e300' for '--warmup <WARMUP>': expected a number of seconds in [0, 604800]",
+        ),
+        (&["--duration", "0"], "'0' for '--duration <DURATION>'"),
+        (
+            &["--duration", "1e300"],
+            "'1e300' for '--duration <DURATION>': expected a number of seconds in (0, 31536000]",
+        ),
         (
             &["--nice", "20"],
             "--nice 20: expected a niceness from 0 to 19",
@@ -437,8 +460,8 @@ fn bad_arguments_exit_2_with_a_clear_message() {
             &["--router-window", "1000"],
             "--router-window 1000: expected milliseconds from 0 to below the publish period (1000 ms)",
         ),
-        (&["--router-window", "-5"], "--router-window -5"),
-        (&["--router-window", "NaN"], "--router-window NaN"),
+        (&["--router-window", "-5"], "'-5' for '--router-window <MS>'"),
+        (&["--router-window", "NaN"], "'NaN' for '--router-window <MS>'"),
         (&["--vehicles", "many"], "--vehicles"),
         (&["--bogus"], "--bogus"),
         (

@@ -8,7 +8,8 @@
 //!
 //! It must not depend on IPC (iceoryx2), a command line, plotting, or threads of its own: a
 //! caller that wants per-snapshot preparation in parallel passes its own workers in
-//! ([`Parallel`]). It is usable as a library on a snapshot file (`tdroute_common::save`).
+//! ([`Parallel`]). It is usable as a library on a snapshot file (read with
+//! `tdroute_common::Snapshot::read_file`, validated, then prepared).
 //!
 //! Departures are accepted within [`MAX_DEPARTURE_OFFSET_S`] of the snapshot's start, and
 //! every time is computed relative to that start, so the precision of an answer does not
