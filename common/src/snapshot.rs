@@ -202,10 +202,10 @@ pub enum SnapshotError {
     #[error("reserved header flags {found:#010x} set, expected 0")]
     FlagsSet { found: u32 },
     /// Fewer bytes (or values) than the header announces.
-    #[error("truncated: {found} bytes where the header announces {expected}")]
+    #[error("wrong size: {found} bytes where the header announces {expected} (truncated)")]
     Truncated { expected: usize, found: usize },
     /// More bytes (or values) than the header announces: not a truncation, but just as wrong.
-    #[error("too long: {found} bytes where the header announces {expected}")]
+    #[error("wrong size: {found} bytes where the header announces {expected} (too long)")]
     TooLong { expected: usize, found: usize },
     /// The header's fingerprint is not the network's.
     #[error(

@@ -133,6 +133,11 @@ fn every_validation_failure_is_detected() {
         }
     );
     assert_eq!(expect_err(&s, &net).reason(), Reason::Size);
+    let msg = expect_err(&s, &net).to_string();
+    assert!(
+        msg.contains("wrong size") && msg.contains("too long"),
+        "{msg}"
+    );
     s.header.n_slots = 8; // ... more values than the payload has
     assert_eq!(
         expect_err(&s, &net),
