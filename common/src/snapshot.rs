@@ -609,11 +609,8 @@ impl Snapshot {
         (&mut f).take(128).read_to_end(&mut head).map_err(io)?;
         let header = SnapshotHeader::from_bytes(&head)?;
         let expected = header.payload_len().saturating_mul(4).saturating_add(128);
-        if meta.is_file() && meta.len() != expected as u64 {
-            return Err(SnapshotError::Truncated {
-                expected,
-                found: meta.len() as usize,
-            });
+        if meta.is_file() {
+            check_len(expected, usize::try_from(meta.len()).unwrap_or(usize::MAX))?;
         }
         // One byte more than announced, so a longer stream shows as the wrong size.
         let want = (expected - 128) as u64 + 1;
@@ -622,12 +619,7 @@ impl Snapshot {
             crate::LoadError::io(path, &e)
         })
         .map_err(|e| SnapshotError::Io(e.to_string()))?;
-        if payload.len() != expected - 128 {
-            return Err(SnapshotError::Truncated {
-                expected,
-                found: 128 + payload.len(),
-            });
-        }
+        check_len(expected, 128 + payload.len())?;
         let tt = payload
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))

@@ -240,7 +240,7 @@ fn mismatches_and_bad_arguments_exit_2_and_name_the_problem() {
         ),
         (
             vec![cut.to_str().unwrap(), "--network", "builtin:small"],
-            vec!["cut.snap", "wrong size"],
+            vec!["cut.snap", "wrong size", "(truncated)"],
         ),
         (
             vec![flipped.to_str().unwrap(), "--network", "builtin:small"],

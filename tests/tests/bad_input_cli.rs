@@ -301,7 +301,23 @@ fn endless_and_special_input_files_are_refused_without_reading_them_whole() {
             let _ = std::fs::write(&fifo, body);
         })
     };
+    // A regular file one byte longer than its header announces.
+    let long = dir.path("long.snap");
+    let mut bytes = good.clone();
+    bytes.push(0);
+    std::fs::write(&long, &bytes).unwrap();
+    refused(
+        &route_snap(long.to_str().unwrap()),
+        &format!(
+            "wrong size: {} bytes where the header announces {} (too long)",
+            good.len() + 1,
+            good.len()
+        ),
+    );
     let o = route_snap(fifo.to_str().unwrap());
     writer.join().unwrap();
-    refused(&o, "wrong size: 4224 bytes where the header announces");
+    refused(
+        &o,
+        "4224 bytes where the header announces 18446744073709551615",
+    );
 }
