@@ -182,6 +182,16 @@ impl SnapshotHeader {
     }
 }
 
+/// The largest `|t0_s|` a valid snapshot has (s; about 31,700 years from the clock's zero). The
+/// clock is the predictor's simulation clock; bounding it keeps every time the router computes
+/// near it precise to a millisecond in `f64` (its spacing at 1e12 is 1.2e-4 s), so a corrupt or
+/// hostile header cannot make arrivals collapse onto their departure.
+pub const MAX_T0_S: f64 = 1e12;
+
+/// The longest slot a valid snapshot has (s): one day, the predictor's own `--slot-seconds`
+/// bound.
+pub const MAX_SLOT_S: f64 = 86_400.0;
+
 /// Why a snapshot was refused. Each failure has its own variant and [`SnapshotError::reason`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[allow(missing_docs)] // the fields are named by the messages
@@ -218,11 +228,11 @@ pub enum SnapshotError {
     /// `n_slots` is 0: there is no travel time to look up.
     #[error("snapshot has no time slots (n_slots = 0)")]
     ZeroSlots,
-    /// `slot_s` is zero, negative, infinite or NaN.
-    #[error("slot length {0} s is not a positive finite number")]
+    /// `slot_s` is zero, negative, NaN or above [`MAX_SLOT_S`].
+    #[error("slot length {0} s is not in (0, 86400]")]
     BadSlotLength(f64),
-    /// `t0_s` is infinite or NaN.
-    #[error("t0 {0} s is not finite")]
+    /// `t0_s` is NaN, infinite or farther than [`MAX_T0_S`] from 0.
+    #[error("t0 {0} s is not within [-1e12, 1e12]")]
     BadT0(f64),
     /// The payload's CRC-32 is not the header's `checksum`.
     #[error("payload checksum {found:#010x}, header says {expected:#010x}")]
@@ -436,10 +446,10 @@ impl<'a> SnapshotView<'a> {
         if h.n_slots == 0 {
             return Err(SnapshotError::ZeroSlots);
         }
-        if !(h.slot_s.is_finite() && h.slot_s > 0.0) {
+        if !(h.slot_s > 0.0 && h.slot_s <= MAX_SLOT_S) {
             return Err(SnapshotError::BadSlotLength(h.slot_s));
         }
-        if !h.t0_s.is_finite() {
+        if !(h.t0_s.abs() <= MAX_T0_S) {
             return Err(SnapshotError::BadT0(h.t0_s));
         }
         check_len(h.payload_len().saturating_mul(4), self.tt.len() * 4)?;

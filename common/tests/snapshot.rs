@@ -180,9 +180,40 @@ fn every_validation_failure_is_detected() {
         SnapshotError::BadSlotLength(_)
     ));
 
+    for bad in [-1.0, f64::INFINITY, 86_400.000_001, 1e300] {
+        s.header.slot_s = bad;
+        assert!(
+            matches!(expect_err(&s, &net), SnapshotError::BadSlotLength(_)),
+            "slot {bad}"
+        );
+    }
+
+    // t0 is bounded (MAX_T0_S), so times near it stay precise in f64; the limits are valid.
     let mut s = good.clone();
-    s.header.t0_s = f64::INFINITY;
-    assert!(matches!(expect_err(&s, &net), SnapshotError::BadT0(_)));
+    for bad in [
+        f64::INFINITY,
+        f64::NAN,
+        -1.000_000_1e12,
+        1.000_000_1e12,
+        1e16,
+        1e300,
+    ] {
+        s.header.t0_s = bad;
+        assert!(
+            matches!(expect_err(&s, &net), SnapshotError::BadT0(_)),
+            "t0 {bad}"
+        );
+    }
+    for ok in [-1e12, 1e12] {
+        let mut s = good.clone();
+        s.header.t0_s = ok;
+        s.seal();
+        assert!(s.view().validate(&exp).is_ok(), "t0 {ok}");
+    }
+    let mut s = good.clone();
+    s.header.slot_s = 86_400.0;
+    s.seal();
+    assert!(s.view().validate(&exp).is_ok(), "slot of one day");
 
     let mut s = good.clone();
     s.tt[17] += 1.0; // corrupt without resealing

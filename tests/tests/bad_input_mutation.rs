@@ -514,11 +514,6 @@ const F64_VALUES: &[f64] = &[
     1e12,
     f64::MAX,
 ];
-const T0: usize = std::mem::offset_of!(SnapshotHeader, t0_s);
-/// A finite `t0` beyond this (s) is a departure time the routing engine bounds itself (its own
-/// tests cover departures at the extremes); here `t0` stays within it, NaN and infinities
-/// included, so the file and header checks are what is exercised.
-const MAX_T0_MAGNITUDE: f64 = 1e12;
 const F32_VALUES: &[f32] = &[0.0, -1.0, f32::NAN, f32::INFINITY, 1e-45, 3.4e38, 1e30];
 
 fn bin_edit() -> impl Strategy<Value = BinEdit> {
@@ -549,9 +544,6 @@ fn apply_bin(b: &mut Vec<u8>, e: &BinEdit) {
         BinEdit::F64 { field, value } if n >= 128 => {
             let at = F64_FIELDS[field];
             let v = F64_VALUES[value];
-            if at == T0 && v.is_finite() && v.abs() > MAX_T0_MAGNITUDE {
-                return;
-            }
             b[at..at + 8].copy_from_slice(&v.to_le_bytes());
         }
         BinEdit::Payload { index, value } if n >= 132 => {
