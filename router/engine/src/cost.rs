@@ -18,7 +18,9 @@ use tdroute_common::SnapshotView;
 #[derive(Debug, Clone, Copy)]
 pub struct RelativeView<'a> {
     tt: &'a [f32],
-    n_slots: usize,
+    /// As the header has it: a `u32` bounds `arc * n_slots` (arcs are `u32` too), so the
+    /// compiler knows a profile's range cannot overflow and drops that check from every lookup.
+    n_slots: u32,
     slot_s: f64,
 }
 
@@ -28,7 +30,7 @@ impl<'a> RelativeView<'a> {
     pub fn of(view: &SnapshotView<'a>) -> Self {
         RelativeView {
             tt: view.tt,
-            n_slots: view.n_slots(),
+            n_slots: view.header.n_slots,
             slot_s: view.header.slot_s,
         }
     }
@@ -36,13 +38,13 @@ impl<'a> RelativeView<'a> {
     /// Slots per arc.
     #[inline]
     pub fn n_slots(&self) -> usize {
-        self.n_slots
+        self.n_slots as usize
     }
 
     /// The travel-time profile of one arc, one value per slot.
     #[inline]
     pub fn profile(&self, arc: usize) -> &'a [f32] {
-        let k = self.n_slots;
+        let k = self.n_slots();
         &self.tt[arc * k..arc * k + k]
     }
 
