@@ -89,16 +89,29 @@ fn main() {
         None => realistic_snapshot(&net, 42),
     };
     let (n_slots, slot_s, t0) = (snap.view().n_slots(), snap.header.slot_s, snap.header.t0_s);
-    // Per-snapshot preparation, median of 11.
-    let mut prep_ms: Vec<f64> = (0..11)
-        .map(|_| {
-            let t = Instant::now();
-            let p = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
-            std::hint::black_box(p.potential_scale());
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    prep_ms.sort_by(f64::total_cmp);
+    // Per-snapshot work, median of 11: validation (`SnapshotView::validate`: every check a
+    // consumer makes, the payload's checksum and values included) and preparation of the
+    // validated view (`PreparedSnapshot::from_valid`); `PreparedSnapshot::new` is both.
+    let expected = tdroute_common::snapshot::Expected::of(&net);
+    let median_ms = |f: &mut dyn FnMut()| {
+        let mut ms: Vec<f64> = (0..11)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        ms.sort_by(f64::total_cmp);
+        (pct(&ms, 0.5), *ms.last().unwrap())
+    };
+    let validate_ms = median_ms(&mut || {
+        std::hint::black_box(snap.view().validate(&expected).is_ok());
+    });
+    let valid = snap.view().validate(&expected).expect("valid snapshot");
+    let prep_ms = median_ms(&mut || {
+        let p = PreparedSnapshot::from_valid(&rn, valid).expect("this network's snapshot");
+        std::hint::black_box(p.potential_scale());
+    });
     let prep = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let n = net.n_nodes() as u32;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -292,7 +305,10 @@ fn main() {
         net.n_arcs(),
         queries.len()
     );
-    println!("load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, PreparedSnapshot::new p50 {:.2} ms (max {:.2})", pct(&prep_ms, 0.5), prep_ms.last().unwrap());
+    println!(
+        "load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, validate p50 {:.2} ms (max {:.2}), PreparedSnapshot::from_valid p50 {:.2} ms (max {:.2})",
+        validate_ms.0, validate_ms.1, prep_ms.0, prep_ms.1
+    );
     let replanned = (1..4)
         .map(|v| same(&a_replan[v], &a_replan[0]))
         .sum::<usize>();
