@@ -449,7 +449,7 @@ impl<'a> SnapshotView<'a> {
         if !(h.slot_s > 0.0 && h.slot_s <= MAX_SLOT_S) {
             return Err(SnapshotError::BadSlotLength(h.slot_s));
         }
-        if !(h.t0_s.abs() <= MAX_T0_S) {
+        if !h.t0_s.is_finite() || h.t0_s.abs() > MAX_T0_S {
             return Err(SnapshotError::BadT0(h.t0_s));
         }
         check_len(h.payload_len().saturating_mul(4), self.tt.len() * 4)?;
