@@ -177,8 +177,9 @@ fn outside_the_range_and_non_numbers_are_refused() {
     }
 }
 
-/// The same payload starting at 0 and at a huge clock value (1e16 s, where an `f64` time has a
-/// resolution of 2 s): the same query at the same offset from the start gets the same path and
+/// The same payload starting at 0 and at the largest clock values a valid snapshot has
+/// (`snapshot::MAX_T0_S`, either side of 0; an `f64` time has a resolution of 1.2e-4 s there,
+/// so absolute arithmetic would round every arc): the same query at the same offset from the start gets the same path and
 /// bit for bit the same travel times, in every mode, as do a replay and a replanning query.
 #[test]
 fn precision_does_not_depend_on_the_absolute_clock() {
@@ -192,7 +193,11 @@ fn precision_does_not_depend_on_the_absolute_clock() {
     let (mut a, mut b) = (Route::default(), Route::default());
     let (mut ra, mut rb) = (Route::default(), Route::default());
     let mut checked = 0;
-    for t0 in [1.7e9, 1e15, 1e16] {
+    for t0 in [
+        1.7e9,
+        tdroute_common::snapshot::MAX_T0_S,
+        -tdroute_common::snapshot::MAX_T0_S,
+    ] {
         let far = snapshot(&net, t0, 5);
         let p1 = PreparedSnapshot::new(&rn, far.view()).expect("valid snapshot");
         for _ in 0..30 {
