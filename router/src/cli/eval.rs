@@ -96,7 +96,7 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
         return Err(bad("--pairs must be at least 1"));
     }
     let rn = RoutingNetwork::new(net.clone());
-    let prepared = PreparedSnapshot::new(&rn, snap.view())
+    let prepared = PreparedSnapshot::from_valid(&rn, snap.view())
         .map_err(|e| bad(format!("invalid snapshot: {e}")))?;
     let mut searcher = Searcher::new(&rn);
     let opts = EvalOptions {
@@ -133,17 +133,17 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
         write_file(path, &pair_csv::to_csv(&records)).map_err(bad)?;
     }
     for path in &args.summary_csv {
-        append_summary(path, args, &net, snap.header.n_slots, &summary).map_err(bad)?;
+        append_summary(path, args, &net, snap.source().header.n_slots, &summary).map_err(bad)?;
     }
-    let depart = args.depart.unwrap_or(snap.header.t0_s);
+    let depart = args.depart.unwrap_or(snap.source().header.t0_s);
     let mut out = std::io::stdout().lock();
     let printed = if args.json {
         let mut v = json!({
             "network": net.name(),
             "nodes": net.n_nodes(),
             "arcs": net.n_arcs(),
-            "slots": snap.header.n_slots,
-            "slot_s": snap.header.slot_s,
+            "slots": snap.source().header.n_slots,
+            "slot_s": snap.source().header.slot_s,
             "seed": args.seed,
             "depart": depart,
             "summary": summary,
@@ -158,8 +158,8 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
             net.name(),
             net.n_nodes(),
             net.n_arcs(),
-            snap.header.n_slots,
-            snap.header.slot_s,
+            snap.source().header.n_slots,
+            snap.source().header.slot_s,
             args.seed
         );
         if records.len() <= 20 {

@@ -123,7 +123,7 @@ fn execute(args: &PlotArgs) -> Result<Vec<PathBuf>, String> {
             slot,
         } => {
             let (net, snap) = source.load()?;
-            let view = snap.view();
+            let view = snap.view().view();
             let mut routes = Vec::new();
             let mut chosen_slot = slot.unwrap_or(0);
             let mut caption = format!("{}: delay factor", net.name());

@@ -56,7 +56,7 @@ pub fn run(args: &RouteArgs) -> i32 {
         }
     };
     let rn = RoutingNetwork::new(net);
-    let prep = match PreparedSnapshot::new(&rn, snap.view()) {
+    let prep = match PreparedSnapshot::from_valid(&rn, snap.view()) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("error: invalid snapshot: {e}");
@@ -72,7 +72,7 @@ pub fn run(args: &RouteArgs) -> i32 {
         eprintln!("error: --from and --to are both required without --queries");
         return EXIT_BAD_INPUT;
     };
-    let depart = args.depart.unwrap_or(snap.header.t0_s);
+    let depart = args.depart.unwrap_or(snap.source().header.t0_s);
     let mut route = Route::default();
     let started = Instant::now();
     let query = TdQuery::new(from, to, depart, args.mode);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::Args;
-use tdroute_common::snapshot::Expected;
+use tdroute_common::snapshot::{Expected, Validated};
 use tdroute_common::{CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
 
 #[derive(Debug, Clone, Args)]
@@ -50,8 +50,10 @@ pub fn load_network(
 }
 
 impl SourceArgs {
-    /// Loads the network and the snapshot and checks that they belong together.
-    pub fn load(&self) -> Result<(Arc<RoadNetwork>, Snapshot), String> {
+    /// Loads the network and the snapshot and validates them together, once: the result carries
+    /// the proof, so the commands prepare it with `PreparedSnapshot::from_valid` without a second
+    /// checksum pass over the payload.
+    pub fn load(&self) -> Result<(Arc<RoadNetwork>, Validated<Snapshot>), String> {
         let (net, snap, what) = if let Some(path) = &self.profile {
             let (net, snap) =
                 tdroute_common::load::profile::load(path).map_err(|e| e.to_string())?;
@@ -64,8 +66,7 @@ impl SourceArgs {
                 Snapshot::read_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             (net, snap, path)
         };
-        snap.view()
-            .validate(&Expected::of(&net))
+        let snap = Validated::new(snap, &Expected::of(&net))
             .map_err(|e| format!("{}: invalid snapshot: {e}", what.display()))?;
         Ok((Arc::new(net), snap))
     }
