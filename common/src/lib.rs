@@ -32,6 +32,7 @@
 //! predictor), builds on these safe interfaces; see docs/ARCHITECTURE.md.
 
 #![deny(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod alloc_count;
 pub mod bounded;

@@ -17,7 +17,10 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every mode, in the order reports list them (the fifo optimum first, as the reference).
     pub const ALL: [Mode; 3] = [Mode::Fifo, Mode::Paper, Mode::Static];
+    /// The mode's name as the command line and the JSON answers spell it (`fifo`, `paper`,
+    /// `static`); `FromStr` reads the same names back.
     pub fn name(self) -> &'static str {
         match self {
             Mode::Fifo => "fifo",

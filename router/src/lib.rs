@@ -14,6 +14,7 @@
 // Unsafe code only in `service::pool::scoped` (running the engine's borrowed preparation
 // closures on the worker pool), which allows it for itself.
 #![deny(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod cli;
 #[cfg(feature = "tools")]

@@ -51,11 +51,14 @@ pub const EXIT_ROUTER_ERROR: i32 = 4;
     version,
     about = "Time-dependent routing on predicted travel-time snapshots"
 )]
+/// The `tdroute-router` command line: one subcommand (docs/CLI.md).
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands; each one's `run` returns the process exit code (docs/CLI.md, "Exit codes").
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Answer one query, or a batch from a CSV file, offline.

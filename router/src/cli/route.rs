@@ -14,6 +14,7 @@ use tdroute_engine::{
     Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork, Searcher, TdQuery,
 };
 
+/// Arguments of `tdroute-router route`: what to route on and one query or a batch file.
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("query").required(true).args(["from", "queries"])))]
 pub struct RouteArgs {
@@ -47,6 +48,7 @@ pub struct RouteArgs {
     pub queries: Option<PathBuf>,
 }
 
+/// Answers the query or the batch offline and returns the exit code (0, 1 unreachable, 2 bad input).
 pub fn run(args: &RouteArgs) -> i32 {
     let (net, snap) = match args.source.load() {
         Ok(x) => x,

@@ -14,6 +14,8 @@ use crate::service::log::Log;
 use crate::service::ServiceConfig;
 use tdroute_engine::RoutingNetwork;
 
+/// Arguments of `tdroute-router run`, the route service daemon; a config file can give the same
+/// settings (docs/CONFIG.md), flags win.
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// Network: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX (its name is part of the
@@ -83,6 +85,7 @@ fn secs(opt: &str, s: f64, shown: f64) -> Result<Duration, String> {
         .ok_or_else(|| format!("{opt} {}: expected a positive number", compact(shown)))
 }
 
+/// Runs the service until SIGINT/SIGTERM or `--duration`, and returns the exit code.
 pub fn run(args: &RunArgs) -> i32 {
     let cfg = match (|| -> Result<ServiceConfig, String> {
         let cfg = ServiceConfig {

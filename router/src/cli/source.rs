@@ -8,6 +8,8 @@ use clap::Args;
 use tdroute_common::snapshot::{Expected, Validated};
 use tdroute_common::{CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
 
+/// Where an offline command gets its network and snapshot: a profile CSV that holds both, or a
+/// network spec with a snapshot file; `load` validates the snapshot once.
 #[derive(Debug, Clone, Args)]
 #[command(group(clap::ArgGroup::new("source").required(true).args(["profile", "network"])))]
 pub struct SourceArgs {

@@ -16,6 +16,7 @@ use tdroute_common::{CategoryTable, NetworkSpec};
 
 use super::{EXIT_BAD_INPUT, EXIT_OK};
 
+/// Arguments of `tdroute-router subset`: cut a connected sub-network for the paper's experiment.
 #[derive(Debug, Args)]
 pub struct SubsetArgs {
     /// Network to cut from: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX.
@@ -46,6 +47,7 @@ pub struct SubsetArgs {
 /// that would run for hours.
 pub const MAX_BEST_OF: u64 = 10_000;
 
+/// Cuts the subset, writes it atomically and returns the exit code.
 pub fn run(args: &SubsetArgs) -> i32 {
     match execute(args) {
         Ok(()) => EXIT_OK,

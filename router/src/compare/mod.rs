@@ -31,6 +31,7 @@ use tdroute_engine::{
 pub struct EvalOptions {
     /// Number of random reachable pairs (ignored when `fixed` is not empty).
     pub pairs: usize,
+    /// Seed of the random pair draws: the same seed draws the same pairs on the same network.
     pub seed: u64,
     /// Departure time (s); `None` leaves at the snapshot's `t0`.
     pub depart: Option<f64>,
@@ -41,21 +42,30 @@ pub struct EvalOptions {
 /// Why an evaluation stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvalError {
+    /// A pair whose route failed for a reason other than being unreachable.
     #[error("pair {from} -> {to}: {err}")]
     Route {
+        /// The pair's origin.
         from: NodeId,
+        /// The pair's destination.
         to: NodeId,
+        /// What the engine answered.
         err: RouteError,
     },
     /// The departure is outside the range the engine answers (`tdroute_engine::MAX_DEPARTURE_OFFSET_S`).
     #[error("--depart: {0}")]
     Departure(RouteError),
+    /// The network has fewer than two nodes (the count is given), so no pair exists.
     #[error("the network has {0} nodes: a pair needs at least 2")]
     TooFewNodes(usize),
     #[error("found only {found} reachable pairs in {tries} random draws ({want} wanted)")]
+    /// Random draws found too few reachable pairs within the draw budget.
     TooFewReachable {
+        /// Pairs asked for.
         want: usize,
+        /// Reachable pairs found.
         found: usize,
+        /// Random draws made.
         tries: usize,
     },
 }

@@ -24,18 +24,28 @@ fn better(a: f64, b: f64) -> bool {
 /// Percentiles of one per-pair quantity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Distribution {
+    /// Arithmetic mean.
     pub mean: f64,
+    /// Smallest value (the 0 % quantile).
     pub min: f64,
+    /// 5 % quantile.
     pub p5: f64,
+    /// 25 % quantile.
     pub p25: f64,
+    /// Median.
     pub p50: f64,
+    /// 75 % quantile.
     pub p75: f64,
+    /// 95 % quantile.
     pub p95: f64,
+    /// 99 % quantile.
     pub p99: f64,
+    /// Largest value (the 100 % quantile).
     pub max: f64,
 }
 
 impl Distribution {
+    /// The distribution of `xs` (linear interpolation between order statistics; NaN for none).
     pub fn of(xs: &[f64]) -> Self {
         let mut v = xs.to_vec();
         v.sort_by(f64::total_cmp);
@@ -59,9 +69,11 @@ impl Distribution {
 pub struct PaperVsFifo {
     /// Pairs where the paper route arrives later than the fifo route.
     pub worse_count: usize,
+    /// `worse_count` as a share of all pairs.
     pub worse_share: f64,
     /// Mean excess (s) over those pairs (0 when there are none).
     pub mean_excess_when_worse: f64,
+    /// Largest excess (s) over those pairs (0 when there are none).
     pub max_excess: f64,
     /// Mean excess relative to the fifo time over those pairs.
     pub mean_rel_excess_when_worse: f64,
@@ -72,10 +84,16 @@ pub struct PaperVsFifo {
 /// The summary of one evaluation run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// Pairs evaluated.
     pub pairs: usize,
+    /// Mean of static planned minus Algorithm 1's own time: the figure the paper compares
+    /// (docs/CLI.md, `eval`: "lambda = mean(T - tau)").
     pub lambda_paper_published: f64,
+    /// Mean of static realized minus the paper route driven under fifo.
     pub lambda_paper: f64,
+    /// Mean of static realized minus the exact fifo time (never negative).
     pub lambda_fifo: f64,
+    /// Mean of static planned minus the exact fifo time.
     pub lambda_fifo_planned: f64,
     /// `static_realized - fifo` per pair.
     pub saving_fifo: Distribution,
@@ -85,13 +103,17 @@ pub struct Summary {
     pub rel_saving_fifo: Distribution,
     /// Pairs where the fifo route beats the static route (driven under fifo).
     pub share_improved_fifo: f64,
+    /// Pairs where the paper route beats the static route (both driven under fifo).
     pub share_improved_paper: f64,
     /// Pairs where the paper route is *slower* than the static route, both driven under fifo.
     pub share_paper_worse_than_static: f64,
+    /// The paper route against the exact fifo route.
     pub paper_vs_fifo: PaperVsFifo,
-    /// Query latency (us) per mode.
+    /// Query latency (us) of the static mode.
     pub latency_us_static: Distribution,
+    /// Query latency (us) of the paper mode (Algorithm 1).
     pub latency_us_paper: Distribution,
+    /// Query latency (us) of the fifo mode.
     pub latency_us_fifo: Distribution,
 }
 
@@ -104,6 +126,7 @@ fn share(n: usize, of: usize) -> f64 {
 }
 
 impl Summary {
+    /// The summary of the per-pair records of one run.
     pub fn of(records: &[PairRecord]) -> Self {
         let n = records.len();
         let col = |f: &dyn Fn(&PairRecord) -> f64| records.iter().map(f).collect::<Vec<f64>>();
