@@ -19,6 +19,99 @@ pub fn parse_in(text: &str, range: impl RangeBounds<f64>, what: &str) -> Result<
     }
 }
 
+/// An integer type a count or id flag can hold: what [`parse_count`] needs to read it, also
+/// when it is written in scientific notation (`1e6`), and to compare it with its range.
+pub trait Integer: Copy + PartialOrd + std::fmt::Display + std::str::FromStr {
+    /// `v` as this type if it is a whole number this type holds exactly, else `None`.
+    fn from_whole(v: f64) -> Option<Self>;
+}
+
+macro_rules! integer {
+    ($($t:ty),*) => {$(
+        impl Integer for $t {
+            fn from_whole(v: f64) -> Option<Self> {
+                // 2^53: beyond it an f64 no longer holds every integer, so `1.8e19` could name
+                // a neighbour of what was meant.
+                let exact = v.fract() == 0.0 && v.abs() <= 9_007_199_254_740_992.0;
+                (exact && v >= <$t>::MIN as f64 && v <= <$t>::MAX as f64).then(|| v as $t)
+            }
+        }
+    )*};
+}
+integer!(u16, u32, u64, usize, i32, i64);
+
+/// Parses `text` as a whole number within `range` (`1e6` is read as 1000000), or says what was
+/// expected: `expected a number of runs in 2..=10000`. The integer counterpart of [`parse_in`]
+/// for counts, ids and seeds: a count beyond its range would size an allocation that aborts the
+/// process, or a loop that never ends; clap's own integer parser would name neither the range
+/// nor the unit.
+pub fn parse_count<T: Integer>(
+    text: &str,
+    range: std::ops::RangeInclusive<T>,
+    what: &str,
+) -> Result<T, String> {
+    let t = text.trim();
+    let v = t
+        .parse::<T>()
+        .ok()
+        .or_else(|| t.parse::<f64>().ok().and_then(T::from_whole));
+    match v {
+        Some(v) if range.contains(&v) => Ok(v),
+        _ => Err(format!(
+            "expected {what} in {}..={}",
+            range.start(),
+            range.end()
+        )),
+    }
+}
+
+/// `v` if it is within `range`, else the message of [`parse_count`]: for counts that did not
+/// come through a parser (set in code, read from a file).
+pub fn check_count<T: Integer>(
+    v: T,
+    range: std::ops::RangeInclusive<T>,
+    what: &str,
+) -> Result<T, String> {
+    if range.contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "expected {what} in {}..={}",
+            range.start(),
+            range.end()
+        ))
+    }
+}
+
+/// Fails, instead of aborting the process later, when `bytes` of memory cannot be had now: a
+/// count the user typed (vehicles, slots x arcs, pairs) sizes allocations that Rust turns into
+/// an abort when they fail. Reserves `bytes` once (address space only: the pages are never
+/// touched) and gives them back; refused under a memory limit (`ulimit -v`) or beyond what the
+/// kernel's overcommit heuristic grants. `what` says what the memory is for, in the message.
+pub fn ensure_memory(bytes: usize, what: &str) -> Result<(), String> {
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(bytes).map_err(|_| {
+        format!(
+            "{what} needs about {} of memory, more than this process can allocate",
+            human_bytes(bytes)
+        )
+    })
+}
+
+/// `bytes` as a short human reading: `512 B`, `3.2 MB`, `4.0 GB` (powers of 1000).
+pub fn human_bytes(bytes: usize) -> String {
+    let b = bytes as f64;
+    if b < 1e3 {
+        format!("{bytes} B")
+    } else if b < 1e6 {
+        format!("{:.1} kB", b / 1e3)
+    } else if b < 1e9 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{:.1} GB", b / 1e9)
+    }
+}
+
 /// `v` if it is finite and within `range`, else the message of [`parse_in`]: for values that
 /// did not come through a parser (set in code, read from a file).
 pub fn check_in(v: f64, range: impl RangeBounds<f64>, what: &str) -> Result<f64, String> {
@@ -90,6 +183,61 @@ mod tests {
             parse_in("2e6", 0.0..1e6, "a factor").unwrap_err(),
             "expected a factor in [0, 1000000)"
         );
+    }
+
+    #[test]
+    fn parse_count_accepts_whole_numbers_in_range_in_any_notation() {
+        assert_eq!(parse_count::<u32>("7", 2..=10, "runs"), Ok(7));
+        assert_eq!(
+            parse_count::<usize>("1e6", 0..=1_000_000, "vehicles"),
+            Ok(1_000_000)
+        );
+        assert_eq!(parse_count::<u64>("-0", 0..=5, "x"), Ok(0));
+        assert_eq!(parse_count::<i32>("-3", -5..=5, "x"), Ok(-3));
+        assert_eq!(
+            parse_count::<u64>(" 18446744073709551615 ", 0..=u64::MAX, "a seed"),
+            Ok(u64::MAX)
+        );
+        for bad in [
+            "1",
+            "11",
+            "-1",
+            "NaN",
+            "inf",
+            "-inf",
+            "1e300",
+            "2.5",
+            "4294967296",
+            "x",
+            "",
+            "18446744073709551616",
+        ] {
+            assert_eq!(
+                parse_count::<u32>(bad, 2..=10, "a number of runs"),
+                Err("expected a number of runs in 2..=10".into()),
+                "{bad}"
+            );
+        }
+        // Scientific notation beyond 2^53 is not trusted to name one integer.
+        assert!(parse_count::<u64>("1e19", 0..=u64::MAX, "x").is_err());
+        assert_eq!(
+            check_count(3usize, 1..=2, "threads"),
+            Err("expected threads in 1..=2".into())
+        );
+        assert_eq!(check_count(2usize, 1..=2, "threads"), Ok(2));
+    }
+
+    #[test]
+    fn ensure_memory_refuses_what_no_machine_has() {
+        assert_eq!(ensure_memory(1 << 20, "a test"), Ok(()));
+        let e = ensure_memory(usize::MAX / 2, "--vehicles 1").unwrap_err();
+        assert!(
+            e.starts_with("--vehicles 1 needs about ")
+                && e.ends_with("GB of memory, more than this process can allocate"),
+            "{e}"
+        );
+        assert_eq!(human_bytes(512), "512 B");
+        assert_eq!(human_bytes(3_200_000), "3.2 MB");
     }
 
     #[test]

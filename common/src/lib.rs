@@ -26,7 +26,7 @@
 //! | `ipc::rpc`, `ipc::replan` | zeroed response/update loans, `assume_init` | the payload types are all-zero-valid plain data, zeroed before use |
 //! | `ipc::wait` | the WaitSet's attachment guards borrow the WaitSet they live beside | the WaitSet sits behind a raw pointer from `Box::leak` that never moves and is freed after every guard |
 //! | `ipc::shm` | `statvfs` | a NUL-terminated path and a zeroed out-struct |
-//! | `process` | `kill(SIGTERM)`, `setpriority` | integers only; `kill` refuses pids that name a group or every process |
+//! | `process` | `kill(SIGTERM)` of a child, `kill(SIGKILL)` of a child's group, `setpriority` | integers only; each `kill` refuses ids that would name the caller's group or every process |
 //!
 //! Everything else, and the crates above this one (the engine, the service, the client, the
 //! predictor), builds on these safe interfaces; see docs/ARCHITECTURE.md.
@@ -45,6 +45,7 @@ pub mod ipc;
 pub mod load;
 pub mod mode;
 pub mod network;
+pub mod output;
 pub mod pair_csv;
 pub mod process;
 pub mod save;

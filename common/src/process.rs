@@ -1,6 +1,7 @@
-//! The two process system calls the tools need, behind safe functions: ending a child
-//! process with SIGTERM (the router's `measure` and the process tests stop what they started)
-//! and lowering this process's priority (`tdroute-predictor run --nice`).
+//! The process system calls the tools and the tests need, behind safe functions: ending a
+//! child process with SIGTERM (the router's `measure` and the process tests stop what they
+//! started), killing a child's whole process group (a test's command that hangs, with whatever
+//! it started) and lowering this process's priority (`tdroute-predictor run --nice`).
 //!
 //! One of the crate's unsafe modules (see the crate docs): the `kill` and `setpriority` calls.
 #![allow(unsafe_code)]
@@ -29,6 +30,30 @@ pub fn terminate(pid: u32) -> io::Result<()> {
     Ok(())
 }
 
+/// Sends SIGKILL to every process of the process group `pgid`: meant for a child the caller
+/// started as the leader of a group of its own (`CommandExt::process_group(0)`, so the group id
+/// is its pid) and has not reaped yet, so the id cannot have been reused. 0 and 1 (the caller's
+/// own group, init's) and ids above `i32::MAX` (which would turn into "every process") are
+/// refused with `InvalidInput`.
+pub fn kill_group(pgid: u32) -> io::Result<()> {
+    let pgid = match i32::try_from(pgid) {
+        Ok(p) if p > 1 => p,
+        _ => {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{pgid} is not the group of a child process"),
+            ))
+        }
+    };
+    // SAFETY: kill(2) takes two integers and touches no memory of ours; `-pgid` with
+    // `pgid > 1` names exactly one process group, never the caller's (0) or every process (-1).
+    let rc = unsafe { libc::kill(-pgid, libc::SIGKILL) };
+    if rc != 0 {
+        return Err(io::Error::last_os_error());
+    }
+    Ok(())
+}
+
 /// Sets the niceness of this process (on Linux: of the calling thread, which threads started
 /// later inherit, so call it before starting any). `nice` outside -20..=19 is clamped by the
 /// kernel; lowering it below the current value needs privileges.
@@ -51,6 +76,23 @@ mod tests {
             let e = terminate(pid).unwrap_err();
             assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "pid {pid}");
         }
+    }
+
+    #[test]
+    fn a_child_group_is_killed_and_other_groups_refused() {
+        for pgid in [0, 1, u32::MAX, i32::MAX as u32 + 1] {
+            let e = kill_group(pgid).unwrap_err();
+            assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "group {pgid}");
+        }
+        use std::os::unix::process::{CommandExt, ExitStatusExt};
+        // A shell that starts a grandchild: both die with the group.
+        let mut child = std::process::Command::new("sh")
+            .args(["-c", "sleep 30 & wait"])
+            .process_group(0)
+            .spawn()
+            .unwrap();
+        kill_group(child.id()).unwrap();
+        assert_eq!(child.wait().unwrap().signal(), Some(libc::SIGKILL));
     }
 
     #[test]

@@ -43,23 +43,37 @@ pub struct Written {
 #[derive(Debug, thiserror::Error)]
 #[allow(missing_docs)] // the variants are documented; their fields are named by the messages
 pub enum SaveError {
-    /// Writing or renaming a file failed.
-    #[error("{path}: {err}")]
-    Io { path: PathBuf, err: std::io::Error },
+    /// Writing or renaming a file failed, or a target is not a regular file.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// The network has an arc SSTD cannot express.
     #[error("arc {arc} ({tail} -> {head}) is one-way or differs from its twin: SSTD edges are undirected")]
     NotUndirected { arc: usize, tail: u32, head: u32 },
 }
 
-fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
+/// `prefix` with `suffix` appended to its last component (`out` + `.cnode`).
+pub fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
     let mut s = prefix.as_os_str().to_owned();
     s.push(suffix);
     PathBuf::from(s)
 }
 
-/// Writes `net` as `PREFIX.cnode` / `PREFIX.cedge` (each written to a temporary file, then
-/// renamed, so a failure leaves no half-written pair behind).
+/// Writes `net` as `PREFIX.cnode` / `PREFIX.cedge` through [`crate::output::write_all`]: both
+/// targets are checked first and each is written to a temporary file, then renamed, so a
+/// failure leaves no half-written pair behind.
 pub fn write_sstd(net: &RoadNetwork, prefix: &Path) -> Result<Written, SaveError> {
+    let (written, texts) = sstd_texts(net, prefix)?;
+    crate::output::write_all(&[
+        (&written.cnode, texts[0].as_bytes()),
+        (&written.cedge, texts[1].as_bytes()),
+    ])?;
+    Ok(written)
+}
+
+/// What [`write_sstd`] would write, not written: the file names and sizes, and the texts of
+/// `PREFIX.cnode` and `PREFIX.cedge`, for a caller that writes them together with files of its
+/// own (`tdroute-router subset` adds the node map), all or none.
+pub fn sstd_texts(net: &RoadNetwork, prefix: &Path) -> Result<(Written, [String; 2]), SaveError> {
     for a in 0..net.n_arcs() {
         let t = net.twin(a);
         if t == NO_ARC || net.length_m(t as usize) != net.length_m(a) {
@@ -115,36 +129,14 @@ pub fn write_sstd(net: &RoadNetwork, prefix: &Path) -> Result<Written, SaveError
         let _ = writeln!(edges, "{id} {u} {v} {dist}");
         id += 1;
     }
-    let cnode = with_suffix(prefix, ".cnode");
-    let cedge = with_suffix(prefix, ".cedge");
-    write_atomic(&[(&cnode, &nodes), (&cedge, &edges)])?;
-    Ok(Written {
-        cnode,
-        cedge,
+    let written = Written {
+        cnode: with_suffix(prefix, ".cnode"),
+        cedge: with_suffix(prefix, ".cedge"),
         n_nodes: n,
         n_edges: id,
         x_shift_m,
-    })
-}
-
-fn write_atomic(files: &[(&PathBuf, &String)]) -> Result<(), SaveError> {
-    let tmp = |p: &PathBuf| with_suffix(p, &format!(".{}.tmp", std::process::id()));
-    let io = |path: &Path, err| SaveError::Io {
-        path: path.to_path_buf(),
-        err,
     };
-    for (path, text) in files {
-        if let Err(e) = std::fs::write(tmp(path), text) {
-            for (p, _) in files {
-                let _ = std::fs::remove_file(tmp(p));
-            }
-            return Err(io(path, e));
-        }
-    }
-    for (path, _) in files {
-        std::fs::rename(tmp(path), path).map_err(|e| io(path, e))?;
-    }
-    Ok(())
+    Ok((written, [nodes, edges]))
 }
 
 /// Largest relative difference of arc lengths between two networks with the same arcs, matched

@@ -200,7 +200,11 @@ pub enum SnapshotError {
     #[error("cannot read snapshot: {0}")]
     Io(String),
     /// `magic` is not [`SNAPSHOT_MAGIC`]: not a snapshot at all.
-    #[error("not a snapshot: magic {found:?}, expected {SNAPSHOT_MAGIC:?}")]
+    #[error(
+        "not a snapshot: magic {}, expected {} (\"TDRSNAP\\0\")",
+        magic_hex(.found),
+        magic_hex(&SNAPSHOT_MAGIC)
+    )]
     BadMagic { found: [u8; 8] },
     /// A layout this build does not know.
     #[error("unsupported snapshot layout version {found}, expected {SNAPSHOT_VERSION}")]
@@ -243,6 +247,16 @@ pub enum SnapshotError {
     /// A travel time is zero or negative (the first one, in payload order).
     #[error("travel time of arc {arc} in slot {slot} is {value}, expected > 0")]
     NonPositive { arc: u32, slot: u32, value: f32 },
+}
+
+/// The 8 magic bytes as one hex number in file order (`0x5444525353...`), as a hex dump shows
+/// them: the decimal list `[84, 68, ...]` tells a reader nothing.
+fn magic_hex(m: &[u8; 8]) -> String {
+    let mut s = String::from("0x");
+    for b in m {
+        s.push_str(&format!("{b:02x}"));
+    }
+    s
 }
 
 impl SnapshotError {
@@ -637,22 +651,18 @@ impl Snapshot {
         Ok(Snapshot { header, tt })
     }
 
-    /// Writes the snapshot to `path` atomically: a temporary file beside it, then a rename, so a
-    /// reader never sees half a snapshot and a failed write leaves nothing behind.
-    pub fn write_file(&self, path: &Path) -> std::io::Result<()> {
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(format!(".{}.tmp", std::process::id()));
-        let tmp = std::path::PathBuf::from(tmp);
-        let result = (|| {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(self.header.as_bytes())?;
-            f.write_all(payload_bytes(&self.tt))?;
-            f.sync_all()?;
-            std::fs::rename(&tmp, path)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result
+    /// Writes the snapshot to `path` atomically ([`crate::output::write_with`]): a temporary
+    /// file beside it, synced, then a rename, so a reader never sees half a snapshot, a failed
+    /// write leaves nothing behind, and a target that is not a regular file is refused.
+    pub fn write_file(&self, path: &Path) -> Result<(), crate::output::OutputError> {
+        crate::output::write_with(path, |tmp| {
+            (|| {
+                let mut f = std::fs::File::create(tmp)?;
+                f.write_all(self.header.as_bytes())?;
+                f.write_all(payload_bytes(&self.tt))?;
+                f.flush()
+            })()
+            .map_err(|e| format!("cannot write: {e}"))
+        })
     }
 }

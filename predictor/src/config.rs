@@ -400,8 +400,8 @@ impl ModelConfig {
                 return Err(ConfigError::new(
                     Path::new(""),
                     format!(
-                        "open_nodes: node {bad} does not exist (the network has nodes 0..{})",
-                        net.n_nodes()
+                        "open_nodes: node {bad} does not exist (the network has nodes 0..={})",
+                        net.n_nodes().saturating_sub(1)
                     ),
                 ));
             }

@@ -120,7 +120,7 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
                 "--out",
                 o_s,
             ],
-            "--slots must be at least 1",
+            "'0' for '--slots <SLOTS>': expected a number of slots in 1..=4294967295",
         ),
         (
             vec![
@@ -288,7 +288,7 @@ fn oversized_runs_are_refused_before_allocating() {
         ),
         (
             vec!["--vehicles", "2000000000"],
-            "expected at most 100000000",
+            "expected a number of vehicles in 0..=100000000",
         ),
     ];
     for (extra, want) in cases {

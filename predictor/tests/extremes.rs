@@ -2,113 +2,19 @@
 //! extreme value is refused at once (exit 2, the flag or config field and the value as typed),
 //! long work stops on SIGTERM and on `--duration`, and `--out` never replaces a special file.
 //!
-//! Every `run` uses its own service prefix `tdpext/<pid>/<test>`.
+//! Every `run` uses its own service prefix (`tdroute_test_support::prefix`).
 
-use std::io::{BufRead, BufReader};
 use std::os::unix::fs::FileTypeExt;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
+use std::path::Path;
 use std::time::{Duration, Instant};
+
+use tdroute_test_support::{prefix, Scratch, Watched};
 
 const BIN: &str = env!("CARGO_BIN_EXE_tdroute-predictor");
 
-fn tmp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "tdroute-predictor-ext-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn prefix(test: &str) -> String {
-    format!("tdpext/{}/{test}", std::process::id())
-}
-
-/// A child whose stderr lines are collected; SIGKILLed on drop.
-struct Proc {
-    child: Child,
-    lines: Arc<Mutex<Vec<String>>>,
-    started: Instant,
-}
-
-impl Proc {
-    fn start(args: &[&str]) -> Self {
-        let mut child = Command::new(BIN)
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("spawn tdroute-predictor");
-        let lines = Arc::new(Mutex::new(Vec::new()));
-        let sink = lines.clone();
-        let stderr = child.stderr.take().unwrap();
-        std::thread::spawn(move || {
-            for l in BufReader::new(stderr).lines().map_while(Result::ok) {
-                sink.lock().unwrap().push(l);
-            }
-        });
-        Proc {
-            child,
-            lines,
-            started: Instant::now(),
-        }
-    }
-
-    fn stderr(&self) -> String {
-        self.lines.lock().unwrap().join("\n")
-    }
-
-    fn term(&self) {
-        // SAFETY: plain kill(2) on our own child's pid.
-        assert_eq!(
-            unsafe { libc::kill(self.child.id() as i32, libc::SIGTERM) },
-            0
-        );
-    }
-
-    /// Waits for a stderr line containing `needle`, at most `limit`.
-    fn wait_line(&mut self, needle: &str, limit: Duration) {
-        while self.started.elapsed() < limit {
-            if self
-                .lines
-                .lock()
-                .unwrap()
-                .iter()
-                .any(|l| l.contains(needle))
-            {
-                return;
-            }
-            if let Some(st) = self.child.try_wait().unwrap() {
-                panic!("exited ({st}) before '{needle}':\n{}", self.stderr());
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
-        panic!("'{needle}' not seen in {limit:?}:\n{}", self.stderr());
-    }
-
-    /// The exit code, which must come within `limit` of now.
-    fn exit_within(&mut self, limit: Duration) -> Option<i32> {
-        let t = Instant::now();
-        while t.elapsed() < limit {
-            if let Some(st) = self.child.try_wait().unwrap() {
-                std::thread::sleep(Duration::from_millis(50));
-                return st.code();
-            }
-            std::thread::sleep(Duration::from_millis(10));
-        }
-        panic!("did not exit within {limit:?}:\n{}", self.stderr());
-    }
-}
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
+/// The predictor with `args`, its stderr lines collected.
+fn start(args: &[&str]) -> Watched {
+    Watched::start(BIN, args)
 }
 
 /// Runs the binary to its end (at most 10 s): exit code and stderr.
@@ -141,7 +47,8 @@ fn predict_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
 
 #[test]
 fn predict_refuses_extreme_numbers_at_once_echoing_them() {
-    let d = tmp_dir("flags");
+    let scratch = Scratch::new("pext-flags");
+    let d = scratch.dir();
     let out = d.join("never.snap");
     let o = out.to_str().unwrap();
     let cases: &[(&[&str], &str)] = &[
@@ -166,7 +73,8 @@ fn predict_refuses_extreme_numbers_at_once_echoing_them() {
         ),
         (
             &["--slots", "4294967296"],
-            "--slots 4294967296: at most 4294967295",
+            "invalid value '4294967296' for '--slots <SLOTS>': expected a number of slots in \
+             1..=4294967295",
         ),
         (&["--vehicles", "-1"], "'-1'"),
         (
@@ -195,13 +103,13 @@ fn predict_refuses_extreme_numbers_at_once_echoing_them() {
         &["--slot-seconds", "86400", "--slots", "1"],
     ));
     assert_eq!(code, Some(0), "{err}");
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// Config values at their extremes: `FILE: field ... found VALUE as written`, exit 2.
 #[test]
 fn configs_out_of_range_name_the_file_the_field_and_the_value() {
-    let d = tmp_dir("config");
+    let scratch = Scratch::new("pext-config");
+    let d = scratch.dir();
     let out = d.join("never.snap");
     let o = out.to_str().unwrap();
     let three = |last: &str| {
@@ -277,12 +185,12 @@ fn configs_out_of_range_name_the_file_the_field_and_the_value() {
         assert!(!err.contains("internal error"), "{text}: {err}");
         assert!(!out.exists());
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn too_few_categories_for_a_builtin_network_name_the_config_file() {
-    let d = tmp_dir("builtin-cats");
+    let scratch = Scratch::new("pext-builtin-cats");
+    let d = scratch.dir();
     let cfg = d.join("one.toml");
     std::fs::write(
         &cfg,
@@ -302,13 +210,12 @@ fn too_few_categories_for_a_builtin_network_name_the_config_file() {
     );
     assert!(err.starts_with(&want), "{err}");
     assert!(!out.exists());
-    let _ = std::fs::remove_dir_all(&d);
 }
 
+/// Makes a FIFO at `p` with the `mkfifo` tool (no unsafe code in the test).
 fn mkfifo(p: &Path) {
-    let c = std::ffi::CString::new(p.to_str().unwrap()).unwrap();
-    // SAFETY: `c` is a valid NUL-terminated path that outlives the call.
-    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let o = tdroute_test_support::run("mkfifo", &[p]);
+    assert!(o.status.success(), "mkfifo {}: {o:?}", p.display());
 }
 
 fn is_fifo(p: &Path) -> bool {
@@ -317,7 +224,8 @@ fn is_fifo(p: &Path) -> bool {
 
 #[test]
 fn out_never_replaces_a_special_file_and_follows_a_symlink_to_a_regular_one() {
-    let d = tmp_dir("out");
+    let scratch = Scratch::new("pext-out");
+    let d = scratch.dir();
     let fifo = d.join("pipe");
     mkfifo(&fifo);
     let (code, err) = run(&predict_args(fifo.to_str().unwrap(), &[]));
@@ -365,12 +273,12 @@ fn out_never_replaces_a_special_file_and_follows_a_symlink_to_a_regular_one() {
         .file_type()
         .is_symlink());
     assert_eq!(std::fs::read(&file).unwrap(), first);
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn sigterm_stops_a_long_predict_in_warm_up_and_in_the_rollout() {
-    let d = tmp_dir("term");
+    let scratch = Scratch::new("pext-term");
+    let d = scratch.dir();
     for (stage, extra) in [
         ("warm-up", ["--warmup", "604800", "--slot-seconds", "60"]),
         ("rollout", ["--warmup", "0", "--slot-seconds", "86400"]),
@@ -388,7 +296,7 @@ fn sigterm_stops_a_long_predict_in_warm_up_and_in_the_rollout() {
             out.to_str().unwrap(),
         ];
         args.extend_from_slice(&extra);
-        let mut p = Proc::start(&args);
+        let mut p = start(&args);
         std::thread::sleep(Duration::from_millis(1500));
         assert!(
             p.child.try_wait().unwrap().is_none(),
@@ -407,7 +315,6 @@ fn sigterm_stops_a_long_predict_in_warm_up_and_in_the_rollout() {
         let left: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
         assert!(left.is_empty(), "{stage}: left {left:?}");
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 fn run_args<'a>(prefix: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
@@ -431,7 +338,7 @@ fn run_args<'a>(prefix: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
 fn run_honours_sigterm_and_duration_inside_a_long_rollout_and_warm_up() {
     let p = prefix("long-rollout");
     let long = ["--slots", "60", "--slot-seconds", "86400"];
-    let mut pred = Proc::start(&run_args(&p, &long));
+    let mut pred = start(&run_args(&p, &long));
     pred.wait_line("\"event\":\"start\"", Duration::from_secs(20));
     std::thread::sleep(Duration::from_millis(500));
     pred.term();
@@ -450,7 +357,7 @@ fn run_honours_sigterm_and_duration_inside_a_long_rollout_and_warm_up() {
     let p = prefix("long-duration");
     let mut args = run_args(&p, &long);
     args.extend(["--duration", "1"]);
-    let mut pred = Proc::start(&args);
+    let mut pred = start(&args);
     assert_eq!(
         pred.exit_within(Duration::from_secs(10)),
         Some(0),
@@ -466,7 +373,7 @@ fn run_honours_sigterm_and_duration_inside_a_long_rollout_and_warm_up() {
 
     // `--duration` counts from the start: a week of warm-up does not outlast it.
     let p = prefix("long-warmup");
-    let mut pred = Proc::start(&run_args(&p, &["--warmup", "604800", "--duration", "1"]));
+    let mut pred = start(&run_args(&p, &["--warmup", "604800", "--duration", "1"]));
     assert_eq!(
         pred.exit_within(Duration::from_secs(10)),
         Some(0),
@@ -486,7 +393,7 @@ fn run_honours_sigterm_and_duration_inside_a_long_rollout_and_warm_up() {
 #[test]
 fn run_at_the_largest_speed_factor_keeps_publishing_and_stops_on_time() {
     let p = prefix("fast");
-    let mut pred = Proc::start(&run_args(
+    let mut pred = start(&run_args(
         &p,
         &[
             "--speed-factor",
@@ -541,7 +448,10 @@ fn probe_refuses_a_run_count_it_could_not_hold() {
     ]);
     assert_eq!(code, Some(2), "{err}");
     assert!(
-        err.contains("--runs 18446744073709551615: expected at most 10000 runs"),
+        err.contains(
+            "invalid value '18446744073709551615' for '--runs <RUNS>': expected a number of \
+             runs in 2..=10000"
+        ),
         "{err}"
     );
 }

@@ -420,7 +420,10 @@ fn bad_arguments_exit_2_with_a_clear_message() {
     let p = prefix("bad");
     let base = ["--network", "builtin:city", "--prefix", &p];
     let cases: &[(&[&str], &str)] = &[
-        (&["--slots", "0"], "--slots must be at least 1"),
+        (
+            &["--slots", "0"],
+            "'0' for '--slots <SLOTS>': expected a number of slots in 1..=4294967295",
+        ),
         // Range errors come from the flags' parsers: clap echoes the text as typed.
         (
             &["--slot-seconds", "0"],
@@ -453,9 +456,9 @@ fn bad_arguments_exit_2_with_a_clear_message() {
         ),
         (
             &["--nice", "20"],
-            "--nice 20: expected a niceness from 0 to 19",
+            "'20' for '--nice <N>': expected a niceness in 0..=19",
         ),
-        (&["--nice", "-1"], "--nice -1"),
+        (&["--nice", "-1"], "'-1' for '--nice <N>'"),
         (
             &["--router-window", "1000"],
             "--router-window 1000: expected milliseconds from 0 to below the publish period (1000 ms)",

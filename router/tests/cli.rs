@@ -438,7 +438,10 @@ fn cancel_and_max_clients_bad_input_exits_2() {
         let o = run(&["run", "--network", "builtin", "--max-clients", n]);
         assert_eq!(code(&o), 2, "{n}: {}", stderr(&o));
         assert!(
-            stderr(&o).contains(&format!("--max-clients {n}: expected 1..=256")),
+            stderr(&o).contains(&format!(
+                "invalid value '{n}' for '--max-clients <N>': expected a number of clients in \
+                 1..=256"
+            )),
             "{}",
             stderr(&o)
         );
@@ -480,16 +483,22 @@ fn departures_outside_the_range_exit_2() {
         assert!((a - b).abs() < 1e-6, "{limit}: {a} vs {b}");
         assert!(a > 0.0, "{limit}: a real travel time");
     }
-    for bad in [
-        "1.0000000000000002e9",
-        "-1.0000000000000002e9",
-        "1e16",
-        "1e300",
-        "-1e300",
-        "NaN",
-        "inf",
-        "-inf",
-    ] {
+    // Beyond what any snapshot accepts, or not a number: refused while the arguments are
+    // parsed, as by `ask` and `eval` (tests/tests/bad_input_flags.rs).
+    for bad in ["1e300", "-1e300", "NaN", "inf", "-inf"] {
+        let o = route(bad);
+        assert_eq!(code(&o), 2, "{bad}");
+        assert!(
+            stderr(&o).contains(&format!(
+                "invalid value '{bad}' for '--depart <SECONDS>': expected seconds on the \
+                 simulation clock in [-1.001e12, 1.001e12]"
+            )),
+            "{bad}: {}",
+            stderr(&o)
+        );
+    }
+    // Outside this snapshot's range: the engine's message, and --json's error object.
+    for bad in ["1.0000000000000002e9", "-1.0000000000000002e9", "1e16"] {
         let o = route(bad);
         assert_eq!(code(&o), 2, "{bad}");
         let e = stderr(&o);
@@ -508,14 +517,20 @@ fn departures_outside_the_range_exit_2() {
     let (c, v) = batch(&s, "0,9,1e300\n0,9,1e9\n0,9,-1e16\n");
     assert_eq!(c, 2);
     assert_eq!(v.len(), 3);
-    for i in [0, 2] {
-        let e = v[i]["error"].as_str().unwrap();
-        assert!(
-            e.contains("field depart") && e.contains("accepted range"),
-            "{e}"
-        );
-        assert_eq!(v[i]["line"], i + 1);
-    }
+    // A depart beyond every snapshot is a malformed line (the flag's parser); one beyond this
+    // snapshot's range the engine's refusal.
+    let e = v[0]["error"].as_str().unwrap();
+    assert!(
+        e.contains(":1: field depart: expected seconds on the simulation clock in")
+            && e.contains("found '1e300'"),
+        "{e}"
+    );
+    let e = v[2]["error"].as_str().unwrap();
+    assert!(
+        e.contains("field depart") && e.contains("accepted range"),
+        "{e}"
+    );
+    assert_eq!(v[2]["line"], 3);
     assert!(v[1]["travel_time"].as_f64().unwrap() > 0.0);
 }
 

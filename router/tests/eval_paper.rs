@@ -12,7 +12,7 @@ use tdroute_common::{ArcId, CategoryTable, NodeId, RoadNetwork, Snapshot, Snapsh
 use tdroute_engine::traverse::traverse_paper;
 use tdroute_engine::{PreparedSnapshot, RoutingNetwork, Searcher};
 use tdroute_router::compare::summary::Summary;
-use tdroute_router::compare::{evaluate_pair, run, EvalOptions, Scratch};
+use tdroute_router::compare::{evaluate_pair, run, EvalOptions, Pair, Scratch};
 
 fn table4() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/profiles/table4.csv")
@@ -63,7 +63,12 @@ fn table4_paper_walk_and_exact_fifo() {
     let rn = RoutingNetwork::new(Arc::new(net));
     let prepared = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let mut router = Searcher::new(&rn);
-    let r = evaluate_pair(&mut router, &prepared, 0, 9, 0.0, &mut Scratch::default()).unwrap();
+    let q = Pair {
+        from: 0,
+        to: 9,
+        depart: 0.0,
+    };
+    let r = evaluate_pair(&mut router, &prepared, q, &mut Scratch::default()).unwrap();
     assert_eq!(r.paper_path, vec![0, 1, 3, 7, 9]);
     assert_eq!(r.paper_own, 36.0);
     let net = rn.network();

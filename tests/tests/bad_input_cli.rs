@@ -3,11 +3,9 @@
 //! config that does not suit a built-in network. Each exits 2 at once with `FILE:LINE` (or the
 //! flag, or the config file) instead of aborting, hanging or failing later as an internal error.
 
-mod limited;
-
 use std::time::Duration;
 
-use limited::{run_limited, Outcome, Scratch, MEMORY_LIMIT};
+use tdroute_test_support::{run_limited, small_snapshot, Outcome, Scratch, MEMORY_LIMIT};
 
 const ROUTER: &str = env!("CARGO_BIN_EXE_td-router");
 const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
@@ -29,25 +27,17 @@ fn refused(o: &Outcome, needle: &str) {
 }
 
 /// A valid snapshot of builtin:small, for the commands that need one.
-fn small_snapshot(dir: &Scratch) -> String {
-    let s = dir.path("small.snap");
-    let o = run(
-        PREDICTOR,
-        &[
-            "predict",
-            "--network",
-            "builtin:small",
-            "--vehicles",
-            "50",
-            "--slots",
-            "2",
-            "--out",
-            s.to_str().unwrap(),
-        ],
-        dir,
-    );
-    o.clean(&[0]).unwrap();
-    s.to_str().unwrap().to_string()
+fn small(dir: &Scratch) -> String {
+    small_snapshot(PREDICTOR, dir.dir(), "small.snap", 2)
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+/// Makes a FIFO at `p` (with the `mkfifo` tool: no unsafe code here).
+fn mkfifo(p: &std::path::Path) {
+    let o = tdroute_test_support::run("mkfifo", &[p]);
+    assert!(o.status.success(), "mkfifo {}: {o:?}", p.display());
 }
 
 #[test]
@@ -56,7 +46,7 @@ fn dimacs_node_count_the_file_cannot_back_exits_2_from_route_and_predict() {
     let gr = dir.path("h.gr");
     std::fs::write(&gr, "p sp 4000000000 2\na 1 2 10\na 2 1 10\n").unwrap();
     let spec = format!("dimacs:{}", dir.path("h").display());
-    let snap = small_snapshot(&dir);
+    let snap = small(&dir);
     let want = format!("{}:1: field n: 4000000000 nodes", gr.display());
     let o = run(
         ROUTER,
@@ -186,7 +176,7 @@ fn one_category_on_a_builtin_network_names_the_config_file_in_every_command() {
     )
     .unwrap();
     let c = cfg.to_str().unwrap();
-    let snap = small_snapshot(&dir);
+    let snap = small(&dir);
     let want = format!(
         "error: {c}: [[category]]: built-in networks use categories 0 (highway), 1 (arterial) \
          and 2 (local): expected at least 3, found 1"
@@ -263,7 +253,10 @@ fn endless_and_special_input_files_are_refused_without_reading_them_whole() {
             &dir,
         )
     };
-    refused(&route_snap("/dev/zero"), "/dev/zero: not a snapshot: magic");
+    refused(
+        &route_snap("/dev/zero"),
+        "/dev/zero: not a snapshot: magic 0x0000000000000000, expected 0x544452534e415000",
+    );
     refused(
         &run(PREDICTOR, &["inspect", "/dev/zero"], &dir),
         "/dev/zero: not a snapshot",
@@ -285,14 +278,12 @@ fn endless_and_special_input_files_are_refused_without_reading_them_whole() {
         "/dev/zero: is a device: expected a file or a pipe",
     );
     // A FIFO whose header announces 2^32 x 2^32 values, then ends.
-    let good = std::fs::read(small_snapshot(&dir)).unwrap();
+    let good = std::fs::read(small(&dir)).unwrap();
     let mut head = good[..128].to_vec();
     let at = std::mem::offset_of!(tdroute_common::SnapshotHeader, n_slots);
     head[at..at + 8].copy_from_slice(&[0xff; 8]);
     let fifo = dir.path("snap.fifo");
-    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
-    // SAFETY: `c` is a valid NUL-terminated path that outlives the call.
-    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    mkfifo(&fifo);
     let writer = {
         let fifo = fifo.clone();
         std::thread::spawn(move || {
@@ -320,4 +311,132 @@ fn endless_and_special_input_files_are_refused_without_reading_them_whole() {
         &o,
         "4224 bytes where the header announces 18446744073709551615",
     );
+}
+
+/// The CSV readers of `plot` report `FILE:LINE: field F: expected ..., found '...'` like the
+/// loaders: 1-based lines, the header is line 1, blank lines counted.
+#[test]
+fn plot_csv_errors_name_the_file_line_and_field() {
+    let dir = Scratch::new("bad-input-plot-csv");
+    let bad = dir.path("bad.csv");
+    let p = bad.to_str().unwrap();
+    std::fs::write(
+        &bad,
+        "alpha,beta,lambda_fifo,nodes,static_us_p50,paper_us_p50,fifo_us_p50,run\n\
+         0.1,0.5,1,10,1,1,1,a\n\nx,0.5,1,20,NaN,1,1,b\n",
+    )
+    .unwrap();
+    let out = dir.path("pic");
+    let o = out.to_str().unwrap();
+    refused(
+        &run(
+            ROUTER,
+            &["plot", "lambda-grid", "--summary", p, "--out", o],
+            &dir,
+        ),
+        &format!("error: {p}:4: field alpha: expected a finite number, found 'x'"),
+    );
+    refused(
+        &run(
+            ROUTER,
+            &["plot", "latency", "--summary", p, "--out", o],
+            &dir,
+        ),
+        &format!("error: {p}:4: field static_us_p50: expected a finite number, found 'NaN'"),
+    );
+    std::fs::write(&bad, "alpha,beta,lambda_fifo\n0.1,0.5\n").unwrap();
+    refused(
+        &run(
+            ROUTER,
+            &["plot", "lambda-grid", "--summary", p, "--out", o],
+            &dir,
+        ),
+        &format!("error: {p}:2: expected 3 fields as in the header, found 2"),
+    );
+    assert_eq!(std::fs::read_dir(dir.dir()).unwrap().count(), 1);
+}
+
+/// Every command says `error: ` first (eval, subset, plot and arcs used their own prefix) and
+/// writes a node range as `0..=N`.
+#[test]
+fn every_command_speaks_one_error_style() {
+    let dir = Scratch::new("bad-input-style");
+    let snap = small(&dir);
+    let cases: &[&[&str]] = &[
+        &[
+            "eval",
+            "--network",
+            "builtin:small",
+            "--snapshot",
+            "/nonexistent.snap",
+        ],
+        &["subset", "--network", "sstd:/nonexistent", "--out", "x"],
+        &[
+            "plot",
+            "savings",
+            "--pairs-csv",
+            "/nonexistent.csv",
+            "--out",
+            "x",
+        ],
+        &["arcs", "--network", "sstd:/nonexistent"],
+    ];
+    for args in cases {
+        let o = run(ROUTER, args, &dir);
+        refused(&o, "error: ");
+        assert!(o.stderr.starts_with("error: "), "{args:?}: {}", o.stderr);
+        assert!(
+            !o.stderr.contains("tdroute-router"),
+            "{args:?}: {}",
+            o.stderr
+        );
+    }
+    let o = run(
+        ROUTER,
+        &[
+            "route",
+            "--network",
+            "builtin:small",
+            "--snapshot",
+            &snap,
+            "--from",
+            "0",
+            "--to",
+            "29",
+        ],
+        &dir,
+    );
+    refused(&o, "error: unknown node 29: the network has nodes 0..=28");
+}
+
+/// Counts that size allocations (vehicles, slots x arcs) beyond what memory holds: exit 2 at
+/// once naming the counts, never an abort (exit 134), from both commands that simulate.
+#[test]
+fn counts_beyond_memory_are_refused_not_aborted() {
+    let dir = Scratch::new("bad-input-alloc");
+    let out = dir.path("x.snap");
+    let o_s = out.to_str().unwrap();
+    for extra in [
+        ["--vehicles", "1e8", "--slots", "2"],
+        ["--vehicles", "100", "--slots", "10000000"],
+    ] {
+        let mut args = vec!["predict", "--network", "builtin:small", "--out", o_s];
+        args.extend(extra);
+        let o = run(PREDICTOR, &args, &dir);
+        refused(&o, "more than this process can allocate");
+        assert!(o.stderr.contains("--vehicles "), "{}", o.stderr);
+        let mut args = vec![
+            "run",
+            "--network",
+            "builtin:small",
+            "--prefix",
+            "tdbad/never",
+        ];
+        args.extend(extra);
+        refused(
+            &run(PREDICTOR, &args, &dir),
+            "more than this process can allocate",
+        );
+    }
+    assert!(!out.exists());
 }

@@ -2,20 +2,18 @@
 //! real and small files, edited at random (a token replaced by an extreme number, a byte
 //! changed, inserted or deleted, a line doubled, the file cut), fed to the binaries that read
 //! them. Whatever the file says, a run must end by itself, within a time limit, under a memory
-//! limit (`RLIMIT_AS`, see `limited/mod.rs`), with a documented exit code (0 done, 1 no route,
-//! 2 bad input) and no panic, abort or internal error. (`cargo fuzz` needs a nightly
+//! limit (`ulimit -v`, see `tdroute_test_support::run_limited`), with a documented exit code
+//! (0 done, 1 no route, 2 bad input) and no panic, abort or internal error. (`cargo fuzz` needs a nightly
 //! toolchain; proptest with a fixed seed gives the same cases on every run, and shrinks a
 //! failure to a small edit.)
-
-mod limited;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use limited::{run_limited, Outcome, Scratch, MEMORY_LIMIT};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork, SnapshotHeader};
+use tdroute_test_support::{run_limited, small_snapshot, Outcome, Scratch, MEMORY_LIMIT};
 
 const ROUTER: &str = env!("CARGO_BIN_EXE_td-router");
 const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
@@ -574,23 +572,7 @@ fn reseal(b: &mut [u8]) {
 fn mutated_snapshot_files_never_crash_hang_or_exhaust_memory() {
     let scratch = Scratch::new("mut-snapshot");
     let dir = scratch.dir().to_path_buf();
-    let good = dir.join("good.snap");
-    let o = run(
-        PREDICTOR,
-        &[
-            "predict",
-            "--network",
-            "builtin:small",
-            "--vehicles",
-            "50",
-            "--slots",
-            "3",
-            "--out",
-            good.to_str().unwrap(),
-        ],
-        &dir,
-    );
-    o.clean(&[0]).unwrap();
+    let good = small_snapshot(PREDICTOR, &dir, "good.snap", 3);
     let seed = std::fs::read(&good).unwrap();
     assert_eq!(
         small().n_arcs(),

@@ -24,12 +24,17 @@ pub struct InspectArgs {
     /// meaningful with --network.
     #[arg(long, requires = "network")]
     pub config: Option<PathBuf>,
-    /// Number of slowest arcs listed.
-    #[arg(long, default_value_t = 10)]
+    /// Number of slowest arcs listed (any count: at most every arc is).
+    #[arg(long, default_value_t = 10, value_parser = top)]
     pub top: usize,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--top`: `0..=usize::MAX` (the list is cut, never sized, by it).
+fn top(text: &str) -> Result<usize, String> {
+    tdroute_common::bounded::parse_count(text, 0..=usize::MAX, "a number of arcs")
 }
 
 /// The baseline without `--network`: the snapshot carries no free-flow times, so the best it can

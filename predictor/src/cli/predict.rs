@@ -1,10 +1,10 @@
 //! `tdroute-predictor predict`: one snapshot file from a fresh simulation.
 
-use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use tdroute_common::bounded::compact;
+use tdroute_common::output::check_target;
 use tdroute_common::snapshot::Expected;
 
 use super::sim_args::SimArgs;
@@ -28,49 +28,12 @@ pub struct PredictArgs {
     pub out: PathBuf,
 }
 
-/// What `--out` may name: a new path or a regular file (replaced atomically). A symlink to a
-/// regular file is followed, so the link stays and its target is replaced. Anything else (a
-/// FIFO, a device such as `/dev/null`, a socket, a directory) is refused: renaming over it
-/// would replace a special file with a regular one. Returns the path to write.
-pub fn out_target(out: &Path) -> Result<PathBuf, CliError> {
-    let refuse = |what: &str| {
-        CliError(format!(
-            "--out {}: is {what}: expected a regular file or a new path (the snapshot is \
-             written to a temporary file and renamed over it)",
-            out.display()
-        ))
-    };
-    let meta = match std::fs::symlink_metadata(out) {
-        Ok(m) => m,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out.to_path_buf()),
-        Err(e) => return Err(CliError(format!("--out {}: {e}", out.display()))),
-    };
-    let (meta, target) = if meta.file_type().is_symlink() {
-        let target =
-            std::fs::canonicalize(out).map_err(|_| refuse("a symbolic link to nothing"))?;
-        let meta = std::fs::metadata(&target)
-            .map_err(|e| CliError(format!("--out {}: {e}", out.display())))?;
-        (meta, target)
-    } else {
-        (meta, out.to_path_buf())
-    };
-    let t = meta.file_type();
-    if t.is_file() {
-        return Ok(target);
-    }
-    Err(refuse(if t.is_dir() {
-        "a directory"
-    } else if t.is_fifo() {
-        "a FIFO"
-    } else if t.is_char_device() {
-        "a character device"
-    } else if t.is_block_device() {
-        "a block device"
-    } else if t.is_socket() {
-        "a socket"
-    } else {
-        "not a regular file"
-    }))
+/// What `--out` may name: a new path or a regular file (replaced atomically), a symlink to a
+/// regular file followed; a FIFO, a device, a socket or a directory is refused before any work
+/// (`tdroute_common::output::check_target`).
+fn out_target(out: &Path) -> Result<(), CliError> {
+    check_target(out).map_err(|e| CliError(format!("--out {e}")))?;
+    Ok(())
 }
 
 /// Why a prediction stopped before its snapshot was complete.
@@ -135,10 +98,9 @@ pub fn run(args: &PredictArgs) -> Result<(), Failure> {
             "internal error: the snapshot fails validation: {e}"
         ))
     })?;
-    // Checked again: the path may have changed during a long run.
-    let target = out_target(&args.out)?;
-    snap.write_file(&target)
-        .map_err(|e| CliError(format!("cannot write {}: {e}", args.out.display())))?;
+    // The writer checks the target again: the path may have changed during a long run.
+    snap.write_file(&args.out)
+        .map_err(|e| CliError(format!("--out {e}")))?;
     let c = sim.counters();
     eprintln!(
         "wrote {}: {} arcs x {} slots of {} s, t0 = {} s, {} vehicles (entered {}, exited {} during warm-up)",

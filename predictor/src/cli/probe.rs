@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde_json::json;
+use tdroute_common::bounded::{check_count, parse_count};
 use tdroute_common::pair_csv;
 use tdroute_common::snapshot::Expected;
 use tdroute_common::Snapshot;
@@ -30,13 +31,13 @@ pub struct ProbeArgs {
     #[arg(long, value_name = "FILE")]
     pub pairs_csv: PathBuf,
     /// Use only the first M pairs of the CSV.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", value_parser = max_pairs)]
     pub max_pairs: Option<usize>,
-    /// Number of independent runs.
-    #[arg(long, default_value_t = 20)]
+    /// Number of independent runs, 2 to 10000.
+    #[arg(long, default_value_t = 20, value_parser = runs)]
     pub runs: usize,
     /// Seed of the runs' random streams (independent of the prediction's).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::sim_args::seed)]
     pub probe_seed: u64,
     /// The snapshot `eval` used: checked to be re-created exactly from these settings.
     #[arg(long, value_name = "FILE")]
@@ -53,20 +54,22 @@ pub struct ProbeArgs {
 /// days (and a larger count would not fit the per-run table in memory).
 pub const MAX_RUNS: usize = 10_000;
 
+/// `--runs`: `2..=`[`MAX_RUNS`].
+fn runs(text: &str) -> Result<usize, String> {
+    parse_count(text, 2..=MAX_RUNS, "a number of runs")
+}
+
+/// `--max-pairs`: `1..=usize::MAX` (a CSV holds fewer; the count only truncates).
+fn max_pairs(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=usize::MAX, "a number of pairs")
+}
+
 /// Runs `probe`: drives the routes of an `eval` per-pair CSV through independent runs of the
 /// model, to judge prediction when the future is not known exactly (docs/RESULTS.md).
 pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
-    if a.runs < 2 {
-        return Err(CliError(
-            "--runs must be at least 2 (a confidence interval needs two runs)".into(),
-        ));
-    }
-    if a.runs > MAX_RUNS {
-        return Err(CliError(format!(
-            "--runs {}: expected at most {MAX_RUNS} runs",
-            a.runs
-        )));
-    }
+    // A `ProbeArgs` built in code skips the parser (two runs: a confidence interval needs two).
+    check_count(a.runs, 2..=MAX_RUNS, "a number of runs")
+        .map_err(|e| CliError(format!("--runs {}: {e}", a.runs)))?;
     let (cfg, net) = a.sim.load()?;
     let mut records = pair_csv::read(&a.pairs_csv).map_err(|e| CliError(e.to_string()))?;
     if let Some(m) = a.max_pairs {
@@ -151,8 +154,8 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
                 r.mean_static_s
             );
         }
-        std::fs::write(path, text)
-            .map_err(|e| CliError(format!("cannot write {}: {e}", path.display())))?;
+        tdroute_common::output::write_atomic(path, text.as_bytes())
+            .map_err(|e| CliError(format!("--csv {e}")))?;
     }
     if a.json {
         println!(

@@ -7,7 +7,7 @@ use std::ops::Bound::{Excluded, Included};
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use tdroute_common::bounded::{compact, parse_in};
+use tdroute_common::bounded::{compact, parse_count, parse_in};
 use tdroute_common::ipc::{
     create_node, resolve_prefix, set_log_level_warn, IpcError, ServiceNames, SnapshotPublisher,
     SnapshotQos,
@@ -53,7 +53,8 @@ pub struct RunArgs {
         long,
         value_name = "N",
         default_value_t = 0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = nice
     )]
     pub nice: i32,
     /// Stay idle for MS milliseconds after each publish (no live steps, no rollout), whatever
@@ -100,6 +101,11 @@ fn duration(text: &str) -> Result<f64, String> {
         (Excluded(0.0), Included(MAX_DURATION_S)),
         "a number of seconds",
     )
+}
+
+/// `--nice`: a niceness in `0..=19` (raising priority needs privileges).
+fn nice(text: &str) -> Result<i32, String> {
+    parse_count(text, 0..=19, "a niceness")
 }
 
 /// `--router-window`: milliseconds from 0 to below the longest period (checked against the

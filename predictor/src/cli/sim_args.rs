@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::Args;
-use tdroute_common::bounded::{check_in, compact, parse_in};
+use tdroute_common::bounded::{
+    check_count, check_in, compact, ensure_memory, parse_count, parse_in,
+};
 use tdroute_common::{NetworkSpec, RoadNetwork};
 
 use super::{load_config, load_network_for, CliError};
@@ -31,6 +33,41 @@ const SLOT_RANGE: (Bound<f64>, Bound<f64>) = (Excluded(0.0), Included(MAX_SLOT_S
 const WARMUP_RANGE: std::ops::RangeInclusive<f64> = 0.0..=MAX_WARMUP_SECONDS;
 const SECONDS: &str = "a number of seconds";
 
+/// `--vehicles`: `0..=`[`MAX_VEHICLES`].
+pub fn vehicles(text: &str) -> Result<usize, String> {
+    parse_count(text, 0..=MAX_VEHICLES, "a number of vehicles")
+}
+
+/// Most `--slots`: the snapshot header's `n_slots` is a `u32` (and `predict` bounds the
+/// payload, arcs x slots, by `predict::MAX_SNAPSHOT_VALUES`).
+pub const MAX_SLOTS: usize = u32::MAX as usize;
+
+/// `--slots`: `1..=`[`MAX_SLOTS`].
+pub fn slots(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=MAX_SLOTS, "a number of slots")
+}
+
+/// `--seed` (and `probe --probe-seed`): any `u64`.
+pub fn seed(text: &str) -> Result<u64, String> {
+    parse_count(text, 0..=u64::MAX, "a seed")
+}
+
+/// Bytes of memory a run needs per vehicle, generously: the structure-of-arrays state (18
+/// bytes), its sort and crossing scratch, the rollout's working copy of the state, and the
+/// room reserved for entering vehicles (as many again), rounded up.
+pub const BYTES_PER_VEHICLE: usize = 256;
+
+/// Bytes of memory per travel time of the snapshot (arcs x slots), generously: the snapshot's
+/// `f32` and, for `run`, its share of the shared-memory segment.
+pub const BYTES_PER_VALUE: usize = 16;
+
+/// What a run of `vehicles` on `n_arcs` x `slots` needs at most, saturating.
+pub fn memory_needed(vehicles: usize, n_arcs: usize, slots: usize) -> usize {
+    vehicles
+        .saturating_mul(BYTES_PER_VEHICLE)
+        .saturating_add(n_arcs.saturating_mul(slots).saturating_mul(BYTES_PER_VALUE))
+}
+
 /// `--slot-seconds`: seconds in (0, [`MAX_SLOT_SECONDS`]].
 pub fn slot_seconds(text: &str) -> Result<f64, String> {
     parse_in(text, SLOT_RANGE, SECONDS)
@@ -51,11 +88,11 @@ pub struct SimArgs {
     /// Model config (TOML); defaults as in docs/CONFIG.md.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Vehicles placed at t = 0.
-    #[arg(long, default_value_t = 10_000)]
+    /// Vehicles placed at t = 0, at most 100000000 (and what memory holds).
+    #[arg(long, default_value_t = 10_000, value_parser = vehicles)]
     pub vehicles: usize,
-    /// Time slots in the snapshot.
-    #[arg(long, default_value_t = 60)]
+    /// Time slots in the snapshot, at most 4294967295 (and what memory holds).
+    #[arg(long, default_value_t = 60, value_parser = slots)]
     pub slots: usize,
     /// Length of one slot (s), at most 86400.
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true, value_parser = slot_seconds)]
@@ -64,24 +101,16 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = warmup_seconds)]
     pub warmup: f64,
     /// Seed of every random draw; same seed, same snapshot bytes.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = seed)]
     pub seed: u64,
 }
 
 impl SimArgs {
     /// Checks the numbers, loads the config and the network, and checks them together.
     pub fn load(&self) -> Result<(ModelConfig, Arc<RoadNetwork>), CliError> {
-        if self.slots == 0 {
-            return Err(CliError("--slots must be at least 1".into()));
-        }
-        if self.slots > u32::MAX as usize {
-            return Err(CliError(format!(
-                "--slots {}: at most {} (the header's n_slots is a u32)",
-                self.slots,
-                u32::MAX
-            )));
-        }
         // A `SimArgs` built in code skips clap's parsers: check the same ranges again.
+        check_count(self.slots, 1..=MAX_SLOTS, "a number of slots")
+            .map_err(|e| CliError(format!("--slots {}: {e}", self.slots)))?;
         check_in(self.slot_seconds, SLOT_RANGE, SECONDS).map_err(|e| {
             CliError(format!(
                 "--slot-seconds {}: {e}",
@@ -90,12 +119,8 @@ impl SimArgs {
         })?;
         check_in(self.warmup, WARMUP_RANGE, SECONDS)
             .map_err(|e| CliError(format!("--warmup {}: {e}", compact(self.warmup))))?;
-        if self.vehicles > MAX_VEHICLES {
-            return Err(CliError(format!(
-                "--vehicles {}: expected at most {MAX_VEHICLES}",
-                self.vehicles
-            )));
-        }
+        check_count(self.vehicles, 0..=MAX_VEHICLES, "a number of vehicles")
+            .map_err(|e| CliError(format!("--vehicles {}: {e}", self.vehicles)))?;
         let cfg = load_config(self.config.as_deref())?;
         if self.slot_seconds < cfg.dt_s {
             return Err(CliError(format!(
@@ -105,6 +130,18 @@ impl SimArgs {
             )));
         }
         let net = load_network_for(&self.network, &cfg, self.config.as_deref())?;
+        // The counts size allocations that would abort the process if they failed: refuse
+        // what memory cannot hold now, with the counts that ask for it.
+        ensure_memory(
+            memory_needed(self.vehicles, net.n_arcs(), self.slots),
+            &format!(
+                "--vehicles {} on {} arcs x --slots {}",
+                self.vehicles,
+                net.n_arcs(),
+                self.slots
+            ),
+        )
+        .map_err(CliError)?;
         Ok((cfg, net))
     }
 

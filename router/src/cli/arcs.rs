@@ -54,7 +54,7 @@ pub fn run(args: &ArcsArgs) -> i32 {
     {
         Ok(net) => net,
         Err(e) => {
-            eprintln!("tdroute-router arcs: {e}");
+            eprintln!("error: {e}");
             return EXIT_BAD_INPUT;
         }
     };

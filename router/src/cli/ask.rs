@@ -8,6 +8,7 @@ use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteResponse};
 use tdroute_common::NodeId;
 
+use super::bounds;
 use super::target::{exit_code, RouterTarget};
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR, EXIT_UNREACHABLE};
 use tdroute_client::{Query, RouterClient};
@@ -20,13 +21,15 @@ pub struct AskArgs {
     #[command(flatten)]
     pub router: RouterTarget,
     /// Origin node id.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = bounds::node)]
     pub from: NodeId,
     /// Target node id.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = bounds::node)]
     pub to: NodeId,
-    /// Departure (s, simulation clock). Default: now (the router's snapshot t0).
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    /// Departure (s, simulation clock). Default: now (the router's snapshot t0). At most 1e9 s
+    /// before or after t0, as for `route`.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true,
+          value_parser = bounds::depart)]
     pub depart: Option<f64>,
     /// Routing mode, as for `route`.
     #[arg(long, default_value_t = Mode::Fifo)]
@@ -35,18 +38,19 @@ pub struct AskArgs {
     #[arg(long)]
     pub track: bool,
     /// With --track: stop after N updates.
-    #[arg(long, value_name = "N", requires = "track")]
+    #[arg(long, value_name = "N", requires = "track", value_parser = bounds::updates)]
     pub updates: Option<u64>,
     /// With --track: stop after this many seconds (default: until the route finishes or
     /// SIGINT/SIGTERM).
-    #[arg(long = "for", value_name = "SECONDS", requires = "track")]
+    #[arg(long = "for", value_name = "SECONDS", requires = "track",
+          allow_negative_numbers = true, value_parser = bounds::for_s)]
     pub for_s: Option<f64>,
     /// Print JSON lines instead of text.
     #[arg(long)]
     pub json: bool,
     /// Client id to send (default: one derived from the process id and the clock); another
     /// process can cancel a tracked route with the same id (`tdroute-router cancel`).
-    #[arg(long, value_name = "ID")]
+    #[arg(long, value_name = "ID", value_parser = bounds::id)]
     pub client_id: Option<u64>,
 }
 
@@ -161,18 +165,6 @@ fn code_of(s: u32) -> i32 {
 
 /// Runs `ask`; returns the exit code (module `cli`'s table, docs/CLI.md).
 pub fn run(args: &AskArgs) -> i32 {
-    if let Some(d) = args.depart {
-        if !d.is_finite() {
-            eprintln!("error: --depart {d} is not a finite number of seconds");
-            return EXIT_BAD_INPUT;
-        }
-    }
-    if let Some(f) = args.for_s {
-        if !(f.is_finite() && f >= 0.0) {
-            eprintln!("error: --for {f}: expected a non-negative number of seconds");
-            return EXIT_BAD_INPUT;
-        }
-    }
     let mut c = match args.router.connect() {
         Ok(c) => c,
         Err(e) => {

@@ -15,11 +15,11 @@ pub struct CancelArgs {
     #[command(flatten)]
     pub router: RouterTarget,
     /// The route: `route_id` of the tracking answer (`ask --track --json`), i.e. its request id.
-    #[arg(long, value_name = "ID")]
+    #[arg(long, value_name = "ID", value_parser = super::bounds::id)]
     pub route: u64,
     /// The client id the route was tracked under (`client_id` in `ask --track --json`); only
     /// that id may cancel it.
-    #[arg(long, value_name = "ID")]
+    #[arg(long, value_name = "ID", value_parser = super::bounds::id)]
     pub client_id: u64,
     /// Print one JSON object instead of text.
     #[arg(long)]

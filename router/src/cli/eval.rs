@@ -7,23 +7,23 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
+use tdroute_common::output::{check_target, write_all};
 use tdroute_common::pair_csv::{self, PairRecord};
 use tdroute_common::{NodeId, RoadNetwork};
 
+use super::bounds;
 use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
 use crate::compare::summary::Summary;
 use crate::compare::{self, EvalError, EvalOptions};
 use tdroute_engine::{PreparedSnapshot, RoutingNetwork, Searcher};
 
+/// `--pair FROM:TO`: two node ids, each as `--from` takes it.
 fn parse_pair(s: &str) -> Result<(NodeId, NodeId), String> {
     let (a, b) = s
         .split_once(':')
-        .ok_or_else(|| format!("'{s}': expected FROM:TO"))?;
-    let id = |x: &str| {
-        x.parse::<NodeId>()
-            .map_err(|_| format!("'{s}': '{x}' is not a node id"))
-    };
+        .ok_or_else(|| "expected FROM:TO".to_string())?;
+    let id = |x: &str| bounds::node(x).map_err(|e| format!("'{x}': {e}"));
     Ok((id(a)?, id(b)?))
 }
 
@@ -46,14 +46,16 @@ pub struct EvalArgs {
     /// The network and snapshot to compare on.
     #[command(flatten)]
     pub source: SourceArgs,
-    /// Number of random reachable source/destination pairs.
-    #[arg(long, default_value_t = 1000)]
+    /// Number of random reachable source/destination pairs, at most 1000000.
+    #[arg(long, default_value_t = 1000, value_parser = bounds::pairs)]
     pub pairs: usize,
     /// Seed of the pair draw (same seed, same pairs).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = bounds::seed)]
     pub seed: u64,
-    /// Departure time (s, simulation clock). Default: the snapshot's t0.
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    /// Departure time (s, simulation clock). Default: the snapshot's t0. At most 1e9 s before
+    /// or after t0, as for `route`.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true,
+          value_parser = bounds::depart)]
     pub depart: Option<f64>,
     /// A fixed pair FROM:TO instead of random ones (repeatable).
     #[arg(long = "pair", value_name = "FROM:TO", value_parser = parse_pair)]
@@ -80,7 +82,7 @@ pub fn run(args: &EvalArgs) -> i32 {
     match execute(args) {
         Ok(()) => EXIT_OK,
         Err((code, msg)) => {
-            eprintln!("tdroute-router eval: {msg}");
+            eprintln!("error: {msg}");
             code
         }
     }
@@ -91,10 +93,10 @@ fn bad(msg: impl std::fmt::Display) -> (i32, String) {
 }
 
 fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
+    // Every output is checked before the run (a long one) and written only after it, all at
+    // once: a bad --summary-csv never leaves a --csv behind.
+    let outputs = Outputs::check(args).map_err(bad)?;
     let (net, snap) = args.source.load().map_err(bad)?;
-    if args.fixed.is_empty() && args.pairs == 0 {
-        return Err(bad("--pairs must be at least 1"));
-    }
     let rn = RoutingNetwork::new(net.clone());
     let prepared = PreparedSnapshot::from_valid(&rn, snap.view())
         .map_err(|e| bad(format!("invalid snapshot: {e}")))?;
@@ -129,12 +131,13 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
         e => bad(e),
     })?;
     let summary = Summary::of(&records);
-    if let Some(path) = &args.csv {
-        write_file(path, &pair_csv::to_csv(&records)).map_err(bad)?;
-    }
-    for path in &args.summary_csv {
-        append_summary(path, args, &net, snap.source().header.n_slots, &summary).map_err(bad)?;
-    }
+    let row = SummaryRow {
+        args,
+        net: &net,
+        slots: snap.source().header.n_slots,
+        summary: &summary,
+    };
+    outputs.write(&records, &row).map_err(bad)?;
     let depart = args.depart.unwrap_or(snap.source().header.t0_s);
     let mut out = std::io::stdout().lock();
     let printed = if args.json {
@@ -209,59 +212,100 @@ fn record_json(r: &PairRecord) -> serde_json::Value {
     })
 }
 
-/// Writes via a temporary file and a rename: nothing half-written on failure.
-fn write_file(path: &Path, text: &str) -> Result<(), String> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".{}.tmp", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("{}: {e}", path.display())
-        })
+/// The files `eval` writes (`--csv`, every `--summary-csv`), checked before the run: each
+/// target a new path or a regular file, each existing summary with this run's header.
+struct Outputs<'a> {
+    csv: Option<&'a Path>,
+    summaries: Vec<&'a Path>,
+    header: String,
 }
 
-fn append_summary(
-    path: &Path,
-    args: &EvalArgs,
-    net: &RoadNetwork,
+/// What one summary row says: the run's tags and shape, and its summary.
+struct SummaryRow<'a> {
+    args: &'a EvalArgs,
+    net: &'a RoadNetwork,
     slots: u32,
-    s: &Summary,
-) -> Result<(), String> {
-    let mut header: Vec<String> = args.tags.iter().map(|t| t.0.clone()).collect();
+    summary: &'a Summary,
+}
+
+/// The summary CSV's header for `tags`: the tag keys, the run's shape, the summary columns.
+fn summary_header(tags: &[(String, String)]) -> String {
+    let mut header: Vec<String> = tags.iter().map(|t| t.0.clone()).collect();
     header.extend(["network", "nodes", "arcs", "slots", "seed"].map(String::from));
-    let columns = s.csv_columns();
-    header.extend(columns.iter().map(|c| c.0.to_string()));
-    let header = header.join(",");
-    let mut row: Vec<String> = args.tags.iter().map(|t| t.1.clone()).collect();
-    row.extend([
-        net.name().to_string(),
-        net.n_nodes().to_string(),
-        net.n_arcs().to_string(),
-        slots.to_string(),
-        args.seed.to_string(),
-    ]);
-    row.extend(columns.iter().map(|c| c.1.to_string()));
-    let existing = std::fs::read_to_string(path).unwrap_or_default();
-    let mut text = existing.clone();
-    match existing.lines().next() {
-        None => {
-            text = format!("{header}\n");
+    header.extend(Summary::csv_column_names().iter().map(|c| c.to_string()));
+    header.join(",")
+}
+
+impl<'a> Outputs<'a> {
+    fn check(args: &'a EvalArgs) -> Result<Self, String> {
+        let o = Outputs {
+            csv: args.csv.as_deref(),
+            summaries: args.summary_csv.iter().map(PathBuf::as_path).collect(),
+            header: summary_header(&args.tags),
+        };
+        for p in o.csv.iter().chain(&o.summaries) {
+            check_target(p).map_err(|e| e.to_string())?;
         }
-        Some(h) if h == header => {
-            if !text.ends_with('\n') {
-                text.push('\n');
-            }
+        for p in &o.summaries {
+            o.existing(p)?;
         }
-        Some(h) => {
-            return Err(format!(
-                "{}: its header `{h}` differs from this run's `{header}` (other --tag keys?)",
-                path.display()
-            ))
+        Ok(o)
+    }
+
+    /// The summary file's text so far: empty for a new file, its content when its header is
+    /// this run's, else the error naming both headers.
+    fn existing(&self, path: &Path) -> Result<String, String> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+            Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
+        };
+        match text.lines().next() {
+            None => Ok(String::new()),
+            Some(h) if h == self.header => Ok(text),
+            Some(h) => Err(format!(
+                "{}:1: its header `{h}` differs from this run's `{}` (other --tag keys?)",
+                path.display(),
+                self.header
+            )),
         }
     }
-    text.push_str(&row.join(","));
-    text.push('\n');
-    write_file(path, &text)
+
+    /// Writes every output at once ([`tdroute_common::output::write_all`]).
+    fn write(&self, records: &[PairRecord], row: &SummaryRow) -> Result<(), String> {
+        let mut files: Vec<(&Path, String)> = Vec::new();
+        if let Some(p) = self.csv {
+            files.push((p, pair_csv::to_csv(records)));
+        }
+        let line = row.line();
+        for p in &self.summaries {
+            let mut text = self.existing(p)?;
+            if text.is_empty() {
+                text = format!("{}\n", self.header);
+            } else if !text.ends_with('\n') {
+                text.push('\n');
+            }
+            text.push_str(&line);
+            text.push('\n');
+            files.push((p, text));
+        }
+        let files: Vec<(&Path, &[u8])> = files.iter().map(|(p, t)| (*p, t.as_bytes())).collect();
+        write_all(&files).map_err(|e| e.to_string())
+    }
+}
+
+impl SummaryRow<'_> {
+    /// The row's cells, in the order of [`summary_header`].
+    fn line(&self) -> String {
+        let mut row: Vec<String> = self.args.tags.iter().map(|t| t.1.clone()).collect();
+        row.extend([
+            self.net.name().to_string(),
+            self.net.n_nodes().to_string(),
+            self.net.n_arcs().to_string(),
+            self.slots.to_string(),
+            self.args.seed.to_string(),
+        ]);
+        row.extend(self.summary.csv_columns().iter().map(|c| c.1.to_string()));
+        row.join(",")
+    }
 }

@@ -2,7 +2,7 @@
 //! stage's p50/p90/p99/p99.9/max, write `latency.json`, `latency.csv`, `latency.png` (and with
 //! `--bench` the snapshot hand-off figures) into `--out`. The library is `crate::measure`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::Args;
@@ -11,10 +11,11 @@ use tdroute_common::ipc::handoff::{self, Case};
 use tdroute_common::ipc::set_log_level_warn;
 use tdroute_common::NetworkSpec;
 
+use super::bounds;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_RUN_FAILED, EXIT_OK};
 use crate::measure::pipeline::{self, PipelineConfig, PipelineResult};
 use crate::measure::procs::sibling_binary;
-use crate::measure::report::{self, write_atomic};
+use crate::measure::report;
 use crate::measure::{handoff_bench, plot};
 
 /// Exit code of a run cut short by SIGINT/SIGTERM (the report was still written).
@@ -27,7 +28,8 @@ pub struct MeasureArgs {
     #[arg(long, value_name = "SPEC")]
     pub network: Option<NetworkSpec>,
     /// Seconds of load after the first snapshot reached the router.
-    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    #[arg(long, value_name = "S", default_value_t = 30.0, allow_negative_numbers = true,
+          value_parser = bounds::run_s)]
     pub duration: f64,
     /// Output folder (created if missing).
     #[arg(long, value_name = "DIR", default_value = "target/latency")]
@@ -36,19 +38,21 @@ pub struct MeasureArgs {
     #[arg(long, value_name = "P")]
     pub prefix: Option<String>,
     /// Paced route requests per second.
-    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    #[arg(long, value_name = "HZ", default_value_t = 100.0, allow_negative_numbers = true,
+          value_parser = bounds::rate)]
     pub rate: f64,
     /// Routes kept active for replanning during the run.
-    #[arg(long, value_name = "N", default_value_t = 1000)]
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = bounds::track)]
     pub track: usize,
     /// Wall seconds between snapshots (predictor publish period, router expected period).
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true,
+          value_parser = bounds::period_s)]
     pub publish_period: f64,
     /// Predictor vehicles (default: the predictor's).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = bounds::vehicles)]
     pub vehicles: Option<usize>,
     /// Predictor slots per snapshot (default: the predictor's).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = bounds::slots)]
     pub slots: Option<usize>,
     /// Predictor niceness (`tdroute-predictor run --nice`, 0..=19). The default 10 runs the
     /// rollout, a batch job that takes most of a core, below the router, as an ECU scheduler
@@ -58,20 +62,21 @@ pub struct MeasureArgs {
         long,
         value_name = "N",
         default_value_t = 10,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = bounds::nice
     )]
     pub predictor_nice: i32,
     /// The predictor's `--router-window` (ms): it stays idle this long after each publish, so
     /// the router's replanning pass has both cores (time partitioning, as an ECU schedule
     /// reserves a deadline task's slot). Default: the router's 50 ms replanning deadline, or
     /// half the publish period if that is shorter; 0: no window.
-    #[arg(long, value_name = "MS", allow_negative_numbers = true)]
+    #[arg(long, value_name = "MS", allow_negative_numbers = true, value_parser = bounds::window_ms)]
     pub predictor_window: Option<f64>,
     /// Router replanning threads.
-    #[arg(long, value_name = "T", default_value_t = 2)]
+    #[arg(long, value_name = "T", default_value_t = 2, value_parser = bounds::threads)]
     pub threads: usize,
     /// Router active-route capacity.
-    #[arg(long, value_name = "N", default_value_t = 2048)]
+    #[arg(long, value_name = "N", default_value_t = 2048, value_parser = bounds::capacity)]
     pub capacity: usize,
     /// The predictor executable (default: `tdroute-predictor` beside this one).
     #[arg(long, value_name = "PATH")]
@@ -80,16 +85,17 @@ pub struct MeasureArgs {
     #[arg(long)]
     pub bench: bool,
     /// Snapshots per hand-off case.
-    #[arg(long, value_name = "N", default_value_t = 200)]
+    #[arg(long, value_name = "N", default_value_t = 200, value_parser = bounds::handoff_rounds)]
     pub handoff_rounds: usize,
     /// TrueType font for the image's text (default: $TDROUTE_FONT or a system DejaVu/Liberation).
     #[arg(long, value_name = "TTF")]
     pub font: Option<PathBuf>,
     /// Seed of the load's random endpoints.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = bounds::seed)]
     pub seed: u64,
     /// Seconds to wait for the first snapshot to reach the router.
-    #[arg(long, value_name = "S", default_value_t = 120.0)]
+    #[arg(long, value_name = "S", default_value_t = 120.0, allow_negative_numbers = true,
+          value_parser = bounds::startup_s)]
     pub startup_timeout: f64,
 }
 
@@ -120,7 +126,12 @@ fn positive(flag: &str, v: f64) -> Result<Duration, String> {
     Duration::try_from_secs_f64(v)
         .ok()
         .filter(|d| !d.is_zero())
-        .ok_or_else(|| format!("{flag} {v}: expected a positive number of seconds"))
+        .ok_or_else(|| {
+            format!(
+                "{flag} {}: expected a positive number of seconds",
+                tdroute_common::bounded::compact(v)
+            )
+        })
 }
 
 fn default_network(bench: bool) -> Result<NetworkSpec, String> {
@@ -142,31 +153,15 @@ fn default_network(bench: bool) -> Result<NetworkSpec, String> {
 }
 
 fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
-    if !(a.rate.is_finite() && a.rate > 0.0 && a.rate <= 100_000.0) {
-        return Err(format!(
-            "--rate {}: expected requests per second in (0, 100000]",
-            a.rate
-        ));
-    }
     if a.track > a.capacity {
         return Err(format!(
             "--track {} is more than --capacity {}",
             a.track, a.capacity
         ));
     }
-    if a.handoff_rounds < 2 {
-        return Err(format!(
-            "--handoff-rounds {}: expected at least 2",
-            a.handoff_rounds
-        ));
-    }
+    // The flags' parsers bound each value; these are the checks between flags, and of a
+    // `MeasureArgs` built in code.
     positive("--publish-period", a.publish_period)?;
-    if !(0..=19).contains(&a.predictor_nice) {
-        return Err(format!(
-            "--predictor-nice {}: expected a niceness from 0 to 19",
-            a.predictor_nice
-        ));
-    }
     let period_ms = a.publish_period * 1e3;
     let predictor_window = a.predictor_window.unwrap_or((period_ms / 2.0).min(50.0));
     if !(predictor_window.is_finite() && predictor_window >= 0.0 && predictor_window < period_ms) {
@@ -246,6 +241,13 @@ pub fn run(a: &MeasureArgs) -> i32 {
         eprintln!("error: --out {}: {e}", cfg.out_dir.display());
         return EXIT_BAD_INPUT;
     }
+    // The report's files are checked before the run, so a bad one does not waste it.
+    for name in ["latency.json", "latency.csv", "latency.png", "handoff.csv"] {
+        if let Err(e) = tdroute_common::output::check_target(&cfg.out_dir.join(name)) {
+            eprintln!("error: --out {e}");
+            return EXIT_BAD_INPUT;
+        }
+    }
     set_log_level_warn();
     match measure(a, &cfg) {
         Ok(code) => code,
@@ -288,13 +290,25 @@ fn measure(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
         "counters": pipeline::counters_json(&r),
         "summary": summary,
     });
+    let (json_path, csv_path) = (
+        cfg.out_dir.join("latency.json"),
+        cfg.out_dir.join("latency.csv"),
+    );
+    let handoff_path = cfg.out_dir.join("handoff.csv");
+    let handoff_csv = handoff.as_ref().map(|h| h.csv());
     if let Some(h) = &handoff {
         doc["handoff"] = h.to_json();
-        write_atomic(&cfg.out_dir, "handoff.csv", h.csv().as_bytes())?;
     }
     let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
-    write_atomic(&cfg.out_dir, "latency.json", text.as_bytes())?;
-    write_atomic(&cfg.out_dir, "latency.csv", report::csv(&r.rows).as_bytes())?;
+    let rows_csv = report::csv(&r.rows);
+    let mut files: Vec<(&Path, &[u8])> = vec![
+        (&json_path, text.as_bytes()),
+        (&csv_path, rows_csv.as_bytes()),
+    ];
+    if let Some(h) = &handoff_csv {
+        files.push((&handoff_path, h.as_bytes()));
+    }
+    tdroute_common::output::write_all(&files).map_err(|e| e.to_string())?;
     let font = plot::register_font(a.font.as_deref());
     if font.is_none() {
         eprintln!(

@@ -17,6 +17,7 @@ macro_rules! say {
 
 pub mod arcs;
 pub mod ask;
+pub mod bounds;
 pub mod cancel;
 #[cfg(feature = "tools")]
 pub mod eval;

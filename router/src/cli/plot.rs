@@ -7,6 +7,7 @@ use clap::{Args, Subcommand};
 use plotters::style::RGBColor;
 use tdroute_common::pair_csv;
 
+use super::bounds;
 use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK};
 use crate::plot::lambda_grid::LambdaGrid;
@@ -47,7 +48,7 @@ pub enum PlotKind {
         #[arg(long, value_name = "FILE")]
         pairs_csv: PathBuf,
         /// Histogram bins.
-        #[arg(long, default_value_t = 40)]
+        #[arg(long, default_value_t = 40, value_parser = bounds::bins)]
         bins: usize,
     },
     /// Map coloured by predicted delay over free flow, with the routes of one pair.
@@ -59,11 +60,11 @@ pub enum PlotKind {
         #[arg(long, value_name = "FILE")]
         pairs_csv: Option<PathBuf>,
         /// Row (`pair` column) to draw; default: the pair with the largest fifo saving.
-        #[arg(long)]
+        #[arg(long, value_parser = bounds::index)]
         pair: Option<usize>,
         /// Slot whose delays colour the map; default: the slot at the middle of the fifo trip
         /// (or slot 0 without a pair).
-        #[arg(long)]
+        #[arg(long, value_parser = bounds::index)]
         slot: Option<usize>,
     },
     /// Query latency (p50) against network size, from a summary CSV.
@@ -74,8 +75,7 @@ pub enum PlotKind {
     },
 }
 
-/// Runs `plot`: prints the files written; exit 0, or 2 with `tdroute-router plot: ...` for bad
-/// input.
+/// Runs `plot`: prints the files written; exit 0, or 2 with `error: ...` for bad input.
 pub fn run(args: &PlotArgs) -> i32 {
     match execute(args) {
         Ok(paths) => {
@@ -86,7 +86,7 @@ pub fn run(args: &PlotArgs) -> i32 {
             EXIT_OK
         }
         Err(msg) => {
-            eprintln!("tdroute-router plot: {msg}");
+            eprintln!("error: {msg}");
             EXIT_BAD_INPUT
         }
     }

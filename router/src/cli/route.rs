@@ -8,6 +8,7 @@ use clap::Args;
 use serde_json::{json, Value};
 use tdroute_common::NodeId;
 
+use super::bounds;
 use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
 use tdroute_engine::{
@@ -22,10 +23,11 @@ pub struct RouteArgs {
     #[command(flatten)]
     pub source: SourceArgs,
     /// Source node.
-    #[arg(long, value_name = "N", requires = "to", conflicts_with = "queries")]
+    #[arg(long, value_name = "N", requires = "to", conflicts_with = "queries",
+          value_parser = bounds::node)]
     pub from: Option<NodeId>,
     /// Target node.
-    #[arg(long, value_name = "N", requires = "from")]
+    #[arg(long, value_name = "N", requires = "from", value_parser = bounds::node)]
     pub to: Option<NodeId>,
     /// Departure time (s, simulation clock). Default: the snapshot's t0. At most 1e9 s before
     /// or after t0 (docs/ROUTING.md, "Departure range"); outside that it exits 2.
@@ -33,7 +35,8 @@ pub struct RouteArgs {
         long,
         value_name = "SECONDS",
         allow_negative_numbers = true,
-        conflicts_with = "queries"
+        conflicts_with = "queries",
+        value_parser = bounds::depart
     )]
     pub depart: Option<f64>,
     /// fifo (exact earliest arrival), paper (Algorithm 1 as written) or static.
@@ -66,8 +69,9 @@ pub fn run(args: &RouteArgs) -> i32 {
         }
     };
     let mut searcher = Searcher::new(&rn);
+    let n_nodes = rn.network().n_nodes();
     if let Some(path) = &args.queries {
-        return batch(path, args.mode, &prep, &mut searcher);
+        return batch(path, args.mode, &prep, &mut searcher, n_nodes);
     }
     let (Some(from), Some(to)) = (args.from, args.to) else {
         // clap requires both (the `query` group and `requires`); say so rather than panic.
@@ -90,7 +94,7 @@ pub fn run(args: &RouteArgs) -> i32 {
             EXIT_OK
         }
         Err(e) => {
-            let msg = describe(e, from, to, "--depart");
+            let msg = describe(e, from, to, "--depart", n_nodes);
             if args.json {
                 let v = error_json(args.mode, Some((from, to, depart)), &msg);
                 say!("{v}");
@@ -110,11 +114,14 @@ fn exit_code(e: RouteError) -> i32 {
 }
 
 /// What went wrong, for a person; `depart_name` is how the departure was given (the flag, or
-/// the batch field).
-fn describe(e: RouteError, from: NodeId, to: NodeId, depart_name: &str) -> String {
+/// the batch field); `n_nodes` is the network's node count, for the range of ids.
+fn describe(e: RouteError, from: NodeId, to: NodeId, depart_name: &str, n_nodes: usize) -> String {
     match e {
         RouteError::Unreachable => format!("no route: node {to} is unreachable from node {from}"),
-        RouteError::UnknownNode(u) => format!("unknown node {u} (not in the network)"),
+        RouteError::UnknownNode(u) => format!(
+            "unknown node {u}: the network has nodes 0..={}",
+            n_nodes.saturating_sub(1)
+        ),
         RouteError::DepartureOutOfRange { .. } => format!("{depart_name}: {e}"),
     }
 }
@@ -179,23 +186,23 @@ fn parse_query(line: &str) -> Result<(NodeId, NodeId, f64), String> {
             fields.len()
         ));
     }
-    let node = |name: &str, s: &str| {
-        s.parse::<NodeId>()
-            .map_err(|_| format!("field {name}: '{s}' is not a node id (non-negative integer)"))
-    };
-    let depart: f64 = fields[2]
-        .parse()
-        .map_err(|_| format!("field depart: '{}' is not a number of seconds", fields[2]))?;
-    if !depart.is_finite() {
-        return Err(format!("field depart: '{}' is not finite", fields[2]));
-    }
+    // The flags' parsers, so a field is refused exactly as the flag would be.
+    let field = |name: &str, s: &str, e: String| format!("field {name}: {e}, found '{s}'");
+    let node = |name: &str, s: &str| bounds::node(s).map_err(|e| field(name, s, e));
+    let depart = bounds::depart(fields[2]).map_err(|e| field("depart", fields[2], e))?;
     Ok((node("from", fields[0])?, node("to", fields[1])?, depart))
 }
 
 /// Batch mode: one JSON object per non-empty line, in order. Exit code: 0 when every line got a
 /// route, else 1 when the worst was an unreachable target, 2 when any line was malformed or
 /// named an unknown node. The run always goes on to the end of the file.
-fn batch(path: &Path, mode: Mode, prep: &PreparedSnapshot, searcher: &mut Searcher) -> i32 {
+fn batch(
+    path: &Path,
+    mode: Mode,
+    prep: &PreparedSnapshot,
+    searcher: &mut Searcher,
+    n_nodes: usize,
+) -> i32 {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) => {
@@ -228,7 +235,7 @@ fn batch(path: &Path, mode: Mode, prep: &PreparedSnapshot, searcher: &mut Search
                     Ok(()) => route_json(&route, us),
                     Err(e) => {
                         code = code.max(exit_code(e));
-                        let msg = describe(e, from, to, "field depart");
+                        let msg = describe(e, from, to, "field depart", n_nodes);
                         if let RouteError::DepartureOutOfRange { .. } = e {
                             eprintln!("error: {}:{}: {msg}", path.display(), i + 1);
                         }

@@ -1,13 +1,13 @@
 //! `tdroute-router run`: load the network, then serve routes until SIGINT/SIGTERM.
 
-use std::ops::Bound::{Excluded, Included};
 use std::time::Duration;
 
 use clap::Args;
-use tdroute_common::bounded::{compact, parse_in};
+use tdroute_common::bounded::compact;
 use tdroute_common::ipc::{resolve_prefix, set_log_level_warn, ServiceNames};
 use tdroute_common::NetworkSpec;
 
+use super::bounds;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_SERVICE};
 use crate::service::event_loop;
 use crate::service::log::Log;
@@ -30,24 +30,29 @@ pub struct RunArgs {
     #[arg(long, value_name = "P")]
     pub prefix: Option<String>,
     /// Routes that may be kept active at once (fixed at start).
-    #[arg(long, value_name = "N", default_value_t = ServiceConfig::default().capacity)]
+    #[arg(long, value_name = "N", default_value_t = ServiceConfig::default().capacity,
+          value_parser = bounds::capacity)]
     pub capacity: usize,
     /// The snapshot is stale after this many expected periods without a new one.
-    #[arg(long, value_name = "K", default_value_t = 3.0)]
+    #[arg(long, value_name = "K", default_value_t = 3.0, allow_negative_numbers = true,
+          value_parser = bounds::stale_after)]
     pub stale_after: f64,
     /// Expected time between snapshots (wall-clock seconds), 0.001 to 3600.
-    #[arg(long, value_name = "S", default_value_t = 1.0, value_parser = period_s)]
+    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true,
+          value_parser = bounds::period_s)]
     pub period: f64,
     /// Replanning deadline, snapshot received -> last update published (ms), at most 60000.
-    #[arg(long, value_name = "D", default_value_t = 50.0, value_parser = deadline_ms)]
+    #[arg(long, value_name = "D", default_value_t = 50.0, allow_negative_numbers = true,
+          value_parser = bounds::deadline_ms)]
     pub deadline_ms: f64,
     /// Replanning worker threads (the event-loop thread answers requests meanwhile, it does not
     /// replan).
-    #[arg(long, value_name = "T", default_value_t = 2)]
+    #[arg(long, value_name = "T", default_value_t = 2, value_parser = bounds::threads)]
     pub threads: usize,
     /// Clients connected at once, each may track routes (sizes the services; about 8.7 MB of
     /// /dev/shm per client for replan updates).
-    #[arg(long, value_name = "N", default_value_t = ServiceConfig::default().max_clients)]
+    #[arg(long, value_name = "N", default_value_t = ServiceConfig::default().max_clients,
+          value_parser = bounds::max_clients)]
     pub max_clients: usize,
     /// Log events as JSON lines on stderr.
     #[arg(long)]
@@ -55,25 +60,6 @@ pub struct RunArgs {
     /// Log every accepted snapshot (default: only rejections, stale snapshots, misses).
     #[arg(long)]
     pub verbose: bool,
-}
-
-/// `--period` range (s): as the predictor's `--publish-period`.
-pub const PERIOD_S: (f64, f64) = (1e-3, 3600.0);
-/// Longest `--deadline-ms` (one minute; a deadline is a fraction of the period).
-pub const MAX_DEADLINE_MS: f64 = 60_000.0;
-
-/// `--period`: seconds in [`PERIOD_S`]; clap's error echoes the text as typed.
-fn period_s(text: &str) -> Result<f64, String> {
-    parse_in(text, PERIOD_S.0..=PERIOD_S.1, "a number of seconds")
-}
-
-/// `--deadline-ms`: milliseconds in (0, [`MAX_DEADLINE_MS`]].
-fn deadline_ms(text: &str) -> Result<f64, String> {
-    parse_in(
-        text,
-        (Excluded(0.0), Included(MAX_DEADLINE_MS)),
-        "a positive number of milliseconds",
-    )
 }
 
 /// A value the parsers above accepted (or one set in code) as a `Duration`; `shown` is the

@@ -9,12 +9,14 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde_json::json;
+use tdroute_common::bounded::check_count;
 use tdroute_common::load::sstd;
-use tdroute_common::save::{max_rel_length_change, write_sstd};
+use tdroute_common::output::{check_target, write_all};
+use tdroute_common::save::{max_rel_length_change, sstd_texts, with_suffix};
 use tdroute_common::subset::{cut_with, undirected_edge_count, Growth};
 use tdroute_common::{CategoryTable, NetworkSpec};
 
-use super::{EXIT_BAD_INPUT, EXIT_OK};
+use super::{bounds, EXIT_BAD_INPUT, EXIT_OK};
 
 /// Arguments of `tdroute-router subset`: cut a connected sub-network for the paper's experiment.
 #[derive(Debug, Args)]
@@ -23,17 +25,17 @@ pub struct SubsetArgs {
     #[arg(long, value_name = "SPEC")]
     pub network: NetworkSpec,
     /// Nodes in the subset.
-    #[arg(long, default_value_t = 80)]
+    #[arg(long, default_value_t = 80, value_parser = bounds::subset_nodes)]
     pub nodes: usize,
     /// Seed choosing the start node of the region growing.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = bounds::seed)]
     pub seed: u64,
     /// Region growing: dense (the frontier node with most roads into the region first) or bfs.
     #[arg(long, default_value = "dense")]
     pub growth: Growth,
     /// Try the seeds SEED..SEED+K-1 and keep the piece with the most roads (ties: the first), so
     /// that routes have alternatives on a sparse network such as cal.
-    #[arg(long, value_name = "K", default_value_t = 1)]
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = bounds::best_of)]
     pub best_of: u64,
     /// Output prefix: writes OUT.cnode, OUT.cedge and OUT.nodes.csv.
     #[arg(long, value_name = "PREFIX")]
@@ -52,18 +54,20 @@ pub fn run(args: &SubsetArgs) -> i32 {
     match execute(args) {
         Ok(()) => EXIT_OK,
         Err(msg) => {
-            eprintln!("tdroute-router subset: {msg}");
+            eprintln!("error: {msg}");
             EXIT_BAD_INPUT
         }
     }
 }
 
 fn execute(args: &SubsetArgs) -> Result<(), String> {
-    if args.best_of == 0 || args.best_of > MAX_BEST_OF {
-        return Err(format!(
-            "--best-of {}: expected 1..={MAX_BEST_OF} seeds to try",
-            args.best_of
-        ));
+    // A `SubsetArgs` built in code skips the parsers.
+    check_count(args.best_of, 1..=MAX_BEST_OF, "a number of seeds to try")
+        .map_err(|e| format!("--best-of {}: {e}", args.best_of))?;
+    // Every output is checked before the cut and written together after it.
+    let map_path = with_suffix(&args.out, ".nodes.csv");
+    for suffix in [".cnode", ".cedge", ".nodes.csv"] {
+        check_target(&with_suffix(&args.out, suffix)).map_err(|e| e.to_string())?;
     }
     let cats = CategoryTable::default();
     let net = args.network.load(&cats).map_err(|e| e.to_string())?;
@@ -77,15 +81,17 @@ fn execute(args: &SubsetArgs) -> Result<(), String> {
         }
     }
     let (_, seed, s) = best.expect("at least one seed tried");
-    let written = write_sstd(&s.network, &args.out).map_err(|e| e.to_string())?;
+    let (written, [cnode, cedge]) = sstd_texts(&s.network, &args.out).map_err(|e| e.to_string())?;
     let mut map = String::from("subset_id,original_id\n");
     for (i, u) in s.original.iter().enumerate() {
         let _ = writeln!(map, "{i},{u}");
     }
-    let mut map_path = args.out.as_os_str().to_owned();
-    map_path.push(".nodes.csv");
-    std::fs::write(&map_path, map)
-        .map_err(|e| format!("{}: {e}", PathBuf::from(&map_path).display()))?;
+    write_all(&[
+        (&written.cnode, cnode.as_bytes()),
+        (&written.cedge, cedge.as_bytes()),
+        (&map_path, map.as_bytes()),
+    ])
+    .map_err(|e| e.to_string())?;
     let back = sstd::load(&args.out, &cats).map_err(|e| e.to_string())?;
     let change = max_rel_length_change(&s.network, &back)
         .ok_or("the written files read back as another network (a loader or writer bug)")?;

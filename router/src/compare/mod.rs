@@ -58,6 +58,9 @@ pub enum EvalError {
     /// The network has fewer than two nodes (the count is given), so no pair exists.
     #[error("the network has {0} nodes: a pair needs at least 2")]
     TooFewNodes(usize),
+    /// The records of this many pairs do not fit in memory.
+    #[error("--pairs {0}: the records of that many pairs do not fit in memory")]
+    TooManyPairs(usize),
     #[error("found only {found} reachable pairs in {tries} random draws ({want} wanted)")]
     /// Random draws found too few reachable pairs within the draw budget.
     TooFewReachable {
@@ -76,15 +79,26 @@ pub struct Scratch {
     routes: [Route; 3],
 }
 
+/// One source/destination pair and its departure: what [`evaluate_pair`] routes in every mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// Source node.
+    pub from: NodeId,
+    /// Target node.
+    pub to: NodeId,
+    /// Departure (s, the snapshot's simulation clock).
+    pub depart: f64,
+}
+
 fn timed(
     searcher: &mut Searcher,
     prepared: &PreparedSnapshot,
-    q: (NodeId, NodeId, f64),
+    q: Pair,
     mode: Mode,
     out: &mut Route,
 ) -> Result<f64, RouteError> {
     let start = Instant::now();
-    searcher.route(prepared, &TdQuery::new(q.0, q.1, q.2, mode), out)?;
+    searcher.route(prepared, &TdQuery::new(q.from, q.to, q.depart, mode), out)?;
     Ok(start.elapsed().as_secs_f64() * 1e6)
 }
 
@@ -92,13 +106,11 @@ fn timed(
 pub fn evaluate_pair(
     searcher: &mut Searcher,
     prepared: &PreparedSnapshot,
-    from: NodeId,
-    to: NodeId,
-    depart: f64,
+    q: Pair,
     scratch: &mut Scratch,
 ) -> Result<PairRecord, RouteError> {
     let view = prepared.view();
-    let q = (from, to, depart);
+    let Pair { from, to, depart } = q;
     let [st, pa, fi] = &mut scratch.routes;
     let static_us = timed(searcher, prepared, q, Mode::Static, st)?;
     let paper_us = timed(searcher, prepared, q, Mode::Paper, pa)?;
@@ -161,10 +173,19 @@ pub fn run(
     }
     let n = prepared.routing_network().network().n_nodes();
     let mut scratch = Scratch::default();
-    let mut out = Vec::with_capacity(opts.pairs.max(opts.fixed.len()));
+    let want = if opts.fixed.is_empty() {
+        opts.pairs
+    } else {
+        opts.fixed.len()
+    };
+    // The count comes from the user: a clear error, not an abort, when it cannot be held.
+    let mut out = Vec::new();
+    out.try_reserve_exact(want)
+        .map_err(|_| EvalError::TooManyPairs(want))?;
     if !opts.fixed.is_empty() {
         for &(from, to) in &opts.fixed {
-            let mut r = evaluate_pair(searcher, prepared, from, to, depart, &mut scratch)
+            let q = Pair { from, to, depart };
+            let mut r = evaluate_pair(searcher, prepared, q, &mut scratch)
                 .map_err(|err| EvalError::Route { from, to, err })?;
             r.pair = out.len();
             out.push(r);
@@ -190,7 +211,7 @@ pub fn run(
         let from = rng.gen_range(0..n as NodeId);
         let to = rng.gen_range(0..n as NodeId - 1);
         let to = if to >= from { to + 1 } else { to };
-        match evaluate_pair(searcher, prepared, from, to, depart, &mut scratch) {
+        match evaluate_pair(searcher, prepared, Pair { from, to, depart }, &mut scratch) {
             Ok(mut r) => {
                 r.pair = out.len();
                 out.push(r);

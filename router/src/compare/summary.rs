@@ -193,6 +193,16 @@ impl Summary {
         }
     }
 
+    /// The names of [`Self::csv_columns`], in order: the summary CSV's header is known before
+    /// any pair is evaluated (so `eval` checks an existing file's header before the run).
+    pub fn csv_column_names() -> Vec<&'static str> {
+        Summary::of(&[])
+            .csv_columns()
+            .into_iter()
+            .map(|c| c.0)
+            .collect()
+    }
+
     /// The one-row-per-run summary CSV columns: (name, value), in order.
     pub fn csv_columns(&self) -> Vec<(&'static str, f64)> {
         vec![

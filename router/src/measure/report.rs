@@ -2,7 +2,6 @@
 //! stdout, `latency.json` and `latency.csv`.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use hdrhistogram::Histogram;
 use serde_json::{json, Value};
@@ -159,15 +158,6 @@ pub fn csv(rows: &[StageRow]) -> String {
         );
     }
     s
-}
-
-/// Writes `text` to `dir/name` through a temporary file and a rename, so a failed run never
-/// leaves a half-written file.
-pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), String> {
-    let tmp = dir.join(format!(".{name}.tmp"));
-    let path = dir.join(name);
-    std::fs::write(&tmp, bytes).map_err(|e| format!("write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, &path).map_err(|e| format!("rename to {}: {e}", path.display()))
 }
 
 /// The replanning passes in the router's JSON log (`snapshot_accepted` and `deadline_missed`

@@ -177,7 +177,7 @@ fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Fills `root` white, draws `fig` and writes the file; errors name `path`.
+/// Fills `root` white, draws `fig` and finishes the drawing; errors name `path`.
 fn draw_on<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &impl Figure,
@@ -192,30 +192,56 @@ where
     root.present().map_err(|e| fail(&e))
 }
 
-/// Draws `fig` into `PREFIX.png` and `PREFIX.svg`; returns both paths. Fails with a message
-/// saying how to get one if no font can be registered (the pictures carry text).
+/// `fig` as the bytes of a PNG file, drawn in memory (`path` only names it in messages).
+/// Encoding in memory and writing through `tdroute_common::output` is what makes a full disk
+/// an error: plotters' own PNG writer drops the last buffered write's error.
+pub fn png_bytes(fig: &impl Figure, path: &Path) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder as _;
+    let (w, h) = fig.size();
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    draw_on(
+        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
+        fig,
+        path,
+    )?;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| format!("{}: cannot encode the PNG: {e}", path.display()))?;
+    Ok(png)
+}
+
+/// `fig` as the text of an SVG file, drawn in memory (`path` only names it in messages).
+pub fn svg_text(fig: &impl Figure, path: &Path) -> Result<String, String> {
+    let mut svg = String::new();
+    draw_on(
+        SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area(),
+        fig,
+        path,
+    )?;
+    Ok(svg)
+}
+
+/// Draws `fig` into `PREFIX.png` and `PREFIX.svg`; returns both paths. Both are drawn before
+/// either is written, and written together through `tdroute_common::output::write_all` (each
+/// atomically, both targets checked first): a failure leaves neither file half written. Fails
+/// with a message saying how to get one if no font can be registered (the pictures carry text).
 pub fn render(fig: &impl Figure, prefix: &Path) -> Result<[PathBuf; 2], String> {
     super::font::ensure()?;
     let png = with_suffix(prefix, ".png");
     let svg = with_suffix(prefix, ".svg");
-    let size = fig.size();
-    draw_on(
-        BitMapBackend::new(&png, size).into_drawing_area(),
-        fig,
-        &png,
-    )?;
-    draw_on(SVGBackend::new(&svg, size).into_drawing_area(), fig, &svg)?;
+    let png_data = png_bytes(fig, &png)?;
+    let svg_data = svg_text(fig, &svg)?;
+    tdroute_common::output::write_all(&[(&png, &png_data), (&svg, svg_data.as_bytes())])
+        .map_err(|e| e.to_string())?;
     Ok([png, svg])
 }
 
-/// Draws `fig` into the PNG file `path` alone. Registers no font: for a figure that leaves its
-/// text out when there is none (the measure histogram).
+/// Draws `fig` into the PNG file `path` alone (atomically). Registers no font: for a figure
+/// that leaves its text out when there is none (the measure histogram).
 pub fn render_png(fig: &impl Figure, path: &Path) -> Result<(), String> {
-    draw_on(
-        BitMapBackend::new(path, fig.size()).into_drawing_area(),
-        fig,
-        path,
-    )
+    let png = png_bytes(fig, path)?;
+    tdroute_common::output::write_atomic(path, &png).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

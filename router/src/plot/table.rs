@@ -13,38 +13,48 @@ pub struct Table {
     pub header: Vec<String>,
     /// Data rows, each with one cell per column.
     pub rows: Vec<Vec<String>>,
+    /// The file's line number (1-based) of each data row, for messages.
+    pub line_of: Vec<usize>,
 }
 
 impl Table {
-    /// Reads `path`; errors name the file and the row.
+    /// Reads `path`; errors name the file and the line as the loaders do
+    /// (`FILE:LINE: ...`, 1-based, the header is line 1). Blank lines are skipped.
     pub fn read(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l))
+            .filter(|(_, l)| !l.trim().is_empty());
         let header: Vec<String> = lines
             .next()
             .ok_or_else(|| format!("{}: empty file, expected a header row", path.display()))?
+            .1
             .split(',')
             .map(|s| s.trim().to_string())
             .collect();
         let mut rows = Vec::new();
-        for (i, line) in lines.enumerate() {
+        let mut line_of = Vec::new();
+        for (no, line) in lines {
             let row: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
             if row.len() != header.len() {
                 return Err(format!(
-                    "{}: data row {}: expected {} fields, found {}",
+                    "{}:{no}: expected {} fields as in the header, found {}",
                     path.display(),
-                    i + 1,
                     header.len(),
                     row.len()
                 ));
             }
             rows.push(row);
+            line_of.push(no);
         }
         Ok(Table {
             path: path.to_path_buf(),
             header,
             rows,
+            line_of,
         })
     }
 
@@ -52,7 +62,7 @@ impl Table {
     pub fn column_index(&self, name: &str) -> Result<usize, String> {
         self.header.iter().position(|h| h == name).ok_or_else(|| {
             format!(
-                "{}: no column '{name}' (columns: {})",
+                "{}:1: no column '{name}' (columns: {})",
                 self.path.display(),
                 self.header.join(", ")
             )
@@ -65,22 +75,68 @@ impl Table {
         Ok(self.rows.iter().map(|r| r[c].clone()).collect())
     }
 
-    /// Column `name` as numbers; the error names the row.
+    /// Column `name` as finite numbers; the error names the line (`FILE:LINE: field F:
+    /// expected a finite number, found '...'`).
     pub fn numbers(&self, name: &str) -> Result<Vec<f64>, String> {
         let c = self.column_index(name)?;
         self.rows
             .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                r[c].parse::<f64>().map_err(|_| {
-                    format!(
-                        "{}: data row {}: column '{name}': expected a number, found '{}'",
-                        self.path.display(),
-                        i + 1,
-                        r[c]
-                    )
-                })
+            .zip(&self.line_of)
+            .map(|(r, no)| {
+                r[c].parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        format!(
+                            "{}:{no}: field {name}: expected a finite number, found '{}'",
+                            self.path.display(),
+                            r[c]
+                        )
+                    })
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_name_the_file_line_as_the_loaders_do() {
+        let dir = std::env::temp_dir().join(format!("tdroute-table-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("t.csv");
+        // Line 1 header, 2 data, 3 blank, 4 data with a bad number, 5 a short row.
+        std::fs::write(&p, "a,b\n1,2\n\n3,x\n").unwrap();
+        let t = Table::read(&p).unwrap();
+        assert_eq!(t.line_of, [2, 4]);
+        assert_eq!(t.numbers("a").unwrap(), [1.0, 3.0]);
+        assert_eq!(
+            t.numbers("b").unwrap_err(),
+            format!(
+                "{}:4: field b: expected a finite number, found 'x'",
+                p.display()
+            )
+        );
+        std::fs::write(&p, "a,b\n1,inf\n").unwrap();
+        assert!(Table::read(&p)
+            .unwrap()
+            .numbers("b")
+            .unwrap_err()
+            .starts_with(&format!("{}:2: field b", p.display())));
+        std::fs::write(&p, "a,b\n1,2\n\n3\n").unwrap();
+        assert_eq!(
+            Table::read(&p).unwrap_err(),
+            format!(
+                "{}:4: expected 2 fields as in the header, found 1",
+                p.display()
+            )
+        );
+        assert!(t
+            .column_index("c")
+            .unwrap_err()
+            .starts_with(&format!("{}:1: no column 'c'", p.display())));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -54,12 +54,9 @@ impl Proc {
     /// SIGTERM, then waits up to `timeout` for the exit code (SIGKILL and `None` if it does not
     /// stop, or if a signal ended it).
     pub fn terminate(&mut self, timeout: Duration) -> Option<i32> {
-        if let Ok(pid) = i32::try_from(self.child.id()) {
-            // SAFETY: kill(2) takes plain integers and touches no memory of ours; `pid` is our
-            // own child, not reaped yet (only `kill9` and this function reap it), so the id
-            // cannot name another process.
-            unsafe { libc::kill(pid, libc::SIGTERM) };
-        }
+        // Our own child, not reaped yet (only `kill9` and this function reap it), so the id
+        // cannot name another process. An error means it has exited already.
+        let _ = tdroute_common::process::terminate(self.child.id());
         let until = Instant::now() + timeout;
         while Instant::now() < until {
             if let Ok(Some(s)) = self.child.try_wait() {
@@ -125,8 +122,8 @@ mod tests {
         assert!(q.alive());
         let pid = q.pid();
         drop(q);
-        // SAFETY: signal 0 only checks whether `pid` exists; no memory is touched.
-        let gone = unsafe { libc::kill(pid as i32, 0) } != 0;
+        // Reaped, so its /proc entry is gone (a zombie would still have one).
+        let gone = !std::path::Path::new(&format!("/proc/{pid}")).exists();
         assert!(gone, "dropped child {pid} still exists");
     }
 }

@@ -60,12 +60,9 @@ pub fn run_with_timeout(cmd: &mut Command, timeout: Duration) -> Output {
         }
     };
     let Some(status) = status else {
-        if let Ok(pgid) = i32::try_from(child.id()) {
-            // SAFETY: kill(2) takes plain integers and touches no memory of ours; the group id
-            // is our child's pid (`process_group(0)` above), and the child is not reaped yet,
-            // so the id cannot have been reused by another process group.
-            unsafe { libc::kill(-pgid, libc::SIGKILL) };
-        }
+        // The group id is our child's pid (`process_group(0)` above), and the child is not
+        // reaped yet, so the id cannot have been reused by another group.
+        let _ = tdroute_common::process::kill_group(child.id());
         let _ = child.kill();
         let _ = child.wait();
         // A descendant that left the group could still hold a pipe: do not wait for it long.
