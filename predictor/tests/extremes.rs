@@ -6,6 +6,7 @@
 
 use std::os::unix::fs::FileTypeExt;
 use std::path::Path;
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use tdroute_test_support::{prefix, Scratch, Watched};
@@ -312,7 +313,7 @@ fn sigterm_stops_a_long_predict_in_warm_up_and_in_the_rollout() {
             "{}",
             p.stderr()
         );
-        let left: Vec<_> = std::fs::read_dir(&d).unwrap().collect();
+        let left = scratch.names();
         assert!(left.is_empty(), "{stage}: left {left:?}");
     }
 }

@@ -353,7 +353,7 @@ fn plot_csv_errors_name_the_file_line_and_field() {
         ),
         &format!("error: {p}:2: expected 3 fields as in the header, found 2"),
     );
-    assert_eq!(std::fs::read_dir(dir.dir()).unwrap().count(), 1);
+    assert_eq!(dir.names(), ["bad.csv"]);
 }
 
 /// Every command says `error: ` first (eval, subset, plot and arcs used their own prefix) and
@@ -410,33 +410,39 @@ fn every_command_speaks_one_error_style() {
 }
 
 /// Counts that size allocations (vehicles, slots x arcs) beyond what memory holds: exit 2 at
-/// once naming the counts, never an abort (exit 134), from both commands that simulate.
+/// once naming the counts, never an abort (exit 134), from both commands that simulate (`run`
+/// checks `/dev/shm` for the snapshot first, with a message of its own).
 #[test]
 fn counts_beyond_memory_are_refused_not_aborted() {
     let dir = Scratch::new("bad-input-alloc");
     let out = dir.path("x.snap");
     let o_s = out.to_str().unwrap();
-    for extra in [
-        ["--vehicles", "1e8", "--slots", "2"],
-        ["--vehicles", "100", "--slots", "10000000"],
-    ] {
-        let mut args = vec!["predict", "--network", "builtin:small", "--out", o_s];
-        args.extend(extra);
-        let o = run(PREDICTOR, &args, &dir);
-        refused(&o, "more than this process can allocate");
-        assert!(o.stderr.contains("--vehicles "), "{}", o.stderr);
-        let mut args = vec![
-            "run",
-            "--network",
-            "builtin:small",
-            "--prefix",
-            "tdbad/never",
-        ];
-        args.extend(extra);
-        refused(
-            &run(PREDICTOR, &args, &dir),
+    let prefix = tdroute_test_support::prefix("alloc");
+    for (counts, predict_says, run_says) in [
+        (
+            "--vehicles 1e8 --slots 2",
+            "--vehicles 100000000 on 88 arcs x --slots 2 needs about 25.6 GB",
             "more than this process can allocate",
+        ),
+        (
+            "--vehicles 100 --slots 10000000",
+            "--vehicles 100 on 88 arcs x --slots 10000000 needs about 14.1 GB",
+            "not enough shared memory",
+        ),
+    ] {
+        let counts: Vec<&str> = counts.split(' ').collect();
+        let mut args = vec!["predict", "--network", "builtin:small", "--out", o_s];
+        args.extend(&counts);
+        let o = run(PREDICTOR, &args, &dir);
+        refused(&o, predict_says);
+        assert!(
+            o.stderr.contains("more than this process can allocate"),
+            "{}",
+            o.stderr
         );
+        let mut args = vec!["run", "--network", "builtin:small", "--prefix", &prefix];
+        args.extend(&counts);
+        refused(&run(PREDICTOR, &args, &dir), run_says);
     }
     assert!(!out.exists());
 }

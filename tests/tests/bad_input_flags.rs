@@ -3,12 +3,12 @@
 //! exit 2 within moments, with clap's message echoing the value exactly as typed and the range
 //! that was expected (docs/CLI.md, "Limits"), and nothing written.
 //!
-//! The table is (command line without the flag, flag, values refused). The values are given as
-//! `--flag=VALUE`, so a negative number is always read as the flag's value.
+//! The table is (binary, command line without the flag, flag, values refused). The values are
+//! given as `--flag=VALUE`, so a negative number is always read as the flag's value.
 
 use std::time::Duration;
 
-use tdroute_test_support::{run_limited, Scratch, MEMORY_LIMIT};
+use tdroute_test_support::{run_limited, Outcome, Scratch, MEMORY_LIMIT};
 
 const ROUTER: &str = env!("CARGO_BIN_EXE_td-router");
 const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
@@ -17,312 +17,103 @@ const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
 /// integer flag refuses them as not whole numbers in range).
 const NON_FINITE: &[&str] = &["NaN", "nan", "inf", "-inf", "1e300", "-1e300"];
 
-/// One row: a command line, a flag, the values it must refuse besides [`NON_FINITE`].
-struct Row {
-    bin: &'static str,
-    base: &'static [&'static str],
-    flag: &'static str,
-    bad: &'static [&'static str],
-}
+// Command lines the flag under test is added to (split at spaces); they name files that do
+// not exist: a refused flag must stop the command before anything is read or written.
+const ROUTE: &str = "route --network builtin:small --snapshot never.snap";
+const ROUTE_FT: &str = "route --network builtin:small --snapshot never.snap --from 0 --to 1";
+const ASK: &str = "ask --network builtin:small --prefix tdbad/never --from 0 --to 1";
+const ASK_TO: &str = "ask --network builtin:small --prefix tdbad/never --to 1";
+const TRACK: &str = "ask --network builtin:small --prefix tdbad/never --from 0 --to 1 --track";
+const CANCEL: &str = "cancel --network builtin:small --prefix tdbad/never --route 1";
+const CANCEL_ID: &str = "cancel --network builtin:small --prefix tdbad/never --client-id 1";
+const STATUS: &str = "status --network builtin:small --prefix tdbad/never";
+const RUN: &str = "run --network builtin:small --prefix tdbad/never";
+const EVAL: &str = "eval --network builtin:small --snapshot never.snap --csv never.csv";
+const SAVINGS: &str = "plot savings --pairs-csv never.csv --out never";
+const MAP: &str = "plot map --network builtin:small --snapshot never.snap --out never";
+const SUBSET: &str = "subset --network builtin:small --out never";
+const MEASURE: &str = "measure --out never-dir --prefix tdbad/never";
+const PREDICT: &str = "predict --network builtin:small --out never.snap";
+const PRUN: &str = "run --network builtin:small --prefix tdbad/never";
+const PROBE: &str = "probe --network builtin:small --pairs-csv never.csv";
+const INSPECT: &str = "inspect never.snap";
 
-const fn row(
-    bin: &'static str,
-    base: &'static [&'static str],
-    flag: &'static str,
-    bad: &'static [&'static str],
-) -> Row {
-    Row {
-        bin,
-        base,
-        flag,
-        bad,
-    }
-}
+/// (binary, command line, flag, the values it must refuse besides [`NON_FINITE`]).
+type Row = (
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static [&'static str],
+);
 
-const ROUTE: &[&str] = &[
-    "route",
-    "--network",
-    "builtin:small",
-    "--snapshot",
-    "never.snap",
+#[rustfmt::skip]
+const TABLE: &[Row] = &[
+    // tdroute-router
+    (ROUTER, ROUTE, "--from", &["-1", "1.5", "4294967295", "4294967296", "x"]),
+    (ROUTER, ROUTE, "--to", &["-1", "4294967296"]),
+    (ROUTER, ROUTE_FT, "--depart", &["1.0011e12", "-1.0011e12", "x"]),
+    (ROUTER, ASK, "--timeout-ms", &["-1", "3600001", "4294967296"]),
+    (ROUTER, ASK, "--client-id", &["-1", "18446744073709551616"]),
+    (ROUTER, ASK, "--depart", &["1.0011e12"]),
+    (ROUTER, ASK_TO, "--from", &["-1", "4294967296"]),
+    (ROUTER, TRACK, "--for", &["-1", "31536001", "4294967296"]),
+    (ROUTER, TRACK, "--updates", &["0", "-1", "18446744073709551616"]),
+    (ROUTER, CANCEL_ID, "--route", &["-1", "18446744073709551616"]),
+    (ROUTER, CANCEL, "--client-id", &["-1", "18446744073709551616"]),
+    (ROUTER, STATUS, "--timeout-ms", &["-1", "4294967296"]),
+    (ROUTER, RUN, "--capacity", &["0", "-1", "1048577", "4294967296"]),
+    (ROUTER, RUN, "--stale-after", &["0", "-1", "1001", "4294967296"]),
+    (ROUTER, RUN, "--period", &["0", "-1", "3601", "1e-300"]),
+    (ROUTER, RUN, "--deadline-ms", &["0", "-1", "60001", "4294967296"]),
+    (ROUTER, RUN, "--threads", &["0", "-1", "65", "4294967296"]),
+    (ROUTER, RUN, "--max-clients", &["0", "-1", "257", "4294967296"]),
+    (ROUTER, EVAL, "--pairs", &["0", "-1", "1000001", "4294967296"]),
+    (ROUTER, EVAL, "--seed", &["-1", "18446744073709551616"]),
+    (ROUTER, EVAL, "--depart", &["1.0011e12"]),
+    (ROUTER, EVAL, "--pair", &["1:-1", "x:1", "4294967296:1", "1"]),
+    (ROUTER, SAVINGS, "--bins", &["0", "-1", "10001", "4294967296"]),
+    (ROUTER, MAP, "--pair", &["-1", "4294967295", "4294967296"]),
+    (ROUTER, MAP, "--slot", &["-1", "4294967296"]),
+    (ROUTER, SUBSET, "--nodes", &["0", "1", "-1", "4294967296"]),
+    (ROUTER, SUBSET, "--seed", &["-1", "18446744073709551616"]),
+    (ROUTER, SUBSET, "--best-of", &["0", "-1", "10001", "4294967296"]),
+    (ROUTER, MEASURE, "--duration", &["0", "-1", "31536001", "4294967296"]),
+    (ROUTER, MEASURE, "--rate", &["0", "-1", "100001"]),
+    (ROUTER, MEASURE, "--track", &["-1", "1048577", "4294967296"]),
+    (ROUTER, MEASURE, "--publish-period", &["0", "-1", "3601"]),
+    (ROUTER, MEASURE, "--vehicles", &["-1", "100000001", "4294967296"]),
+    (ROUTER, MEASURE, "--slots", &["0", "-1", "4294967296"]),
+    (ROUTER, MEASURE, "--predictor-nice", &["-1", "20", "4294967296"]),
+    (ROUTER, MEASURE, "--predictor-window", &["-1", "3600000"]),
+    (ROUTER, MEASURE, "--threads", &["0", "65"]),
+    (ROUTER, MEASURE, "--capacity", &["0", "1048577"]),
+    (ROUTER, MEASURE, "--handoff-rounds", &["0", "1", "100001"]),
+    (ROUTER, MEASURE, "--seed", &["-1"]),
+    (ROUTER, MEASURE, "--startup-timeout", &["0", "-1", "3601"]),
+    // tdroute-predictor
+    (PREDICTOR, PREDICT, "--vehicles", &["-1", "100000001", "4294967296"]),
+    (PREDICTOR, PREDICT, "--slots", &["0", "-1", "4294967296"]),
+    (PREDICTOR, PREDICT, "--slot-seconds", &["0", "-1", "-0", "86400.001"]),
+    (PREDICTOR, PREDICT, "--warmup", &["-1", "604801", "4294967296"]),
+    (PREDICTOR, PREDICT, "--seed", &["-1", "18446744073709551616"]),
+    (PREDICTOR, PRUN, "--speed-factor", &["0", "-1", "1000001"]),
+    (PREDICTOR, PRUN, "--publish-period", &["0", "-1", "3601"]),
+    (PREDICTOR, PRUN, "--duration", &["0", "-1", "31536001"]),
+    (PREDICTOR, PRUN, "--nice", &["-1", "20", "4294967296"]),
+    (PREDICTOR, PRUN, "--router-window", &["-1", "3600000"]),
+    (PREDICTOR, PRUN, "--vehicles", &["-1", "100000001"]),
+    (PREDICTOR, PRUN, "--slots", &["0", "4294967296"]),
+    (PREDICTOR, PROBE, "--runs", &["0", "1", "-1", "10001", "4294967296"]),
+    (PREDICTOR, PROBE, "--max-pairs", &["0", "-1"]),
+    (PREDICTOR, PROBE, "--probe-seed", &["-1", "18446744073709551616"]),
+    (PREDICTOR, INSPECT, "--top", &["-1", "18446744073709551616"]),
 ];
-const ROUTE_FT: &[&str] = &[
-    "route",
-    "--network",
-    "builtin:small",
-    "--snapshot",
-    "never.snap",
-    "--from",
-    "0",
-    "--to",
-    "1",
-];
-const ASK: &[&str] = &[
-    "ask",
-    "--network",
-    "builtin:small",
-    "--prefix",
-    "tdbad/never",
-    "--from",
-    "0",
-    "--to",
-    "1",
-];
-const TRACK: &[&str] = &[
-    "ask",
-    "--network",
-    "builtin:small",
-    "--prefix",
-    "tdbad/never",
-    "--from",
-    "0",
-    "--to",
-    "1",
-    "--track",
-];
-const CANCEL: &[&str] = &[
-    "cancel",
-    "--network",
-    "builtin:small",
-    "--prefix",
-    "tdbad/never",
-    "--route",
-    "1",
-    "--client-id",
-    "1",
-];
-const STATUS: &[&str] = &[
-    "status",
-    "--network",
-    "builtin:small",
-    "--prefix",
-    "tdbad/never",
-];
-const RUN: &[&str] = &[
-    "run",
-    "--network",
-    "builtin:small",
-    "--prefix",
-    "tdbad/never",
-];
-const EVAL: &[&str] = &[
-    "eval",
-    "--network",
-    "builtin:small",
-    "--snapshot",
-    "never.snap",
-    "--csv",
-    "never.csv",
-];
-const SAVINGS: &[&str] = &[
-    "plot",
-    "savings",
-    "--pairs-csv",
-    "never.csv",
-    "--out",
-    "never",
-];
-const MAP: &[&str] = &[
-    "plot",
-    "map",
-    "--network",
-    "builtin:small",
-    "--snapshot",
-    "never.snap",
-    "--out",
-    "never",
-];
-const SUBSET: &[&str] = &["subset", "--network", "builtin:small", "--out", "never"];
-const MEASURE: &[&str] = &["measure", "--out", "never-dir", "--prefix", "tdbad/never"];
-const PREDICT: &[&str] = &[
-    "predict",
-    "--network",
-    "builtin:small",
-    "--out",
-    "never.snap",
-];
-const PRUN: &[&str] = &[
-    "run",
-    "--network",
-    "builtin:small",
-    "--prefix",
-    "tdbad/never",
-];
-const PROBE: &[&str] = &[
-    "probe",
-    "--network",
-    "builtin:small",
-    "--pairs-csv",
-    "never.csv",
-];
-const INSPECT: &[&str] = &["inspect", "never.snap"];
 
-fn table() -> Vec<Row> {
-    vec![
-        // tdroute-router
-        row(
-            ROUTER,
-            ROUTE,
-            "--from",
-            &["-1", "1.5", "4294967295", "4294967296", "x"],
-        ),
-        row(ROUTER, ROUTE, "--to", &["-1", "4294967296"]),
-        row(
-            ROUTER,
-            ROUTE_FT,
-            "--depart",
-            &["1.0011e12", "-1.0011e12", "x"],
-        ),
-        row(
-            ROUTER,
-            ASK,
-            "--timeout-ms",
-            &["-1", "3600001", "4294967296"],
-        ),
-        row(ROUTER, ASK, "--client-id", &["-1", "18446744073709551616"]),
-        row(ROUTER, ASK, "--depart", &["1.0011e12"]),
-        row(ROUTER, ASK, "--from", &["-1", "4294967296"]),
-        row(ROUTER, TRACK, "--for", &["-1", "31536001", "4294967296"]),
-        row(
-            ROUTER,
-            TRACK,
-            "--updates",
-            &["0", "-1", "18446744073709551616"],
-        ),
-        row(ROUTER, CANCEL, "--route", &["-1", "18446744073709551616"]),
-        row(ROUTER, STATUS, "--timeout-ms", &["-1", "4294967296"]),
-        row(
-            ROUTER,
-            RUN,
-            "--capacity",
-            &["0", "-1", "1048577", "4294967296"],
-        ),
-        row(
-            ROUTER,
-            RUN,
-            "--stale-after",
-            &["0", "-1", "1001", "4294967296"],
-        ),
-        row(ROUTER, RUN, "--period", &["0", "-1", "3601", "1e-300"]),
-        row(
-            ROUTER,
-            RUN,
-            "--deadline-ms",
-            &["0", "-1", "60001", "4294967296"],
-        ),
-        row(ROUTER, RUN, "--threads", &["0", "-1", "65", "4294967296"]),
-        row(
-            ROUTER,
-            RUN,
-            "--max-clients",
-            &["0", "-1", "257", "4294967296"],
-        ),
-        row(
-            ROUTER,
-            EVAL,
-            "--pairs",
-            &["0", "-1", "1000001", "4294967296"],
-        ),
-        row(ROUTER, EVAL, "--seed", &["-1", "18446744073709551616"]),
-        row(ROUTER, EVAL, "--depart", &["1.0011e12"]),
-        row(
-            ROUTER,
-            EVAL,
-            "--pair",
-            &["1:-1", "x:1", "4294967296:1", "1"],
-        ),
-        row(
-            ROUTER,
-            SAVINGS,
-            "--bins",
-            &["0", "-1", "10001", "4294967296"],
-        ),
-        row(ROUTER, MAP, "--pair", &["-1", "4294967295", "4294967296"]),
-        row(ROUTER, MAP, "--slot", &["-1", "4294967296"]),
-        row(ROUTER, SUBSET, "--nodes", &["0", "1", "-1", "4294967296"]),
-        row(ROUTER, SUBSET, "--seed", &["-1", "18446744073709551616"]),
-        row(
-            ROUTER,
-            SUBSET,
-            "--best-of",
-            &["0", "-1", "10001", "4294967296"],
-        ),
-        row(
-            ROUTER,
-            MEASURE,
-            "--duration",
-            &["0", "-1", "31536001", "4294967296"],
-        ),
-        row(ROUTER, MEASURE, "--rate", &["0", "-1", "100001"]),
-        row(ROUTER, MEASURE, "--track", &["-1", "1048577", "4294967296"]),
-        row(ROUTER, MEASURE, "--publish-period", &["0", "-1", "3601"]),
-        row(
-            ROUTER,
-            MEASURE,
-            "--vehicles",
-            &["-1", "100000001", "4294967296"],
-        ),
-        row(ROUTER, MEASURE, "--slots", &["0", "-1", "4294967296"]),
-        row(
-            ROUTER,
-            MEASURE,
-            "--predictor-nice",
-            &["-1", "20", "4294967296"],
-        ),
-        row(ROUTER, MEASURE, "--predictor-window", &["-1", "3600000"]),
-        row(ROUTER, MEASURE, "--threads", &["0", "65"]),
-        row(ROUTER, MEASURE, "--capacity", &["0", "1048577"]),
-        row(ROUTER, MEASURE, "--handoff-rounds", &["0", "1", "100001"]),
-        row(ROUTER, MEASURE, "--seed", &["-1"]),
-        row(ROUTER, MEASURE, "--startup-timeout", &["0", "-1", "3601"]),
-        // tdroute-predictor
-        row(
-            PREDICTOR,
-            PREDICT,
-            "--vehicles",
-            &["-1", "100000001", "4294967296"],
-        ),
-        row(PREDICTOR, PREDICT, "--slots", &["0", "-1", "4294967296"]),
-        row(
-            PREDICTOR,
-            PREDICT,
-            "--slot-seconds",
-            &["0", "-1", "-0", "86400.001"],
-        ),
-        row(
-            PREDICTOR,
-            PREDICT,
-            "--warmup",
-            &["-1", "604801", "4294967296"],
-        ),
-        row(
-            PREDICTOR,
-            PREDICT,
-            "--seed",
-            &["-1", "18446744073709551616"],
-        ),
-        row(PREDICTOR, PRUN, "--speed-factor", &["0", "-1", "1000001"]),
-        row(PREDICTOR, PRUN, "--publish-period", &["0", "-1", "3601"]),
-        row(PREDICTOR, PRUN, "--duration", &["0", "-1", "31536001"]),
-        row(PREDICTOR, PRUN, "--nice", &["-1", "20", "4294967296"]),
-        row(PREDICTOR, PRUN, "--router-window", &["-1", "3600000"]),
-        row(PREDICTOR, PRUN, "--vehicles", &["-1", "100000001"]),
-        row(PREDICTOR, PRUN, "--slots", &["0", "4294967296"]),
-        row(
-            PREDICTOR,
-            PROBE,
-            "--runs",
-            &["0", "1", "-1", "10001", "4294967296"],
-        ),
-        row(PREDICTOR, PROBE, "--max-pairs", &["0", "-1"]),
-        row(
-            PREDICTOR,
-            PROBE,
-            "--probe-seed",
-            &["-1", "18446744073709551616"],
-        ),
-        row(PREDICTOR, INSPECT, "--top", &["-1", "18446744073709551616"]),
-    ]
+/// `bin` with the words of `line` and then `extra`, in `dir`, under the memory limit.
+fn run(bin: &str, line: &str, extra: &[&str], dir: &Scratch) -> Outcome {
+    let mut args: Vec<&str> = line.split(' ').collect();
+    args.extend_from_slice(extra);
+    run_limited(bin, &args, dir.dir(), MEMORY_LIMIT, Duration::from_secs(30))
 }
 
 #[test]
@@ -330,39 +121,30 @@ fn every_numeric_flag_refuses_its_extremes_at_once_echoing_them() {
     let dir = Scratch::new("bad-input-flags");
     let mut failures = Vec::new();
     let mut runs = 0;
-    for r in table() {
-        for v in r.bad.iter().chain(NON_FINITE) {
-            // `--pair` takes FROM:TO: the extremes are its parts.
-            let v = if r.flag == "--pair" && !v.contains(':') && !r.bad.contains(v) {
+    for &(bin, line, flag, bad) in TABLE {
+        for v in bad.iter().chain(NON_FINITE) {
+            // `--pair` takes FROM:TO: the extremes are its first part.
+            let v = if flag == "--pair" && !bad.contains(v) {
                 format!("{v}:1")
             } else {
                 v.to_string()
             };
-            let arg = format!("{}={v}", r.flag);
-            let mut args = r.base.to_vec();
-            args.push(&arg);
-            let o = run_limited(
-                r.bin,
-                &args,
-                dir.dir(),
-                MEMORY_LIMIT,
-                Duration::from_secs(30),
-            );
+            let arg = format!("{flag}={v}");
+            let o = run(bin, line, &[&arg], &dir);
             runs += 1;
-            let want = format!("invalid value '{v}' for '{} <", r.flag);
+            let want = format!("invalid value '{v}' for '{flag} <");
             let ok = o.clean(&[2]).is_ok()
                 && o.stderr.starts_with("error: ")
                 && o.stderr.contains(&want)
                 && o.stderr.contains("expected")
                 && o.elapsed < Duration::from_secs(10);
             if !ok {
-                failures.push(format!("{} {:?}: {o:?}", r.bin, args));
+                failures.push(format!("{bin} {line} {arg}: {o:?}"));
             }
         }
     }
     // Nothing was written by any refused command.
-    let left: Vec<_> = std::fs::read_dir(dir.dir()).unwrap().collect();
-    assert!(left.is_empty(), "left behind: {left:?}");
+    assert!(dir.names().is_empty(), "left behind: {:?}", dir.names());
     assert!(runs > 300, "only {runs} runs");
     assert!(
         failures.is_empty(),
@@ -372,83 +154,37 @@ fn every_numeric_flag_refuses_its_extremes_at_once_echoing_them() {
     );
 }
 
-/// The ranges name what the value is and the documented range, as docs/CLI.md's table does.
+/// The messages name what the value is and the documented range, as docs/CLI.md's table does.
 #[test]
 fn the_messages_name_the_range() {
     let dir = Scratch::new("bad-input-flag-words");
-    let cases: &[(&str, &[&str], &str)] = &[
-        (
-            ROUTER,
-            &[
-                "eval",
-                "--network",
-                "builtin:small",
-                "--snapshot",
-                "x",
-                "--depart=NaN",
-            ],
-            "invalid value 'NaN' for '--depart <SECONDS>': expected seconds on the simulation \
-             clock in [-1.001e12, 1.001e12]",
-        ),
-        (
-            ROUTER,
-            &[
-                "route",
-                "--profile",
-                "x",
-                "--from",
-                "0",
-                "--to",
-                "1",
-                "--depart=inf",
-            ],
-            "invalid value 'inf' for '--depart <SECONDS>': expected seconds on the simulation \
-             clock in [-1.001e12, 1.001e12]",
-        ),
-        (
-            ROUTER,
-            &[
-                "subset",
-                "--network",
-                "builtin",
-                "--out",
-                "x",
-                "--nodes",
-                "1",
-            ],
-            "invalid value '1' for '--nodes <NODES>': expected a number of nodes in 2..=4294967295",
-        ),
-        (
-            ROUTER,
-            &["status", "--timeout-ms", "1e300"],
-            "invalid value '1e300' for '--timeout-ms <MS>': expected milliseconds in 0..=3600000",
-        ),
-        (
-            PREDICTOR,
-            &[
-                "predict",
-                "--network",
-                "builtin",
-                "--out",
-                "x",
-                "--vehicles",
-                "1e9",
-            ],
-            "invalid value '1e9' for '--vehicles <VEHICLES>': expected a number of vehicles in \
-             0..=100000000",
-        ),
-        (
-            PREDICTOR,
-            &["run", "--network", "builtin", "--nice", "20"],
-            "invalid value '20' for '--nice <N>': expected a niceness in 0..=19",
-        ),
+    let depart = "expected seconds on the simulation clock in [-1.001e12, 1.001e12]";
+    #[rustfmt::skip]
+    let cases: &[(&str, &str, String)] = &[
+        (ROUTER, "eval --network builtin:small --snapshot x --depart=NaN",
+         format!("invalid value 'NaN' for '--depart <SECONDS>': {depart}")),
+        (ROUTER, "route --profile x --from 0 --to 1 --depart=inf",
+         format!("invalid value 'inf' for '--depart <SECONDS>': {depart}")),
+        (ROUTER, "ask --from 0 --to 1 --depart=1e300",
+         format!("invalid value '1e300' for '--depart <SECONDS>': {depart}")),
+        (ROUTER, "subset --network builtin --out x --nodes 1",
+         "invalid value '1' for '--nodes <NODES>': expected a number of nodes in 2..=4294967295"
+             .into()),
+        (ROUTER, "status --timeout-ms 1e300",
+         "invalid value '1e300' for '--timeout-ms <MS>': expected milliseconds in 0..=3600000"
+             .into()),
+        (PREDICTOR, "predict --network builtin --out x --vehicles 1e9",
+         "invalid value '1e9' for '--vehicles <VEHICLES>': expected a number of vehicles in \
+          0..=100000000".into()),
+        (PREDICTOR, "run --network builtin --nice 20",
+         "invalid value '20' for '--nice <N>': expected a niceness in 0..=19".into()),
     ];
-    for (bin, args, want) in cases {
-        let o = run_limited(bin, args, dir.dir(), MEMORY_LIMIT, Duration::from_secs(30));
+    for (bin, line, want) in cases {
+        let o = run(bin, line, &[], &dir);
         o.clean(&[2]).unwrap();
         assert!(
             o.stderr.contains(want),
-            "{args:?}: expected {want:?} in {}",
+            "{line}: expected {want:?} in {}",
             o.stderr
         );
     }

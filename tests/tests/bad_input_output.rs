@@ -4,7 +4,6 @@
 //! `ulimit -f`, whose `EFBIG` a full disk gives as `ENOSPC`) exits 2 with the file named,
 //! leaves no temporary file behind and an existing output untouched.
 
-use std::path::Path;
 use std::time::Duration;
 
 use tdroute_test_support::{run_with_limits, small_snapshot, Limits, Outcome, Scratch};
@@ -12,16 +11,6 @@ use tdroute_test_support::{run_with_limits, small_snapshot, Limits, Outcome, Scr
 const ROUTER: &str = env!("CARGO_BIN_EXE_td-router");
 const PREDICTOR: &str = env!("CARGO_BIN_EXE_td-predictor");
 const WALL: Duration = Duration::from_secs(60);
-
-/// The names in `dir`, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 fn run(bin: &str, args: &[&str], dir: &Scratch, limits: Limits) -> Outcome {
     run_with_limits(bin, args, dir.dir(), limits, WALL)
@@ -100,7 +89,7 @@ fn eval_checks_every_output_before_writing_any() {
         &o,
         "sub: is a directory: expected a regular file or a new path",
     );
-    assert_eq!(listing(dir.dir()), ["s.csv", "s.snap", "sub"]);
+    assert_eq!(dir.names(), ["s.csv", "s.snap", "sub"]);
     // And all good: every file written, the summary appended under its header.
     let o = run(
         ROUTER,
@@ -139,7 +128,7 @@ fn subset_checks_its_three_outputs_before_writing_any() {
         Limits::default(),
     );
     refused(&o, "cut.nodes.csv: is a directory");
-    assert_eq!(listing(dir.dir()), ["cut.nodes.csv"]);
+    assert_eq!(dir.names(), ["cut.nodes.csv"]);
 }
 
 /// Runs `args` on a disk that holds `limit` bytes per file, after an earlier good run wrote
@@ -160,7 +149,7 @@ fn full_disk_keeps_old_outputs(
         .iter()
         .map(|f| std::fs::read(dir.path(f)).unwrap_or_else(|e| panic!("{f}: {e}")))
         .collect();
-    let names = listing(dir.dir());
+    let names = dir.names();
     let o = run(bin, args, &dir, Limits::full_disk(limit));
     o.clean(&[2]).unwrap();
     assert!(
@@ -174,11 +163,7 @@ fn full_disk_keeps_old_outputs(
     for (f, old) in outputs.iter().zip(&before) {
         assert!(std::fs::read(dir.path(f)).unwrap() == *old, "{f} changed");
     }
-    assert_eq!(
-        listing(dir.dir()),
-        names,
-        "a temporary file was left behind"
-    );
+    assert_eq!(dir.names(), names, "a temporary file was left behind");
 }
 
 #[test]

@@ -206,7 +206,7 @@ fn unreachable_and_unknown_targets_get_statuses_and_exit_codes() {
         depart: Some(depart),
         ..Query::new(0, 3)
     };
-    let limit = 1e9; // tdroute_engine::MAX_DEPARTURE_OFFSET_S
+    let limit = tdroute_engine::MAX_DEPARTURE_OFFSET_S;
     assert_eq!(c.ask(&at(t0 + limit)).unwrap().response.status, status::OK);
     for bad in [t0 - limit - 1.0, 1e16, 1e300, -1e300] {
         let r = c.ask(&at(bad)).unwrap().response;

@@ -65,6 +65,7 @@ pub fn run(args: &PredictArgs) -> Result<(), Failure> {
         ))
         .into());
     }
+    a.ensure_memory(net.n_arcs())?;
     let mut sim = Simulation::new(net.clone(), &cfg, a.vehicles, a.seed);
     let warm_steps = a.warmup_steps(&cfg);
     if warm_steps > 0 {

@@ -71,6 +71,7 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
     check_count(a.runs, 2..=MAX_RUNS, "a number of runs")
         .map_err(|e| CliError(format!("--runs {}: {e}", a.runs)))?;
     let (cfg, net) = a.sim.load()?;
+    a.sim.ensure_memory(net.n_arcs())?;
     let mut records = pair_csv::read(&a.pairs_csv).map_err(|e| CliError(e.to_string()))?;
     if let Some(m) = a.max_pairs {
         records.truncate(m);

@@ -197,6 +197,8 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     // Checks /dev/shm space and refuses a second publisher before any long work.
     let publisher = SnapshotPublisher::create(&node, &names, payload_len, &SnapshotQos::default())
         .map_err(transport_failure)?;
+    // After the /dev/shm check, whose message (the service, bytes needed and free) says more.
+    sim_args.ensure_memory(net.n_arcs())?;
     let mut sim = Simulation::new(net.clone(), &cfg, sim_args.vehicles, sim_args.seed);
     let warm_steps = sim_args.warmup_steps(&cfg);
     let duration = a.duration.map(Duration::from_secs_f64);

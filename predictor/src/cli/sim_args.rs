@@ -130,19 +130,22 @@ impl SimArgs {
             )));
         }
         let net = load_network_for(&self.network, &cfg, self.config.as_deref())?;
-        // The counts size allocations that would abort the process if they failed: refuse
-        // what memory cannot hold now, with the counts that ask for it.
+        Ok((cfg, net))
+    }
+
+    /// Refuses, with the counts that ask for it, a run whose vehicles and snapshot (`n_arcs` x
+    /// slots) need more memory than the process can have now: the allocations they size would
+    /// abort the process if they failed. Call it after [`Self::load`] and any limit of the
+    /// command's own, before building the simulation.
+    pub fn ensure_memory(&self, n_arcs: usize) -> Result<(), CliError> {
         ensure_memory(
-            memory_needed(self.vehicles, net.n_arcs(), self.slots),
+            memory_needed(self.vehicles, n_arcs, self.slots),
             &format!(
-                "--vehicles {} on {} arcs x --slots {}",
-                self.vehicles,
-                net.n_arcs(),
-                self.slots
+                "--vehicles {} on {n_arcs} arcs x --slots {}",
+                self.vehicles, self.slots
             ),
         )
-        .map_err(CliError)?;
-        Ok((cfg, net))
+        .map_err(CliError)
     }
 
     /// Warm-up steps of the config's `dt_s`.

@@ -32,6 +32,22 @@ impl Scratch {
         self.0.join(name)
     }
 
+    /// The names of the entries inside, sorted: what a test compares to prove that a command
+    /// left nothing behind (no temporary file, no half-written output).
+    pub fn names(&self) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap_or_else(|e| panic!("read scratch dir {}: {e}", self.0.display()))
+            .map(|e| {
+                e.expect("a directory entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        v.sort();
+        v
+    }
+
     /// Writes `text` to `name` inside and returns its path as a string (for an argument list).
     pub fn file(&self, name: &str, text: &str) -> String {
         let p = self.path(name);
@@ -57,6 +73,8 @@ mod tests {
         assert_ne!(a.dir(), b.dir());
         let f = a.file("x.txt", "hello");
         assert_eq!(std::fs::read_to_string(&f).unwrap(), "hello");
+        a.file("a.txt", "");
+        assert_eq!(a.names(), ["a.txt", "x.txt"]);
         let dir = a.dir().to_path_buf();
         drop(a);
         assert!(!dir.exists());
