@@ -446,3 +446,28 @@ fn counts_beyond_memory_are_refused_not_aborted() {
     }
     assert!(!out.exists());
 }
+
+/// `tdroute-router run --capacity N` allocates N route slots at start: a capacity that memory
+/// cannot hold exits 2 at once, never 134.
+#[test]
+fn a_route_capacity_beyond_memory_is_refused_not_aborted() {
+    let dir = Scratch::new("bad-input-capacity");
+    let prefix = tdroute_test_support::prefix("capacity");
+    let o = run(
+        ROUTER,
+        &[
+            "run",
+            "--network",
+            "builtin:small",
+            "--prefix",
+            &prefix,
+            "--capacity",
+            "1048576",
+        ],
+        &dir,
+    );
+    refused(
+        &o,
+        "error: --capacity 1048576 on 29 nodes needs about 51.8 GB of memory",
+    );
+}

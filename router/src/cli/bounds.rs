@@ -79,6 +79,14 @@ pub fn index(text: &str) -> Result<usize, String> {
 /// the slots and their path buffers are allocated at start, a few kB each.
 pub const MAX_CAPACITY: usize = 1 << 20;
 
+/// Bytes one active-route slot holds at most, generously, on a network of `n_nodes` nodes:
+/// its path, entry times and arcs (fixed lists of `MAX_PATH_NODES` entries of at most 8
+/// bytes) and the target distances it keeps (8 bytes per node). `run` checks `--capacity` x
+/// this against the memory it can have before it allocates the slots.
+pub fn route_slot_bytes(n_nodes: usize) -> usize {
+    (3 * tdroute_common::wire::MAX_PATH_NODES * 8).saturating_add(n_nodes.saturating_mul(8))
+}
+
 /// `--capacity`: `1..=`[`MAX_CAPACITY`].
 pub fn capacity(text: &str) -> Result<usize, String> {
     parse_count(text, 1..=MAX_CAPACITY, "a number of routes")

@@ -3,7 +3,7 @@
 use std::time::Duration;
 
 use clap::Args;
-use tdroute_common::bounded::compact;
+use tdroute_common::bounded::{compact, ensure_memory};
 use tdroute_common::ipc::{resolve_prefix, set_log_level_warn, ServiceNames};
 use tdroute_common::NetworkSpec;
 
@@ -106,6 +106,17 @@ pub fn run(args: &RunArgs) -> i32 {
             return EXIT_BAD_INPUT;
         }
     };
+    // The slots are allocated at start: a capacity memory cannot hold is an error, not an abort.
+    let need = cfg
+        .capacity
+        .saturating_mul(bounds::route_slot_bytes(net.n_nodes()));
+    if let Err(e) = ensure_memory(
+        need,
+        &format!("--capacity {} on {} nodes", cfg.capacity, net.n_nodes()),
+    ) {
+        eprintln!("error: {e}");
+        return EXIT_BAD_INPUT;
+    }
     set_log_level_warn();
     let rn = std::sync::Arc::new(RoutingNetwork::new(std::sync::Arc::new(net)));
     let log = Log {
