@@ -65,6 +65,24 @@ pub fn parse_count<T: Integer>(
     }
 }
 
+/// Parses `text` as an id within `range`, written in plain digits only (`1e3` is refused): the
+/// counterpart of [`parse_count`] for node ids, client ids and seeds, which name one thing
+/// rather than measure an amount. Same message as [`parse_count`].
+pub fn parse_id<T: Integer>(
+    text: &str,
+    range: std::ops::RangeInclusive<T>,
+    what: &str,
+) -> Result<T, String> {
+    match text.trim().parse::<T>() {
+        Ok(v) if range.contains(&v) => Ok(v),
+        _ => Err(format!(
+            "expected {what} in {}..={}",
+            range.start(),
+            range.end()
+        )),
+    }
+}
+
 /// `v` if it is within `range`, else the message of [`parse_count`]: for counts that did not
 /// come through a parser (set in code, read from a file).
 pub fn check_count<T: Integer>(
@@ -215,6 +233,15 @@ mod tests {
             assert_eq!(
                 parse_count::<u32>(bad, 2..=10, "a number of runs"),
                 Err("expected a number of runs in 2..=10".into()),
+                "{bad}"
+            );
+        }
+        // An id is written in digits: 1e3 names no node.
+        assert_eq!(parse_id::<u32>("1000", 0..=2000, "a node id"), Ok(1000));
+        for bad in ["1e3", "-1", "2001", "1.0", ""] {
+            assert_eq!(
+                parse_id::<u32>(bad, 0..=2000, "a node id"),
+                Err("expected a node id in 0..=2000".into()),
                 "{bad}"
             );
         }

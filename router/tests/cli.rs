@@ -485,7 +485,7 @@ fn departures_outside_the_range_exit_2() {
     }
     // Beyond what any snapshot accepts, or not a number: refused while the arguments are
     // parsed, as by `ask` and `eval` (tests/tests/bad_input_flags.rs).
-    for bad in ["1e300", "-1e300", "NaN", "inf", "-inf"] {
+    for bad in ["1e16", "1e300", "-1e300", "NaN", "inf", "-inf"] {
         let o = route(bad);
         assert_eq!(code(&o), 2, "{bad}");
         assert!(
@@ -498,7 +498,7 @@ fn departures_outside_the_range_exit_2() {
         );
     }
     // Outside this snapshot's range: the engine's message, and --json's error object.
-    for bad in ["1.0000000000000002e9", "-1.0000000000000002e9", "1e16"] {
+    for bad in ["1.0000000000000002e9", "-1.0000000000000002e9", "1e11"] {
         let o = route(bad);
         assert_eq!(code(&o), 2, "{bad}");
         let e = stderr(&o);
@@ -514,7 +514,7 @@ fn departures_outside_the_range_exit_2() {
         );
     }
     let s = Scratch::new("range");
-    let (c, v) = batch(&s, "0,9,1e300\n0,9,1e9\n0,9,-1e16\n");
+    let (c, v) = batch(&s, "0,9,1e300\n0,9,1e9\n0,9,-1e11\n");
     assert_eq!(c, 2);
     assert_eq!(v.len(), 3);
     // A depart beyond every snapshot is a malformed line (the flag's parser); one beyond this

@@ -49,11 +49,11 @@ type Row = (
 #[rustfmt::skip]
 const TABLE: &[Row] = &[
     // tdroute-router
-    (ROUTER, ROUTE, "--from", &["-1", "1.5", "4294967295", "4294967296", "x"]),
+    (ROUTER, ROUTE, "--from", &["-1", "1.5", "1e3", "4294967295", "4294967296", "x"]),
     (ROUTER, ROUTE, "--to", &["-1", "4294967296"]),
     (ROUTER, ROUTE_FT, "--depart", &["1.0011e12", "-1.0011e12", "x"]),
     (ROUTER, ASK, "--timeout-ms", &["-1", "3600001", "4294967296"]),
-    (ROUTER, ASK, "--client-id", &["-1", "18446744073709551616"]),
+    (ROUTER, ASK, "--client-id", &["-1", "1e3", "18446744073709551616"]),
     (ROUTER, ASK, "--depart", &["1.0011e12"]),
     (ROUTER, ASK_TO, "--from", &["-1", "4294967296"]),
     (ROUTER, TRACK, "--for", &["-1", "31536001", "4294967296"]),
@@ -68,7 +68,7 @@ const TABLE: &[Row] = &[
     (ROUTER, RUN, "--threads", &["0", "-1", "65", "4294967296"]),
     (ROUTER, RUN, "--max-clients", &["0", "-1", "257", "4294967296"]),
     (ROUTER, EVAL, "--pairs", &["0", "-1", "1000001", "4294967296"]),
-    (ROUTER, EVAL, "--seed", &["-1", "18446744073709551616"]),
+    (ROUTER, EVAL, "--seed", &["-1", "1e3", "18446744073709551616"]),
     (ROUTER, EVAL, "--depart", &["1.0011e12"]),
     (ROUTER, EVAL, "--pair", &["1:-1", "x:1", "4294967296:1", "1"]),
     (ROUTER, SAVINGS, "--bins", &["0", "-1", "10001", "4294967296"]),

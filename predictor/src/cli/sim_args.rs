@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use clap::Args;
 use tdroute_common::bounded::{
-    check_count, check_in, compact, ensure_memory, parse_count, parse_in,
+    check_count, check_in, compact, ensure_memory, parse_count, parse_id, parse_in,
 };
 use tdroute_common::{NetworkSpec, RoadNetwork};
 
@@ -49,7 +49,7 @@ pub fn slots(text: &str) -> Result<usize, String> {
 
 /// `--seed` (and `probe --probe-seed`): any `u64`.
 pub fn seed(text: &str) -> Result<u64, String> {
-    parse_count(text, 0..=u64::MAX, "a seed")
+    parse_id(text, 0..=u64::MAX, "a seed")
 }
 
 /// Bytes of memory a run needs per vehicle, generously: the structure-of-arrays state (18

@@ -4,7 +4,7 @@
 //! expected seconds on the simulation clock in [-1.001e12, 1.001e12]`). The table of every
 //! range is docs/CLI.md, "Limits"; the parsers are `tdroute_common::bounded`'s.
 
-use tdroute_common::bounded::{parse_count, parse_in};
+use tdroute_common::bounded::{parse_count, parse_id, parse_in};
 use tdroute_common::snapshot::MAX_T0_S;
 use tdroute_common::NodeId;
 use tdroute_engine::MAX_DEPARTURE_OFFSET_S;
@@ -31,7 +31,7 @@ pub const MAX_NODE_ID: NodeId = NodeId::MAX - 1;
 
 /// `--from`, `--to` (and `--pair FROM:TO`'s parts): a node id in `0..=`[`MAX_NODE_ID`].
 pub fn node(text: &str) -> Result<NodeId, String> {
-    parse_count(text, 0..=MAX_NODE_ID, "a node id")
+    parse_id(text, 0..=MAX_NODE_ID, "a node id")
 }
 
 /// Longest `--timeout-ms` (one hour): a client that waits longer for an answer has no router.
@@ -44,12 +44,12 @@ pub fn timeout_ms(text: &str) -> Result<u64, String> {
 
 /// `--seed`: any `u64`.
 pub fn seed(text: &str) -> Result<u64, String> {
-    parse_count(text, 0..=u64::MAX, "a seed")
+    parse_id(text, 0..=u64::MAX, "a seed")
 }
 
 /// `--client-id`, `--route`: any `u64` (the ids of the wire).
 pub fn id(text: &str) -> Result<u64, String> {
-    parse_count(text, 0..=u64::MAX, "an id")
+    parse_id(text, 0..=u64::MAX, "an id")
 }
 
 /// Most random `eval` pairs: each keeps three routes in memory (about 1 kB on a large
@@ -70,9 +70,9 @@ pub fn bins(text: &str) -> Result<usize, String> {
 }
 
 /// `plot map --pair` (a row of the per-pair CSV) and `--slot` (a slot of the snapshot): an
-/// index in `0..=u32::MAX - 1`; whether the file has it is checked once it is read.
+/// index in `0..=u32::MAX - 1`, in digits; whether the file has it is checked once it is read.
 pub fn index(text: &str) -> Result<usize, String> {
-    parse_count(text, 0..=(u32::MAX - 1) as usize, "an index")
+    parse_id(text, 0..=(u32::MAX - 1) as usize, "an index")
 }
 
 /// Most routes a router keeps active (`run --capacity`, `measure --capacity` and `--track`):
