@@ -130,7 +130,7 @@ pub fn to_csv(records: &[PairRecord]) -> String {
 
 /// Reads a per-pair CSV; errors name the file, line and column.
 pub fn read(path: &Path) -> Result<Vec<PairRecord>, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|e| LoadError::io(path, &e))?;
+    let text = crate::load::read_text(path)?;
     parse(&text, path)
 }
 

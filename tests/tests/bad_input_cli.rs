@@ -277,6 +277,52 @@ fn endless_and_special_input_files_are_refused_without_reading_them_whole() {
         ),
         "/dev/zero: is a device: expected a file or a pipe",
     );
+    // The CSV inputs of route, plot and probe are read as the loaders read theirs.
+    let snap = small(&dir);
+    for (bin, args) in [
+        (
+            ROUTER,
+            vec![
+                "route",
+                "--network",
+                "builtin:small",
+                "--snapshot",
+                &snap,
+                "--queries",
+                "/dev/zero",
+            ],
+        ),
+        (
+            ROUTER,
+            vec!["plot", "savings", "--pairs-csv", "/dev/zero", "--out", "x"],
+        ),
+        (
+            ROUTER,
+            vec![
+                "plot",
+                "lambda-grid",
+                "--summary",
+                "/dev/zero",
+                "--out",
+                "x",
+            ],
+        ),
+        (
+            PREDICTOR,
+            vec![
+                "probe",
+                "--network",
+                "builtin:small",
+                "--pairs-csv",
+                "/dev/zero",
+            ],
+        ),
+    ] {
+        refused(
+            &run(bin, &args, &dir),
+            "/dev/zero: is a device: expected a file or a pipe",
+        );
+    }
     // A FIFO whose header announces 2^32 x 2^32 values, then ends.
     let good = std::fs::read(small(&dir)).unwrap();
     let mut head = good[..128].to_vec();

@@ -29,7 +29,7 @@ pub mod profile;
 pub mod sstd;
 pub(crate) mod text;
 
-pub use text::MAX_INPUT_BYTES;
+pub use text::{read_text, MAX_INPUT_BYTES};
 
 /// The smallest arc length (m) a loader produces: 0.1 m, one DIMACS distance unit (a decimetre),
 /// so a clamped zero-length arc is never longer than the shortest real arc of a DIMACS file.

@@ -33,12 +33,14 @@ pub const MAX_INPUT_BYTES: u64 = 8 << 30;
 /// Bytes read per step from a stream whose length is not known in advance.
 const CHUNK: usize = 1 << 20;
 
-/// The whole file as UTF-8 text, gunzipped when the name ends in `.gz`.
+/// The whole file as UTF-8 text, gunzipped when the name ends in `.gz`: how every text input
+/// is read (the loaders, and the CSV files of `route --queries`, `eval` and `plot`).
 ///
 /// Memory is sized by what the file holds: a regular file's length is known up front, a stream
 /// (FIFO, device, gzip output) is read in chunks; every buffer is grown with `try_reserve`, so a
-/// file larger than the memory available is an error naming it, never an abort.
-pub(crate) fn read_text(path: &Path) -> Result<String, LoadError> {
+/// file larger than the memory available is an error naming it, never an abort. A device
+/// (`/dev/zero`) is refused before reading.
+pub fn read_text(path: &Path) -> Result<String, LoadError> {
     let mut file = std::fs::File::open(path).map_err(|e| LoadError::io(path, &e))?;
     let meta = file.metadata().map_err(|e| LoadError::io(path, &e))?;
     let kind = meta.file_type();

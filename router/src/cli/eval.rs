@@ -255,10 +255,11 @@ impl<'a> Outputs<'a> {
     /// The summary file's text so far: empty for a new file, its content when its header is
     /// this run's, else the error naming both headers.
     fn existing(&self, path: &Path) -> Result<String, String> {
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-            Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
+        // `check_target` let only a new path or a regular file through.
+        let text = if path.exists() {
+            tdroute_common::load::read_text(path).map_err(|e| e.to_string())?
+        } else {
+            String::new()
         };
         match text.lines().next() {
             None => Ok(String::new()),

@@ -203,10 +203,10 @@ fn batch(
     searcher: &mut Searcher,
     n_nodes: usize,
 ) -> i32 {
-    let text = match std::fs::read_to_string(path) {
+    let text = match tdroute_common::load::read_text(path) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: {}: cannot read: {e}", path.display());
+            eprintln!("error: {e}");
             return EXIT_BAD_INPUT;
         }
     };

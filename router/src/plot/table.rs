@@ -21,8 +21,7 @@ impl Table {
     /// Reads `path`; errors name the file and the line as the loaders do
     /// (`FILE:LINE: ...`, 1-based, the header is line 1). Blank lines are skipped.
     pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let text = tdroute_common::load::read_text(path).map_err(|e| e.to_string())?;
         let mut lines = text
             .lines()
             .enumerate()
