@@ -3,9 +3,9 @@
 //! changed, inserted or deleted, a line doubled, the file cut), fed to the binaries that read
 //! them. Whatever the file says, a run must end by itself, within a time limit, under a memory
 //! limit (`ulimit -v`, see `tdroute_test_support::run_limited`), with a documented exit code
-//! (0 done, 1 no route, 2 bad input) and no panic, abort or internal error. (`cargo fuzz` needs a nightly
-//! toolchain; proptest with a fixed seed gives the same cases on every run, and shrinks a
-//! failure to a small edit.)
+//! (0 done, 1 no route, 2 bad input) and no panic, abort or internal error. (`cargo fuzz`
+//! needs a nightly toolchain; proptest with a fixed seed gives the same cases on every run,
+//! and shrinks a failure to a small edit.)
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;

@@ -152,8 +152,15 @@ fn measure_refuses_bad_arguments_before_starting_anything() {
         (vec!["--duration", "0"], "--duration"),
         (vec!["--rate", "0"], "--rate"),
         (vec!["--track", "5000", "--capacity", "100"], "--track"),
-        (vec!["--predictor-nice", "25"], "--predictor-nice 25"),
-        (vec!["--predictor-window", "-1"], "--predictor-window -1"),
+        // Ranges of single flags are their parsers' (the value echoed as typed).
+        (
+            vec!["--predictor-nice", "25"],
+            "invalid value '25' for '--predictor-nice <N>'",
+        ),
+        (
+            vec!["--predictor-window", "-1"],
+            "invalid value '-1' for '--predictor-window <MS>'",
+        ),
         (
             vec!["--predictor-window", "1000", "--publish-period", "1"],
             "--predictor-window 1000",

@@ -23,7 +23,12 @@ pub struct RouterTarget {
     pub prefix: Option<String>,
     /// How long to wait for the router (ms): for its answer, and without --network also for
     /// one to be running.
-    #[arg(long, value_name = "MS", default_value_t = 2000, value_parser = super::bounds::timeout_ms)]
+    #[arg(
+        long,
+        value_name = "MS",
+        default_value_t = 2000,
+        value_parser = super::bounds::timeout_ms
+    )]
     pub timeout_ms: u64,
 }
 
