@@ -206,3 +206,27 @@ fn predict_and_eval_on_a_full_disk_exit_2_and_keep_the_old_file() {
     other.extend(["--seed", "2", "--pair", "5:17"]);
     full_disk_keeps_old_outputs(ROUTER, &eval, &other, &["d.csv"], 512);
 }
+
+#[test]
+fn probe_refuses_a_csv_target_it_could_only_replace_before_its_runs() {
+    let dir = Scratch::new("out-probe");
+    std::fs::create_dir(dir.path("runs.csv")).unwrap();
+    let o = run(
+        PREDICTOR,
+        &[
+            "probe",
+            "--network",
+            "builtin:small",
+            "--pairs-csv",
+            "/nonexistent.csv",
+            "--csv",
+            "runs.csv",
+        ],
+        &dir,
+        Limits::default(),
+    );
+    refused(
+        &o,
+        "error: --csv runs.csv: is a directory: expected a regular file or a new path",
+    );
+}

@@ -70,6 +70,10 @@ pub fn run(a: &ProbeArgs) -> Result<(), CliError> {
     // A `ProbeArgs` built in code skips the parser (two runs: a confidence interval needs two).
     check_count(a.runs, 2..=MAX_RUNS, "a number of runs")
         .map_err(|e| CliError(format!("--runs {}: {e}", a.runs)))?;
+    // The one output is checked before the runs (they take long) and written after them.
+    if let Some(path) = &a.csv {
+        tdroute_common::output::check_target(path).map_err(|e| CliError(format!("--csv {e}")))?;
+    }
     let (cfg, net) = a.sim.load()?;
     a.sim.ensure_memory(net.n_arcs())?;
     let mut records = pair_csv::read(&a.pairs_csv).map_err(|e| CliError(e.to_string()))?;
