@@ -57,12 +57,13 @@ pub fn parse_count<T: Integer>(
         .or_else(|| t.parse::<f64>().ok().and_then(T::from_whole));
     match v {
         Some(v) if range.contains(&v) => Ok(v),
-        _ => Err(format!(
-            "expected {what} in {}..={}",
-            range.start(),
-            range.end()
-        )),
+        _ => Err(expected_count(&range, what)),
     }
+}
+
+/// The message of [`parse_count`], [`parse_id`] and [`check_count`]: `expected WHAT in A..=B`.
+fn expected_count<T: Integer>(range: &std::ops::RangeInclusive<T>, what: &str) -> String {
+    format!("expected {what} in {}..={}", range.start(), range.end())
 }
 
 /// Parses `text` as an id within `range`, written in plain digits only (`1e3` is refused): the
@@ -75,11 +76,7 @@ pub fn parse_id<T: Integer>(
 ) -> Result<T, String> {
     match text.trim().parse::<T>() {
         Ok(v) if range.contains(&v) => Ok(v),
-        _ => Err(format!(
-            "expected {what} in {}..={}",
-            range.start(),
-            range.end()
-        )),
+        _ => Err(expected_count(&range, what)),
     }
 }
 
@@ -93,11 +90,7 @@ pub fn check_count<T: Integer>(
     if range.contains(&v) {
         Ok(v)
     } else {
-        Err(format!(
-            "expected {what} in {}..={}",
-            range.start(),
-            range.end()
-        ))
+        Err(expected_count(&range, what))
     }
 }
 

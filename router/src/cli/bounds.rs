@@ -4,10 +4,17 @@
 //! expected seconds on the simulation clock in [-1.001e12, 1.001e12]`). The table of every
 //! range is docs/CLI.md, "Limits"; the parsers are `tdroute_common::bounded`'s.
 
+use std::ops::Bound::{Excluded, Included};
+
 use tdroute_common::bounded::{parse_count, parse_id, parse_in};
 use tdroute_common::snapshot::MAX_T0_S;
 use tdroute_common::NodeId;
 use tdroute_engine::MAX_DEPARTURE_OFFSET_S;
+
+/// `text` as a number in (0, `max`]: the shape of every duration, rate and ratio flag here.
+fn positive_up_to(text: &str, max: f64, what: &str) -> Result<f64, String> {
+    parse_in(text, (Excluded(0.0), Included(max)), what)
+}
 
 /// Largest `--depart` magnitude any snapshot can accept: its start is within [`MAX_T0_S`] of
 /// 0 and a departure within [`MAX_DEPARTURE_OFFSET_S`] of its start. The exact range depends
@@ -119,12 +126,7 @@ pub const MAX_STALE_AFTER: f64 = 1000.0;
 
 /// `run --stale-after`: periods in (0, [`MAX_STALE_AFTER`]].
 pub fn stale_after(text: &str) -> Result<f64, String> {
-    use std::ops::Bound::{Excluded, Included};
-    parse_in(
-        text,
-        (Excluded(0.0), Included(MAX_STALE_AFTER)),
-        "a number of periods",
-    )
+    positive_up_to(text, MAX_STALE_AFTER, "a number of periods")
 }
 
 /// Longest `ask --for` and `measure --duration` (s): 365 days, as the predictor's
@@ -143,12 +145,7 @@ pub fn updates(text: &str) -> Result<u64, String> {
 
 /// `measure --duration`: seconds in (0, [`MAX_RUN_S`]].
 pub fn run_s(text: &str) -> Result<f64, String> {
-    use std::ops::Bound::{Excluded, Included};
-    parse_in(
-        text,
-        (Excluded(0.0), Included(MAX_RUN_S)),
-        "a number of seconds",
-    )
+    positive_up_to(text, MAX_RUN_S, "a number of seconds")
 }
 
 /// Longest `measure --startup-timeout` (s): one hour.
@@ -156,12 +153,7 @@ pub const MAX_STARTUP_S: f64 = 3600.0;
 
 /// `measure --startup-timeout`: seconds in (0, [`MAX_STARTUP_S`]].
 pub fn startup_s(text: &str) -> Result<f64, String> {
-    use std::ops::Bound::{Excluded, Included};
-    parse_in(
-        text,
-        (Excluded(0.0), Included(MAX_STARTUP_S)),
-        "a number of seconds",
-    )
+    positive_up_to(text, MAX_STARTUP_S, "a number of seconds")
 }
 
 /// Fastest `measure --rate` (requests per second).
@@ -169,12 +161,7 @@ pub const MAX_RATE_HZ: f64 = 100_000.0;
 
 /// `measure --rate`: requests per second in (0, [`MAX_RATE_HZ`]].
 pub fn rate(text: &str) -> Result<f64, String> {
-    use std::ops::Bound::{Excluded, Included};
-    parse_in(
-        text,
-        (Excluded(0.0), Included(MAX_RATE_HZ)),
-        "requests per second",
-    )
+    positive_up_to(text, MAX_RATE_HZ, "requests per second")
 }
 
 /// `run --period`, `measure --publish-period` range (s): as the predictor's
@@ -191,12 +178,7 @@ pub const MAX_DEADLINE_MS: f64 = 60_000.0;
 
 /// `run --deadline-ms`: milliseconds in (0, [`MAX_DEADLINE_MS`]].
 pub fn deadline_ms(text: &str) -> Result<f64, String> {
-    use std::ops::Bound::{Excluded, Included};
-    parse_in(
-        text,
-        (Excluded(0.0), Included(MAX_DEADLINE_MS)),
-        "a positive number of milliseconds",
-    )
+    positive_up_to(text, MAX_DEADLINE_MS, "a positive number of milliseconds")
 }
 
 /// `measure --predictor-window`: milliseconds from 0 to below the longest period (and below
