@@ -27,6 +27,7 @@
 //! | `ipc::wait` | the WaitSet's attachment guards borrow the WaitSet they live beside | the WaitSet sits behind a raw pointer from `Box::leak` that never moves and is freed after every guard |
 //! | `ipc::shm` | `statvfs` | a NUL-terminated path and a zeroed out-struct |
 //! | `process` | `kill(SIGTERM)` of a child, `kill(SIGKILL)` of a child's group, `setpriority` | integers only; each `kill` refuses ids that would name the caller's group or every process |
+//! | `realtime` | `mlockall`, `mallopt`, `sched_{set,get}scheduler`, `sched_{set,get}affinity`, `getrusage`, `getrlimit` | integers, or valid out-pointers to zeroed locals; CPU numbers checked below `CPU_SETSIZE` before `CPU_SET`; every call acts on the calling thread or process |
 //!
 //! Everything else, and the crates above this one (the engine, the service, the client, the
 //! predictor), builds on these safe interfaces; see docs/ARCHITECTURE.md.
@@ -48,6 +49,8 @@ pub mod network;
 pub mod output;
 pub mod pair_csv;
 pub mod process;
+pub mod realtime;
+pub mod realtime_profile;
 pub mod save;
 pub mod snapshot;
 pub mod spec;

@@ -25,6 +25,7 @@ MAX_PATH_NODES = 2048
 STATUS_NAMES = [
     "ok", "unknown_node", "unreachable", "no_snapshot", "capacity_full",
     "bad_request", "internal_error", "path_too_long", "not_found", "not_owner",
+    "capacity",  # 10: tracking one more route would make the replanning pass miss its deadline
 ]
 # Event ids (docs/WIRE.md, "Event ids and the wake-up protocol").
 SNAPSHOT_SAMPLE, SNAPSHOT_HISTORY, SUBSCRIBER_CONNECTED = 1, 2, 3
@@ -113,8 +114,33 @@ class LatencySummary(ctypes.Structure):
                 ("count", "p50_ns", "p90_ns", "p99_ns", "p999_ns", "max_ns")]
 
 
+class ThreadSched(ctypes.Structure):
+    """tdroute::ThreadSched, 24 bytes (part of RealtimeStatus)."""
+    _fields_ = [("role", ctypes.c_uint32), ("index", ctypes.c_uint32),
+                ("policy", ctypes.c_uint32), ("priority", ctypes.c_uint32),
+                ("cpu_mask", ctypes.c_uint64)]
+
+
+MAX_STATUS_THREADS = 16
+POLICY_NAMES = {0: "other", 1: "fifo", 2: "rr", 3: "batch", 5: "idle"}
+
+
+class RealtimeStatus(ctypes.Structure):
+    """tdroute::RealtimeStatus, 472 bytes: the real-time profile and admission control."""
+    _fields_ = [
+        ("flags", ctypes.c_uint32), ("n_threads", ctypes.c_uint32),
+        ("threads", ThreadSched * MAX_STATUS_THREADS),
+        ("locked_bytes", ctypes.c_uint64), ("steady_since_ns", ctypes.c_uint64),
+        ("steady_minor_faults", ctypes.c_uint64), ("steady_major_faults", ctypes.c_uint64),
+        ("steady_allocations", ctypes.c_uint64), ("replan_ns_per_route", ctypes.c_uint64),
+        ("route_capacity", ctypes.c_uint32), ("capacity_basis", ctypes.c_uint32),
+        ("capacity_refusals", ctypes.c_uint64), ("late_passes", ctypes.c_uint64),
+        ("routes_carried", ctypes.c_uint64),
+    ]
+
+
 class RouterStatus(ctypes.Structure):
-    """tdroute::RouterStatus, 584 bytes (fields from offset 528 on were appended later)."""
+    """tdroute::RouterStatus, 1056 bytes (fields from offset 528 on were appended later)."""
     _fields_ = [
         ("request_id", ctypes.c_uint64), ("router_timestamp_ns", ctypes.c_uint64),
         ("snapshot_sequence", ctypes.c_uint64), ("snapshot_age_ns", ctypes.c_uint64),
@@ -129,6 +155,7 @@ class RouterStatus(ctypes.Structure):
         ("routes_cancelled", ctypes.c_uint64), ("routes_expired", ctypes.c_uint64),
         ("routes_finished", ctypes.c_uint64), ("max_clients", ctypes.c_uint32),
         ("connected_clients", ctypes.c_uint32), ("snapshots_superseded", ctypes.c_uint64),
+        ("realtime", RealtimeStatus),
     ]
 
     @staticmethod
@@ -144,10 +171,12 @@ assert ctypes.sizeof(PathList) == 8200
 assert ctypes.sizeof(RouteResponse) == 8280 and ctypes.alignment(RouteResponse) == 8
 assert RouteResponse.path.offset == 80 and SnapshotHeader.params.offset == 72
 assert ctypes.sizeof(StatusRequest) == 16 and ctypes.sizeof(LatencySummary) == 48
-assert ctypes.sizeof(RouterStatus) == 584 and ctypes.alignment(RouterStatus) == 8
+assert ctypes.sizeof(RouterStatus) == 1056 and ctypes.alignment(RouterStatus) == 8
 assert RouterStatus.latency.offset == 144 and RouterStatus.stale_events.offset == 528
 assert RouterStatus.routes_finished.offset == 560 and RouterStatus.connected_clients.offset == 572
-assert RouterStatus.snapshots_superseded.offset == 576
+assert RouterStatus.snapshots_superseded.offset == 576 and RouterStatus.realtime.offset == 584
+assert ctypes.sizeof(ThreadSched) == 24 and ctypes.sizeof(RealtimeStatus) == 472
+assert RealtimeStatus.locked_bytes.offset == 392 and RealtimeStatus.routes_carried.offset == 464
 
 
 def now_ns():
@@ -247,6 +276,29 @@ def ask_route(node, prefix, network, frm, to, timeout_s):
     return resp, (received - req.client_send_ns)
 
 
+def realtime_dict(rt):
+    """The real-time part of a RouterStatus as plain values (docs/WIRE.md, RealtimeStatus)."""
+    threads = [{
+        "role": "event_loop" if t.role == 0 else "worker", "index": t.index,
+        "policy": POLICY_NAMES.get(t.policy, str(t.policy)), "priority": t.priority,
+        "cpus": [c for c in range(64) if t.cpu_mask >> c & 1],
+    } for t in rt.threads[: min(rt.n_threads, MAX_STATUS_THREADS)]]
+    unknown64, unknown32 = (1 << 64) - 1, (1 << 32) - 1
+    return {
+        "requested": bool(rt.flags & 1), "degraded": bool(rt.flags & 2),
+        "memory_locked": bool(rt.flags & 8), "locked_bytes": rt.locked_bytes,
+        "threads": threads, "steady": rt.steady_since_ns != 0,
+        "steady_minor_faults": rt.steady_minor_faults,
+        "steady_major_faults": rt.steady_major_faults,
+        "steady_allocations": None if rt.steady_allocations == unknown64
+        else rt.steady_allocations,
+        "replan_us_per_route": rt.replan_ns_per_route / 1e3,
+        "route_capacity": None if rt.route_capacity == unknown32 else rt.route_capacity,
+        "capacity_refusals": rt.capacity_refusals, "late_passes": rt.late_passes,
+        "routes_carried": rt.routes_carried,
+    }
+
+
 def ask_status(node, prefix, network, timeout_s):
     """The router's status (a RouterStatus copy) or None; same protocol as a route request."""
     svc = (
@@ -325,6 +377,7 @@ def main():
         "active_capacity", "requests_answered", "requests_failed", "updates_published",
         "stale_events", "publish_failures", "routes_cancelled", "routes_expired",
         "routes_finished", "max_clients", "connected_clients", "snapshots_superseded")}
+    router["realtime"] = realtime_dict(st.realtime)
     status = STATUS_NAMES[resp.status] if resp.status < len(STATUS_NAMES) else str(resp.status)
     path = list(resp.path.nodes[: resp.path.len])
     route = {
@@ -348,6 +401,11 @@ def main():
         print(f"router: snapshot {st.snapshot_sequence}, {st.requests_answered} requests answered, "
               f"{st.active_routes}/{st.active_capacity} routes tracked, "
               f"clients {st.connected_clients}/{st.max_clients}")
+        rt = router["realtime"]
+        print(f"  real-time: {'degraded' if rt['degraded'] else 'on' if rt['requested'] else 'off'}"
+              f", memory {'locked' if rt['memory_locked'] else 'not locked'}, capacity "
+              f"{rt['route_capacity'] if rt['route_capacity'] is not None else 'not measured'} "
+              f"tracked routes ({rt['capacity_refusals']} refused)")
     return 0 if status == "ok" else 1
 
 

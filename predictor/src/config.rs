@@ -202,6 +202,10 @@ struct ModelToml {
     open_nodes: Option<Vec<u32>>,
     classify: Option<ClassifyToml>,
     category: Option<Vec<CategoryToml>>,
+    /// The real-time profile (`tdroute_common::realtime_profile`); read by `run`, checked here
+    /// only for unknown keys and types.
+    #[allow(dead_code)]
+    realtime: Option<tdroute_common::realtime_profile::RealtimeToml>,
 }
 
 impl ModelConfig {

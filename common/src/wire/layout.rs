@@ -206,7 +206,31 @@ pub fn all() -> Vec<Layout> {
             routes_finished,
             max_clients,
             connected_clients,
-            snapshots_superseded
+            snapshots_superseded,
+            realtime
+        }),
+        layout!(ThreadSched {
+            role,
+            index,
+            policy,
+            priority,
+            cpu_mask
+        }),
+        layout!(RealtimeStatus {
+            flags,
+            n_threads,
+            threads,
+            locked_bytes,
+            steady_since_ns,
+            steady_minor_faults,
+            steady_major_faults,
+            steady_allocations,
+            replan_ns_per_route,
+            route_capacity,
+            capacity_basis,
+            capacity_refusals,
+            late_passes,
+            routes_carried
         }),
     ]
 }

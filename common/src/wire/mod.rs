@@ -9,6 +9,7 @@ pub mod replan;
 pub mod request;
 pub mod response;
 pub mod status;
+pub mod status_rt;
 mod zeroable;
 
 pub use path::{PathList, MAX_PATH_NODES};
@@ -16,6 +17,7 @@ pub use replan::ReplanUpdate;
 pub use request::{RouteRequest, StatusRequest};
 pub use response::RouteResponse;
 pub use status::{LatencySummary, RouterStatus, MAX_STAGES, N_REASONS};
+pub use status_rt::{RealtimeStatus, ThreadSched};
 pub use zeroable::{boxed_zeroed, Zeroable};
 
 #[cfg(test)]

@@ -29,6 +29,11 @@ pub mod status {
     pub const NOT_FOUND: u32 = 8;
     /// (`CANCEL`) the route is tracked for another `client_id`; nothing changed.
     pub const NOT_OWNER: u32 = 9;
+    /// `KEEP_ACTIVE` was asked, but one more tracked route would make the predicted replanning
+    /// pass take longer than the deadline (admission control, docs/CLI.md); nothing was
+    /// computed or tracked. Unlike [`CAPACITY_FULL`] (every slot taken), this limit follows the
+    /// measured replanning cost.
+    pub const CAPACITY: u32 = 10;
 
     /// Stable short name of a status, e.g. for the CLI's JSON output.
     pub fn name(status: u32) -> &'static str {
@@ -43,6 +48,7 @@ pub mod status {
             PATH_TOO_LONG => "path_too_long",
             NOT_FOUND => "not_found",
             NOT_OWNER => "not_owner",
+            CAPACITY => "capacity",
             _ => "unknown_status",
         }
     }

@@ -62,7 +62,7 @@ pub struct LatencySummary {
     pub max_ns: u64,
 }
 
-/// The router's state. 584 bytes, no implicit padding. Fields are only ever appended (the
+/// The router's state. 1056 bytes, no implicit padding. Fields are only ever appended (the
 /// first 528 bytes are the original layout), so offsets never move.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
@@ -121,10 +121,13 @@ pub struct RouterStatus {
     /// Validated snapshots dropped unreplanned because a newer one arrived while they waited
     /// for the running pass (latest wins); each is also a deadline miss.
     pub snapshots_superseded: u64,
+    // The real-time profile and admission control, one appended block (offset 584).
+    /// The real-time profile in force, steady-state faults and allocations, admission control.
+    pub realtime: super::status_rt::RealtimeStatus,
 }
 
 const _: () = assert!(std::mem::size_of::<LatencySummary>() == 48);
-const _: () = assert!(std::mem::size_of::<RouterStatus>() == 584);
+const _: () = assert!(std::mem::size_of::<RouterStatus>() == 1056);
 
 impl RouterStatus {
     /// Rejections counted for `reason`.
@@ -165,5 +168,6 @@ mod tests {
         assert_eq!(offset_of!(RouterStatus, max_clients), 568);
         assert_eq!(offset_of!(RouterStatus, connected_clients), 572);
         assert_eq!(offset_of!(RouterStatus, snapshots_superseded), 576);
+        assert_eq!(offset_of!(RouterStatus, realtime), 584);
     }
 }

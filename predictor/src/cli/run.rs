@@ -17,6 +17,7 @@ use super::sim_args::SimArgs;
 use super::{CliError, Failure, EXIT_BUSY, EXIT_RUNTIME, EXIT_USAGE};
 use crate::publisher::{termination_requested, LivePublisher, LogFormat, Pacing, Stop};
 use crate::{Predictor, Simulation};
+use tdroute_common::realtime_profile::{self as rtp, Counters, CpuList, RealtimeToml, ThreadPlan};
 
 /// Arguments of `tdroute-predictor run` (docs/CLI.md).
 #[derive(Args, Debug)]
@@ -29,8 +30,10 @@ pub struct RunArgs {
     /// Simulated seconds per wall-clock second, 0.001 to 1000000.
     #[arg(long, default_value_t = 60.0, allow_negative_numbers = true, value_parser = speed_factor)]
     pub speed_factor: f64,
-    /// Wall-clock seconds between publishes, 0.001 to 3600.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = publish_period)]
+    /// Wall-clock seconds between publishes, 0.001 to 3600. The default holds the rollout of
+    /// the paper's cal network at the default snapshot shape (about 1.4 s on a 2-core VM);
+    /// a cycle longer than the period is logged as an overrun.
+    #[arg(long, default_value_t = DEFAULT_PUBLISH_PERIOD_S, allow_negative_numbers = true, value_parser = publish_period)]
     pub publish_period: f64,
     /// Service-name prefix (default: $TDROUTE_PREFIX, else `tdroute`).
     #[arg(long)]
@@ -69,6 +72,141 @@ pub struct RunArgs {
         value_parser = router_window
     )]
     pub router_window: f64,
+    /// The real-time profile with its defaults: `--lock-memory` and `--rt-priority 60` (below
+    /// the router's event loop and workers; each option or `[realtime]` key given overrides).
+    #[arg(long)]
+    pub realtime: bool,
+    /// Lock all memory (mlockall) after start-up, so no rollout faults a page in.
+    #[arg(long)]
+    pub lock_memory: bool,
+    /// SCHED_FIFO priority of the rollout thread, 1 to 99 (0: the normal class); keep it below
+    /// the router's, or the rollout delays its replanning.
+    #[arg(long, value_name = "P", value_parser = clap::value_parser!(u8).range(0..=99))]
+    pub rt_priority: Option<u8>,
+    /// CPUs of the rollout thread, e.g. `0` or `0-1`.
+    #[arg(long, value_name = "LIST")]
+    pub cpus: Option<CpuList>,
+    /// Run even if a part of the real-time profile is refused (no privilege), saying so in the
+    /// log, instead of refusing to start (exit 5).
+    #[arg(long)]
+    pub rt_best_effort: bool,
+}
+
+/// Default `--publish-period` (s).
+pub const DEFAULT_PUBLISH_PERIOD_S: f64 = 2.0;
+/// Default SCHED_FIFO priority of `--realtime`: below the router's (80 and 70).
+pub const REALTIME_PRIORITY: u8 = 60;
+/// Exit code: the real-time profile was refused and `--rt-best-effort` not given.
+pub use tdroute_common::realtime_profile::EXIT_PROFILE_REFUSED;
+
+/// What `run` asks of the real-time profile: options over the `[realtime]` table of
+/// `--config` over `--realtime`'s defaults.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct PredictorProfile {
+    /// Lock all memory before the live loop.
+    pub lock_memory: bool,
+    /// Go on without what is refused.
+    pub best_effort: bool,
+    /// The rollout (main) thread.
+    pub rollout: ThreadPlan,
+}
+
+fn predictor_profile(a: &RunArgs) -> Result<PredictorProfile, CliError> {
+    let t = match &a.sim.config {
+        Some(p) => RealtimeToml::from_config_file(p)
+            .map_err(|e| CliError(e.to_string()))?
+            .unwrap_or_default(),
+        None => RealtimeToml::default(),
+    };
+    let on = a.realtime;
+    let p = PredictorProfile {
+        lock_memory: a.lock_memory || t.lock_memory.unwrap_or(on),
+        best_effort: a.rt_best_effort || t.best_effort.unwrap_or(false),
+        rollout: ThreadPlan {
+            priority: a
+                .rt_priority
+                .or(t.rollout_priority)
+                .or(on.then_some(REALTIME_PRIORITY)),
+            cpus: a
+                .cpus
+                .clone()
+                .or_else(|| RealtimeToml::cpus(&t.rollout_cpus)),
+        },
+    };
+    if let Some(c) = &p.rollout.cpus {
+        c.check_online(tdroute_common::realtime::online_cpus())
+            .map_err(|e| CliError(format!("--cpus (or rollout_cpus) {c}: {e}")))?;
+    }
+    Ok(p)
+}
+
+/// The first part of `p`, before anything else is set up: this thread's CPUs, the memory
+/// lock (later mappings, the publisher's samples included, are locked as they are made) and a
+/// probe of the priority, so that a refusal stops the start before any long work. Refusals are
+/// printed; without `best_effort` they stop the start (exit 5). Returns whether memory is
+/// locked and whether anything was refused.
+fn apply_early(p: &PredictorProfile) -> Result<(bool, bool), Failure> {
+    let cpus_only = ThreadPlan {
+        priority: None,
+        cpus: p.rollout.cpus.clone(),
+    };
+    let (_, mut refused) = rtp::apply_thread("rollout", &cpus_only);
+    let locked = p.lock_memory
+        && match rtp::lock_memory() {
+            Ok(()) => true,
+            Err(e) => {
+                refused.push(e);
+                false
+            }
+        };
+    if let Some(prio) = p.rollout.priority.filter(|&x| x > 0) {
+        if let Err(e) = rtp::probe_priority("rollout", prio) {
+            refused.push(e);
+        }
+    }
+    report_refusals(p, &refused)?;
+    Ok((locked, !refused.is_empty()))
+}
+
+fn report_refusals(p: &PredictorProfile, refused: &[rtp::Refusal]) -> Result<(), Failure> {
+    let go_on = refused.is_empty() || p.best_effort;
+    for r in refused {
+        eprintln!("{}: {r}", if go_on { "warning" } else { "error" });
+    }
+    if go_on {
+        Ok(())
+    } else {
+        Err(Failure {
+            code: EXIT_PROFILE_REFUSED,
+            message: rtp::refusing_to_start("--rt-best-effort"),
+        })
+    }
+}
+
+/// The rest of `p` once the warm-up is done (it is start-up work, not worth a real-time
+/// class): the rollout thread's priority. Returns the log text of what is in force.
+fn apply_priority(p: &PredictorProfile, early: (bool, bool)) -> Result<String, Failure> {
+    let (locked, mut degraded) = early;
+    let prio_only = ThreadPlan {
+        priority: p.rollout.priority,
+        cpus: None,
+    };
+    let (state, refused) = rtp::apply_thread("rollout", &prio_only);
+    report_refusals(p, &refused)?;
+    degraded |= !refused.is_empty();
+    let asked = p.lock_memory || !p.rollout.is_empty();
+    Ok(format!(
+        "{} (memory {}, rollout {} {} on CPUs {})",
+        match (asked, degraded) {
+            (false, _) => "off",
+            (true, false) => "on",
+            (true, true) => "degraded",
+        },
+        if locked { "locked" } else { "not locked" },
+        tdroute_common::realtime::policy_name(state.policy),
+        state.priority,
+        rtp::cpu_ranges(&state.cpus)
+    ))
 }
 
 /// `--speed-factor` range: a thousandth of real time to 1,000,000 simulated seconds (11.6
@@ -169,7 +307,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     // `--duration` counts from here: loading and warm-up are part of the run.
     let started = Instant::now();
     check_args(a)?;
+    let profile = predictor_profile(a)?;
     lower_priority(a.nice)?;
+    let early = apply_early(&profile)?;
     let sim_args = &a.sim;
     let names = ServiceNames::new(
         &resolve_prefix(a.prefix.as_deref()),
@@ -230,16 +370,21 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     pacing.duration = duration;
     pacing.start = Some(started);
     pacing.router_window = Duration::from_secs_f64(a.router_window / 1e3);
+    // Everything the live loop uses is allocated and mapped now (the publisher's samples, the
+    // vehicle arrays with their headroom), locked if asked: take the real-time class.
+    let realtime = apply_priority(&profile, early)?;
+    let live_start = Counters::now();
     let how = if stop {
         Stop::Signal
     } else if over() {
         Stop::Duration
     } else {
-        let _ = start_line(&mut stderr, format, &names, &net, a, payload_len);
+        let _ = start_line(&mut stderr, format, &names, &net, a, payload_len, &realtime);
         live.run(&publisher, &pacing, &mut stderr, format)
             .map_err(transport_failure)?
     };
-    let _ = summary(&mut stderr, format, &live, how);
+    let faults = Counters::now().since(&live_start);
+    let _ = summary(&mut stderr, format, &live, how, &faults);
     // Ports, then the node: iceoryx2 removes the service's shared memory when its last port
     // goes, and the node's own files when the node goes.
     drop(publisher);
@@ -254,13 +399,15 @@ fn start_line(
     net: &tdroute_common::RoadNetwork,
     a: &RunArgs,
     payload_len: usize,
+    realtime: &str,
 ) -> std::io::Result<()> {
     let service = names.snapshot();
     match format {
         LogFormat::Json => writeln!(
             w,
             "{{\"event\":\"start\",\"service\":{},\"n_arcs\":{},\"n_slots\":{},\"payload_bytes\":{},\
-             \"publish_period_s\":{},\"speed_factor\":{},\"nice\":{},\"router_window_ms\":{},\"pid\":{}}}",
+             \"publish_period_s\":{},\"speed_factor\":{},\"nice\":{},\"router_window_ms\":{},\"pid\":{},\
+             \"realtime\":{}}}",
             serde_json::Value::from(service),
             net.n_arcs(),
             a.sim.slots,
@@ -269,12 +416,13 @@ fn start_line(
             a.speed_factor,
             a.nice,
             a.router_window,
-            std::process::id()
+            std::process::id(),
+            serde_json::Value::from(realtime)
         ),
         _ => writeln!(
             w,
             "publishing {service}: {} arcs x {} slots of {} s ({:.1} MB) every {} s at {}x real \
-             time (nice {}, router window {} ms, pid {})",
+             time (nice {}, router window {} ms, pid {}; real-time profile {realtime})",
             net.n_arcs(),
             a.sim.slots,
             compact(a.sim.slot_seconds),
@@ -293,6 +441,7 @@ fn summary(
     format: LogFormat,
     live: &LivePublisher,
     how: Stop,
+    faults: &Counters,
 ) -> std::io::Result<()> {
     let why = match how {
         Stop::Signal => "signal",
@@ -301,17 +450,23 @@ fn summary(
     match format {
         LogFormat::Json => writeln!(
             w,
-            "{{\"event\":\"stop\",\"reason\":\"{why}\",\"published\":{},\"overruns\":{},\"t_s\":{}}}",
+            "{{\"event\":\"stop\",\"reason\":\"{why}\",\"published\":{},\"overruns\":{},\"t_s\":{},\
+             \"live_minor_faults\":{},\"live_major_faults\":{}}}",
             live.sequence(),
             live.overruns(),
-            live.sim().time_s()
+            live.sim().time_s(),
+            faults.minor_faults,
+            faults.major_faults
         )?,
         _ => writeln!(
             w,
-            "stopped ({why}): published {} snapshots, {} overruns, simulation at {:.0} s",
+            "stopped ({why}): published {} snapshots, {} overruns (cycles longer than the \
+             period), simulation at {:.0} s; page faults in the live loop: minor {} major {}",
             live.sequence(),
             live.overruns(),
-            live.sim().time_s()
+            live.sim().time_s(),
+            faults.minor_faults,
+            faults.major_faults
         )?,
     }
     let f = if format == LogFormat::Json {

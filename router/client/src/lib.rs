@@ -17,7 +17,9 @@
 //! tree, and if the count above is no longer true.
 //!
 //! Without the network's name, [`RouterClient::discover`] connects to the one router running
-//! under a prefix ([`running_routers`] lists them).
+//! under a prefix ([`running_routers`] lists them). A router with admission control may refuse
+//! to track one more route (status `capacity`, [`Answer::refused_for_capacity`]); how many it
+//! takes is [`RouterClient::capacity`].
 //!
 //! ```no_run
 //! use tdroute_client::{Query, RouterClient};
@@ -28,10 +30,12 @@
 
 #![forbid(unsafe_code)]
 
+mod capacity;
 mod connection;
 mod error;
 mod query;
 
+pub use capacity::Capacity;
 pub use connection::{Answer, CancelOutcome, RouterClient, Update, DEFAULT_TIMEOUT};
 pub use error::ClientError;
 pub use query::Query;

@@ -16,7 +16,7 @@ use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_RUN_FAILED, EXIT_OK};
 use crate::measure::pipeline::{self, PipelineConfig, PipelineResult};
 use crate::measure::procs::sibling_binary;
 use crate::measure::report;
-use crate::measure::{handoff_bench, plot};
+use crate::measure::{handoff_bench, plot, stress};
 
 /// Exit code of a run cut short by SIGINT/SIGTERM (the report was still written).
 pub const EXIT_INTERRUPTED: i32 = 130;
@@ -45,7 +45,7 @@ pub struct MeasureArgs {
     #[arg(long, value_name = "N", default_value_t = 1000, value_parser = bounds::track)]
     pub track: usize,
     /// Wall seconds between snapshots (predictor publish period, router expected period).
-    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true,
+    #[arg(long, value_name = "S", default_value_t = 2.0, allow_negative_numbers = true,
           value_parser = bounds::period_s)]
     pub publish_period: f64,
     /// Predictor vehicles (default: the predictor's).
@@ -97,7 +97,21 @@ pub struct MeasureArgs {
     #[arg(long, value_name = "S", default_value_t = 120.0, allow_negative_numbers = true,
           value_parser = bounds::startup_s)]
     pub startup_timeout: f64,
+    /// Run the pipeline twice, `--duration` each: without, then with the real-time profile
+    /// (router and predictor `--realtime`, the load client at SCHED_FIFO 75), and compare
+    /// them (stress.json, stress.txt, latency-stress.png and .svg). Meant next to a competing
+    /// load (`--burn`, or `launch_scripts/latency.sh --stress` with stress-ng).
+    #[arg(long)]
+    pub stress: bool,
+    /// Built-in competing load during the runs: N threads that spin and sweep 64 MB each, in
+    /// the normal class (0: none), at most 256.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub burn: usize,
 }
+
+/// The load client's SCHED_FIFO priority in the real-time run of `--stress`: below the
+/// router's event loop (80), above its workers (70), as a client of the same class.
+pub const STRESS_CLIENT_PRIORITY: u8 = 75;
 
 /// Arguments of the hidden `handoff-child` subcommand (see `tdroute_common::ipc::handoff`).
 #[derive(Debug, Args)]
@@ -162,6 +176,9 @@ fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
     // The flags' parsers bound each value; these are the checks between flags, and of a
     // `MeasureArgs` built in code.
     positive("--publish-period", a.publish_period)?;
+    if a.burn > 256 {
+        return Err(format!("--burn {}: expected 0 to 256 threads", a.burn));
+    }
     let period_ms = a.publish_period * 1e3;
     let predictor_window = a.predictor_window.unwrap_or((period_ms / 2.0).min(50.0));
     if !(predictor_window.is_finite() && predictor_window >= 0.0 && predictor_window < period_ms) {
@@ -204,6 +221,9 @@ fn config(a: &MeasureArgs) -> Result<PipelineConfig, String> {
         router_bin: std::env::current_exe().map_err(|e| format!("own executable: {e}"))?,
         out_dir: a.out.clone(),
         startup_timeout: positive("--startup-timeout", a.startup_timeout)?,
+        router_extra: Vec::new(),
+        predictor_extra: Vec::new(),
+        client_priority: None,
     })
 }
 
@@ -249,6 +269,15 @@ pub fn run(a: &MeasureArgs) -> i32 {
         }
     }
     set_log_level_warn();
+    if a.stress {
+        return match stress(a, &cfg) {
+            Ok(code) => code,
+            Err(e) => {
+                eprintln!("error: {e}");
+                EXIT_RUN_FAILED
+            }
+        };
+    }
     match measure(a, &cfg) {
         Ok(code) => code,
         Err(e) => {
@@ -357,6 +386,89 @@ fn measure(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
             "measure: interrupted after {:.1} s; the report covers that part",
             r.load.elapsed.as_secs_f64()
         );
+        return Ok(EXIT_INTERRUPTED);
+    }
+    Ok(EXIT_OK)
+}
+
+/// `--stress`: both runs next to the competing load, then the comparison.
+fn stress(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
+    let machine_before = machine();
+    let burner = stress::Burner::start(a.burn);
+    if burner.threads() > 0 {
+        eprintln!(
+            "measure: competing load: {} burner threads",
+            burner.threads()
+        );
+    }
+    let run_one = |label: &str, realtime: bool| -> Result<PipelineResult, String> {
+        let mut c = cfg.clone();
+        c.prefix = format!("{}/{label}", cfg.prefix);
+        c.out_dir = cfg.out_dir.join(label);
+        std::fs::create_dir_all(&c.out_dir).map_err(|e| format!("{}: {e}", c.out_dir.display()))?;
+        if realtime {
+            c.router_extra = vec!["--realtime".into()];
+            c.predictor_extra = vec!["--realtime".into()];
+            c.client_priority = Some(STRESS_CLIENT_PRIORITY);
+        }
+        eprintln!("measure: run {label} ({:.0} s)", c.duration.as_secs_f64());
+        pipeline::run(&c, &mut |m| eprintln!("measure [{label}]: {m}"))
+    };
+    let normal = run_one("normal", false)?;
+    let rt = run_one("realtime", true)?;
+    drop(burner);
+    let machine_after = machine();
+    let runs = [("normal", &normal), ("realtime", &rt)];
+    let text = stress::table(&runs);
+    say!("{text}");
+    let doc = json!({
+        "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "network": cfg.network.to_string(), "duration_s_per_run": cfg.duration.as_secs_f64(),
+        "rate_hz": cfg.rate_hz, "track": cfg.track, "publish_period_s": cfg.publish_period,
+        "burn_threads": a.burn, "client_priority_realtime": STRESS_CLIENT_PRIORITY,
+        "machine": {"before": machine_before, "after": machine_after},
+        "runs": stress::to_json(&runs),
+    });
+    let json_text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
+    let (json_path, txt_path) = (cfg.out_dir.join("stress.json"), cfg.out_dir.join("stress.txt"));
+    tdroute_common::output::write_all(&[
+        (&json_path, json_text.as_bytes()),
+        (&txt_path, text.as_bytes()),
+    ])
+    .map_err(|e| e.to_string())?;
+    let font = plot::register_font(a.font.as_deref());
+    let (hn, hr) = (&normal.load.hists, &rt.load.hists);
+    let files = plot::draw_png_svg(
+        &cfg.out_dir.join("latency-stress"),
+        &format!(
+            "tdroute under a competing load, {}: without vs with the real-time profile",
+            cfg.network.name()
+        ),
+        &[
+            ("round trip, normal", &hn.round_trip),
+            ("round trip, real-time", &hr.round_trip),
+            ("update delivery, normal", &hn.update_delivery),
+            ("update delivery, real-time", &hr.update_delivery),
+            ("request transport, normal", &hn.request_transport),
+            ("request transport, real-time", &hr.request_transport),
+        ],
+        font.is_some(),
+    );
+    match files {
+        Ok([png, svg]) => say!(
+            "wrote {}/stress.json, stress.txt, {}, {}",
+            cfg.out_dir.display(),
+            png.display(),
+            svg.display()
+        ),
+        Err(e) => eprintln!("measure: no histogram: {e}"),
+    }
+    let left: Vec<&String> = normal.leftover.iter().chain(&rt.leftover).collect();
+    if !left.is_empty() {
+        eprintln!("error: services left in shared memory after the runs: {left:?}");
+        return Ok(EXIT_RUN_FAILED);
+    }
+    if normal.load.interrupted || rt.load.interrupted {
         return Ok(EXIT_INTERRUPTED);
     }
     Ok(EXIT_OK)

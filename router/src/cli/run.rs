@@ -11,7 +11,9 @@ use super::bounds;
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER as EXIT_SERVICE};
 use crate::service::event_loop;
 use crate::service::log::Log;
+use crate::service::profile::RouterProfile;
 use crate::service::ServiceConfig;
+use tdroute_common::realtime_profile::{self as rtp, CpuList, RealtimeToml, ThreadPlan};
 use tdroute_engine::RoutingNetwork;
 
 /// Arguments of `tdroute-router run`, the route service daemon; a config file can give the same
@@ -37,8 +39,9 @@ pub struct RunArgs {
     #[arg(long, value_name = "K", default_value_t = 3.0, allow_negative_numbers = true,
           value_parser = bounds::stale_after)]
     pub stale_after: f64,
-    /// Expected time between snapshots (wall-clock seconds), 0.001 to 3600.
-    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true,
+    /// Expected time between snapshots (wall-clock seconds), 0.001 to 3600: the predictor's
+    /// default `--publish-period`.
+    #[arg(long, value_name = "S", default_value_t = 2.0, allow_negative_numbers = true,
           value_parser = bounds::period_s)]
     pub period: f64,
     /// Replanning deadline, snapshot received -> last update published (ms), at most 60000.
@@ -60,6 +63,150 @@ pub struct RunArgs {
     /// Log every accepted snapshot (default: only rejections, stale snapshots, misses).
     #[arg(long)]
     pub verbose: bool,
+    /// Admit every tracked route up to `--capacity` and let late passes run to the end,
+    /// instead of refusing routes the deadline cannot hold (status `capacity`) and carrying
+    /// what a late pass did not reach to the next one (docs/CLI.md, "Admission control").
+    #[arg(long)]
+    pub no_admission: bool,
+    /// The real-time profile with its defaults: `--lock-memory`, `--rt-priority 80`,
+    /// `--worker-priority 70` (each option or `[realtime]` key given overrides its part).
+    #[arg(long)]
+    pub realtime: bool,
+    /// Lock all memory (mlockall) once everything is allocated, so nothing is faulted in later.
+    #[arg(long)]
+    pub lock_memory: bool,
+    /// SCHED_FIFO priority of the event-loop thread, 1 to 99 (0: the normal class).
+    #[arg(long, value_name = "P", value_parser = clap::value_parser!(u8).range(0..=99))]
+    pub rt_priority: Option<u8>,
+    /// SCHED_FIFO priority of the replanning workers, 1 to 99 (0: the normal class).
+    #[arg(long, value_name = "P", value_parser = clap::value_parser!(u8).range(0..=99))]
+    pub worker_priority: Option<u8>,
+    /// CPUs of the event-loop thread, e.g. `1` or `0-1,3`.
+    #[arg(long, value_name = "LIST")]
+    pub cpus: Option<CpuList>,
+    /// CPUs of the replanning workers (each may run on any of them).
+    #[arg(long, value_name = "LIST")]
+    pub worker_cpus: Option<CpuList>,
+    /// Run even if a part of the real-time profile is refused (no privilege): reported as
+    /// degraded in `status` and the log, instead of refusing to start (exit 5).
+    #[arg(long)]
+    pub rt_best_effort: bool,
+}
+
+/// Exit code: the real-time profile was refused and `--rt-best-effort` not given.
+pub use tdroute_common::realtime_profile::EXIT_PROFILE_REFUSED;
+
+/// Default SCHED_FIFO priorities of `--realtime`: the event loop above the workers (requests
+/// and publishing preempt a search), both above the predictor's rollout (its default 60).
+pub const REALTIME_PRIORITIES: (u8, u8) = (80, 70);
+
+/// The profile asked for: options over the `[realtime]` table of `--config` over `--realtime`'s
+/// defaults. Every CPU must be online; the message names the option or key.
+pub fn router_profile(args: &RunArgs) -> Result<RouterProfile, String> {
+    let t = match &args.config {
+        Some(p) => RealtimeToml::from_config_file(p)
+            .map_err(|e| e.to_string())?
+            .unwrap_or_default(),
+        None => RealtimeToml::default(),
+    };
+    let on = args.realtime;
+    let profile = RouterProfile {
+        lock_memory: args.lock_memory || t.lock_memory.unwrap_or(on),
+        best_effort: args.rt_best_effort || t.best_effort.unwrap_or(false),
+        event_loop: ThreadPlan {
+            priority: args
+                .rt_priority
+                .or(t.event_loop_priority)
+                .or(on.then_some(REALTIME_PRIORITIES.0)),
+            cpus: args
+                .cpus
+                .clone()
+                .or_else(|| RealtimeToml::cpus(&t.event_loop_cpus)),
+        },
+        workers: ThreadPlan {
+            priority: args
+                .worker_priority
+                .or(t.worker_priority)
+                .or(on.then_some(REALTIME_PRIORITIES.1)),
+            cpus: args
+                .worker_cpus
+                .clone()
+                .or_else(|| RealtimeToml::cpus(&t.worker_cpus)),
+        },
+    };
+    let online = tdroute_common::realtime::online_cpus();
+    for (what, cpus) in [
+        ("--cpus (or event_loop_cpus)", &profile.event_loop.cpus),
+        ("--worker-cpus (or worker_cpus)", &profile.workers.cpus),
+    ] {
+        if let Some(c) = cpus {
+            c.check_online(online)
+                .map_err(|e| format!("{what} {c}: {e}"))?;
+        }
+    }
+    Ok(profile)
+}
+
+/// Applies `profile` to `core`; prints every refusal and says whether to go on.
+fn apply_profile(
+    profile: &RouterProfile,
+    core: &mut crate::service::RouterCore<tdroute_common::ipc::SnapshotSample>,
+    log: &Log,
+) -> bool {
+    let (status, refused) = profile.apply(core);
+    core.stats.realtime = status;
+    let go_on = refused.is_empty() || profile.best_effort;
+    for r in &refused {
+        eprintln!("{}: {r}", if go_on { "warning" } else { "error" });
+    }
+    if !go_on {
+        eprintln!("error: {}", rtp::refusing_to_start("--rt-best-effort"));
+        return false;
+    }
+    let threads: Vec<String> = status
+        .threads()
+        .iter()
+        .map(|t| {
+            format!(
+                "{}{}:{}/{}@{}",
+                tdroute_common::wire::status_rt::thread_role::name(t.role),
+                if t.role == 0 {
+                    String::new()
+                } else {
+                    t.index.to_string()
+                },
+                tdroute_common::realtime::policy_name(t.policy),
+                t.priority,
+                rtp::cpu_ranges(&t.cpus())
+            )
+        })
+        .collect();
+    use tdroute_common::wire::status_rt::rt_flags;
+    log.event(
+        "realtime",
+        &[
+            (
+                "profile",
+                if status.flags & rt_flags::DEGRADED != 0 {
+                    "degraded"
+                } else if status.flags & rt_flags::REQUESTED != 0 {
+                    "on"
+                } else {
+                    "off"
+                },
+            ),
+            (
+                "memory_locked",
+                if status.flags & rt_flags::LOCKED != 0 {
+                    "yes"
+                } else {
+                    "no"
+                },
+            ),
+            ("threads", &threads.join(",")),
+        ],
+    );
+    true
 }
 
 /// A value the parsers above accepted (or one set in code) as a `Duration`; `shown` is the
@@ -81,6 +228,8 @@ pub fn run(args: &RunArgs) -> i32 {
             deadline: secs("--deadline-ms", args.deadline_ms / 1000.0, args.deadline_ms)?,
             threads: args.threads,
             max_clients: args.max_clients,
+            admission: !args.no_admission,
+            cut_late_passes: !args.no_admission,
         };
         cfg.check()?;
         Ok(cfg)
@@ -94,6 +243,13 @@ pub fn run(args: &RunArgs) -> i32 {
     let names = match ServiceNames::for_spec(&resolve_prefix(args.prefix.as_deref()), &args.network)
     {
         Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let profile = match router_profile(args) {
+        Ok(p) => p,
         Err(e) => {
             eprintln!("error: {e}");
             return EXIT_BAD_INPUT;
@@ -123,8 +279,10 @@ pub fn run(args: &RunArgs) -> i32 {
         json: args.json_log,
         verbose: args.verbose,
     };
-    match event_loop::run(rn, &names, cfg, &log) {
-        Ok(()) => 0,
+    let mut setup = |core: &mut _| apply_profile(&profile, core, &log);
+    match event_loop::run_with(rn, &names, cfg, &log, &mut setup) {
+        Ok(true) => 0,
+        Ok(false) => EXIT_PROFILE_REFUSED,
         Err(e) => {
             eprintln!("error: {e}");
             EXIT_SERVICE

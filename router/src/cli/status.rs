@@ -2,9 +2,12 @@
 
 use clap::Args;
 use serde_json::{json, Value};
+use tdroute_common::realtime::policy_name;
+use tdroute_common::realtime_profile::cpu_ranges;
 use tdroute_common::snapshot::Reason;
 use tdroute_common::wire::status::stage;
-use tdroute_common::wire::RouterStatus;
+use tdroute_common::wire::status_rt::{capacity_basis, rt_flags, thread_role};
+use tdroute_common::wire::{RealtimeStatus, RouterStatus};
 
 use super::target::{exit_code, RouterTarget};
 use super::EXIT_OK;
@@ -59,7 +62,134 @@ pub fn status_json(s: &RouterStatus) -> Value {
         "max_clients": s.max_clients,
         "connected_clients": s.connected_clients,
         "snapshots_superseded": s.snapshots_superseded,
+        "realtime": realtime_json(&s.realtime),
     })
+}
+
+/// `"on"`, `"degraded"` or `"off"`.
+fn profile_word(rt: &RealtimeStatus) -> &'static str {
+    if rt.flags & rt_flags::DEGRADED != 0 {
+        "degraded"
+    } else if rt.flags & rt_flags::REQUESTED != 0 {
+        "on"
+    } else {
+        "off"
+    }
+}
+
+/// The real-time block as JSON (field names documented in docs/CLI.md, `status`).
+pub fn realtime_json(rt: &RealtimeStatus) -> Value {
+    let threads: Vec<Value> = rt
+        .threads()
+        .iter()
+        .map(|t| {
+            json!({"role": thread_role::name(t.role), "index": t.index,
+                   "policy": policy_name(t.policy), "priority": t.priority, "cpus": t.cpus()})
+        })
+        .collect();
+    let refused: Vec<&str> = [
+        (rt_flags::MEMORY_REFUSED, "memory"),
+        (rt_flags::PRIORITY_REFUSED, "priority"),
+        (rt_flags::AFFINITY_REFUSED, "affinity"),
+    ]
+    .iter()
+    .filter(|(b, _)| rt.flags & b != 0)
+    .map(|(_, n)| *n)
+    .collect();
+    let steady = rt.steady_since_ns != 0;
+    json!({
+        "profile": profile_word(rt),
+        "refused": refused,
+        "memory_lock_requested": rt.flags & rt_flags::LOCK_ASKED != 0,
+        "memory_locked": rt.flags & rt_flags::LOCKED != 0,
+        "locked_bytes": rt.locked_bytes,
+        "threads": threads,
+        "steady": steady,
+        "steady_minor_faults": if steady { json!(rt.steady_minor_faults) } else { Value::Null },
+        "steady_major_faults": if steady { json!(rt.steady_major_faults) } else { Value::Null },
+        "steady_allocations": if steady && rt.steady_allocations != u64::MAX { json!(rt.steady_allocations) } else { Value::Null },
+        "route_capacity": if rt.route_capacity == u32::MAX { Value::Null } else { json!(rt.route_capacity) },
+        "replan_us_per_route": rt.replan_ns_per_route as f64 / 1e3,
+        "capacity_basis": match rt.capacity_basis {
+            capacity_basis::PASSES => "passes",
+            capacity_basis::TRACKING => "tracking",
+            _ => "none",
+        },
+        "capacity_refusals": rt.capacity_refusals,
+        "late_passes": rt.late_passes,
+        "routes_carried": rt.routes_carried,
+    })
+}
+
+fn print_realtime(s: &RouterStatus) {
+    let rt = &s.realtime;
+    let threads: Vec<String> = rt
+        .threads()
+        .iter()
+        .map(|t| {
+            let name = if t.role == thread_role::EVENT_LOOP {
+                "event loop".to_string()
+            } else {
+                format!("replan-{}", t.index)
+            };
+            format!(
+                "{name} {} {} on CPUs {}",
+                policy_name(t.policy),
+                t.priority,
+                cpu_ranges(&t.cpus())
+            )
+        })
+        .collect();
+    say!(
+        "real-time profile: {}, memory {}{}; threads: {}",
+        profile_word(rt),
+        if rt.flags & rt_flags::LOCKED != 0 {
+            "locked"
+        } else {
+            "not locked"
+        },
+        if rt.flags & rt_flags::LOCKED != 0 {
+            format!(" ({:.1} MB)", rt.locked_bytes as f64 / 1e6)
+        } else {
+            String::new()
+        },
+        threads.join(", ")
+    );
+    if rt.steady_since_ns == 0 {
+        say!("steady state: not yet (begins when the first replanning pass ends)");
+    } else {
+        let allocs = if rt.steady_allocations == u64::MAX {
+            "not counted".to_string()
+        } else {
+            rt.steady_allocations.to_string()
+        };
+        say!(
+            "steady state for {:.1} s: page faults minor {} major {}, heap allocations {allocs}",
+            s.router_timestamp_ns.saturating_sub(rt.steady_since_ns) as f64 / 1e9,
+            rt.steady_minor_faults,
+            rt.steady_major_faults
+        );
+    }
+    let cap = if rt.route_capacity == u32::MAX {
+        "not measured yet".to_string()
+    } else {
+        format!(
+            "{} tracked routes ({:.1} us per route, from {})",
+            rt.route_capacity,
+            rt.replan_ns_per_route as f64 / 1e3,
+            if rt.capacity_basis == capacity_basis::PASSES {
+                "the passes"
+            } else {
+                "the tracking searches"
+            }
+        )
+    };
+    say!(
+        "admission: capacity within the deadline {cap}; refused {}, late passes {} (routes carried {})",
+        rt.capacity_refusals,
+        rt.late_passes,
+        rt.routes_carried
+    );
 }
 
 fn print_human(s: &RouterStatus) {
@@ -104,6 +234,7 @@ fn print_human(s: &RouterStatus) {
         s.connected_clients,
         s.max_clients
     );
+    print_realtime(s);
     say!(
         "{:<20} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}",
         "latency (us)",

@@ -6,6 +6,8 @@
 //! - [`handoff_bench`]: snapshot hand-off 4 KB vs 40 MB against a Unix-socket baseline, with the
 //!   control cases that explain the difference (`--bench`).
 //! - [`report`] (table, JSON, CSV) and [`plot`] (the PNG histogram).
+//! - [`stress`]: `--stress`, the pipeline without and with the real-time profile next to a
+//!   competing load, compared (with the built-in [`stress::Burner`] as that load if asked).
 //!
 //! The router crate does not depend on the predictor crate: the predictor is started as a
 //! process (`tdroute-predictor` beside this executable unless told otherwise).
@@ -16,3 +18,4 @@ pub mod pipeline;
 pub mod plot;
 pub mod procs;
 pub mod report;
+pub mod stress;

@@ -55,6 +55,13 @@ pub struct PipelineConfig {
     pub out_dir: PathBuf,
     /// How long to wait for the first snapshot to reach the router.
     pub startup_timeout: Duration,
+    /// More arguments for `tdroute-router run` (e.g. `--realtime`).
+    pub router_extra: Vec<String>,
+    /// More arguments for `tdroute-predictor run` (e.g. `--realtime`).
+    pub predictor_extra: Vec<String>,
+    /// `SCHED_FIFO` priority of the load client (this thread) while the load runs (`None`: as
+    /// inherited): the client of a real-time router runs in the same class.
+    pub client_priority: Option<u8>,
 }
 
 /// What a run produced.
@@ -77,6 +84,21 @@ pub struct PipelineResult {
     pub n_arcs: usize,
     /// Passes of the `replan_steady` row over the deadline.
     pub steady_misses: u64,
+    /// Predictor cycles longer than its period (its exit summary; `None`: no summary).
+    pub predictor_overruns: Option<u64>,
+    /// Snapshots the predictor published (its exit summary).
+    pub predictor_published: Option<u64>,
+}
+
+/// `overruns` and `published` of the predictor's JSON `stop` line.
+pub fn predictor_stop(log: &str) -> (Option<u64>, Option<u64>) {
+    log.lines()
+        .rev()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .find(|v| v["event"] == "stop")
+        .map_or((None, None), |v| {
+            (v["overruns"].as_u64(), v["published"].as_u64())
+        })
 }
 
 /// The router-side stages in report order with their span descriptions.
@@ -243,7 +265,8 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
             cfg.predictor_window_ms.to_string(),
         ]);
     }
-    let router_args: Vec<String> = [
+    pred_args.extend(cfg.predictor_extra.iter().cloned());
+    let mut router_args: Vec<String> = [
         "run",
         "--network",
         &spec,
@@ -261,6 +284,7 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
     ]
     .map(String::from)
     .to_vec();
+    router_args.extend(cfg.router_extra.iter().cloned());
     progress(&format!(
         "starting router and predictor on {} (prefix {})",
         spec, cfg.prefix
@@ -326,7 +350,17 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
         seed: cfg.seed,
         status_every: Duration::from_secs(1),
     };
+    if let Some(p) = cfg.client_priority {
+        if let Err(e) = tdroute_common::realtime::set_thread_fifo(p) {
+            progress(&format!(
+                "the load client stays in the normal class (SCHED_FIFO {p} refused: {e})"
+            ));
+        }
+    }
     let outcome = load::run(&mut client, &lc, |_| {}).map_err(|e| e.to_string());
+    if cfg.client_priority.is_some() {
+        let _ = tdroute_common::realtime::set_thread_fifo(0);
+    }
     // Let the pass in flight finish undisturbed by the shutdown, so every pass on a snapshot
     // received during the load is logged and counted (`replan_steady`).
     let _ = client.node().wait(Duration::from_millis(500));
@@ -347,7 +381,10 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
     let plog = std::fs::read_to_string(&predictor.log).unwrap_or_default();
     let rlog = std::fs::read_to_string(&router.log).unwrap_or_default();
     let (steady, steady_misses) = steady_replans(&rlog, &outcome, status.deadline_ns);
+    let (predictor_overruns, predictor_published) = predictor_stop(&plog);
     Ok(PipelineResult {
+        predictor_overruns,
+        predictor_published,
         rows: rows(&status, &outcome, &plog, steady),
         steady_misses,
         load: outcome,
@@ -380,5 +417,7 @@ pub fn counters_json(r: &PipelineResult) -> Value {
         },
         "predictor_exit": r.predictor_exit, "router_exit": r.router_exit,
         "leftover_services": r.leftover, "replan_steady_deadline_misses": r.steady_misses,
+        "predictor_overruns": r.predictor_overruns, "predictor_published": r.predictor_published,
+        "router_realtime": crate::cli::status::realtime_json(&s.realtime),
     })
 }

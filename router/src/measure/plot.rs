@@ -127,6 +127,24 @@ pub fn draw(
     series: &[(&str, &Histogram<u64>)],
     with_text: bool,
 ) -> Result<(), String> {
+    chart::render_png(&figure(title, series, with_text)?, path)
+}
+
+/// [`draw`] into `PREFIX.png` and `PREFIX.svg` (the stress comparison in docs/); returns both.
+pub fn draw_png_svg(
+    prefix: &Path,
+    title: &str,
+    series: &[(&str, &Histogram<u64>)],
+    with_text: bool,
+) -> Result<[PathBuf; 2], String> {
+    chart::render(&figure(title, series, with_text)?, prefix)
+}
+
+fn figure<'a>(
+    title: &'a str,
+    series: &[(&'a str, &Histogram<u64>)],
+    with_text: bool,
+) -> Result<LatencyHistogram<'a>, String> {
     let live: Vec<_> = series.iter().filter(|(_, h)| !h.is_empty()).collect();
     if live.is_empty() {
         return Err("no samples to plot".into());
@@ -152,15 +170,14 @@ pub fn draw(
         .flat_map(|(_, c)| c.iter().map(|p| p.1))
         .fold(1.0, f64::max)
         * 1.1;
-    let fig = LatencyHistogram {
+    Ok(LatencyHistogram {
         title,
         curves,
         lo_log,
         hi_log,
         y_max,
         with_text,
-    };
-    chart::render_png(&fig, path)
+    })
 }
 
 #[cfg(test)]

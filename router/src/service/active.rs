@@ -105,6 +105,27 @@ impl Slot {
         self.times.last().copied().unwrap_or(f64::NAN)
     }
 
+    /// The simulation time of the route's next decision point for a snapshot starting at
+    /// `t0`: when the vehicle reaches the first node of its plan where it still has a choice
+    /// (its departure, if still ahead). A route that has arrived by `t0` comes first
+    /// (`-inf`: its last update is due), one on its last arc last (`+inf`: nothing to choose).
+    /// The replanning pass takes routes in this order (most urgent first).
+    pub fn next_decision_s(&self, t0: f64) -> f64 {
+        let arrival = self.arrival();
+        if arrival.is_nan() || arrival <= t0 {
+            return f64::NEG_INFINITY;
+        }
+        let i = if self.times[0] >= t0 {
+            0
+        } else {
+            self.times.partition_point(|&t| t < t0)
+        };
+        if i + 1 >= self.path.len() {
+            return f64::INFINITY;
+        }
+        self.times[i]
+    }
+
     /// Stores `r` as the plan; `false` (and no plan) if it is longer than a slot holds
     /// ([`MAX_PATH_NODES`]; the callers check that first).
     fn set_plan(&mut self, r: &Route) -> bool {

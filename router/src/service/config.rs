@@ -19,6 +19,16 @@ pub struct ServiceConfig {
     /// Clients connected at once, each allowed to track routes: sizes the route, status and
     /// replan services and their events (docs/WIRE.md, QoS).
     pub max_clients: usize,
+    /// Admission control (docs/CLI.md): a tracked route is refused (status `capacity`) when
+    /// the predicted pass would exceed `deadline`. Off in [`Default`] (library users, tests and
+    /// benches track what they ask for); `tdroute-router run` turns it on unless
+    /// `--no-admission`.
+    pub admission: bool,
+    /// A pass that runs late stops taking routes at the deadline (less a margin) and carries
+    /// the rest to the next pass, counted; routes are taken most urgent first either way. Off
+    /// in [`Default`] (every pass replans every route); on in `tdroute-router run` unless
+    /// `--no-admission`.
+    pub cut_late_passes: bool,
 }
 
 impl Default for ServiceConfig {
@@ -30,6 +40,8 @@ impl Default for ServiceConfig {
             deadline: Duration::from_millis(50),
             threads: 2,
             max_clients: tdroute_common::ipc::DEFAULT_MAX_CLIENTS,
+            admission: false,
+            cut_late_passes: false,
         }
     }
 }

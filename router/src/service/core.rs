@@ -28,7 +28,7 @@
 //! cannot make a worker read freed memory (the pass finishes on what it holds); no lifetime is
 //! erased and no destructor has to run for this to hold.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
@@ -40,6 +40,7 @@ use tdroute_common::wire::{
 };
 
 use super::active::{ActiveRoutes, Cancelled, Outcome, Slot};
+use super::admission::Admission;
 use super::config::ServiceConfig;
 use super::current::Current;
 use super::holder::SnapshotHolder;
@@ -142,6 +143,14 @@ struct PassShared<H: SnapshotHolder> {
     next: AtomicUsize,
     /// Per chunk: the workers are done with it in this pass.
     done: Box<[AtomicBool]>,
+    /// The pass's routes, most urgent first (slot indices; see `order_by_urgency`): chunk `c`
+    /// is `order[c * CHUNK..]`. Written between passes only.
+    order: Box<[AtomicU32]>,
+    /// Entries of `order` in this pass (its chunks: `div_ceil(CHUNK)`).
+    n_routes: AtomicUsize,
+    /// CLOCK_MONOTONIC ns after which no chunk but the first is taken (0: none): a late pass
+    /// publishes what is done and carries the rest (`admission.rs`).
+    cutoff_ns: AtomicU64,
     t0_bits: AtomicU64,
     epoch: AtomicU64,
     /// Routes the running (or last) pass replanned.
@@ -171,13 +180,22 @@ impl<H: SnapshotHolder> Job for PassShared<H> {
             engine: Worker { router, route },
             plan,
         } = &mut *wk;
+        let order = &self.order[..self.n_routes.load(Ordering::Relaxed)];
+        let n_chunks = order.len().div_ceil(CHUNK);
+        let cutoff = self.cutoff_ns.load(Ordering::Relaxed);
         loop {
             let c = self.next.fetch_add(1, Ordering::Relaxed);
-            if c >= self.done.len() {
+            if c >= n_chunks {
                 break;
             }
-            for s in chunk(&self.slots, c) {
-                let mut s = s.lock().unwrap_or_else(|e| e.into_inner());
+            // Past the cutoff the rest waits for the next pass (the first chunk, the most
+            // urgent routes, is always done).
+            if c > 0 && cutoff != 0 && now_ns() >= cutoff {
+                break;
+            }
+            for i in order_chunk(order, c) {
+                let i = i.load(Ordering::Relaxed) as usize;
+                let mut s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
                 if s.planned_in == epoch {
                     // Tracked during this pass, on this pass's snapshot: a search would only
                     // find the same plan again.
@@ -218,8 +236,10 @@ fn parallel_check(tt: &[f32], par: &dyn Parallel) -> PayloadCheck {
     all
 }
 
-fn chunk<T>(slots: &[T], c: usize) -> &[T] {
-    &slots[c * CHUNK..((c + 1) * CHUNK).min(slots.len())]
+/// Chunk `c` of `order`; the caller keeps `c` below the pass's chunk count.
+fn order_chunk<T>(order: &[T], c: usize) -> &[T] {
+    let first = (c * CHUNK).min(order.len());
+    &order[first..((c + 1) * CHUNK).min(order.len())]
 }
 
 /// The pass in flight.
@@ -232,6 +252,10 @@ struct Running {
     updates: usize,
     /// Workers were started (an empty pass has nothing to run).
     started: bool,
+    /// When they were started (CLOCK_MONOTONIC ns).
+    started_ns: u64,
+    /// Routes in the pass's order (used slots at its start).
+    routes: usize,
 }
 
 /// The router without its transport.
@@ -292,6 +316,10 @@ pub struct RouterCore<H: SnapshotHolder> {
     running: Option<Running>,
     /// A validated snapshot that arrived while a pass runs.
     pending: Option<Validated<H>>,
+    /// The replanning cost per route, for admission and the late-pass cutoff.
+    admission: Admission,
+    /// (next decision time, slot) of the routes of the next pass, sorted; sized at start.
+    urgency: Vec<(f64, u32)>,
 }
 
 impl<H: SnapshotHolder> RouterCore<H> {
@@ -324,6 +352,9 @@ impl<H: SnapshotHolder> RouterCore<H> {
             done: (0..cfg.capacity.div_ceil(CHUNK))
                 .map(|_| AtomicBool::new(false))
                 .collect(),
+            order: (0..cfg.capacity as u32).map(AtomicU32::new).collect(),
+            n_routes: AtomicUsize::new(0),
+            cutoff_ns: AtomicU64::new(0),
             t0_bits: AtomicU64::new(0),
             epoch: AtomicU64::new(0),
             replanned: AtomicUsize::new(0),
@@ -341,6 +372,8 @@ impl<H: SnapshotHolder> RouterCore<H> {
             stale: false,
             running: None,
             pending: None,
+            admission: Admission::default(),
+            urgency: Vec::with_capacity(cfg.capacity),
         }
     }
 
@@ -527,6 +560,26 @@ impl<H: SnapshotHolder> RouterCore<H> {
         for d in p.done.iter() {
             d.store(false, Ordering::Relaxed);
         }
+        // Cut at the deadline, a pass takes the most urgent routes first; otherwise every slot
+        // in slot order (the order written at start), as every route is replanned anyway.
+        let routes = if self.cfg.cut_late_passes {
+            self.order_by_urgency(meta.t0_s)
+        } else {
+            self.pass.order.len()
+        };
+        let p = &self.pass;
+        p.n_routes.store(routes, Ordering::Relaxed);
+        let cutoff = if self.cfg.cut_late_passes {
+            self.admission.cutoff_ns(
+                meta.received_ns,
+                self.cfg.deadline.as_nanos() as u64,
+                self.cfg.threads,
+                CHUNK,
+            )
+        } else {
+            0
+        };
+        p.cutoff_ns.store(cutoff, Ordering::Relaxed);
         *p.prepared() = self.current.get().cloned();
         let started = !self.active.is_empty();
         if started {
@@ -541,7 +594,43 @@ impl<H: SnapshotHolder> RouterCore<H> {
             cursor: 0,
             updates: 0,
             started,
+            started_ns: now_ns(),
+            routes,
         });
+    }
+
+    /// Writes the pass's order: every tracked route not planned in this pass, the nearest next
+    /// decision point first (`Slot::next_decision_s`), so a pass cut at the deadline has done
+    /// the most urgent ones. Returns how many. Between passes only (the workers are idle); no
+    /// allocation (`urgency` has room for every slot).
+    fn order_by_urgency(&mut self, t0: f64) -> usize {
+        let epoch = self.active.epoch;
+        self.urgency.clear();
+        for (i, s) in self.active.slots.iter().enumerate() {
+            // Nobody holds a slot between passes but a test (`slot_locks`): such a slot goes
+            // last rather than block the loop (the worker checks it under its lock anyway).
+            match s.try_lock() {
+                Ok(s) if s.used && s.planned_in != epoch => {
+                    self.urgency.push((s.next_decision_s(t0), i as u32));
+                }
+                Ok(_) => {}
+                Err(std::sync::TryLockError::Poisoned(p)) => {
+                    let s = p.into_inner();
+                    if s.used && s.planned_in != epoch {
+                        self.urgency.push((s.next_decision_s(t0), i as u32));
+                    }
+                }
+                Err(std::sync::TryLockError::WouldBlock) => {
+                    self.urgency.push((f64::INFINITY, i as u32));
+                }
+            }
+        }
+        self.urgency
+            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (k, &(_, i)) in self.urgency.iter().enumerate() {
+            self.pass.order[k].store(i, Ordering::Relaxed);
+        }
+        self.urgency.len()
     }
 
     /// Publishes (through `publish`, as in [`Self::handle_snapshot`]) the updates of every
@@ -552,10 +641,16 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let mut run = self.running?;
         // Decided before publishing: once idle, no worker touches any slot of this pass.
         let ended = !run.started || self.pool.is_idle();
-        let n_chunks = self.pass.done.len();
+        let n_chunks = run.routes.div_ceil(CHUNK);
+        let mut carried = 0;
         while run.cursor < n_chunks && (ended || self.pass.done[run.cursor].load(Ordering::Acquire))
         {
-            run.updates += self.publish_chunk(run.cursor, run.sequence, run.received_ns, publish);
+            if self.pass.done[run.cursor].load(Ordering::Acquire) {
+                run.updates += self.publish_chunk(run.cursor, &run, publish);
+            } else if run.started {
+                // Ended without it: cut at the deadline, its routes wait for the next pass.
+                carried += order_chunk(&self.pass.order[..run.routes], run.cursor).len();
+            }
             run.cursor += 1;
         }
         if !ended {
@@ -578,6 +673,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
         if missed {
             self.stats.deadline_misses += 1;
         }
+        self.pass_ended(&run, carried, now);
         if let Some(next) = self.pending.take() {
             if self.install(next).is_ok() {
                 self.start_pass();
@@ -613,13 +709,13 @@ impl<H: SnapshotHolder> RouterCore<H> {
     fn publish_chunk(
         &mut self,
         c: usize,
-        seq: u64,
-        received: u64,
+        run: &Running,
         publish: &mut dyn FnMut(&UpdateSource) -> bool,
     ) -> usize {
-        let first = c * CHUNK;
+        let (seq, received) = (run.sequence, run.received_ns);
         let mut updates = 0;
-        for i in first..(first + CHUNK).min(self.active.slots.len()) {
+        for k in 0..order_chunk(&self.pass.order[..run.routes], c).len() {
+            let i = self.pass.order[c * CHUNK + k].load(Ordering::Relaxed) as usize;
             let outcome = {
                 let mut s = self.active.slots[i]
                     .lock()
@@ -704,6 +800,10 @@ impl<H: SnapshotHolder> RouterCore<H> {
         if req.keep_active() && self.active.is_full() {
             return status::CAPACITY_FULL;
         }
+        if req.keep_active() && !self.admits_one_more() {
+            self.stats.capacity_refusals += 1;
+            return status::CAPACITY;
+        }
         let depart = if req.departs_now() {
             cur.t0_s
         } else {
@@ -737,6 +837,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
             out.flags |= flags::PATH_TRUNCATED;
         }
         if req.keep_active() {
+            self.admission.observe_tracking(out.compute_ns);
             if route.path.len() > MAX_PATH_NODES {
                 return status::PATH_TOO_LONG;
             }
@@ -798,6 +899,60 @@ impl<H: SnapshotHolder> RouterCore<H> {
         out.deadline_ns = self.cfg.deadline.as_nanos() as u64;
         out.max_clients = self.cfg.max_clients as u32;
         self.stats.fill(out);
+        self.fill_capacity(&mut out.realtime);
+    }
+
+    /// Admission: one more tracked route keeps the predicted pass within the deadline (always
+    /// true without `admission`).
+    fn admits_one_more(&self) -> bool {
+        !self.cfg.admission
+            || self.admission.admits(
+                self.active.len(),
+                self.cfg.deadline.as_nanos() as u64,
+                self.cfg.threads,
+            )
+    }
+
+    /// The end of a pass, for admission and the counters: its cost per route, whether it was
+    /// cut (`carried` routes left for the next pass), and the start of the steady state.
+    fn pass_ended(&mut self, run: &Running, carried: usize, now: u64) {
+        if run.started {
+            let replanned = self.pass.replanned.load(Ordering::Relaxed);
+            self.admission.observe_pass(
+                elapsed_ns(run.received_ns, run.started_ns),
+                elapsed_ns(run.started_ns, now),
+                replanned.min(run.routes),
+            );
+        }
+        if carried > 0 {
+            self.stats.late_passes += 1;
+            self.stats.routes_carried += carried as u64;
+        }
+        self.stats.mark_steady(now);
+    }
+
+    /// The capacity fields of the status.
+    fn fill_capacity(&self, rt: &mut tdroute_common::wire::RealtimeStatus) {
+        let threads = self.cfg.threads;
+        rt.capacity_basis = self.admission.basis();
+        rt.replan_ns_per_route = self.admission.estimate(threads).map_or(0, |e| e.1);
+        rt.route_capacity = self
+            .admission
+            .capacity(self.cfg.deadline.as_nanos() as u64, threads)
+            .map_or(u32::MAX, |c| c.min(u32::MAX as u64 - 1) as u32);
+    }
+
+    /// Runs `f(w)` once on every replanning worker `w`, on that worker's thread, and returns
+    /// when all are done: how the real-time profile reaches the workers (each thread applies
+    /// its own scheduling). Between passes only.
+    pub fn run_on_workers(&self, f: &(dyn Fn(usize) + Sync)) {
+        debug_assert!(self.running.is_none(), "between passes only");
+        self.pool.run(f)
+    }
+
+    /// The worker threads.
+    pub fn workers(&self) -> usize {
+        self.pool.workers()
     }
 }
 

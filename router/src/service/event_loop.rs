@@ -71,9 +71,27 @@ pub fn run(
     cfg: ServiceConfig,
     log: &Log,
 ) -> Result<(), IpcError> {
-    let ports = RouterPorts::open(names, cfg.max_clients)?;
+    run_with(rn, names, cfg, log, &mut |_| true).map(|_| ())
+}
+
+/// [`run`] with `setup` called once the core (its workers, slots and buffers) exists, before
+/// the ports are opened: where `tdroute-router run` applies the real-time profile.
+/// If `setup` returns false the router stops at once and this returns `Ok(false)`.
+pub fn run_with(
+    rn: Arc<RoutingNetwork>,
+    names: &ServiceNames,
+    cfg: ServiceConfig,
+    log: &Log,
+    setup: &mut dyn FnMut(&mut RouterCore<SnapshotSample>) -> bool,
+) -> Result<bool, IpcError> {
     let (wake_tx, wake_rx): (_, WakeReceiver) = tdroute_common::ipc::wake_pair()?;
     let mut core: RouterCore<SnapshotSample> = RouterCore::with_waker(rn, cfg, Some(wake_tx));
+    // Before the ports: a profile that is refused stops the router before it touches shared
+    // memory (and memory locked now also locks the ports' mappings as they are made).
+    if !setup(&mut core) {
+        return Ok(false);
+    }
+    let ports = RouterPorts::open(names, cfg.max_clients)?;
     log.event("started", &[("services", names.route().as_str())]);
     // The status server's listener sits on the same request event as the route server's:
     // one attachment wakes for both. The wake-up (bit 2) is the workers' "pass done".
@@ -90,7 +108,7 @@ pub fn run(
             .map_or(cfg.period, |ns| Duration::from_nanos(ns).min(cfg.period));
         if waiter.wait(Some(timeout))? == Wake::Shutdown {
             log.event("shutdown", &[]);
-            return Ok(()); // dropping the core waits for a running pass
+            return Ok(true); // dropping the core waits for a running pass
         }
         wake_rx.drain();
         // At most two samples may be borrowed: the current one and one more. While one is

@@ -16,6 +16,7 @@
 #![warn(missing_docs)]
 
 mod active;
+pub mod admission;
 pub mod config;
 pub mod core;
 mod current;
@@ -23,6 +24,7 @@ pub mod event_loop;
 mod holder;
 pub mod log;
 mod pool;
+pub mod profile;
 pub mod stats;
 
 pub use self::core::{PassEnd, RouterCore, SnapshotOffer, SnapshotOutcome, UpdateSource};

@@ -1,9 +1,11 @@
 //! Counters and per-stage HDR latency histograms, all allocated at start.
 
 use hdrhistogram::Histogram;
+use tdroute_common::realtime_profile::Counters;
 use tdroute_common::snapshot::Reason;
 use tdroute_common::wire::status::stage;
-use tdroute_common::wire::{LatencySummary, RouterStatus, N_REASONS};
+use tdroute_common::wire::status_rt::rt_flags;
+use tdroute_common::wire::{LatencySummary, RealtimeStatus, RouterStatus, N_REASONS};
 
 /// Largest latency a histogram records (longer ones saturate to it): one hour.
 const MAX_NS: u64 = 3_600_000_000_000;
@@ -37,6 +39,17 @@ pub struct Stats {
     pub routes_expired: u64,
     /// Tracked routes that finished (arrived) or could no longer be computed.
     pub routes_finished: u64,
+    /// The real-time profile as applied at start (flags and threads; the steady-state and
+    /// admission fields are filled on request). Set by `tdroute-router run`.
+    pub realtime: RealtimeStatus,
+    /// Tracked-route requests refused with status `capacity`.
+    pub capacity_refusals: u64,
+    /// Passes cut at the deadline.
+    pub late_passes: u64,
+    /// Routes late passes did not reach (carried to the next pass).
+    pub routes_carried: u64,
+    /// When the steady state began and the counters then.
+    steady: Option<(u64, Counters)>,
 }
 
 impl Default for Stats {
@@ -65,7 +78,32 @@ impl Stats {
             routes_cancelled: 0,
             routes_expired: 0,
             routes_finished: 0,
+            realtime: RealtimeStatus::default(),
+            capacity_refusals: 0,
+            late_passes: 0,
+            routes_carried: 0,
+            steady: None,
         }
+    }
+
+    /// Marks the start of the steady state at `now_ns` (once; later calls do nothing): page
+    /// faults and allocations in the status count from here. The core calls it when its first
+    /// replanning pass ends, so start-up, the first snapshot's mapping and preparation are not
+    /// counted.
+    pub fn mark_steady(&mut self, now_ns: u64) {
+        if self.steady.is_some() {
+            return;
+        }
+        if self.realtime.flags & rt_flags::LOCKED != 0 {
+            // Read before the baseline: reading /proc allocates.
+            self.realtime.locked_bytes = tdroute_common::realtime::locked_bytes();
+        }
+        self.steady = Some((now_ns.max(1), Counters::now()));
+    }
+
+    /// When the steady state began (CLOCK_MONOTONIC ns), if it has.
+    pub fn steady_since_ns(&self) -> Option<u64> {
+        self.steady.map(|(t, _)| t)
     }
 
     /// Records `ns` for stage `s` (index of [`stage`]).
@@ -108,9 +146,34 @@ impl Stats {
         out.routes_expired = self.routes_expired;
         out.routes_finished = self.routes_finished;
         out.snapshots_superseded = self.superseded;
+        self.fill_realtime(&mut out.realtime);
         for s in 0..stage::COUNT {
             out.latency[s] = self.summary(s);
         }
+    }
+}
+
+impl Stats {
+    /// The real-time block: the profile, the steady-state counters (a `getrusage` call, no
+    /// allocation) and the admission counters; the core adds its capacity estimate.
+    fn fill_realtime(&self, rt: &mut RealtimeStatus) {
+        *rt = self.realtime;
+        if let Some((since, base)) = &self.steady {
+            let d = Counters::now().since(base);
+            rt.steady_since_ns = *since;
+            rt.steady_minor_faults = d.minor_faults;
+            rt.steady_major_faults = d.major_faults;
+            // Nothing counted at all: the counting allocator is not this binary's allocator.
+            rt.steady_allocations = if tdroute_common::alloc_count::all_threads() == 0 {
+                u64::MAX
+            } else {
+                d.allocations
+            };
+        }
+        rt.capacity_refusals = self.capacity_refusals;
+        rt.late_passes = self.late_passes;
+        rt.routes_carried = self.routes_carried;
+        rt.route_capacity = u32::MAX;
     }
 }
 
@@ -143,5 +206,36 @@ mod tests {
         );
         assert_eq!((out.routes_expired, out.routes_finished), (5, 6));
         assert_eq!(out.latency[stage::REPLAN], s);
+    }
+
+    #[test]
+    fn the_steady_state_starts_once_and_counts_from_there() {
+        let mut st = Stats::new();
+        let mut out = RouterStatus::default();
+        st.fill(&mut out);
+        assert_eq!(
+            out.realtime.steady_since_ns, 0,
+            "not steady before the mark"
+        );
+        st.mark_steady(1234);
+        st.mark_steady(9999); // the first mark stays
+        assert_eq!(st.steady_since_ns(), Some(1234));
+        // Fault fresh pages in after the mark: counted.
+        let v = std::hint::black_box(vec![1u8; 4 << 20]);
+        (st.capacity_refusals, st.late_passes, st.routes_carried) = (7, 8, 9);
+        st.realtime.flags = rt_flags::REQUESTED;
+        st.fill(&mut out);
+        drop(v);
+        let rt = &out.realtime;
+        assert_eq!(rt.steady_since_ns, 1234);
+        assert!(rt.steady_minor_faults > 0, "{rt:?}");
+        // This test binary does not install the counting allocator.
+        assert_eq!(rt.steady_allocations, u64::MAX);
+        assert_eq!(
+            (rt.capacity_refusals, rt.late_passes, rt.routes_carried),
+            (7, 8, 9)
+        );
+        assert_eq!(rt.flags, rt_flags::REQUESTED);
+        assert_eq!(rt.route_capacity, u32::MAX, "the core fills the estimate");
     }
 }
