@@ -506,6 +506,13 @@ fn summary_lines(r: &PipelineResult) -> Vec<String> {
         r.load.asked, r.load.answered_ok, r.load.timeouts, r.load.tracked, r.load.track_refused,
         r.load.updates, r.load.finished
     ));
+    if let (Some(pubs), Some(over)) = (r.predictor_published, r.predictor_overruns) {
+        v.push(format!(
+            "predictor: {pubs} snapshots published, {over} overruns (cycles longer than the \
+             {} s period)",
+            r.publish_period_s
+        ));
+    }
     v.push(format!(
         "predictor exit {:?}, router exit {:?}, services left in shared memory: {}",
         r.predictor_exit,

@@ -88,6 +88,8 @@ pub struct PipelineResult {
     pub predictor_overruns: Option<u64>,
     /// Snapshots the predictor published (its exit summary).
     pub predictor_published: Option<u64>,
+    /// The predictor's publish period (s).
+    pub publish_period_s: f64,
 }
 
 /// `overruns` and `published` of the predictor's JSON `stop` line.
@@ -385,6 +387,7 @@ pub fn run(cfg: &PipelineConfig, progress: &mut dyn FnMut(&str)) -> Result<Pipel
     Ok(PipelineResult {
         predictor_overruns,
         predictor_published,
+        publish_period_s: cfg.publish_period,
         rows: rows(&status, &outcome, &plog, steady),
         steady_misses,
         load: outcome,

@@ -13,9 +13,11 @@
 //! estimate that follows the load within a few snapshots and never rests on one lucky pass.
 //!
 //! Before any pass has replanned a route, `per_route` is estimated from the searches that
-//! tracked the routes (the largest so far, divided by the worker threads): a replan starts
-//! from the old plan and is bounded by its replayed arrival, so it costs at most what the full
-//! search did. With nothing measured at all, routes are admitted up to the slots.
+//! tracked the routes (their mean, divided by the worker threads): a replan starts from the old
+//! plan and is bounded by its replayed arrival, so it costs about what the full search did or
+//! less (the mean, not the largest: one slow search on a loaded machine would otherwise hold
+//! the capacity near zero until the first pass). With nothing measured at all, routes are
+//! admitted up to the slots.
 //!
 //! Pure arithmetic, no clock: the core feeds it the times it measured.
 
@@ -30,8 +32,9 @@ pub struct Admission {
     /// `(fixed_ns, per_route_ns)` of the last passes that replanned a route; ring buffer.
     passes: [(u64, u64); WINDOW],
     n_passes: usize,
-    /// The largest tracking search so far (ns), the estimate before any pass.
-    tracking_max_ns: u64,
+    /// Sum (ns) and count of the tracking searches so far: the estimate before any pass.
+    tracking_sum_ns: u64,
+    tracking_n: u64,
 }
 
 impl Admission {
@@ -49,14 +52,15 @@ impl Admission {
 
     /// Records the search that tracked a route (ns).
     pub fn observe_tracking(&mut self, compute_ns: u64) {
-        self.tracking_max_ns = self.tracking_max_ns.max(compute_ns);
+        self.tracking_sum_ns = self.tracking_sum_ns.saturating_add(compute_ns.max(1));
+        self.tracking_n += 1;
     }
 
     /// Where the estimate comes from (one of [`capacity_basis`]).
     pub fn basis(&self) -> u32 {
         if self.n_passes > 0 {
             capacity_basis::PASSES
-        } else if self.tracking_max_ns > 0 {
+        } else if self.tracking_n > 0 {
             capacity_basis::TRACKING
         } else {
             capacity_basis::NONE
@@ -72,11 +76,9 @@ impl Admission {
             let per_route = recent.iter().map(|p| p.1).max().unwrap_or(1);
             return Some((fixed, per_route));
         }
-        (self.tracking_max_ns > 0).then(|| {
-            (
-                0,
-                self.tracking_max_ns.div_ceil(threads.max(1) as u64).max(1),
-            )
+        (self.tracking_n > 0).then(|| {
+            let mean = self.tracking_sum_ns / self.tracking_n;
+            (0, mean.div_ceil(threads.max(1) as u64).max(1))
         })
     }
 
@@ -128,8 +130,8 @@ mod tests {
     #[test]
     fn tracking_searches_estimate_per_worker() {
         let mut a = Admission::default();
-        a.observe_tracking(100_000); // 100 us each, 2 workers share the pass
-        a.observe_tracking(40_000);
+        a.observe_tracking(140_000); // mean 100 us, 2 workers share the pass
+        a.observe_tracking(60_000);
         assert_eq!(a.basis(), capacity_basis::TRACKING);
         assert_eq!(a.estimate(2), Some((0, 50_000)));
         assert_eq!(a.capacity(50 * MS, 2), Some(1000));
