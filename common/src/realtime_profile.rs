@@ -426,6 +426,25 @@ mod tests {
     }
 
     #[test]
+    fn the_example_in_config_md_is_a_valid_table() {
+        let doc = include_str!("../../docs/CONFIG.md");
+        let start = doc
+            .find("```toml\n[realtime]")
+            .expect("CONFIG.md has a [realtime] example")
+            + 8;
+        let end = start + doc[start..].find("```").unwrap();
+        let t = RealtimeToml::from_toml_str(&doc[start..end], Path::new("CONFIG.md"))
+            .unwrap()
+            .unwrap();
+        assert_eq!(t.lock_memory, Some(true));
+        assert_eq!(
+            (t.event_loop_priority, t.worker_priority, t.rollout_priority),
+            (Some(80), Some(70), Some(60))
+        );
+        assert_eq!(RealtimeToml::cpus(&t.worker_cpus).unwrap().cpus(), &[0, 1]);
+    }
+
+    #[test]
     fn an_empty_plan_changes_nothing() {
         std::thread::spawn(|| {
             let before = realtime::thread_state().unwrap();
