@@ -430,7 +430,10 @@ fn stress(a: &MeasureArgs, cfg: &PipelineConfig) -> Result<i32, String> {
         "runs": stress::to_json(&runs),
     });
     let json_text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
-    let (json_path, txt_path) = (cfg.out_dir.join("stress.json"), cfg.out_dir.join("stress.txt"));
+    let (json_path, txt_path) = (
+        cfg.out_dir.join("stress.json"),
+        cfg.out_dir.join("stress.txt"),
+    );
     tdroute_common::output::write_all(&[
         (&json_path, json_text.as_bytes()),
         (&txt_path, text.as_bytes()),
