@@ -460,8 +460,8 @@ fn bad_arguments_exit_2_with_a_clear_message() {
         ),
         (&["--nice", "-1"], "'-1' for '--nice <N>'"),
         (
-            &["--router-window", "1000"],
-            "--router-window 1000: expected milliseconds from 0 to below the publish period (1000 ms)",
+            &["--router-window", "2000"],
+            "--router-window 2000: expected milliseconds from 0 to below the publish period (2000 ms)",
         ),
         (&["--router-window", "-5"], "'-5' for '--router-window <MS>'"),
         (&["--router-window", "NaN"], "'NaN' for '--router-window <MS>'"),
