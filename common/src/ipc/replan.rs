@@ -233,6 +233,18 @@ impl ReplanSubscriber {
         self.answers.drain(|_| {})
     }
 
+    /// The listener's file descriptor, for a foreign event loop's `poll`/`epoll` (the C API's
+    /// `tdr_update_fd`): readable when a notification is pending. Valid while `self` lives; the
+    /// caller must not close it or read from it (drain with [`Self::wait`] or
+    /// [`Self::drain_events`]).
+    pub fn raw_fd(&self) -> i32 {
+        use iceoryx2_bb_posix::file_descriptor::FileDescriptorBased;
+        // SAFETY: `native_handle` is unsafe only because the number outlives nothing by itself:
+        // the descriptor stays open as long as the listener, which `self` owns, and the
+        // documented contract above forbids closing it. Nothing here closes or stores it.
+        unsafe { self.listener().file_descriptor().native_handle() }
+    }
+
     /// The next buffered update, if any.
     pub fn receive(&self) -> Result<Option<ReplanSample>, IpcError> {
         let s = self

@@ -315,6 +315,16 @@ impl RouterClient {
         }
     }
 
+    /// A file descriptor that becomes readable when an update may be waiting, for an
+    /// application's own `poll`/`epoll` loop (subscribes first). After it wakes, take updates
+    /// with `next_update(Duration::ZERO)` until it returns `None`: one notification can stand
+    /// for several updates, and route answers wake it too. Valid while `self` lives; never
+    /// close it.
+    pub fn update_fd(&mut self) -> Result<i32, ClientError> {
+        self.subscribe()?;
+        Ok(self.replan.as_ref().map_or(-1, |s| s.raw_fd()))
+    }
+
     /// The router's status.
     pub fn status(&mut self) -> Result<RouterStatus, ClientError> {
         let id = self.next_id;
