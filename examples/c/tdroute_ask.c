@@ -95,7 +95,7 @@ int main(int argc, char **argv) {
             tdr_network_info info;
             e = tdr_network_open(spec, &net);
             if (e != TDR_OK) return fail("open network", e);
-            if ((e = tdr_network_info(net, &info)) != TDR_OK) return fail("network info", e);
+            if ((e = tdr_network_get_info(net, &info)) != TDR_OK) return fail("network info", e);
             if (info.fingerprint != view.fingerprint) {
                 fprintf(stderr, "error: the snapshot is for another network\n");
                 return 1;

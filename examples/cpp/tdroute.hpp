@@ -156,7 +156,7 @@ class Network {
     Network &operator=(const Network &) = delete;
     tdr_network_info info() const {
         tdr_network_info i{};
-        check("network info", tdr_network_info(h_, &i));
+        check("network info", tdr_network_get_info(h_, &i));
         return i;
     }
     std::optional<uint32_t> arc(uint32_t u, uint32_t v) const {

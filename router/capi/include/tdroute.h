@@ -188,7 +188,7 @@ typedef uint64_t tdr_snapshot_reader;
 typedef struct {
   // The snapshot's sequence number (grows by one per publish of a producer run).
   uint64_t sequence;
-  // Fingerprint of the network the values are for (`tdr_network_info`'s).
+  // Fingerprint of the network the values are for (`tdr_network_get_info`'s).
   uint64_t fingerprint;
   // Simulation time (s) at the start of slot 0.
   double t0_s;
@@ -370,8 +370,8 @@ tdr_error tdr_network_close(tdr_network network);
 // The network's node and arc counts and its fingerprint.
 //
 // # Safety
-// `out` is valid for writing a `tdr_network_info`.
-tdr_error tdr_network_info(tdr_network network, tdr_network_info *out);
+// `out` is valid for writing a `tdr_network_get_info`.
+tdr_error tdr_network_get_info(tdr_network network, tdr_network_info *out);
 
 // The arc index of the road `u -> v` (its column in a snapshot: `values[arc * n_slots + k]`);
 // the lowest one if parallel roads exist. `TDR_ERR_NO_ARC` if there is none,

@@ -501,9 +501,9 @@ pub extern "C" fn tdr_network_close(network: tdr_network) -> tdr_error {
 /// The network's node and arc counts and its fingerprint.
 ///
 /// # Safety
-/// `out` is valid for writing a `tdr_network_info`.
+/// `out` is valid for writing a `tdr_network_get_info`.
 #[no_mangle]
-pub unsafe extern "C" fn tdr_network_info(
+pub unsafe extern "C" fn tdr_network_get_info(
     network: tdr_network,
     out: *mut tdr_network_info,
 ) -> tdr_error {
@@ -616,7 +616,7 @@ mod tests {
         // SAFETY (test): every pointer is valid.
         unsafe {
             assert_eq!(tdr_network_open(c"builtin:small".as_ptr(), &mut n), TDR_OK);
-            assert_eq!(tdr_network_info(n, &mut info), TDR_OK);
+            assert_eq!(tdr_network_get_info(n, &mut info), TDR_OK);
             assert_eq!((info.n_nodes, info.n_arcs), (29, 88));
             assert_eq!(tdr_network_arc(n, 0, 0, &mut arc), TDR_ERR_NO_ARC);
             let detail = CStr::from_ptr(tdr_last_error_detail()).to_str().unwrap();
@@ -630,7 +630,7 @@ mod tests {
         assert_eq!(tdr_network_close(n), TDR_ERR_BAD_HANDLE);
         // SAFETY (test): as above.
         assert_eq!(
-            unsafe { tdr_network_info(n, &mut info) },
+            unsafe { tdr_network_get_info(n, &mut info) },
             TDR_ERR_BAD_HANDLE
         );
     }

@@ -206,7 +206,7 @@ mod tests {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let e = query(&q(0, bad, 0)).unwrap_err();
             assert_eq!(e.code, TDR_ERR_INVALID_ARGUMENT, "{bad}");
-            assert!(e.detail.contains("depart_s"), "{}", e.detail);
+            assert!(e.text().contains("depart_s"), "{}", e.text());
         }
         // depart_now wins over a non-finite depart_s (it is ignored).
         assert_eq!(query(&q(0, f64::NAN, 1)).unwrap().depart, None);

@@ -11,8 +11,9 @@ use crate::types::tdr_error::{self, *};
 pub struct Failure {
     /// The code returned.
     pub code: tdr_error,
-    /// What happened, in words.
-    pub detail: String,
+    /// What happened, in words; `None`: the code's fixed message says it all (and recording
+    /// it allocates nothing, as a timeout on a poll must not).
+    pub detail: Option<String>,
 }
 
 impl Failure {
@@ -20,34 +21,60 @@ impl Failure {
     pub fn new(code: tdr_error, detail: impl Into<String>) -> Self {
         Failure {
             code,
-            detail: detail.into(),
+            detail: Some(detail.into()),
+        }
+    }
+
+    /// The detail as text (the fixed message when there is none).
+    #[cfg(test)]
+    pub fn text(&self) -> String {
+        match &self.detail {
+            Some(d) => d.clone(),
+            None => message(self.code as i32).to_string_lossy().into_owned(),
         }
     }
 }
 
 impl From<tdr_error> for Failure {
     fn from(code: tdr_error) -> Self {
-        Failure::new(code, message(code as i32).to_string_lossy())
+        Failure { code, detail: None }
     }
 }
 
+/// The last failure's detail on a thread: a fixed message or a text of its own.
+enum Detail {
+    Fixed(&'static CStr),
+    Owned(CString),
+}
+
 thread_local! {
-    static DETAIL: RefCell<CString> = RefCell::new(CString::default());
+    static DETAIL: RefCell<Detail> = const { RefCell::new(Detail::Fixed(c"")) };
 }
 
 /// Keeps `f`'s detail for `tdr_last_error_detail` and returns its code.
 pub fn record(f: Failure) -> tdr_error {
-    // An interior NUL cannot reach C: cut the text there.
-    let text = f.detail.split('\0').next().unwrap_or_default().to_string();
-    let text = CString::new(text).unwrap_or_default();
-    DETAIL.with(|d| *d.borrow_mut() = text);
+    let detail = match f.detail {
+        None => Detail::Fixed(message(f.code as i32)),
+        Some(text) => {
+            // An interior NUL cannot reach C: cut the text there.
+            let cut = text.split('\0').next().unwrap_or_default().to_string();
+            Detail::Owned(CString::new(cut).unwrap_or_default())
+        }
+    };
+    // If the thread is exiting the detail is lost; the code still reaches C.
+    let _ = DETAIL.try_with(|d| *d.borrow_mut() = detail);
     f.code
 }
 
 /// The detail of the last failure on this thread (empty if none), valid until the next
 /// failing call on this thread.
 pub fn last_detail() -> *const c_char {
-    DETAIL.with(|d| d.borrow().as_ptr())
+    DETAIL
+        .try_with(|d| match &*d.borrow() {
+            Detail::Fixed(m) => m.as_ptr(),
+            Detail::Owned(s) => s.as_ptr(),
+        })
+        .unwrap_or(c"".as_ptr())
 }
 
 /// The fixed message of a code (any integer: codes this library does not know get a message
@@ -168,6 +195,15 @@ mod tests {
     #[test]
     fn a_detail_with_a_nul_is_cut_there() {
         record(Failure::new(TDR_ERR_IPC, "a\0b"));
-        DETAIL.with(|d| assert_eq!(d.borrow().as_c_str(), c"a"));
+        DETAIL.with(|d| match &*d.borrow() {
+            Detail::Owned(s) => assert_eq!(s.as_c_str(), c"a"),
+            Detail::Fixed(m) => panic!("fixed {m:?}"),
+        });
+        record(Failure::from(TDR_ERR_TIMEOUT));
+        DETAIL.with(|d| {
+            assert!(
+                matches!(&*d.borrow(), Detail::Fixed(m) if *m == message(TDR_ERR_TIMEOUT as i32))
+            )
+        });
     }
 }

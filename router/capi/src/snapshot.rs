@@ -47,7 +47,10 @@ impl Reader {
             self.held = None;
             self.held = self.sub.wait_latest(timeout).map_err(ipc)?;
         }
-        let s = self.held.as_ref().ok_or(Failure::from(TDR_ERR_TIMEOUT))?;
+        let s = self
+            .held
+            .as_ref()
+            .ok_or_else(|| Failure::from(TDR_ERR_TIMEOUT))?;
         let h = s.header();
         let values = s.payload();
         Ok(tdr_snapshot_view {
@@ -107,7 +110,7 @@ pub fn info(net: &RoadNetwork) -> tdr_network_info {
 }
 
 /// The arc index (the snapshot's column) of the road `u -> v`: the lowest such arc id when
-/// there are parallel roads (docs/WIRE.md, "Arc order").
+/// there are parallel roads (arc order: docs/CLI.md, `tdroute-router arcs`).
 pub fn arc(net: &RoadNetwork, u: u32, v: u32) -> Result<u32, Failure> {
     let n = net.n_nodes();
     for x in [u, v] {

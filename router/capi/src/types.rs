@@ -194,7 +194,7 @@ pub struct tdr_router_status {
 pub struct tdr_snapshot_view {
     /// The snapshot's sequence number (grows by one per publish of a producer run).
     pub sequence: u64,
-    /// Fingerprint of the network the values are for (`tdr_network_info`'s).
+    /// Fingerprint of the network the values are for (`tdr_network_get_info`'s).
     pub fingerprint: u64,
     /// Simulation time (s) at the start of slot 0.
     pub t0_s: f64,
