@@ -2,6 +2,7 @@
 # The tdroute demo (README): predictor, router and a tracking client on one machine.
 #
 #   launch_scripts/demo.sh [NETWORK_SPEC] [--duration SECONDS] [--speed-factor F]
+#   launch_scripts/demo.sh osm:../shared/data/osm/andorra-latest.osm.pbf   # a real map
 #
 # Builds the release binaries if needed, starts `tdroute-predictor run` and `tdroute-router run`
 # on NETWORK_SPEC (default `builtin`, the built-in city), then tracks routes with
@@ -80,10 +81,21 @@ for _ in $(seq 100); do
     sleep 0.2
 done
 
-# Pick route ends: opposite corners by node id, then other pairs.
+# Pick route ends: opposite corners by node id, then other pairs. On an OpenStreetMap extract
+# the ends are places (the nearest road node to LAT,LON; Andorra and Monaco have their own).
+ENDS=(--from --to)
 if [ "${NETWORK%%:*}" = builtin ]; then
     PAIRS=("0 288" "16 272" "144 0" "280 8")
     [ "$NETWORK" = builtin:small ] && PAIRS=("0 24" "4 20" "12 0")
+elif [ "${NETWORK%%:*}" = osm ]; then
+    ENDS=(--from-coord --to-coord)
+    case "$NETWORK" in
+        # Andorra la Vella -> Pas de la Casa, Encamp -> La Massana, Sant Julia -> Canillo
+        *andorra*) PAIRS=("42.5078,1.5211 42.5425,1.7334" "42.5347,1.5805 42.5453,1.5149" "42.4637,1.4913 42.5676,1.5981") ;;
+        # Monte-Carlo -> Fontvieille, the port -> Larvotto
+        *monaco*) PAIRS=("43.7396,7.4278 43.7311,7.4169" "43.7350,7.4213 43.7448,7.4369") ;;
+        *) PAIRS=("0 1000" "1000 0"); ENDS=(--from --to) ;;
+    esac
 else
     PAIRS=("0 1000" "1000 0")
 fi
@@ -96,7 +108,7 @@ while [ $SECONDS -lt $END ] && [ "$STOP" = 0 ]; do
     LEFT=$((END - SECONDS))
     # In the background plus `wait`: a Ctrl-C then interrupts the wait and runs the trap at
     # once (bash defers traps while a foreground child runs and ignores a SIGINT it handled).
-    "$BIN/tdroute-router" ask --network "$NETWORK" --prefix "$PREFIX" --from "$FROM" --to "$TO" \
+    "$BIN/tdroute-router" ask --network "$NETWORK" --prefix "$PREFIX" "${ENDS[0]}" "$FROM" "${ENDS[1]}" "$TO" \
         --track --for "$LEFT" &
     CLIENT=$!
     PIDS+=("$CLIENT")

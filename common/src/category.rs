@@ -21,6 +21,8 @@ use serde::Deserialize;
 use std::path::Path;
 
 use crate::bounded::compact;
+use crate::load::osm::rules::OsmToml;
+use crate::load::osm::OsmRules;
 use crate::LoadError;
 
 /// One road category. Speeds are stored in metres per second.
@@ -70,6 +72,9 @@ pub struct CategoryTable {
     pub highway_min_length_m: f32,
     /// Arcs at least this long (m) become category 1 when the input has no class.
     pub arterial_min_length_m: f32,
+    /// How an OpenStreetMap import maps highway classes to these categories and speeds (the
+    /// config's `[osm]` table; docs/CONFIG.md, "OpenStreetMap import").
+    pub osm: OsmRules,
 }
 
 impl Default for CategoryTable {
@@ -89,6 +94,7 @@ impl Default for CategoryTable {
             ],
             highway_min_length_m: 2000.0,
             arterial_min_length_m: 500.0,
+            osm: OsmRules::default(),
         }
     }
 }
@@ -140,6 +146,9 @@ pub struct RoadConfigToml {
     /// The `[[category]]` tables, if given (they replace the defaults).
     #[serde(default)]
     pub category: Option<Vec<CategoryToml>>,
+    /// The `[osm]` table, if given.
+    #[serde(default)]
+    pub osm: Option<OsmToml>,
 }
 
 impl CategoryTable {
@@ -207,11 +216,21 @@ impl CategoryTable {
         Ok(table)
     }
 
-    /// Parses a whole TOML document that holds only road settings.
+    /// Parses a whole TOML document that holds only road settings (`[classify]`,
+    /// `[[category]]`, `[osm]`).
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, LoadError> {
         let parsed: RoadConfigToml = toml::from_str(text)
             .map_err(|e| LoadError::file(origin, format!("invalid road config: {e}")))?;
-        Self::from_parts(parsed.classify, parsed.category, origin)
+        Self::from_parts(parsed.classify, parsed.category, origin)?.with_osm(parsed.osm, origin)
+    }
+
+    /// This table with the OpenStreetMap rules of a config's `[osm]` table (the defaults
+    /// without one); category names in it must be names of this table's categories.
+    pub fn with_osm(mut self, osm: Option<OsmToml>, origin: &Path) -> Result<Self, LoadError> {
+        if let Some(t) = osm {
+            self.osm = OsmRules::from_toml(t, &self, origin)?;
+        }
+        Ok(self)
     }
 
     /// The road tables (`[classify]`, `[[category]]`) of a config file that may hold other
@@ -238,7 +257,14 @@ impl CategoryTable {
             ),
             None => None,
         };
-        Self::from_parts(classify, category, path)
+        let osm = match table.remove("osm") {
+            Some(v) => Some(
+                v.try_into::<OsmToml>()
+                    .map_err(|e| LoadError::file(path, format!("[osm]: {e}")))?,
+            ),
+            None => None,
+        };
+        Self::from_parts(classify, category, path)?.with_osm(osm, path)
     }
 
     /// Checks every speed and threshold; the error names the category and the field.

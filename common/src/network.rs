@@ -79,6 +79,18 @@ pub struct RoadNetwork {
     degree: Vec<u32>,
     categories: CategoryTable,
     fingerprint: u64,
+    osm: OsmIds,
+}
+
+/// The OpenStreetMap node id of every node and the index back, for networks imported from
+/// OSM (empty otherwise). Kept beside the CSR arrays, outside the fingerprint: the ids name
+/// nodes for people and other tools, they do not change routes.
+#[derive(Debug, Clone, Default)]
+struct OsmIds {
+    /// By node id.
+    ids: Vec<i64>,
+    /// (OSM id, node id), sorted by OSM id.
+    index: Vec<(i64, NodeId)>,
 }
 
 impl RoadNetwork {
@@ -172,6 +184,43 @@ impl RoadNetwork {
         self.degree[u as usize] as usize
     }
 
+    /// The OpenStreetMap id of node `u`, for a network imported from OSM (`None` otherwise, or
+    /// for a node id outside the network).
+    pub fn osm_id(&self, u: NodeId) -> Option<i64> {
+        self.osm.ids.get(u as usize).copied()
+    }
+
+    /// Whether the nodes carry OpenStreetMap ids ([`Self::osm_id`]).
+    pub fn has_osm_ids(&self) -> bool {
+        !self.osm.ids.is_empty()
+    }
+
+    /// The node whose OpenStreetMap id is `id`, if the network has it (an OSM node off the car
+    /// network, or outside its largest strongly connected component, is not in it).
+    pub fn node_of_osm_id(&self, id: i64) -> Option<NodeId> {
+        let i = self.osm.index.binary_search_by_key(&id, |e| e.0).ok()?;
+        Some(self.osm.index[i].1)
+    }
+
+    /// The node nearest to `(lon, lat)` (degrees) by great-circle distance, and that distance
+    /// (m): ties go to the lower node id. `None` for an empty network or one without lon/lat
+    /// coordinates ([`CoordSystem::LonLat`]). A linear scan: meant for resolving a command's
+    /// `--from-coord`, not for a hot loop.
+    pub fn nearest_node(&self, lon: f64, lat: f64) -> Option<(NodeId, f64)> {
+        if self.coord_system != CoordSystem::LonLat {
+            return None;
+        }
+        let p = Coord { x: lon, y: lat };
+        let mut best: Option<(NodeId, f64)> = None;
+        for (u, &c) in self.coords.iter().enumerate() {
+            let d = haversine_m(p, c);
+            if best.is_none_or(|(_, b)| d < b) {
+                best = Some((u as NodeId, d));
+            }
+        }
+        best
+    }
+
     /// 64-bit identity of the network: FNV-1a over n, the CSR arrays and the arc lengths.
     /// A snapshot carries it; a router refuses snapshots made for another network.
     pub fn fingerprint(&self) -> u64 {
@@ -256,6 +305,7 @@ pub struct NetworkBuilder {
     name: String,
     coords: Vec<Coord>,
     arcs: Vec<RawArc>,
+    osm_ids: Vec<i64>,
 }
 
 impl NetworkBuilder {
@@ -265,7 +315,15 @@ impl NetworkBuilder {
             name: name.into(),
             coords: Vec::new(),
             arcs: Vec::new(),
+            osm_ids: Vec::new(),
         }
+    }
+
+    /// The OpenStreetMap id of every node, in node order (an OSM import sets them; see
+    /// [`RoadNetwork::osm_id`]). [`Self::build`] ignores a list whose length is not the node
+    /// count.
+    pub fn set_osm_ids(&mut self, ids: Vec<i64>) {
+        self.osm_ids = ids;
     }
 
     /// A network named `name` with `n` nodes at the origin (coordinates set later with
@@ -397,7 +455,21 @@ impl NetworkBuilder {
             degree,
             categories,
             fingerprint: 0,
+            osm: OsmIds::default(),
         };
+        if self.osm_ids.len() == n {
+            let mut index: Vec<(i64, NodeId)> = self
+                .osm_ids
+                .iter()
+                .enumerate()
+                .map(|(u, &id)| (id, u as NodeId))
+                .collect();
+            index.sort_unstable();
+            net.osm = OsmIds {
+                ids: self.osm_ids,
+                index,
+            };
+        }
         net.open = (0..n as NodeId)
             .map(|u| net.undirected_degree(u) == 1)
             .collect();

@@ -1,4 +1,5 @@
-//! How a network is named on every command line: `builtin[:NAME]`, `sstd:PREFIX`, `dimacs:PREFIX`.
+//! How a network is named on every command line: `builtin[:NAME]`, `sstd:PREFIX`, `dimacs:PREFIX`,
+//! `osm:FILE.osm.pbf`.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -6,9 +7,9 @@ use std::str::FromStr;
 
 use crate::{load, CategoryTable, LoadError, RoadNetwork};
 
-/// Which network a command means, parsed from `builtin[:NAME]`, `sstd:PREFIX` or
-/// `dimacs:PREFIX` (docs/NETWORKS.md), so every tool names networks the same way and the
-/// service names derive from it.
+/// Which network a command means, parsed from `builtin[:NAME]`, `sstd:PREFIX`,
+/// `dimacs:PREFIX` or `osm:FILE` (docs/NETWORKS.md), so every tool names networks the same way
+/// and the service names derive from it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum NetworkSpec {
     /// A synthetic network compiled into the binary (see [`load::builtin`]).
@@ -17,15 +18,25 @@ pub enum NetworkSpec {
     Sstd(PathBuf),
     /// DIMACS 9th challenge `PREFIX.gr[.gz]` with optional `PREFIX.co[.gz]`.
     Dimacs(PathBuf),
+    /// An OpenStreetMap PBF extract (the file itself, not a prefix), imported under the car
+    /// rules and cached ([`load::osm`]).
+    Osm(PathBuf),
 }
 
 impl NetworkSpec {
-    /// Loads the network with the given category table.
+    /// Loads the network with the given category table. An OpenStreetMap import prints its
+    /// one-line report (what was kept and dropped, the cache) on stderr.
     pub fn load(&self, categories: &CategoryTable) -> Result<RoadNetwork, LoadError> {
         match self {
             NetworkSpec::Builtin(name) => load::builtin::load(name, categories),
             NetworkSpec::Sstd(prefix) => load::sstd::load(prefix, categories),
             NetworkSpec::Dimacs(prefix) => load::dimacs::load(prefix, categories),
+            NetworkSpec::Osm(file) => {
+                let dir = load::osm::cache::default_dir();
+                let (net, report) = load::osm::load_with(file, categories, &dir)?;
+                eprintln!("{report}");
+                Ok(net)
+            }
         }
     }
 
@@ -36,16 +47,19 @@ impl NetworkSpec {
     pub fn check_categories(&self, categories: &CategoryTable) -> Result<(), String> {
         match self {
             NetworkSpec::Builtin(_) => load::builtin::check_categories(categories),
-            NetworkSpec::Sstd(_) | NetworkSpec::Dimacs(_) => Ok(()),
+            NetworkSpec::Sstd(_) | NetworkSpec::Dimacs(_) | NetworkSpec::Osm(_) => Ok(()),
         }
     }
 
     /// The short name processes put into service names (`ipc::ServiceNames`): the built-in
-    /// network's name, or the last path component of a file prefix (`sstd:/data/cal` -> `cal`).
-    /// Predictor and router started with the same spec therefore meet on the same services.
+    /// network's name, or the last path component of a file prefix (`sstd:/data/cal` -> `cal`),
+    /// or an OSM file's name without `.osm.pbf` (`osm:x/monaco-latest.osm.pbf` ->
+    /// `monaco-latest`). Predictor and router started with the same spec therefore meet on the
+    /// same services.
     pub fn name(&self) -> String {
         match self {
             NetworkSpec::Builtin(n) => n.clone(),
+            NetworkSpec::Osm(p) => load::osm::network_name(p),
             NetworkSpec::Sstd(p) | NetworkSpec::Dimacs(p) => p
                 .file_name()
                 .map(|f| f.to_string_lossy().into_owned())
@@ -76,8 +90,15 @@ impl FromStr for NetworkSpec {
             )),
             "sstd" => need_path(rest).map(NetworkSpec::Sstd),
             "dimacs" => need_path(rest).map(NetworkSpec::Dimacs),
+            "osm" => match rest {
+                Some(p) if !p.is_empty() => Ok(NetworkSpec::Osm(PathBuf::from(p))),
+                _ => Err(format!(
+                    "network spec '{s}': expected 'osm:FILE' with the path of an .osm.pbf file"
+                )),
+            },
             _ => Err(format!(
-                "network spec '{s}': expected builtin[:NAME], sstd:PREFIX or dimacs:PREFIX"
+                "network spec '{s}': expected builtin[:NAME], sstd:PREFIX, dimacs:PREFIX or \
+                 osm:FILE.osm.pbf"
             )),
         }
     }
@@ -89,6 +110,7 @@ impl fmt::Display for NetworkSpec {
             NetworkSpec::Builtin(n) => write!(f, "builtin:{n}"),
             NetworkSpec::Sstd(p) => write!(f, "sstd:{}", p.display()),
             NetworkSpec::Dimacs(p) => write!(f, "dimacs:{}", p.display()),
+            NetworkSpec::Osm(p) => write!(f, "osm:{}", p.display()),
         }
     }
 }
@@ -103,6 +125,9 @@ mod tests {
         assert_eq!(name("builtin:small"), "small");
         assert_eq!(name("sstd:/data/tpq/cal"), "cal");
         assert_eq!(name("dimacs:../d/USA-road-d.NY"), "USA-road-d.NY");
+        assert_eq!(name("osm:../d/osm/monaco-latest.osm.pbf"), "monaco-latest");
+        assert_eq!(name("osm:city.pbf"), "city");
+        assert_eq!(name("osm:.osm.pbf"), ".osm.pbf");
     }
 
     #[test]
@@ -127,9 +152,24 @@ mod tests {
             .parse::<NetworkSpec>()
             .unwrap_err()
             .contains("PREFIX"));
-        assert!("osm:foo"
+        assert_eq!(
+            "osm:x/a.osm.pbf".parse(),
+            Ok(NetworkSpec::Osm("x/a.osm.pbf".into()))
+        );
+        assert_eq!(
+            "osm:x/a.osm.pbf"
+                .parse::<NetworkSpec>()
+                .unwrap()
+                .to_string(),
+            "osm:x/a.osm.pbf"
+        );
+        assert!("osm:"
             .parse::<NetworkSpec>()
             .unwrap_err()
-            .contains("expected builtin"));
+            .contains("osm:FILE"));
+        assert!("pbf:foo"
+            .parse::<NetworkSpec>()
+            .unwrap_err()
+            .contains("osm:FILE.osm.pbf"));
     }
 }

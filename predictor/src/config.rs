@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use tdroute_common::bounded::compact;
 use tdroute_common::category::{CategoryToml, ClassifyToml};
+use tdroute_common::load::osm::rules::OsmToml;
 use tdroute_common::{CategoryTable, RoadNetwork};
 
 use crate::speed_law::SpeedLaw;
@@ -202,6 +203,7 @@ struct ModelToml {
     open_nodes: Option<Vec<u32>>,
     classify: Option<ClassifyToml>,
     category: Option<Vec<CategoryToml>>,
+    osm: Option<OsmToml>,
 }
 
 impl ModelConfig {
@@ -218,6 +220,7 @@ impl ModelConfig {
             .map_err(|e| ConfigError::new(origin, format!("invalid config: {e}")))?;
         let d = ModelConfig::default();
         let categories = CategoryTable::from_parts(t.classify, t.category, origin)
+            .and_then(|c| c.with_osm(t.osm, origin))
             .map_err(|e| ConfigError::new(origin, e.message))?;
         let cfg = ModelConfig {
             alpha: t.alpha.unwrap_or(d.alpha),
@@ -406,7 +409,13 @@ impl ModelConfig {
                 ));
             }
         }
-        if net.categories().categories.len() != self.categories.categories.len() {
+        // An OpenStreetMap import appends categories for the speeds it needs after the
+        // config's own (docs/NETWORKS.md): the config's must be the network's first ones.
+        if !net
+            .categories()
+            .categories
+            .starts_with(&self.categories.categories)
+        {
             return Err(ConfigError::new(
                 Path::new(""),
                 "the network was loaded with other road categories than this config holds",

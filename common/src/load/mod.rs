@@ -5,6 +5,7 @@
 //! | `builtin[:NAME]`, [`builtin::load`] | none (synthetic `city`, `small`) | planar metres | geometry | two per street |
 //! | `sstd:PREFIX`, [`sstd::load`] | `PREFIX.cnode` `NodeID X Y`, `PREFIX.cedge` `EdgeID Start End L2Distance` | lon/lat if every \|x\| <= 180 and \|y\| <= 90, else planar | great-circle between endpoints (lon/lat), else L2Distance x metres per unit ([`sstd::default_metres_per_unit`]) | two per edge (undirected) |
 //! | `dimacs:PREFIX`, [`dimacs::load`] | `PREFIX.gr[.gz]` (`p sp n m`, `a u v w`), optional `PREFIX.co[.gz]` (`v id x y`, lon/lat x 1e6) | lon/lat with `.co`, else all 0 (planar) | `-d`: w / 10 (decimetres); `-t`: w x [`dimacs::METRES_PER_TIME_UNIT`] | one per `a` line, reverse arcs become twins |
+//! | `osm:FILE.osm.pbf`, [`osm::load`] | an OpenStreetMap PBF extract (feature `osm`), cached ([`osm::cache`]) | lon/lat | haversine between consecutive way nodes | per way segment: two twins, or one for a one-way road |
 //! | profile CSV, [`profile::load`] | `from,to,time,travel_time` | all 0 (planar) | 1 m (no geometry) | one per distinct (from, to) |
 //!
 //! Shared policies:
@@ -19,12 +20,14 @@
 //!   shortest path and a loop would only add a degenerate "road" to the traffic model.
 //! - Parallel edges are kept, each as its own arcs.
 //! - Categories come from the arc length through [`crate::CategoryTable::classify`]; profile
-//!   arcs, which have no length, are category 0.
+//!   arcs, which have no length, are category 0; OpenStreetMap arcs get theirs from the highway
+//!   class and `maxspeed` ([`osm::rules`]).
 //!
 //! See `docs/NETWORKS.md` for the user-facing description.
 
 pub mod builtin;
 pub mod dimacs;
+pub mod osm;
 pub mod profile;
 pub mod sstd;
 pub(crate) mod text;

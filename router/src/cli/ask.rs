@@ -6,9 +6,11 @@ use clap::Args;
 use serde_json::{json, Value};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::{ReplanUpdate, RouteResponse};
-use tdroute_common::NodeId;
+use tdroute_common::{NetworkSpec, NodeId, RoadNetwork};
 
 use super::bounds;
+use super::endpoints::{add_geometry, parse_lat_lon, Endpoint};
+use super::source::load_network;
 use super::target::{exit_code, RouterTarget};
 use super::{EXIT_BAD_INPUT, EXIT_NO_ROUTER, EXIT_OK, EXIT_ROUTER_ERROR, EXIT_UNREACHABLE};
 use tdroute_client::{Query, RouterClient};
@@ -16,16 +18,45 @@ use tdroute_engine::Mode;
 
 /// The arguments of `ask` (docs/CLI.md): the router, the query, and how to follow it.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("source_node").required(true).args(["from", "from_osm", "from_coord"])))]
+#[command(group(clap::ArgGroup::new("target_node").required(true).args(["to", "to_osm", "to_coord"])))]
 pub struct AskArgs {
     /// Which router (`--network`, `--prefix`, `--timeout-ms`).
     #[command(flatten)]
     pub router: RouterTarget,
     /// Origin node id.
     #[arg(long, value_name = "N", value_parser = bounds::node)]
-    pub from: NodeId,
+    pub from: Option<NodeId>,
     /// Target node id.
     #[arg(long, value_name = "N", value_parser = bounds::node)]
-    pub to: NodeId,
+    pub to: Option<NodeId>,
+    /// Origin as an OpenStreetMap node id (needs --network osm:FILE, loaded here to look the
+    /// id up).
+    #[arg(
+        long,
+        value_name = "ID",
+        allow_negative_numbers = true,
+        requires = "network"
+    )]
+    pub from_osm: Option<i64>,
+    /// Target as an OpenStreetMap node id (needs --network).
+    #[arg(
+        long,
+        value_name = "ID",
+        allow_negative_numbers = true,
+        requires = "network"
+    )]
+    pub to_osm: Option<i64>,
+    /// Origin as the node nearest to LAT,LON (degrees, at most 5 km away; needs --network).
+    #[arg(long, value_name = "LAT,LON", value_parser = parse_lat_lon, allow_hyphen_values = true, requires = "network")]
+    pub from_coord: Option<(f64, f64)>,
+    /// Target as the node nearest to LAT,LON (needs --network).
+    #[arg(long, value_name = "LAT,LON", value_parser = parse_lat_lon, allow_hyphen_values = true, requires = "network")]
+    pub to_coord: Option<(f64, f64)>,
+    /// The config the router was started with, if any (its `[osm]` rules decide which OSM
+    /// nodes are in the network); used only to load --network here.
+    #[arg(long, value_name = "FILE", requires = "network")]
+    pub config: Option<std::path::PathBuf>,
     /// Departure (s, simulation clock). Default: now (the router's snapshot t0). At most 1e9 s
     /// before or after t0, as for `route`.
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true,
@@ -102,9 +133,19 @@ pub fn update_json(u: &ReplanUpdate, received_ns: u64) -> Value {
     })
 }
 
-fn print_answer(a: &RouteResponse, args: &AskArgs, rtt: u64) {
+fn print_answer(
+    a: &RouteResponse,
+    args: &AskArgs,
+    (from, to): (NodeId, NodeId),
+    net: Option<&RoadNetwork>,
+    rtt: u64,
+) {
     if args.json {
-        say!("{}", answer_json(a, args.mode, args.from, args.to, rtt));
+        let mut v = answer_json(a, args.mode, from, to, rtt);
+        if let Some(net) = net {
+            add_geometry(&mut v, net, from, to, a.path.as_slice());
+        }
+        say!("{v}");
         return;
     }
     let stale = if a.flags & flags::STALE != 0 {
@@ -115,7 +156,7 @@ fn print_answer(a: &RouteResponse, args: &AskArgs, rtt: u64) {
     if a.status == status::OK || a.status == status::PATH_TOO_LONG {
         say!(
             "{} route {} -> {}: depart {:.3} s, arrive {:.3} s, travel time {:.3} s, {} nodes; snapshot {}{}; compute {:.1} us, round trip {:.1} us",
-            args.mode, args.from, args.to, a.departure_s, a.arrival_s, a.arrival_s - a.departure_s,
+            args.mode, from, to, a.departure_s, a.arrival_s, a.arrival_s - a.departure_s,
             a.path.total_len, a.snapshot_sequence, stale, a.compute_ns as f64 / 1e3, rtt as f64 / 1e3
         );
         let p: Vec<String> = a.path.as_slice().iter().map(|u| u.to_string()).collect();
@@ -165,6 +206,43 @@ fn code_of(s: u32) -> i32 {
 
 /// Runs `ask`; returns the exit code (module `cli`'s table, docs/CLI.md).
 pub fn run(args: &AskArgs) -> i32 {
+    let (Some(from), Some(to)) = (
+        Endpoint::of(args.from, args.from_osm, args.from_coord),
+        Endpoint::of(args.to, args.to_osm, args.to_coord),
+    ) else {
+        // clap requires one of each group; say so rather than panic.
+        eprintln!("error: give --from (or --from-osm, --from-coord) and --to");
+        return EXIT_BAD_INPUT;
+    };
+    // The network is loaded here only to resolve OSM ids and positions, and to add the path's
+    // OSM ids and coordinates to --json answers of an osm: network.
+    let wants_net = from.needs_network()
+        || to.needs_network()
+        || (args.json && matches!(args.router.network, Some(NetworkSpec::Osm(_))));
+    let net = match (&args.router.network, wants_net) {
+        (Some(spec), true) => match load_network(spec, args.config.as_deref()) {
+            Ok(n) => Some(n),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return EXIT_BAD_INPUT;
+            }
+        },
+        _ => None,
+    };
+    let resolve = |e: Endpoint, flag: &str| match &net {
+        Some(n) => e.resolve(n, flag),
+        None => match e {
+            Endpoint::Node(u) => Ok(u),
+            _ => Err(format!("{flag}-osm and {flag}-coord need --network SPEC")),
+        },
+    };
+    let (from, to) = match (resolve(from, "--from"), resolve(to, "--to")) {
+        (Ok(f), Ok(t)) => (f, t),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
     let mut c = match args.router.connect() {
         Ok(c) => c,
         Err(e) => {
@@ -182,8 +260,8 @@ pub fn run(args: &AskArgs) -> i32 {
         c.set_client_id(id);
     }
     let q = Query {
-        from: args.from,
-        to: args.to,
+        from,
+        to,
         depart: args.depart,
         mode: args.mode,
     };
@@ -196,13 +274,13 @@ pub fn run(args: &AskArgs) -> i32 {
         }
     };
     let r = &a.response;
-    print_answer(r, args, a.round_trip_ns);
+    print_answer(r, args, (from, to), net.as_ref(), a.round_trip_ns);
     if r.status != status::OK {
         eprintln!(
             "error: router answered {} for {} -> {}",
             status::name(r.status),
-            args.from,
-            args.to
+            from,
+            to
         );
         return code_of(r.status);
     }

@@ -10,6 +10,7 @@ use serde_json::json;
 use tdroute_common::output::{check_target, write_all};
 use tdroute_common::pair_csv::{self, PairRecord};
 use tdroute_common::{NodeId, RoadNetwork};
+use super::endpoints::{parse_lat_lon, Endpoint};
 
 use super::bounds;
 use super::source::SourceArgs;
@@ -42,6 +43,8 @@ fn parse_tag(s: &str) -> Result<(String, String), String> {
 
 /// Arguments of `tdroute-router eval` (docs/CLI.md).
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("from_end").args(["from_osm", "from_coord"])))]
+#[command(group(clap::ArgGroup::new("to_end").args(["to_osm", "to_coord"])))]
 pub struct EvalArgs {
     /// The network and snapshot to compare on.
     #[command(flatten)]
@@ -60,6 +63,31 @@ pub struct EvalArgs {
     /// A fixed pair FROM:TO instead of random ones (repeatable).
     #[arg(long = "pair", value_name = "FROM:TO", value_parser = parse_pair)]
     pub fixed: Vec<(NodeId, NodeId)>,
+    /// One more fixed pair from this OpenStreetMap node id (osm: networks; with --to-osm or
+    /// --to-coord).
+    #[arg(
+        long,
+        value_name = "ID",
+        allow_negative_numbers = true,
+        conflicts_with = "from_coord",
+        requires = "to_end"
+    )]
+    pub from_osm: Option<i64>,
+    /// Its target as an OpenStreetMap node id.
+    #[arg(
+        long,
+        value_name = "ID",
+        allow_negative_numbers = true,
+        conflicts_with = "to_coord",
+        requires = "from_end"
+    )]
+    pub to_osm: Option<i64>,
+    /// One more fixed pair from the node nearest to LAT,LON (degrees, at most 5 km away).
+    #[arg(long, value_name = "LAT,LON", value_parser = parse_lat_lon, allow_hyphen_values = true, requires = "to_end")]
+    pub from_coord: Option<(f64, f64)>,
+    /// Its target as the node nearest to LAT,LON.
+    #[arg(long, value_name = "LAT,LON", value_parser = parse_lat_lon, allow_hyphen_values = true, requires = "from_end")]
+    pub to_coord: Option<(f64, f64)>,
     /// Print the summary as one JSON object (with the per-pair records when there are <= 20).
     #[arg(long)]
     pub json: bool,
@@ -97,6 +125,17 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
     // once: a bad --summary-csv never leaves a --csv behind.
     let outputs = Outputs::check(args).map_err(bad)?;
     let (net, snap) = args.source.load().map_err(bad)?;
+    let mut fixed = args.fixed.clone();
+    let ends = (
+        Endpoint::of(None, args.from_osm, args.from_coord),
+        Endpoint::of(None, args.to_osm, args.to_coord),
+    );
+    if let (Some(from), Some(to)) = ends {
+        fixed.push((
+            from.resolve(&net, "--from").map_err(bad)?,
+            to.resolve(&net, "--to").map_err(bad)?,
+        ));
+    }
     let rn = RoutingNetwork::new(net.clone());
     let prepared = PreparedSnapshot::from_valid(&rn, snap.view())
         .map_err(|e| bad(format!("invalid snapshot: {e}")))?;
@@ -105,7 +144,7 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
         pairs: args.pairs,
         seed: args.seed,
         depart: args.depart,
-        fixed: args.fixed.clone(),
+        fixed,
     };
     let total = if opts.fixed.is_empty() {
         opts.pairs
@@ -152,7 +191,17 @@ fn execute(args: &EvalArgs) -> Result<(), (i32, String)> {
             "summary": summary,
         });
         if records.len() <= 20 {
-            v["pairs"] = records.iter().map(record_json).collect();
+            v["pairs"] = records
+                .iter()
+                .map(|r| {
+                    let mut j = record_json(r);
+                    if net.has_osm_ids() {
+                        j["from_osm"] = json!(net.osm_id(r.from));
+                        j["to_osm"] = json!(net.osm_id(r.to));
+                    }
+                    j
+                })
+                .collect();
         }
         writeln!(out, "{v}")
     } else {

@@ -19,6 +19,7 @@ pub mod arcs;
 pub mod ask;
 pub mod bounds;
 pub mod cancel;
+pub mod endpoints;
 #[cfg(feature = "tools")]
 pub mod eval;
 #[cfg(feature = "tools")]

@@ -16,7 +16,8 @@ pub struct SourceArgs {
     /// Profile CSV (`from,to,time,travel_time`): network and snapshot in one file.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["network", "snapshot"])]
     pub profile: Option<PathBuf>,
-    /// Network: builtin, builtin:NAME, sstd:PREFIX or dimacs:PREFIX (needs --snapshot).
+    /// Network: builtin, builtin:NAME, sstd:PREFIX, dimacs:PREFIX or osm:FILE.osm.pbf (needs
+    /// --snapshot).
     #[arg(long, value_name = "SPEC", requires = "snapshot")]
     pub network: Option<NetworkSpec>,
     /// Snapshot file for --network.

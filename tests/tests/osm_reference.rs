@@ -1,0 +1,176 @@
+//! The OpenStreetMap import against an independent one: `tests/osm_reference.py` parses the
+//! same extracts with pyosmium, applies the car rules of docs/NETWORKS.md in its own code and
+//! computes shortest distances with networkx. The largest strongly connected component must
+//! have the same nodes and arcs, and `td-router route` (given the pairs as OSM ids,
+//! `--from-osm` / `--to-osm`, on a snapshot whose travel time is the arc length in metres)
+//! must find the same shortest distances.
+//!
+//! The test installs what it needs: a virtual environment under `target/py-osm/` with
+//! `osmium` and `networkx` from PyPI, created on first use and reused afterwards
+//! (`TDROUTE_PYTHON` chooses the interpreter, default `python3`). A missing interpreter or a
+//! failed install fails the test with the command that failed; nothing is skipped.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use tdroute_common::load::osm::{load_with, CacheDir};
+use tdroute_common::{data, CategoryTable, Snapshot};
+use tdroute_tests::Scratch;
+
+const PACKAGES: &[&str] = &["osmium==4.3.2", "networkx==3.6.1"];
+const PAIRS: usize = 25;
+
+fn target_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.ancestors().nth(3).expect("target/").to_path_buf()
+}
+
+fn checked(cmd: &mut Command) -> std::process::Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The venv's python with pyosmium and networkx (created if missing).
+fn python() -> PathBuf {
+    let venv = target_dir().join("py-osm");
+    let py = venv.join("bin/python");
+    let has = |py: &Path| {
+        Command::new(py)
+            .args(["-c", "import osmium, networkx"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !has(&py) {
+        let interp = std::env::var("TDROUTE_PYTHON").unwrap_or_else(|_| "python3".into());
+        checked(Command::new(&interp).arg("-m").arg("venv").arg(&venv));
+        checked(
+            Command::new(&py)
+                .args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "--quiet",
+                    "--disable-pip-version-check",
+                ])
+                .args(PACKAGES),
+        );
+        assert!(
+            has(&py),
+            "osmium/networkx not importable in {}",
+            venv.display()
+        );
+    }
+    py
+}
+
+/// The reference's answer for `pairs` (OSM ids) on `pbf`.
+fn reference(pbf: &Path, pairs: &[(i64, i64)]) -> serde_json::Value {
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("osm_reference.py");
+    let mut child = Command::new(python())
+        .arg(script)
+        .arg(pbf)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = String::new();
+    for (a, b) in pairs {
+        input += &format!("{a} {b}\n");
+    }
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "osm_reference.py failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn the_import_and_its_shortest_paths_match_an_independent_one() {
+    let router = tdroute_tests::bin("td-router");
+    for file in [
+        "monaco-latest.osm.pbf",
+        "helsinki.osm.pbf",
+        "andorra-latest.osm.pbf",
+    ] {
+        let Some(pbf) = data::require(&format!("osm/{file}"), "") else {
+            continue;
+        };
+        let (net, report) = load_with(&pbf, &CategoryTable::default(), &CacheDir::Off).unwrap();
+        // Pairs spread over the network by a fixed stride (deterministic, no RNG needed).
+        let n = net.n_nodes() as u64;
+        let pairs: Vec<(i64, i64)> = (0..PAIRS as u64)
+            .map(|i| {
+                let a = (i * 7919 + 13) % n;
+                let b = (i * 104_729 + n / 2) % n;
+                (net.osm_id(a as u32).unwrap(), net.osm_id(b as u32).unwrap())
+            })
+            .collect();
+        let want = reference(&pbf, &pairs);
+        assert_eq!(want["nodes"], net.n_nodes(), "{file}: nodes ({report})");
+        assert_eq!(want["arcs"], net.n_arcs(), "{file}: arcs ({report})");
+
+        // One slot whose travel time is the arc's length: a route's time is its length.
+        let scratch = Scratch::new("osm-ref");
+        let mut snap = Snapshot::free_flow(&net, 1, 60.0);
+        for a in 0..net.n_arcs() {
+            snap.tt[a] = net.length_m(a);
+        }
+        snap.seal();
+        let snap_file = scratch.path("len.snap");
+        snap.write_file(&snap_file).unwrap();
+        for (i, &(a, b)) in pairs.iter().enumerate() {
+            let expected = want["distances_m"][i]
+                .as_f64()
+                .expect("both in the component");
+            let out = Command::new(&router)
+                .env("TDROUTE_CACHE_DIR", scratch.dir())
+                .args(["route", "--network"])
+                .arg(format!("osm:{}", pbf.display()))
+                .arg("--snapshot")
+                .arg(&snap_file)
+                .args([
+                    "--from-osm",
+                    &a.to_string(),
+                    "--to-osm",
+                    &b.to_string(),
+                    "--json",
+                ])
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{file}: route {a} -> {b}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let got = v["travel_time"].as_f64().unwrap();
+            assert!(
+                (got - expected).abs() <= 1e-4 * expected + 0.01,
+                "{file}: {a} -> {b}: tdroute {got} m, networkx {expected} m"
+            );
+            let ids = v["path_osm_ids"].as_array().expect("path_osm_ids");
+            assert_eq!(ids.first().and_then(|x| x.as_i64()), Some(a), "{file}");
+            assert_eq!(ids.last().and_then(|x| x.as_i64()), Some(b), "{file}");
+            assert_eq!(ids.len(), v["path"].as_array().unwrap().len(), "{file}");
+        }
+    }
+}
