@@ -135,7 +135,7 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
             "--slot-seconds",
         ),
         (
-            vec!["predict", "--network", "osm:x", "--out", o_s],
+            vec!["predict", "--network", "pbf:x", "--out", o_s],
             "expected builtin",
         ),
         (
