@@ -4,13 +4,13 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use super::endpoints::{parse_lat_lon, Endpoint};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 use tdroute_common::output::{check_target, write_all};
 use tdroute_common::pair_csv::{self, PairRecord};
 use tdroute_common::{NodeId, RoadNetwork};
-use super::endpoints::{parse_lat_lon, Endpoint};
 
 use super::bounds;
 use super::source::SourceArgs;

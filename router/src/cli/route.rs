@@ -8,8 +8,8 @@ use clap::Args;
 use serde_json::{json, Value};
 use tdroute_common::NodeId;
 
-use super::endpoints::{add_geometry, parse_lat_lon, Endpoint};
 use super::bounds;
+use super::endpoints::{add_geometry, parse_lat_lon, Endpoint};
 use super::source::SourceArgs;
 use super::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNREACHABLE};
 use tdroute_engine::{
