@@ -1,24 +1,36 @@
 //! The snapshot: the one contract between predictor and router (docs/WIRE.md).
 //!
-//! A fixed-size `repr(C)` [`SnapshotHeader`] followed by the payload `f32[n_arcs * n_slots]`,
-//! arc-major: `tt[arc * n_slots + k]` is the predicted time (s) to traverse `arc` at the speed of
-//! slot `k`, which covers `[t0 + k*slot, t0 + (k+1)*slot)`; beyond the last slot the last value
-//! holds. A snapshot file is exactly the header bytes followed by the payload bytes, the same bytes
-//! as the shared-memory sample, so files, tests and the IPC path share one format. All numbers are
+//! A fixed-size `repr(C)` [`SnapshotHeader`] followed by the payload (layout version 2,
+//! `layout.rs`): the values `f32[n_arcs * n_slots]`, arc-major (`tt[arc * n_slots + k]` is the
+//! predicted time (s) to traverse `arc` at the speed of slot `k`, which covers
+//! `[t0 + k*slot, t0 + (k+1)*slot)`; beyond the last slot the last value holds), then per arc
+//! its smallest value and its last-slot value, then a CRC-32 per 64 KiB block of values. A
+//! snapshot file is exactly the header bytes followed by the payload bytes, the same bytes as
+//! the shared-memory sample, so files, tests and the IPC path share one format. All numbers are
 //! little-endian (the only byte order the tool runs on); see docs/WIRE.md for offsets.
 //!
-//! A [`SnapshotView`] is what arrived: nothing about it is trusted. [`SnapshotView::validate`]
-//! turns it into a [`ValidView`], the only kind of view the routing engine prepares, so an
-//! unchecked snapshot (no slots, wrong arc count, reserved flags set, payload of the wrong size,
-//! bad values) cannot reach a search. [`Validated`] keeps that proof with an owned snapshot
-//! source (a shared-memory sample, a [`Snapshot`]) so it need not be checked again.
+//! A [`SnapshotView`] is what arrived: nothing about it is trusted. Validation turns it into a
+//! [`ValidView`], the only kind of view the routing engine prepares, so an unchecked snapshot
+//! (no slots, wrong arc count, reserved flags set, payload of the wrong size, bad summaries)
+//! cannot reach a search. It comes in two halves: the summary check
+//! ([`SnapshotView::validate_usable`], `O(n_arcs)`) makes a snapshot safe to route on, because
+//! every value is read under the read rule (`read.rs`: never below the arc's published
+//! minimum, never infinite); the block check ([`ValidView::check_block`]) verifies the bulk's
+//! integrity and can run later, block by block, on other threads. [`SnapshotView::validate`]
+//! does both. [`Validated`] keeps the proof with an owned snapshot source (a shared-memory
+//! sample, a [`Snapshot`]) so it need not be checked again.
 //!
 //! The byte views of the header and payload are this module's only `unsafe` code (`bytes.rs`).
 #![warn(missing_docs)]
 
 mod bytes;
+mod check;
+mod layout;
+mod read;
 mod valid;
 
+pub use layout::{seal_parts, PayloadLayout, BLOCK_VALUES};
+pub use read::{read, ArcValues};
 pub use valid::{SnapshotSource, ValidView, Validated};
 
 use std::io::Write;
@@ -29,8 +41,10 @@ use iceoryx2::prelude::ZeroCopySend;
 
 /// `magic` of every snapshot.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"TDRSNAP\0";
-/// Layout version; bumped on any change of the header or payload layout.
-pub const SNAPSHOT_VERSION: u32 = 1;
+/// Layout version; bumped on any change of the header or payload layout. Version 2 added the
+/// per-arc summaries and the block checksums after the values; version 1 (the values alone,
+/// one checksum over them) is refused with [`SnapshotError::UnsupportedVersion`].
+pub const SNAPSHOT_VERSION: u32 = 2;
 /// `params.speed_law` of snapshots that no traffic model produced (profiles, tests, benches).
 pub const NOT_FROM_MODEL: u32 = u32::MAX;
 
@@ -92,7 +106,7 @@ pub struct SnapshotHeader {
     pub n_slots: u32,
     /// Number of arcs; must be the network's.
     pub n_arcs: u32,
-    /// CRC-32 (IEEE) of the payload bytes.
+    /// CRC-32 (IEEE) of the payload's summary section (minima, last values, block checksums).
     pub checksum: u32,
     /// Reserved, zero: a consumer refuses a snapshot with any bit set
     /// ([`SnapshotError::FlagsSet`]), so a future producer can give bits a meaning that an old
@@ -137,9 +151,15 @@ impl SnapshotHeader {
         }
     }
 
-    /// Number of payload values the header announces.
+    /// Number of payload words (4 bytes each: values, then summaries) the header announces:
+    /// the length of a shared-memory sample's `f32` slice.
     pub fn payload_len(&self) -> usize {
-        self.n_arcs as usize * self.n_slots as usize
+        PayloadLayout::of(self).words()
+    }
+
+    /// Number of travel-time values (`n_arcs * n_slots`), the first section of the payload.
+    pub fn n_values(&self) -> usize {
+        PayloadLayout::of(self).n_values()
     }
 
     /// The header's bytes exactly as they are on the wire and in a file.
@@ -164,6 +184,9 @@ impl SnapshotHeader {
     fn check_format(&self) -> Result<(), SnapshotError> {
         if self.magic != SNAPSHOT_MAGIC {
             return Err(SnapshotError::BadMagic { found: self.magic });
+        }
+        if self.version == 1 {
+            return Err(SnapshotError::OldVersion);
         }
         if self.version != SNAPSHOT_VERSION {
             return Err(SnapshotError::UnsupportedVersion {
@@ -209,6 +232,14 @@ pub enum SnapshotError {
     /// A layout this build does not know.
     #[error("unsupported snapshot layout version {found}, expected {SNAPSHOT_VERSION}")]
     UnsupportedVersion { found: u32 },
+    /// Layout version 1 (values only, no per-arc summaries or block checksums): written by an
+    /// older predictor.
+    #[error(
+        "snapshot layout version 1 is no longer read: this build reads version {SNAPSHOT_VERSION} \
+         (per-arc minima, last values and block checksums after the values, docs/WIRE.md); \
+         write the snapshot again with this build's tdroute-predictor"
+    )]
+    OldVersion,
     /// `header_size` is not 128.
     #[error("header_size {found}, expected 128")]
     BadHeaderSize { found: u32 },
@@ -238,9 +269,35 @@ pub enum SnapshotError {
     /// `t0_s` is NaN, infinite or farther than [`MAX_T0_S`] from 0.
     #[error("t0 {0} s is not within [-1e12, 1e12]")]
     BadT0(f64),
-    /// The payload's CRC-32 is not the header's `checksum`.
-    #[error("payload checksum {found:#010x}, header says {expected:#010x}")]
+    /// The CRC-32 of the payload's summary section is not the header's `checksum`.
+    #[error("summary checksum {found:#010x}, header says {expected:#010x}")]
     ChecksumMismatch { expected: u32, found: u32 },
+    /// The CRC-32 of a block of values is not the one the summary publishes.
+    #[error("checksum of value block {block} is {found:#010x}, the summary says {expected:#010x}")]
+    BlockChecksum {
+        block: u32,
+        expected: u32,
+        found: u32,
+    },
+    /// A published minimum is not finite and positive.
+    #[error("published minimum of arc {arc} is {value}, expected finite and > 0")]
+    BadMinimum { arc: u32, value: f32 },
+    /// A published last value is infinite, NaN or below the arc's minimum.
+    #[error(
+        "published last value of arc {arc} is {value}, expected finite and >= its minimum {min}"
+    )]
+    BadLast { arc: u32, value: f32, min: f32 },
+    /// A value is below its arc's published minimum.
+    #[error("travel time of arc {arc} in slot {slot} is {value}, below the arc's published minimum {min}")]
+    BelowMinimum {
+        arc: u32,
+        slot: u32,
+        value: f32,
+        min: f32,
+    },
+    /// An arc's last-slot value is not its published last value.
+    #[error("last-slot travel time of arc {arc} is {value}, the summary says {last}")]
+    LastMismatch { arc: u32, value: f32, last: f32 },
     /// A travel time is NaN or infinite (the first one, in payload order).
     #[error("travel time of arc {arc} in slot {slot} is not finite")]
     NonFinite { arc: u32, slot: u32 },
@@ -269,12 +326,18 @@ impl SnapshotError {
             }
             BadMagic { .. }
             | UnsupportedVersion { .. }
+            | OldVersion
             | BadHeaderSize { .. }
             | FlagsSet { .. } => Reason::Format,
             WrongFingerprint { .. } => Reason::Network,
             BadSlotLength(_) | BadT0(_) => Reason::Header,
-            ChecksumMismatch { .. } => Reason::Checksum,
-            NonFinite { .. } | NonPositive { .. } => Reason::Values,
+            ChecksumMismatch { .. } | BlockChecksum { .. } => Reason::Checksum,
+            NonFinite { .. }
+            | NonPositive { .. }
+            | BadMinimum { .. }
+            | BadLast { .. }
+            | BelowMinimum { .. }
+            | LastMismatch { .. } => Reason::Values,
         }
     }
 }
@@ -292,9 +355,10 @@ pub enum Reason {
     Network = 2,
     /// Header numbers: slot length, t0.
     Header = 3,
-    /// Payload checksum.
+    /// Summary or block checksum.
     Checksum = 4,
-    /// A travel time that is not finite and positive.
+    /// A travel time that is not finite and positive, or a summary that disagrees with the
+    /// values (a minimum above a value, a last value that is not the last slot's).
     Values = 5,
 }
 
@@ -326,19 +390,20 @@ pub fn payload_bytes(tt: &[f32]) -> &[u8] {
     bytes::f32_bytes(tt)
 }
 
-/// CRC-32 of the payload bytes.
-pub fn checksum(tt: &[f32]) -> u32 {
-    crc32fast::hash(payload_bytes(tt))
+/// CRC-32 (IEEE) of the bytes of `words`: the checksum of a block and of the summary section.
+pub fn checksum(words: &[f32]) -> u32 {
+    crc32fast::hash(payload_bytes(words))
 }
 
-/// Fills the header's sizes and checksum from `tt`, e.g. after writing into a shared-memory sample.
-pub fn seal_payload(header: &mut SnapshotHeader, tt: &[f32]) {
-    debug_assert_eq!(tt.len(), header.payload_len());
-    header.checksum = checksum(tt);
+/// Seals a whole payload written in place (e.g. a shared-memory sample): writes the summary
+/// section after the values from the values and sets the header's `checksum`
+/// ([`seal_parts`]). `payload` is the sample's `f32` slice, `header.payload_len()` words;
+/// a shorter one (a test's deliberately wrong size) is sealed over what is there.
+pub fn seal_payload(header: &mut SnapshotHeader, payload: &mut [f32]) {
+    let n = header.n_values().min(payload.len());
+    let (tt, summary) = payload.split_at_mut(n);
+    seal_parts(header, tt, summary);
 }
-
-/// Values per chunk of the fused checksum + value pass of validation (64 KB: fits in L2).
-const VALIDATE_CHUNK: usize = 16 * 1024;
 
 /// What a router expects of every snapshot: the network it loaded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -366,14 +431,72 @@ impl Expected {
 pub struct SnapshotView<'a> {
     /// The header as received.
     pub header: &'a SnapshotHeader,
-    /// The payload as received (`n_arcs * n_slots` values in a valid snapshot).
+    /// The values as received (`n_arcs * n_slots` in a valid snapshot), arc-major.
     pub tt: &'a [f32],
+    /// The summary section as received: minima, last values, block checksums
+    /// ([`PayloadLayout`]).
+    pub summary: &'a [f32],
 }
 
 impl<'a> SnapshotView<'a> {
-    /// A view of `header` and `tt`, unchecked.
-    pub fn new(header: &'a SnapshotHeader, tt: &'a [f32]) -> Self {
-        SnapshotView { header, tt }
+    /// A view of `header` and a whole payload (values then summaries, e.g. a sample's slice),
+    /// unchecked: split after the values the header announces (a payload shorter than that is
+    /// all values, and fails the size check).
+    pub fn new(header: &'a SnapshotHeader, payload: &'a [f32]) -> Self {
+        let n = header.n_values().min(payload.len());
+        let (tt, summary) = payload.split_at(n);
+        SnapshotView {
+            header,
+            tt,
+            summary,
+        }
+    }
+
+    /// A view of `header`, its values `tt` and its summary section, unchecked.
+    pub fn from_parts(header: &'a SnapshotHeader, tt: &'a [f32], summary: &'a [f32]) -> Self {
+        SnapshotView {
+            header,
+            tt,
+            summary,
+        }
+    }
+
+    /// The payload's layout as the header announces it.
+    pub fn layout(&self) -> PayloadLayout {
+        PayloadLayout::of(self.header)
+    }
+
+    /// The published per-arc minima (empty if the summary is too short for them).
+    pub fn mins(&self) -> &'a [f32] {
+        let n = self.header.n_arcs as usize;
+        self.summary.get(..n).unwrap_or(&[])
+    }
+
+    /// The published per-arc last-slot values (empty if the summary is too short for them).
+    pub fn lasts(&self) -> &'a [f32] {
+        let n = self.header.n_arcs as usize;
+        self.summary.get(n..2 * n).unwrap_or(&[])
+    }
+
+    /// The published CRC-32 of value block `b` (0 if the summary does not have it).
+    pub fn block_checksum(&self, b: usize) -> u32 {
+        let at = (self.header.n_arcs as usize * 2).saturating_add(b);
+        self.summary.get(at).map_or(0, |w| w.to_bits())
+    }
+
+    /// Arc `arc`'s values under the read rule ([`ArcValues`]: never below the published
+    /// minimum, never infinite, the last slot read from the summary).
+    ///
+    /// # Panics
+    /// If `arc` is past the payload or its summaries (never on a [`ValidView`] for an arc of
+    /// its network).
+    #[inline]
+    pub fn arc(&self, arc: usize) -> ArcValues<'a> {
+        let k = self.n_slots();
+        let start = arc * k;
+        let head = &self.tt[start..start + k.saturating_sub(1)];
+        let n = self.header.n_arcs as usize;
+        ArcValues::new(head, self.summary[arc], self.summary[n + arc])
     }
 
     /// The header's slot count.
@@ -382,7 +505,8 @@ impl<'a> SnapshotView<'a> {
         self.header.n_slots as usize
     }
 
-    /// The travel-time profile of one arc, one value per slot.
+    /// The travel-time profile of one arc, one value per slot, as published (not under the
+    /// read rule: for display and for checking a producer; a search reads [`Self::arc`]).
     ///
     /// # Panics
     /// If `arc` is past the payload (never on a [`ValidView`] for an arc of its network).
@@ -411,36 +535,44 @@ impl<'a> SnapshotView<'a> {
 
     /// Every check a consumer makes before it uses a snapshot, in a fixed order: format
     /// (magic, version, header size, reserved flags), network, dimensions, header numbers,
-    /// size, checksum, then every value finite and positive. The checked view is the only
-    /// kind the routing engine prepares.
+    /// size, summary checksum, summaries, then every block of values (its checksum, every
+    /// value finite, positive, at least its arc's minimum, the last slot equal to the arc's
+    /// last value). The checked view is the only kind the routing engine prepares.
     pub fn validate(&self, expected: &Expected) -> Result<ValidView<'a>, SnapshotError> {
-        self.validate_with(expected, PayloadCheck::of)
+        self.validate_with(expected, |v| v.check_blocks(0..v.n_blocks()))
     }
 
-    /// [`Self::validate`] with the payload scan (checksum and value checks) done by `scan`,
-    /// which must return [`PayloadCheck::of`] the whole payload: e.g. one part per thread,
-    /// combined in order with [`PayloadCheck::combine`]. Same result.
-    pub fn validate_with(
-        &self,
-        expected: &Expected,
-        scan: impl FnOnce(&[f32]) -> PayloadCheck,
-    ) -> Result<ValidView<'a>, SnapshotError> {
-        self.checked_with(Some(expected), scan)?;
+    /// The summary half of validation alone, `O(n_arcs)`: everything [`Self::validate`]
+    /// checks except the blocks of values. The view is safe to route on (the read rule bounds
+    /// every value by the checked summaries); the bulk's integrity is the caller's to check
+    /// later with [`ValidView::check_block`] (a router's idle workers do).
+    pub fn validate_usable(&self, expected: &Expected) -> Result<ValidView<'a>, SnapshotError> {
+        self.checked(Some(expected))?;
         Ok(ValidView::checked(*self))
     }
 
-    /// The checks that need no network: header numbers, sizes, checksum, values.
-    pub fn validate_self(&self) -> Result<(), SnapshotError> {
-        self.checked_with(None, PayloadCheck::of)
+    /// [`Self::validate`] with the block checks done by `blocks`, which must return the first
+    /// failure of [`ValidView::check_block`] over every block in order: e.g. the blocks split
+    /// over threads. Same result.
+    pub fn validate_with(
+        &self,
+        expected: &Expected,
+        blocks: impl FnOnce(&ValidView<'a>) -> Result<(), SnapshotError>,
+    ) -> Result<ValidView<'a>, SnapshotError> {
+        let v = self.validate_usable(expected)?;
+        blocks(&v)?;
+        Ok(v)
     }
 
-    /// Every check in order (format, then the network if `expected` is given, then the rest),
-    /// the payload's by `scan`.
-    fn checked_with(
-        &self,
-        expected: Option<&Expected>,
-        scan: impl FnOnce(&[f32]) -> PayloadCheck,
-    ) -> Result<(), SnapshotError> {
+    /// The checks that need no network: header numbers, sizes, checksums, summaries, values.
+    pub fn validate_self(&self) -> Result<(), SnapshotError> {
+        self.checked(None)?;
+        ValidView::checked(*self).check_blocks(0..self.layout().n_blocks())
+    }
+
+    /// The summary half in order (format, then the network if `expected` is given, then the
+    /// rest).
+    fn checked(&self, expected: Option<&Expected>) -> Result<(), SnapshotError> {
         let h = self.header;
         h.check_format()?;
         if let Some(expected) = expected {
@@ -466,32 +598,26 @@ impl<'a> SnapshotView<'a> {
         if !h.t0_s.is_finite() || h.t0_s.abs() > MAX_T0_S {
             return Err(SnapshotError::BadT0(h.t0_s));
         }
-        check_len(h.payload_len().saturating_mul(4), self.tt.len() * 4)?;
-        // The checksum verdict comes first; the slow path only runs to name the offending value.
-        let PayloadCheck { crc, values_ok } = scan(self.tt);
-        let found = crc.finalize();
+        let layout = self.layout();
+        check_len(
+            layout.words().saturating_mul(4),
+            (self.tt.len() + self.summary.len()) * 4,
+        )?;
+        if self.tt.len() != layout.n_values() {
+            // The right total split wrongly: only a view made from parts gets here.
+            return Err(SnapshotError::Truncated {
+                expected: layout.n_values() * 4,
+                found: self.tt.len() * 4,
+            });
+        }
+        let found = checksum(self.summary);
         if found != h.checksum {
             return Err(SnapshotError::ChecksumMismatch {
                 expected: h.checksum,
                 found,
             });
         }
-        if !values_ok {
-            let k = self.n_slots();
-            let i = self
-                .tt
-                .iter()
-                .position(|&v| !(v.is_finite() && v > 0.0))
-                .unwrap_or(0);
-            let (arc, slot) = ((i / k) as u32, (i % k) as u32);
-            let value = self.tt[i];
-            return Err(if value.is_finite() {
-                SnapshotError::NonPositive { arc, slot, value }
-            } else {
-                SnapshotError::NonFinite { arc, slot }
-            });
-        }
-        Ok(())
+        check::summaries(self)
     }
 }
 
@@ -505,46 +631,17 @@ fn check_len(expected: usize, found: usize) -> Result<(), SnapshotError> {
     }
 }
 
-/// The payload part of validation over a run of values: their checksum state and whether every
-/// one is finite and positive. Parts of one payload, combined in order, give the whole's.
-#[derive(Debug, Clone)]
-pub struct PayloadCheck {
-    crc: crc32fast::Hasher,
-    values_ok: bool,
-}
-
-impl PayloadCheck {
-    /// One pass over `part` for both checks: each chunk is checksummed and then scanned while
-    /// it is still in cache (two separate passes over a 40 MB snapshot cost twice the memory
-    /// traffic).
-    pub fn of(part: &[f32]) -> Self {
-        let mut crc = crc32fast::Hasher::new();
-        let mut values_ok = true;
-        for c in part.chunks(VALIDATE_CHUNK) {
-            crc.update(payload_bytes(c));
-            // No short-circuit: the fold vectorises.
-            values_ok &= c
-                .iter()
-                .fold(true, |ok, &v| ok & (v.is_finite() & (v > 0.0)));
-        }
-        PayloadCheck { crc, values_ok }
-    }
-
-    /// Appends the check of the part right after this one.
-    pub fn combine(&mut self, next: &PayloadCheck) {
-        self.crc.combine(&next.crc);
-        self.values_ok &= next.values_ok;
-    }
-}
-
 /// An owned snapshot (files, tests, the predictor's reference path). Its fields are open for
 /// building one; what a consumer uses goes through [`SnapshotView::validate`] first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
     /// The header (call [`Snapshot::seal`] after changing the payload).
     pub header: SnapshotHeader,
-    /// The payload, arc-major.
+    /// The values, arc-major.
     pub tt: Vec<f32>,
+    /// The summary section (minima, last values, block checksums), written by
+    /// [`Snapshot::seal`] from `tt`.
+    pub summary: Vec<f32>,
 }
 
 impl Snapshot {
@@ -561,6 +658,7 @@ impl Snapshot {
         let mut s = Snapshot {
             header,
             tt: vec![fill; n_arcs * n_slots],
+            summary: Vec::new(),
         };
         s.seal();
         s
@@ -579,22 +677,36 @@ impl Snapshot {
 
     /// The unchecked view of this snapshot.
     pub fn view(&self) -> SnapshotView<'_> {
-        SnapshotView {
-            header: &self.header,
-            tt: &self.tt,
-        }
+        SnapshotView::from_parts(&self.header, &self.tt, &self.summary)
     }
 
-    /// Recomputes the checksum after the payload changed.
+    /// Recomputes the summaries and checksums after the values changed (the summary is sized
+    /// for the header's dimensions; values beyond them, or missing, are left as they are, so
+    /// a test can seal a snapshot of the wrong size).
     pub fn seal(&mut self) {
-        seal_payload(&mut self.header, &self.tt);
+        let len = PayloadLayout::of(&self.header).summary_len();
+        self.summary.clear();
+        self.summary.resize(len, 0.0);
+        seal_parts(&mut self.header, &self.tt, &mut self.summary);
     }
 
-    /// The file/wire bytes: header then payload.
+    /// Recomputes the block checksums and the summary checksum but keeps the published
+    /// minima and last values as they are: a producer whose summaries disagree with its
+    /// values, for tests of the read rule and of the block check.
+    pub fn seal_keeping_summaries(&mut self) {
+        let n = self.header.n_arcs as usize;
+        let keep: Vec<f32> = self.summary.iter().take(2 * n).copied().collect();
+        self.seal();
+        self.summary[..keep.len()].copy_from_slice(&keep);
+        self.header.checksum = checksum(&self.summary);
+    }
+
+    /// The file/wire bytes: header then payload (values, then summaries).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(128 + self.tt.len() * 4);
+        let mut out = Vec::with_capacity(128 + (self.tt.len() + self.summary.len()) * 4);
         out.extend_from_slice(self.header.as_bytes());
         out.extend_from_slice(payload_bytes(&self.tt));
+        out.extend_from_slice(payload_bytes(&self.summary));
         out
     }
 
@@ -606,11 +718,22 @@ impl Snapshot {
             header.payload_len().saturating_mul(4).saturating_add(128),
             bytes.len(),
         )?;
-        let tt = bytes[128..]
+        Ok(Self::from_words(header, &bytes[128..]))
+    }
+
+    /// The snapshot of `header` and the payload `bytes` (a whole number of words), split
+    /// after the values the header announces.
+    fn from_words(header: SnapshotHeader, bytes: &[u8]) -> Self {
+        let mut tt: Vec<f32> = bytes
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
             .collect();
-        Ok(Snapshot { header, tt })
+        let summary = tt.split_off(header.n_values().min(tt.len()));
+        Snapshot {
+            header,
+            tt,
+            summary,
+        }
     }
 
     /// Reads a snapshot file (format and size checked, content not: see [`SnapshotView::validate`]).
@@ -644,11 +767,7 @@ impl Snapshot {
         })
         .map_err(|e| SnapshotError::Io(e.to_string()))?;
         check_len(expected, 128 + payload.len())?;
-        let tt = payload
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect();
-        Ok(Snapshot { header, tt })
+        Ok(Self::from_words(header, &payload))
     }
 
     /// Writes the snapshot to `path` atomically ([`crate::output::write_with`]): a temporary
@@ -660,6 +779,7 @@ impl Snapshot {
                 let mut f = std::fs::File::create(tmp)?;
                 f.write_all(self.header.as_bytes())?;
                 f.write_all(payload_bytes(&self.tt))?;
+                f.write_all(payload_bytes(&self.summary))?;
                 f.flush()
             })()
             .map_err(|e| format!("cannot write: {e}"))

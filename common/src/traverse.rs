@@ -8,15 +8,17 @@
 use crate::{ArcId, SnapshotView};
 
 /// Arrival at the head of `arc` when entering it at `t`: while in slot `k` the vehicle covers
-/// `1 / tt[k]` of the arc per second; beyond the last slot its value holds.
+/// `1 / tt[k]` of the arc per second; beyond the last slot its value holds. Values are read
+/// under the snapshot's read rule ([`SnapshotView::arc`]), as the router reads them.
 pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
-    let p = snap.profile(arc);
+    let p = snap.arc(arc);
+    let n = snap.n_slots();
     let mut k = snap.slot_of(t);
     let mut t = t;
     let mut rem = 1.0f64;
-    while k + 1 < p.len() {
+    while k + 1 < n {
         let end = snap.slot_end(k);
-        let tt = p[k] as f64;
+        let tt = p.get(k) as f64;
         if t + rem * tt > end {
             rem -= (end - t) / tt;
             t = end;
@@ -25,7 +27,7 @@ pub fn fifo_arrival(snap: &SnapshotView, arc: usize, t: f64) -> f64 {
             break;
         }
     }
-    t + rem * p[k] as f64
+    t + rem * p.get(k) as f64
 }
 
 /// Arrival after entering `arcs` one after the other from `depart`, each under [`fifo_arrival`].

@@ -50,17 +50,18 @@ fn snapshot_cycle_allocates_only_the_loan() {
     let (node, names) = (node("alloc-snap"), names("alloc-snap"));
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let p = SnapshotPublisher::create(&node, &names, 1000 * 8, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, ipc_common::words(1000, 8), &qos).unwrap();
     let snap = pattern_snapshot(1, 1000, 8, 1);
+    let words = ipc_common::payload(&snap);
     let mut current = None;
     let n = count(|| {
         let mut loan = p.loan(snap.header).unwrap();
-        loan.payload_mut().copy_from_slice(&snap.tt);
+        loan.payload_mut().copy_from_slice(&words);
         loan.seal();
         p.publish(loan).unwrap();
         p.handle_events().unwrap();
         let s = sub.latest().unwrap().expect("sample");
-        assert_eq!(s.payload().len(), snap.tt.len());
+        assert_eq!(s.payload().len(), words.len());
         current = Some(s);
     });
     // 1 per cycle: the loan's Arc. Publish, notify, handle_events and receive add nothing.

@@ -25,3 +25,17 @@ pub fn pattern_snapshot(fingerprint: u64, n_arcs: usize, n_slots: usize, seq: u6
     s.seal();
     s
 }
+
+/// The payload words of a `n_arcs x n_slots` snapshot (values, then summaries).
+#[allow(dead_code)]
+pub fn words(n_arcs: usize, n_slots: usize) -> usize {
+    tdroute_common::snapshot::PayloadLayout { n_arcs, n_slots }.words()
+}
+
+/// `s`'s whole payload as a sample carries it: the values, then the summaries.
+#[allow(dead_code)]
+pub fn payload(s: &Snapshot) -> Vec<f32> {
+    let mut w = s.tt.clone();
+    w.extend_from_slice(&s.summary);
+    w
+}

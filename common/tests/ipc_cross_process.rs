@@ -9,7 +9,7 @@ use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use ipc_common::pattern_snapshot;
+use ipc_common::{pattern_snapshot, payload, words};
 use tdroute_common::ipc::{
     cleanup_dead_nodes, create_node, existing_services, set_log_level_warn, ServiceNames,
     SnapshotPublisher, SnapshotQos, SnapshotSample, SnapshotSubscriber, Waiter, Wake,
@@ -33,7 +33,8 @@ fn child(prefix: &str, first_seq: u64, period_ms: u64) -> i32 {
     let node = create_node(&format!("tdtest-child-{}", std::process::id())).unwrap();
     let names = names(prefix);
     let publisher =
-        match SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &SnapshotQos::default()) {
+        match SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &SnapshotQos::default())
+        {
             Ok(p) => p,
             Err(e) => {
                 eprintln!("child: {e}");
@@ -48,7 +49,7 @@ fn child(prefix: &str, first_seq: u64, period_ms: u64) -> i32 {
         if !announced || period_ms > 0 {
             let s = pattern_snapshot(FP, ARCS, SLOTS, seq);
             let mut loan = publisher.loan(s.header).unwrap();
-            loan.payload_mut().copy_from_slice(&s.tt);
+            loan.payload_mut().copy_from_slice(&payload(&s));
             loan.seal();
             publisher.publish(loan).unwrap();
             seq += 1;
@@ -77,7 +78,7 @@ fn child_subscriber(prefix: &str) -> i32 {
     while start.elapsed() < CHILD_LIFETIME {
         if let Some(s) = sub.wait_latest(Duration::from_millis(200)).unwrap() {
             let seq = s.header().sequence;
-            if s.payload() != &pattern_snapshot(FP, ARCS, SLOTS, seq).tt[..] {
+            if s.payload() != &payload(&pattern_snapshot(FP, ARCS, SLOTS, seq))[..] {
                 println!("bad payload {seq}");
                 return 3;
             }
@@ -137,7 +138,7 @@ fn serve_until_child_got(
 fn publish_seq(p: &SnapshotPublisher, seq: u64) -> Result<(), String> {
     let s = pattern_snapshot(FP, ARCS, SLOTS, seq);
     let mut loan = p.loan(s.header).map_err(|e| format!("loan {seq}: {e}"))?;
-    loan.payload_mut().copy_from_slice(&s.tt);
+    loan.payload_mut().copy_from_slice(&payload(&s));
     loan.seal();
     p.publish(loan).map_err(|e| format!("publish {seq}: {e}"))?;
     Ok(())
@@ -146,7 +147,7 @@ fn publish_seq(p: &SnapshotPublisher, seq: u64) -> Result<(), String> {
 fn publisher_survives_subscriber_kill(prefix: &str) -> Result<(), String> {
     let node = create_node(&format!("tdtest-pub-{}", std::process::id())).unwrap();
     let names = names(prefix);
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &SnapshotQos::default())
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &SnapshotQos::default())
         .map_err(|e| e.to_string())?;
     publish_seq(&p, 1)?;
     let (a, rx_a) = spawn_subscriber(prefix)?;
@@ -239,7 +240,7 @@ fn expect_snapshot(
             }
             let seq = s.header().sequence;
             check(
-                s.payload() == &pattern_snapshot(FP, ARCS, SLOTS, seq).tt[..],
+                s.payload() == &payload(&pattern_snapshot(FP, ARCS, SLOTS, seq))[..],
                 format!("payload of sequence {seq} differs"),
             )?;
             s.view()
@@ -265,7 +266,7 @@ fn survives_publisher_kill(prefix: &str) -> Result<(), String> {
 
     // The publisher is gone; the sample we hold is still mapped and intact.
     check(
-        held.payload() == &pattern_snapshot(FP, ARCS, SLOTS, held_seq).tt[..],
+        held.payload() == &payload(&pattern_snapshot(FP, ARCS, SLOTS, held_seq))[..],
         "held sample changed after the publisher died",
     )?;
     let _ = sub.latest().map_err(|e| e.to_string())?; // anything sent just before the kill

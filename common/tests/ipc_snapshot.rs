@@ -6,7 +6,7 @@ mod ipc_common;
 
 use std::time::Duration;
 
-use ipc_common::{names, node, pattern_snapshot};
+use ipc_common::{names, node, pattern_snapshot, payload, words};
 use tdroute_common::ipc::{
     existing_services, IpcError, SnapshotPublisher, SnapshotQos, SnapshotSubscriber,
 };
@@ -20,8 +20,9 @@ const SLOTS: usize = 12;
 fn publish(p: &SnapshotPublisher, s: &Snapshot) -> u64 {
     let mut loan = p.loan(s.header).unwrap();
     let (h, tt) = loan.parts();
-    assert_eq!(tt.len(), s.tt.len());
-    tt.copy_from_slice(&s.tt);
+    let words = payload(s);
+    assert_eq!(tt.len(), words.len());
+    tt.copy_from_slice(&words);
     h.sequence = s.header.sequence;
     loan.seal();
     p.publish(loan).unwrap().sequence
@@ -32,7 +33,7 @@ fn published_snapshot_arrives_byte_identical_and_validates() {
     let (node, names) = (node("identical"), names("identical"));
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &qos).unwrap();
     let snap = pattern_snapshot(FP, ARCS, SLOTS, 42);
     assert_eq!(publish(&p, &snap), 42);
     let got = sub
@@ -46,8 +47,8 @@ fn published_snapshot_arrives_byte_identical_and_validates() {
     assert!(view.header.producer_timestamp_ns > 0);
     assert_eq!(view.header.as_bytes(), expected_header.as_bytes());
     assert_eq!(
-        tdroute_common::snapshot::payload_bytes(view.tt),
-        tdroute_common::snapshot::payload_bytes(&snap.tt)
+        tdroute_common::snapshot::payload_bytes(got.payload()),
+        tdroute_common::snapshot::payload_bytes(&payload(&snap))
     );
     view.validate(&Expected {
         fingerprint: FP,
@@ -64,13 +65,16 @@ fn latest_wins_and_older_samples_are_skipped() {
     let (node, names) = (node("latest"), names("latest"));
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &qos).unwrap();
     for seq in 1..=3 {
         publish(&p, &pattern_snapshot(FP, ARCS, SLOTS, seq));
     }
     let got = sub.latest().unwrap().expect("a snapshot");
     assert_eq!(got.header().sequence, 3);
-    assert_eq!(got.payload(), &pattern_snapshot(FP, ARCS, SLOTS, 3).tt[..]);
+    assert_eq!(
+        got.payload(),
+        &payload(&pattern_snapshot(FP, ARCS, SLOTS, 3))[..]
+    );
     assert!(
         sub.latest().unwrap().is_none(),
         "nothing new after the latest"
@@ -81,7 +85,7 @@ fn latest_wins_and_older_samples_are_skipped() {
 fn late_subscriber_gets_the_history_sample_at_once() {
     let (node, names) = (node("late"), names("late"));
     let qos = SnapshotQos::default();
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &qos).unwrap();
     publish(&p, &pattern_snapshot(FP, ARCS, SLOTS, 7));
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
     // What the predictor's loop does when its listener fires: connect and deliver history.
@@ -94,7 +98,10 @@ fn late_subscriber_gets_the_history_sample_at_once() {
         .unwrap()
         .expect("history");
     assert_eq!(got.header().sequence, 7);
-    assert_eq!(got.payload(), &pattern_snapshot(FP, ARCS, SLOTS, 7).tt[..]);
+    assert_eq!(
+        got.payload(),
+        &payload(&pattern_snapshot(FP, ARCS, SLOTS, 7))[..]
+    );
 }
 
 #[test]
@@ -118,7 +125,7 @@ fn current_sample_stays_valid_while_the_next_arrives() {
     let (node, names) = (node("hold"), names("hold"));
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &qos).unwrap();
     let mut current = None;
     for seq in 1..=6u64 {
         publish(&p, &pattern_snapshot(FP, ARCS, SLOTS, seq));
@@ -130,7 +137,7 @@ fn current_sample_stays_valid_while_the_next_arrives() {
             assert_eq!(cur.header().sequence, seq - 1);
             assert_eq!(
                 cur.payload(),
-                &pattern_snapshot(FP, ARCS, SLOTS, seq - 1).tt[..]
+                &payload(&pattern_snapshot(FP, ARCS, SLOTS, seq - 1))[..]
             );
         }
         current = Some(next); // the router swaps in the new one after validation
@@ -142,9 +149,9 @@ fn wrong_size_is_delivered_and_rejected_by_validation_and_oversize_is_refused() 
     let (node, names) = (node("size"), names("size"));
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &qos).unwrap();
     let snap = pattern_snapshot(FP, ARCS, SLOTS, 1);
-    let mut loan = p.loan_len(snap.header, ARCS * SLOTS - 3).unwrap();
+    let mut loan = p.loan_len(snap.header, words(ARCS, SLOTS) - 3).unwrap();
     loan.payload_mut().fill(1.0);
     p.publish(loan).unwrap();
     let got = sub.wait_latest(Duration::from_secs(5)).unwrap().unwrap();
@@ -156,7 +163,10 @@ fn wrong_size_is_delivered_and_rejected_by_validation_and_oversize_is_refused() 
         })
         .unwrap_err();
     assert_eq!(err.reason(), Reason::Size, "{err}");
-    let too_big = p.loan_len(snap.header, ARCS * SLOTS + 1).err().unwrap();
+    let too_big = p
+        .loan_len(snap.header, words(ARCS, SLOTS) + 1)
+        .err()
+        .unwrap();
     assert!(matches!(too_big, IpcError::TooLarge { .. }), "{too_big:?}");
 }
 
@@ -187,7 +197,7 @@ fn samples_are_read_on_other_threads_and_released_only_on_their_own() {
     let (node, names) = (node("threads"), names("threads"));
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let p = SnapshotPublisher::create(&node, &names, ARCS * SLOTS, &qos).unwrap();
+    let p = SnapshotPublisher::create(&node, &names, words(ARCS, SLOTS), &qos).unwrap();
     let exp = Expected {
         fingerprint: FP,
         n_arcs: ARCS as u32,
@@ -197,7 +207,7 @@ fn samples_are_read_on_other_threads_and_released_only_on_their_own() {
     let got = std::sync::Arc::new(sub.wait_latest(Duration::from_secs(5)).unwrap().unwrap());
     let readers: Vec<_> = (0..2)
         .map(|_| {
-            let (got, want) = (got.clone(), snap.tt.clone());
+            let (got, want) = (got.clone(), payload(&snap));
             std::thread::spawn(move || {
                 got.view().validate(&exp).unwrap();
                 assert_eq!(got.payload(), &want[..]);

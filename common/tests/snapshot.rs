@@ -2,7 +2,7 @@
 //! failure is detected with its own error.
 
 use tdroute_common::load::builtin;
-use tdroute_common::snapshot::{Expected, Reason, SnapshotHeader, SNAPSHOT_VERSION};
+use tdroute_common::snapshot::{Expected, PayloadLayout, Reason, SnapshotHeader, SNAPSHOT_VERSION};
 use tdroute_common::{CategoryTable, Snapshot, SnapshotError};
 
 fn temp_path(tag: &str) -> std::path::PathBuf {
@@ -35,7 +35,8 @@ fn file_memory_file_round_trip_is_byte_identical() {
     back.write_file(&b).unwrap();
     let (x, y) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     assert_eq!(x, y);
-    assert_eq!(x.len(), 128 + net.n_arcs() * 7 * 4);
+    let layout = PayloadLayout::new(net.n_arcs(), 7);
+    assert_eq!(x.len(), 128 + layout.words() * 4);
     assert_eq!(x, s.to_bytes());
     // No temporary file is left beside the target.
     let dir = std::fs::read_dir(std::env::temp_dir()).unwrap();
@@ -93,6 +94,18 @@ fn every_validation_failure_is_detected() {
         }
     );
 
+    // Version 1 (values only) is named as the old layout, with what to do about it.
+    let mut s = good.clone();
+    s.header.version = 1;
+    let e = expect_err(&s, &net);
+    assert_eq!(e, SnapshotError::OldVersion);
+    assert_eq!(e.reason(), Reason::Format);
+    let msg = e.to_string();
+    assert!(
+        msg.contains("version 1") && msg.contains("version 2") && msg.contains("predictor"),
+        "{msg}"
+    );
+
     let mut s = good.clone();
     s.header.header_size = 64;
     assert_eq!(
@@ -125,11 +138,12 @@ fn every_validation_failure_is_detected() {
     let mut s = good.clone();
     s.header.n_slots = 6; // the header announces fewer values than the payload has
     let n = net.n_arcs();
+    let words = |n_slots| PayloadLayout { n_arcs: n, n_slots }.words();
     assert_eq!(
         expect_err(&s, &net),
         SnapshotError::TooLong {
-            expected: n * 6 * 4,
-            found: n * 7 * 4
+            expected: words(6) * 4,
+            found: words(7) * 4
         }
     );
     assert_eq!(expect_err(&s, &net).reason(), Reason::Size);
@@ -142,8 +156,8 @@ fn every_validation_failure_is_detected() {
     assert_eq!(
         expect_err(&s, &net),
         SnapshotError::Truncated {
-            expected: n * 8 * 4,
-            found: n * 7 * 4
+            expected: words(8) * 4,
+            found: words(7) * 4
         }
     );
 
@@ -215,10 +229,21 @@ fn every_validation_failure_is_detected() {
     s.seal();
     assert!(s.view().validate(&exp).is_ok(), "slot of one day");
 
+    // A value corrupted without resealing: the summaries still check, the block does not.
     let mut s = good.clone();
-    s.tt[17] += 1.0; // corrupt without resealing
+    s.tt[17] += 1.0;
+    assert!(s.view().validate_usable(&exp).is_ok());
     let e = expect_err(&s, &net);
-    assert!(matches!(e, SnapshotError::ChecksumMismatch { .. }));
+    assert!(
+        matches!(e, SnapshotError::BlockChecksum { block: 0, .. }),
+        "{e:?}"
+    );
+    assert_eq!(e.reason(), Reason::Checksum);
+    // A summary corrupted without resealing: refused before use.
+    let mut s = good.clone();
+    s.summary[3] += 1.0;
+    let e = s.view().validate_usable(&exp).unwrap_err();
+    assert!(matches!(e, SnapshotError::ChecksumMismatch { .. }), "{e:?}");
     assert_eq!(e.reason(), Reason::Checksum);
 
     let mut s = good.clone();
@@ -229,9 +254,21 @@ fn every_validation_failure_is_detected() {
         SnapshotError::NonFinite { arc: 3, slot: 2 }
     );
 
+    // Sealed over a negative value, the arc's minimum is negative: refused before use.
     let mut s = good.clone();
     s.tt[7 * 5 + 6] = -1.5;
     s.seal();
+    assert_eq!(
+        expect_err(&s, &net),
+        SnapshotError::BadMinimum {
+            arc: 5,
+            value: -1.5
+        }
+    );
+    // The same value under the honest summaries: found by the block check.
+    let mut s = good.clone();
+    s.tt[7 * 5 + 6] = -1.5;
+    s.seal_keeping_summaries();
     assert_eq!(
         expect_err(&s, &net),
         SnapshotError::NonPositive {
@@ -240,6 +277,44 @@ fn every_validation_failure_is_detected() {
             value: -1.5
         }
     );
+    // Summaries that disagree with the values: a value below its minimum, a last value that
+    // is not the last slot's, a last value below the minimum, a NaN minimum.
+    let mut s = good.clone();
+    s.summary[2] = good.tt[2 * 7 + 3] + 0.5;
+    s.summary[net.n_arcs() + 2] = s.summary[net.n_arcs() + 2].max(s.summary[2]);
+    let last2 = s.summary[net.n_arcs() + 2];
+    s.seal_keeping_summaries();
+    let e = expect_err(&s, &net);
+    assert!(
+        matches!(
+            e,
+            SnapshotError::BelowMinimum { arc: 2, .. } | SnapshotError::LastMismatch { arc: 2, .. }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.reason(), Reason::Values);
+    let mut s = good.clone();
+    s.summary[net.n_arcs() + 4] += 1.0;
+    s.seal_keeping_summaries();
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::LastMismatch { arc: 4, .. }
+    ));
+    let mut s = good.clone();
+    s.summary[net.n_arcs() + 1] = s.summary[1] * 0.5;
+    s.seal_keeping_summaries();
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::BadLast { arc: 1, .. }
+    ));
+    let mut s = good.clone();
+    s.summary[6] = f32::NAN;
+    s.seal_keeping_summaries();
+    assert!(matches!(
+        expect_err(&s, &net),
+        SnapshotError::BadMinimum { arc: 6, .. }
+    ));
+    let _ = last2;
 
     let mut s = good.clone();
     s.tt[0] = 0.0;

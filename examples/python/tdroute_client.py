@@ -18,6 +18,7 @@ import math
 import os
 import sys
 import time
+import zlib
 
 import iceoryx2 as iox2
 
@@ -28,6 +29,8 @@ STATUS_NAMES = [
 ]
 # Event ids (docs/WIRE.md, "Event ids and the wake-up protocol").
 SNAPSHOT_SAMPLE, SNAPSHOT_HISTORY, SUBSCRIBER_CONNECTED = 1, 2, 3
+# Snapshot layout version this example reads, and values per checksum block (docs/WIRE.md).
+SNAPSHOT_VERSION, BLOCK_VALUES = 2, 16384
 REQUEST = 1
 FLAG_KEEP_ACTIVE, FLAG_DEPART_NOW, FLAG_CANCEL = 1 << 0, 1 << 1, 1 << 2
 MODE_FIFO = 0
@@ -201,14 +204,29 @@ def read_snapshot(node, prefix, network, n_values, timeout_s):
     n = sample.header.number_of_elements
     payload = iox2.Slice(sample.payload_ptr, n, ctypes.c_float, owner=sample)
     values = [payload[i] for i in range(min(n_values, n))]
+    # Layout version 2 (docs/WIRE.md, "Snapshot sample"): V values, then min[A] and last[A],
+    # then one CRC-32 per block of 16,384 values; the header's checksum covers the last two.
+    n_values_all = h.n_arcs * h.n_slots
+    n_blocks = -(-n_values_all // BLOCK_VALUES)
+    words = n_values_all + 2 * h.n_arcs + n_blocks
+    summary_ok = None
+    arc0_min = arc0_last = None
+    if h.version == SNAPSHOT_VERSION and n == words and h.n_arcs > 0:
+        summary = ctypes.string_at(int(sample.payload_ptr) + 4 * n_values_all, 4 * (n - n_values_all))
+        summary_ok = zlib.crc32(summary) == h.checksum
+        arc0_min, arc0_last = payload[n_values_all], payload[n_values_all + h.n_arcs]
     result = {
         "magic": bytes(h.magic).rstrip(b"\0").decode("ascii", "replace"),
         "version": h.version, "fingerprint": f"{h.fingerprint:016x}", "sequence": h.sequence,
         "t0_s": h.t0_s, "slot_s": h.slot_s, "n_slots": h.n_slots, "n_arcs": h.n_arcs,
-        "payload_len": n,  # must equal n_arcs * n_slots (docs/WIRE.md, acceptance rules)
+        "payload_len": n,  # must equal V + 2*A + B (docs/WIRE.md, "Validation")
+        "layout_words": words,
+        "summary_checksum_ok": summary_ok,
         "age_ms": (now_ns() - h.producer_timestamp_ns) / 1e6,
         # tt[arc * n_slots + k]: the first values are arc 0's profile.
         "arc0_tt_s": values,
+        # Arc 0's published minimum and last-slot value (the summaries after the values).
+        "arc0_min_s": arc0_min, "arc0_last_s": arc0_last,
     }
     sample.delete()  # release the sample (the publisher's pool is small)
     subscriber.delete()

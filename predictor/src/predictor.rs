@@ -1,7 +1,7 @@
 //! Prediction (docs/MODEL.md, "Prediction"): roll a copy of the live state forward over the horizon and turn
 //! each arc's mean vehicle speed per slot into a travel time.
 
-use tdroute_common::snapshot::{seal_payload, ModelParams, SnapshotHeader};
+use tdroute_common::snapshot::{seal_payload, ModelParams, PayloadLayout, SnapshotHeader};
 use tdroute_common::Snapshot;
 
 use crate::simulation::Simulation;
@@ -120,7 +120,23 @@ impl Predictor {
         progress: &mut dyn FnMut(usize, usize),
     ) {
         let stream = Self::prediction_stream_seed(live);
-        self.rollout_seeded(live, stream, header, tt, progress, &mut never);
+        let values = self.values_of(live, tt);
+        self.rollout_seeded(live, stream, header, values, progress, &mut never);
+    }
+
+    /// The values section of a whole payload `tt` for `live`'s network.
+    ///
+    /// # Panics
+    /// If `tt` is not `n_arcs * n_slots` values plus room for the summaries (a caller's bug:
+    /// the publisher loans exactly `SnapshotHeader::payload_len` words).
+    fn values_of<'t>(&self, live: &Simulation, tt: &'t mut [f32]) -> &'t mut [f32] {
+        let layout = PayloadLayout::new(live.net().n_arcs(), self.n_slots);
+        assert_eq!(
+            tt.len(),
+            layout.words(),
+            "tt must be a whole payload: n_arcs * n_slots values, then room for the summaries"
+        );
+        &mut tt[..layout.n_values()]
     }
 
     /// [`Self::rollout_into`] that gives up as soon as `stop()` says so (it is asked every
@@ -135,7 +151,8 @@ impl Predictor {
         stop: &mut dyn FnMut() -> bool,
     ) -> bool {
         let stream = Self::prediction_stream_seed(live);
-        self.rollout_seeded(live, stream, header, tt, &mut |_, _| {}, stop)
+        let values = self.values_of(live, tt);
+        self.rollout_seeded(live, stream, header, values, &mut |_, _| {}, stop)
     }
 
     /// The random stream a prediction from `live` rolls forward with (derived from the run's
@@ -300,7 +317,7 @@ impl Predictor {
         ) {
             return None;
         }
-        seal_payload(&mut snap.header, &snap.tt);
+        snap.seal();
         Some(snap)
     }
 }

@@ -275,9 +275,14 @@ impl LivePublisher {
     pub fn timings(&self) -> &StageTimings {
         &self.timings
     }
-    /// Payload length of every snapshot (`n_arcs * n_slots`).
+    /// Payload length of every snapshot in words: `n_arcs * n_slots` values and the summaries
+    /// after them (`SnapshotHeader::payload_len`).
     pub fn payload_len(&self) -> usize {
-        self.sim.net().n_arcs() * self.predictor.n_slots()
+        tdroute_common::snapshot::PayloadLayout::new(
+            self.sim.net().n_arcs(),
+            self.predictor.n_slots(),
+        )
+        .words()
     }
 
     /// Steps the live simulation until its clock reaches `target_s` (to the nearest step), at

@@ -233,7 +233,7 @@ fn bad_arguments_and_configs_exit_2_with_a_clear_message_and_write_nothing() {
     let o = run(&["inspect", cut.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("wrong size: 2236 bytes where the header announces 2240 (truncated)"),
+        stderr(&o).contains("wrong size: 2944 bytes where the header announces 2948 (truncated)"),
         "{}",
         stderr(&o)
     );

@@ -16,7 +16,8 @@ fn a_repeated_prediction_allocates_nothing() {
     live.advance(30.0);
     let mut p = Predictor::new(10, 60.0);
     let mut header = SnapshotHeader::new(0, 0, 0, 0.0, 1.0);
-    let mut tt = vec![0.0f32; net.n_arcs() * 10];
+    let words = tdroute_common::snapshot::PayloadLayout::new(net.n_arcs(), 10).words();
+    let mut tt = vec![0.0f32; words];
     p.predict_into(&live, &mut header, &mut tt);
     let first = tt.clone();
     let before = alloc_count::all_threads();

@@ -89,10 +89,14 @@ fn predict_into_writes_into_a_caller_buffer() {
     let owned = p.predict(&sim);
     let mut header = tdroute_common::SnapshotHeader::new(0, 0, 0, 0.0, 1.0);
     header.sequence = 77;
-    let mut tt = vec![-1.0f32; net.n_arcs() * 5];
+    let words = tdroute_common::snapshot::PayloadLayout::new(net.n_arcs(), 5).words();
+    let mut tt = vec![-1.0f32; words];
     p.predict_into(&sim, &mut header, &mut tt);
     assert_eq!(header.sequence, 77, "the publisher's sequence is kept");
-    assert_eq!(tt, owned.tt);
+    // The values, then the summaries the seal wrote after them.
+    let n = net.n_arcs() * 5;
+    assert_eq!(tt[..n], owned.tt[..]);
+    assert_eq!(tt[n..], owned.summary[..]);
     assert_eq!(header.checksum, owned.header.checksum);
     assert_eq!(header.fingerprint, net.fingerprint());
 }

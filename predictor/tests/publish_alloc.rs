@@ -27,7 +27,7 @@ fn publish_cycles_allocate_only_the_loan() {
     let (net, node, names) = support::ipc_fixture("city", "alloc");
     let qos = SnapshotQos::default();
     let sub = SnapshotSubscriber::open(&node, &names, &qos).unwrap();
-    let publisher = SnapshotPublisher::create(&node, &names, net.n_arcs() * SLOTS, &qos).unwrap();
+    let publisher = SnapshotPublisher::create(&node, &names, words(&net), &qos).unwrap();
     let waiter = Waiter::new(&[publisher.listener()]).unwrap();
     let sim = Simulation::new(net.clone(), &cfg, 3000, 7);
     let mut live = LivePublisher::new(sim, Predictor::new(SLOTS, 30.0), 20_000);
@@ -76,7 +76,7 @@ fn paced_loop_allocates_one_per_publish() {
     let cfg = ModelConfig::default();
     let (net, node, names) = support::ipc_fixture("small", "allocrun");
     let qos = SnapshotQos::default();
-    let publisher = SnapshotPublisher::create(&node, &names, net.n_arcs() * SLOTS, &qos).unwrap();
+    let publisher = SnapshotPublisher::create(&node, &names, words(&net), &qos).unwrap();
     let sim = Simulation::new(net.clone(), &cfg, 200, 3);
     let mut live = LivePublisher::new(sim, Predictor::new(SLOTS, 30.0), 20_000);
     let mut sink = std::io::sink();
@@ -97,4 +97,9 @@ fn paced_loop_allocates_one_per_publish() {
         p_long - p_short,
         "allocations beyond one per publish ({a_short} for {p_short}, {a_long} for {p_long})"
     );
+}
+
+/// Payload words of a snapshot of `net` with `SLOTS` slots (values and summaries).
+fn words(net: &tdroute_common::RoadNetwork) -> usize {
+    tdroute_common::snapshot::PayloadLayout::new(net.n_arcs(), SLOTS).words()
 }

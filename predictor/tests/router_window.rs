@@ -17,8 +17,7 @@ fn nothing_runs_in_the_window_after_a_publish() {
     let cfg = ModelConfig::default();
     let (net, node, names) = support::ipc_fixture("city", "window");
     let publisher =
-        SnapshotPublisher::create(&node, &names, net.n_arcs() * SLOTS, &SnapshotQos::default())
-            .unwrap();
+        SnapshotPublisher::create(&node, &names, words(&net), &SnapshotQos::default()).unwrap();
     let sim = Simulation::new(net.clone(), &cfg, 3000, 5);
     let mut live = LivePublisher::new(sim, Predictor::new(SLOTS, 30.0), 20_000);
     // A window of all but 1 ms of the period: without it, a publish would follow the one before
@@ -48,4 +47,9 @@ fn nothing_runs_in_the_window_after_a_publish() {
             ns(&w[1], "sequence")
         );
     }
+}
+
+/// Payload words of a snapshot of `net` with `SLOTS` slots (values and summaries).
+fn words(net: &tdroute_common::RoadNetwork) -> usize {
+    tdroute_common::snapshot::PayloadLayout::new(net.n_arcs(), SLOTS).words()
 }

@@ -95,16 +95,8 @@ pub fn publish_one(
             Kind::Network => h.fingerprint ^= 0x5a5a,
             _ => {}
         }
-        let n_values = tt.len();
-        let saved = h.n_slots;
-        // seal_payload debug-asserts the length; the size case is sealed over what is there.
-        if kind == Kind::Size {
-            h.checksum = tdroute_common::snapshot::checksum(tt);
-        } else {
-            seal_payload(h, tt);
-        }
-        debug_assert_eq!(saved, h.n_slots);
-        let _ = n_values;
+        // The size case is sealed over what is there.
+        seal_payload(h, tt);
         h.producer_timestamp_ns = tdroute_common::clock::now_ns();
         if kind == Kind::Checksum {
             h.checksum ^= 1;

@@ -555,17 +555,19 @@ fn apply_bin(b: &mut Vec<u8>, e: &BinEdit) {
     }
 }
 
-/// Recomputes the checksum field over the payload, when there is a whole number of values.
+/// Recomputes the checksums (the block checksums from the values, the header's over the
+/// summaries) but keeps the published minima and last values as they are, when the bytes parse
+/// as a snapshot of the announced size: a mutated value or summary then gets past the checksums
+/// and meets the summary checks, the read rule and the block checks.
 fn reseal(b: &mut [u8]) {
-    if b.len() < 128 || !(b.len() - 128).is_multiple_of(4) {
+    let Ok(mut s) = tdroute_common::Snapshot::from_bytes(b) else {
         return;
+    };
+    s.seal_keeping_summaries();
+    let sealed = s.to_bytes();
+    if sealed.len() == b.len() {
+        b.copy_from_slice(&sealed);
     }
-    let tt: Vec<f32> = b[128..]
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect();
-    let at = std::mem::offset_of!(SnapshotHeader, checksum);
-    b[at..at + 4].copy_from_slice(&tdroute_common::snapshot::checksum(&tt).to_le_bytes());
 }
 
 #[test]

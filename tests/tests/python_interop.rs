@@ -136,9 +136,14 @@ fn python_example_reads_the_snapshot_and_asks_a_route() {
     );
     assert_eq!(s["n_arcs"].as_u64().unwrap(), net.n_arcs() as u64);
     let n_slots = s["n_slots"].as_u64().unwrap();
+    // Layout version 2: values, per-arc minimum and last value, one CRC-32 per block.
+    let layout = tdroute_common::snapshot::PayloadLayout::new(net.n_arcs(), n_slots as usize);
+    assert_eq!(s["version"], 2, "{s}");
+    assert_eq!(s["payload_len"].as_u64().unwrap(), layout.words() as u64);
+    assert_eq!(s["layout_words"].as_u64().unwrap(), layout.words() as u64);
     assert_eq!(
-        s["payload_len"].as_u64().unwrap(),
-        net.n_arcs() as u64 * n_slots
+        s["summary_checksum_ok"], true,
+        "Python's zlib.crc32 of the summaries is the header's checksum: {s}"
     );
     let tts: Vec<f64> = s["arc0_tt_s"]
         .as_array()
@@ -147,6 +152,17 @@ fn python_example_reads_the_snapshot_and_asks_a_route() {
         .map(|x| x.as_f64().unwrap())
         .collect();
     assert_eq!(tts.len(), 4);
+    // Arc 0's published minimum is its smallest value, and at most its last value.
+    let (min, last) = (
+        s["arc0_min_s"].as_f64().unwrap(),
+        s["arc0_last_s"].as_f64().unwrap(),
+    );
+    assert!(min > 0.0 && min <= last, "{s}");
+    if n_slots as usize <= tts.len() {
+        let smallest = tts.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(min, smallest, "{s}");
+    }
+    assert!(tts.iter().all(|&t| t >= min), "{s}");
     // Predicted times are never below free flow, and finite.
     let ff = net.free_flow_time_s(0) as f64;
     assert!(

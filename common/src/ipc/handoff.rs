@@ -5,7 +5,10 @@
 //! must end up in [`publisher_child`]) publishes one snapshot per line it reads on stdin. For
 //! every round the child loans a sample, writes the payload into it (`write`), computes the
 //! CRC (`crc`), stamps `producer_timestamp_ns` right before `publish`; the parent wakes through
-//! a WaitSet, takes the sample (`transport` = producer stamp -> sample held) and validates it.
+//! a WaitSet, takes the sample (`transport` = producer stamp -> sample held), checks its
+//! summaries (`usable`: what a router does before it routes on it) and then its blocks
+//! (`validate` = summaries + every block: the whole check, which a router runs later, off its
+//! critical path).
 //!
 //! Control cases explain where the transport time of a big snapshot goes
 //! ([`Case::evict_bytes`], [`Case::delay_us`], [`Case::rewrite`]): a small payload after the
@@ -22,7 +25,7 @@ use super::{
     create_node, existing_services, now_ns, IpcError, ServiceNames, SnapshotPublisher, SnapshotQos,
     SnapshotSubscriber, Waiter, Wake,
 };
-use crate::snapshot::{checksum, Expected, SnapshotHeader};
+use crate::snapshot::{seal_payload, Expected, SnapshotHeader};
 
 const FP: u64 = 0xbe4c_0000_0000_0001;
 const SLOTS: usize = 10;
@@ -91,9 +94,9 @@ impl Case {
         ))
     }
 
-    /// Payload bytes of one snapshot (header excluded).
+    /// Payload bytes of one snapshot (header excluded): the values and their summaries.
     pub fn payload_bytes(&self) -> usize {
-        self.n_values * 4
+        header(self.n_values, 0).payload_len() * 4
     }
 }
 
@@ -102,10 +105,15 @@ impl Case {
 pub struct Figures {
     /// Producer stamp (right before publish) -> subscriber holds the sample.
     pub transport: Vec<u64>,
-    /// Validation of the received sample (format, sizes, fingerprint, CRC, values).
+    /// Validation of the received sample (format, sizes, fingerprint, summaries, every block's
+    /// checksum and values).
     pub validate: Vec<u64>,
     /// Producer stamp -> validated (`transport + validate` per round).
     pub received_validated: Vec<u64>,
+    /// The summary half of validation alone (`ValidView` usable by a search; `O(n_arcs)`).
+    pub usable: Vec<u64>,
+    /// Producer stamp -> usable (`transport + usable` per round).
+    pub received_usable: Vec<u64>,
     /// The same bytes through a Unix domain socket (write all -> read all).
     pub uds: Vec<u64>,
     /// Loan + write of the first snapshot after `SnapshotPublisher::create` (ns).
@@ -127,11 +135,14 @@ fn header(n_values: usize, seq: u64) -> SnapshotHeader {
 pub fn publisher_child(prefix: &str, case: &Case) -> Result<(), IpcError> {
     let node = create_node(&format!("handoff-pub-{}", std::process::id()))?;
     let names = ServiceNames::new(prefix, NETWORK)?;
-    let p = SnapshotPublisher::create(&node, &names, case.n_values, &SnapshotQos::default())?;
+    let words = header(case.n_values, 0).payload_len();
+    let p = SnapshotPublisher::create(&node, &names, words, &SnapshotQos::default())?;
     println!("ready");
     // What the predictor writes: here a precomputed payload, so "write" is loan + memcpy.
-    let source: Vec<f32> = (0..case.n_values).map(|i| 1.0 + (i % 7) as f32).collect();
-    let crc = checksum(&source);
+    let mut sealed = header(case.n_values, 0);
+    let mut source: Vec<f32> = (0..words).map(|i| 1.0 + (i % 7) as f32).collect();
+    seal_payload(&mut sealed, &mut source);
+    let crc = sealed.checksum;
     let mut evict = vec![1u8; case.evict_bytes];
     // Samples (payload addresses) already written once, for `rewrite == false`.
     let mut written = std::collections::HashSet::new();
@@ -159,7 +170,12 @@ pub fn publisher_child(prefix: &str, case: &Case) -> Result<(), IpcError> {
         }
         writes.push(t.elapsed());
         let t = Instant::now();
-        h.checksum = if case.rewrite { checksum(tt) } else { crc };
+        if case.rewrite {
+            // The producer's seal: summaries and block checksums from the values.
+            seal_payload(h, tt);
+        } else {
+            h.checksum = crc;
+        }
         crcs.push(t.elapsed());
         if !evict.is_empty() {
             for b in evict.iter_mut().step_by(64) {
@@ -248,9 +264,16 @@ pub fn measure(case: &Case, prefix: &str, mut child: Command) -> Result<Figures,
             .saturating_sub(s.header().producer_timestamp_ns);
         let t = now_ns();
         s.view()
+            .validate_usable(&expected)
+            .map_err(|e| format!("snapshot {seq}: {e}"))?;
+        let usable = now_ns() - t;
+        let t = now_ns();
+        s.view()
             .validate(&expected)
             .map_err(|e| format!("snapshot {seq}: {e}"))?;
         let validate = now_ns() - t;
+        f.usable.push(usable);
+        f.received_usable.push(transport + usable);
         f.transport.push(transport);
         f.validate.push(validate);
         f.received_validated.push(transport + validate);

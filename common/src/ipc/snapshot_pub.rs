@@ -96,7 +96,8 @@ impl SnapshotLoan {
         self.len() == 0
     }
 
-    /// Fills the checksum and `producer_timestamp_ns` (now) after the payload was written.
+    /// Writes the summaries after the values (minima, last values, block checksums), the
+    /// header's `checksum` and `producer_timestamp_ns` (now) after the values were written.
     pub fn seal(&mut self) {
         let (h, tt) = self.parts();
         seal_payload(h, tt);
@@ -116,8 +117,9 @@ pub struct Published {
 }
 
 impl SnapshotPublisher {
-    /// Creates the publisher of `names.snapshot()` for snapshots of up to `max_values` floats
-    /// (`n_arcs * n_slots`), after checking that /dev/shm can hold the service's worst case
+    /// Creates the publisher of `names.snapshot()` for snapshots of up to `max_values` payload
+    /// words (`SnapshotHeader::payload_len`: the values and the summaries after them; for a
+    /// network and slot count, [`crate::snapshot::PayloadLayout::words`]), after checking that /dev/shm can hold the service's worst case
     /// ([`SnapshotQos::worst_case_bytes`]). Touches every loanable sample once so the first real
     /// snapshot does not pay the page faults (~22 ms for 40 MB here).
     pub fn create(

@@ -15,8 +15,9 @@ pub struct SnapshotQos {
     /// Routers (and tools) that may subscribe at once. Every subscriber costs
     /// `buffer + borrowed` samples of full snapshot size in the worst case.
     pub max_subscribers: usize,
-    /// Samples a subscriber may hold at once; >= 2 so a router keeps the current snapshot while
-    /// it receives and validates the next.
+    /// Samples a subscriber may hold at once; 3 so a router keeps the last verified snapshot
+    /// (its fallback while the blocks of the one in use are checked), the one in use, and a
+    /// newer one pending.
     pub subscriber_max_borrowed: usize,
     /// Samples the publisher may have on loan at once.
     pub publisher_max_loaned: usize,
@@ -28,7 +29,7 @@ impl Default for SnapshotQos {
     fn default() -> Self {
         SnapshotQos {
             max_subscribers: 4,
-            subscriber_max_borrowed: 2,
+            subscriber_max_borrowed: 3,
             publisher_max_loaned: 2,
             max_nodes: 16,
         }
@@ -92,9 +93,9 @@ mod tests {
     #[test]
     fn worst_case_follows_the_sample_formula() {
         let q = SnapshotQos::default();
-        assert_eq!(q.samples(), 4 * (1 + 2) + 1 + 2);
+        assert_eq!(q.samples(), 4 * (1 + 3) + 1 + 2);
         let b = q.worst_case_bytes(10_000_000);
-        assert!((15 * 40_000_000..15 * 40_000_000 + (64 << 20)).contains(&b));
+        assert!((19 * 40_000_000..19 * 40_000_000 + (64 << 20)).contains(&b));
         assert_eq!(q.worst_case_bytes(usize::MAX), u64::MAX);
     }
 }

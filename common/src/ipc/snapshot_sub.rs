@@ -25,7 +25,7 @@ use crate::clock::now_ns;
 use crate::snapshot::{SnapshotHeader, SnapshotSource, SnapshotView};
 
 /// A received snapshot, still in shared memory. Holding it keeps the sample borrowed (at most
-/// `subscriber_max_borrowed` at once, 2 by default: the current one and the next).
+/// `subscriber_max_borrowed` at once, 3 by default: the verified fallback, the one in use and the next).
 ///
 /// It can be shared with and sent to other threads (the router's replanning workers hold it in
 /// an `Arc` while they read it), although an iceoryx2 `ipc::Service` sample cannot: its

@@ -219,7 +219,11 @@ pub fn load(path: &Path) -> Result<(RoadNetwork, Snapshot), LoadError> {
         t0 as f64 / 1000.0,
         slot_ms as f64 / 1000.0,
     );
-    let mut snap = Snapshot { header, tt };
+    let mut snap = Snapshot {
+        header,
+        tt,
+        summary: Vec::new(),
+    };
     for (a, &((from, to), _)) in arcs.iter().enumerate() {
         let csr = net
             .out_arcs(from)

@@ -1,14 +1,20 @@
 //! The checked snapshot: [`ValidView`] can only be made by validation, so whatever takes one
 //! (the routing engine's preparation) never sees a snapshot with no slots, the wrong arc count,
-//! reserved flags set, a payload of the wrong size or bad values. [`Validated`] keeps that
+//! reserved flags set, a payload of the wrong size or bad summaries. [`Validated`] keeps that
 //! proof together with the owned source of the bytes, so a long-lived holder (the router's
 //! current snapshot) is checked once and viewed as often as needed.
 
-use super::{Expected, PayloadCheck, Snapshot, SnapshotError, SnapshotHeader, SnapshotView};
+use std::ops::Range;
 
-/// A [`SnapshotView`] that passed [`SnapshotView::validate`] (private field: there is no other
-/// way to make one). Every accessor is total: at least one slot, `n_arcs * n_slots` finite
-/// positive values, positive finite slot length, finite `t0`, the expected network.
+use super::{check, ArcValues, Expected, Snapshot, SnapshotError, SnapshotHeader, SnapshotView};
+
+/// A [`SnapshotView`] that passed at least the summary half of validation
+/// ([`SnapshotView::validate_usable`]; private field: there is no other way to make one).
+/// Every accessor is total: at least one slot, `n_arcs * n_slots` values and the summaries
+/// after them, positive finite slot length, finite `t0`, the expected network, every minimum
+/// finite and positive and every last value finite and at least its minimum. Values read
+/// through [`Self::arc`] are therefore finite, positive and at least their arc's minimum
+/// whatever the bulk holds; whether the bulk is intact is [`Self::check_block`]'s question.
 #[derive(Debug, Clone, Copy)]
 pub struct ValidView<'a> {
     view: SnapshotView<'a>,
@@ -32,10 +38,50 @@ impl<'a> ValidView<'a> {
         self.view.header
     }
 
-    /// The payload: exactly `n_arcs * n_slots` finite positive values, arc-major.
+    /// The values as published: exactly `n_arcs * n_slots`, arc-major (finite and positive
+    /// only once every block is checked: read them through [`Self::arc`]).
     #[inline]
     pub fn tt(&self) -> &'a [f32] {
         self.view.tt
+    }
+
+    /// Per arc its published minimum: finite, positive, a lower bound of every value read.
+    #[inline]
+    pub fn mins(&self) -> &'a [f32] {
+        self.view.mins()
+    }
+
+    /// Per arc its published last-slot value: finite and at least the arc's minimum.
+    #[inline]
+    pub fn lasts(&self) -> &'a [f32] {
+        self.view.lasts()
+    }
+
+    /// [`SnapshotView::arc`]: arc `arc`'s values under the read rule.
+    ///
+    /// # Panics
+    /// If `arc >= n_arcs` (an arc of another network).
+    #[inline]
+    pub fn arc(&self, arc: usize) -> ArcValues<'a> {
+        self.view.arc(arc)
+    }
+
+    /// Checksum blocks of the values.
+    pub fn n_blocks(&self) -> usize {
+        self.view.layout().n_blocks()
+    }
+
+    /// The bulk half of validation for block `b`: its CRC-32 is the published one and its
+    /// values are finite, positive, at least their arc's minimum, and in an arc's last slot
+    /// equal to the published last value. Blocks are independent: check them in any order, on
+    /// any thread; a block past the end passes.
+    pub fn check_block(&self, b: usize) -> Result<(), SnapshotError> {
+        check::block(&self.view, b)
+    }
+
+    /// [`Self::check_block`] for each block of `blocks` in order; the first failure.
+    pub fn check_blocks(&self, blocks: Range<usize>) -> Result<(), SnapshotError> {
+        blocks.into_iter().try_for_each(|b| self.check_block(b))
     }
 
     /// Slots per arc (at least 1).
@@ -150,20 +196,29 @@ pub struct Validated<S> {
 }
 
 impl<S: SnapshotSource> Validated<S> {
-    /// Validates `source` against `expected` ([`SnapshotView::validate`]); on failure the
-    /// source is dropped and the reason returned.
+    /// Validates `source` against `expected` ([`SnapshotView::validate`]: summaries and every
+    /// block); on failure the source is dropped and the reason returned.
     pub fn new(source: S, expected: &Expected) -> Result<Self, SnapshotError> {
-        Self::new_with(source, expected, PayloadCheck::of)
+        source.view().validate(expected)?;
+        Ok(Validated { source })
     }
 
-    /// [`Self::new`] with the payload scan done by `scan`, as in
+    /// [`Self::new`] with the block checks done by `blocks`, as in
     /// [`SnapshotView::validate_with`] (e.g. spread over worker threads).
     pub fn new_with(
         source: S,
         expected: &Expected,
-        scan: impl FnOnce(&[f32]) -> PayloadCheck,
+        blocks: impl FnOnce(&ValidView<'_>) -> Result<(), SnapshotError>,
     ) -> Result<Self, SnapshotError> {
-        source.view().validate_with(expected, scan)?;
+        source.view().validate_with(expected, blocks)?;
+        Ok(Validated { source })
+    }
+
+    /// The summary half only ([`SnapshotView::validate_usable`], `O(n_arcs)`): safe to route
+    /// on at once; the caller checks the blocks later ([`ValidView::check_block`]) and stops
+    /// using the snapshot if one fails.
+    pub fn usable(source: S, expected: &Expected) -> Result<Self, SnapshotError> {
+        source.view().validate_usable(expected)?;
         Ok(Validated { source })
     }
 

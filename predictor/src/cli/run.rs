@@ -177,7 +177,7 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     )
     .map_err(transport_failure)?;
     let (cfg, net) = sim_args.load()?;
-    let payload_len = net.n_arcs().checked_mul(sim_args.slots).ok_or_else(|| {
+    net.n_arcs().checked_mul(sim_args.slots).ok_or_else(|| {
         CliError(format!(
             "--slots {}: {} arcs x {} slots overflows",
             sim_args.slots,
@@ -185,6 +185,9 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             sim_args.slots
         ))
     })?;
+    // The sample's words: the values and the summaries after them (docs/WIRE.md).
+    let payload_len =
+        tdroute_common::snapshot::PayloadLayout::new(net.n_arcs(), sim_args.slots).words();
     // Installs iceoryx2's SIGINT/SIGTERM handler now, so a signal during start-up or warm-up
     // is recorded instead of killing the process with its shared memory in place.
     let mut stop = termination_requested();

@@ -10,14 +10,23 @@
 //! multiples of the slot length, and the precision of a travel time depends on how far the
 //! departure is from the snapshot, not on the absolute clock.
 
+use tdroute_common::snapshot::ArcValues;
 use tdroute_common::SnapshotView;
 
 /// A snapshot's payload on the snapshot's own clock: time 0 is its start `t0_s`, slot `k` runs
 /// from `k * slot_s` to `(k + 1) * slot_s`, and beyond the last slot its value holds. Every
 /// evaluation of this module and the search itself run on this clock (see the module doc).
+///
+/// Values are read only through [`Self::arc`], under the snapshot contract's read rule
+/// (`tdroute_common::snapshot::ArcValues`, docs/WIRE.md): never below the arc's published
+/// minimum, never infinite, the last slot from the published last values. So the lower
+/// bounds a preparation builds from the minima hold for every value a search reads, whatever
+/// the bulk of the payload holds (docs/ROUTING.md, "Per-snapshot preparation").
 #[derive(Debug, Clone, Copy)]
 pub struct RelativeView<'a> {
     tt: &'a [f32],
+    mins: &'a [f32],
+    lasts: &'a [f32],
     /// As the header has it: a `u32` bounds `arc * n_slots` (arcs are `u32` too), so the
     /// compiler knows a profile's range cannot overflow and drops that check from every lookup.
     n_slots: u32,
@@ -25,11 +34,14 @@ pub struct RelativeView<'a> {
 }
 
 impl<'a> RelativeView<'a> {
-    /// The payload of `view` (a validated snapshot: at least one slot, a positive slot length).
+    /// The payload of `view` (a validated snapshot: at least one slot, a positive slot length,
+    /// the summaries present).
     #[inline]
     pub fn of(view: &SnapshotView<'a>) -> Self {
         RelativeView {
             tt: view.tt,
+            mins: view.mins(),
+            lasts: view.lasts(),
             n_slots: view.header.n_slots,
             slot_s: view.header.slot_s,
         }
@@ -41,11 +53,19 @@ impl<'a> RelativeView<'a> {
         self.n_slots as usize
     }
 
-    /// The travel-time profile of one arc, one value per slot.
-    #[inline]
-    pub fn profile(&self, arc: usize) -> &'a [f32] {
+    /// One arc's values under the read rule.
+    ///
+    /// # Panics
+    /// If `arc` is not an arc of the snapshot's network.
+    #[inline(always)]
+    pub fn arc(&self, arc: usize) -> ArcValues<'a> {
         let k = self.n_slots();
-        &self.tt[arc * k..arc * k + k]
+        let start = arc * k;
+        ArcValues::new(
+            &self.tt[start..start + k - 1],
+            self.mins[arc],
+            self.lasts[arc],
+        )
     }
 
     /// End of slot `k` (s after the snapshot's start).
@@ -112,7 +132,7 @@ pub(crate) fn traverse<C: ArcCost>(
 /// `paper`: the weight of the entry slot, held for the whole arc (a step function, not FIFO).
 #[inline]
 pub fn paper_arrival(snap: &RelativeView, arc: usize, t: f64) -> f64 {
-    t + snap.profile(arc)[slot_of(snap, t)] as f64
+    t + snap.arc(arc).get(slot_of(snap, t)) as f64
 }
 
 /// `fifo`: speed integration (Ichoua, Gendreau, Potvin 2003). While in slot `k` the vehicle
@@ -120,8 +140,8 @@ pub fn paper_arrival(snap: &RelativeView, arc: usize, t: f64) -> f64 {
 /// result is strictly increasing in `t`, so label-setting Dijkstra is exact.
 #[inline]
 pub fn fifo_arrival(snap: &RelativeView, arc: usize, t: f64) -> f64 {
-    let p = snap.profile(arc);
-    integrate(snap, t, |k| p[k])
+    let p = snap.arc(arc);
+    integrate(snap, t, |k| p.get(k))
 }
 
 /// The speed-integration loop (docs/ROUTING.md, "One loop, three modes") over any storage of one arc's slot values
@@ -234,7 +254,9 @@ impl ArcCost for FifoFast<'_> {
         if t < self.late_from {
             let k = slot_of(&self.view, t);
             for &a in arcs {
-                crate::prefetch::read(&self.view.profile(a as usize)[k]);
+                if let Some(v) = self.view.arc(a as usize).address(k) {
+                    crate::prefetch::read(v);
+                }
             }
         }
     }
@@ -245,8 +267,8 @@ impl ArcCost for FifoFast<'_> {
             return self.arrival(arc, t);
         }
         let k = slot_near(&self.view, t, *slot);
-        let p = self.view.profile(arc);
-        let (a, end) = integrate_from(&self.view, t, k, |j| p[j]);
+        let p = self.view.arc(arc);
+        let (a, end) = integrate_from(&self.view, t, k, |j| p.get(j));
         debug_assert_eq!(a, fifo_arrival(&self.view, arc, t));
         *slot = end;
         a
@@ -290,7 +312,7 @@ pub struct StaticFast<'a> {
 impl ArcCost for StaticFast<'_> {
     #[inline]
     fn arrival(&self, arc: usize, t: f64) -> f64 {
-        t + self.view.profile(arc)[self.slot] as f64
+        t + self.view.arc(arc).get(self.slot) as f64
     }
 
     #[inline]

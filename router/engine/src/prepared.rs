@@ -19,7 +19,7 @@ use crate::core_graph::LastSlot;
 use crate::cost::RelativeView;
 use crate::horizon::{HorizonBuffers, TargetRow};
 use crate::landmarks::{Landmarks, BOUND_SHRINK, DEFAULT_LANDMARKS};
-use crate::parallel::{parts, Parallel, Serial, MAX_WORKERS};
+use crate::parallel::{Parallel, Serial};
 use crate::routing_network::LowerBoundSource;
 use crate::RoutingNetwork;
 
@@ -27,12 +27,16 @@ use crate::RoutingNetwork;
 /// (three references and a number), built where it is used.
 ///
 /// With free-flow landmarks the potential is `scale * ALT(v, t)` where
-/// `scale = min over arcs and slots of tt / free_flow`. Any fifo (or static) traversal of an arc
-/// takes at least its smallest slot value (it is a convex mix of them), hence at least
-/// `scale * free_flow`, so the scaled potential is a feasible (consistent) potential for this
-/// snapshot. For snapshots that respect free flow `scale >= 1`, which even tightens the bound.
-/// The pass over the payload is the only O(arcs x slots) work of the preparation (about a ms
-/// on cal); the search reads the payload itself in place.
+/// `scale = min over arcs of min[arc] / free_flow`, `min[arc]` being the arc's published
+/// minimum. The search reads every value under the snapshot contract's read rule, which never
+/// gives less than `min[arc]`, so any fifo (or static, or paper) traversal of an arc takes at
+/// least `min[arc]` (a fifo traversal is a convex mix of the values read), hence at least
+/// `scale * free_flow`, and the scaled potential is a feasible (consistent) potential for the
+/// values the search uses, whatever the bulk of the payload holds. For snapshots that respect
+/// free flow `scale >= 1`, which even tightens the bound. Nothing in the preparation reads the
+/// bulk: the tables come from the published per-arc summaries (`O(arcs)`) and the late
+/// landmarks' Dijkstra runs on the core graph, so its cost does not grow with the slot count;
+/// the search reads the payload itself in place.
 ///
 /// It borrows the snapshot's bytes, so it cannot outlive them nor see them replaced:
 ///
@@ -120,14 +124,19 @@ fn check_network(rn: &RoutingNetwork, snap: &ValidView<'_>) -> Result<(), Snapsh
 
 impl SnapshotTables {
     /// Recomputes every table for `snap` (validated for `rn`'s network: checked by the
-    /// callers), reusing the vectors' room. The two big parts (the scan of the payload and the
-    /// past-the-horizon landmarks' Dijkstra runs) are spread over `par`'s workers.
+    /// callers), reusing the vectors' room. The big part (the past-the-horizon landmarks'
+    /// Dijkstra runs) is spread over `par`'s workers; the rest is `O(arcs)`.
     fn compute(&mut self, rn: &RoutingNetwork, snap: ValidView<'_>, par: &dyn Parallel) {
         let net = rn.network();
         if let Some(lm) = self.late.take() {
             self.horizon.recycle(lm);
         }
-        scan(&snap.view(), &mut self.mins, &mut self.last, par);
+        // The published summaries, not a scan of the values: checked finite, positive and
+        // `min <= last` by validation, and the read rule keeps every value read >= `min`.
+        self.mins.clear();
+        self.mins.extend_from_slice(snap.mins());
+        self.last.clear();
+        self.last.extend_from_slice(snap.lasts());
         self.tail = rn
             .chains
             .suffix_sums(&self.last, std::mem::take(&mut self.tail));
@@ -330,39 +339,16 @@ impl<S: SnapshotSource> Prepared<S> {
         &self.snap
     }
 
+    /// Gives the validated snapshot back, dropping the tables (e.g. to keep it as a fallback
+    /// and prepare it again later).
+    pub fn into_snapshot(self) -> Validated<S> {
+        self.snap
+    }
+
     /// The network the tables are for.
     pub fn routing_network(&self) -> &Arc<RoutingNetwork> {
         &self.rn
     }
-}
-
-/// One pass over the payload (arc-major `[arc][slot]`), the arcs split over the workers:
-/// `mins[arc]` gets the arc's smallest value, `last[arc]` its last-slot value.
-fn scan(snap: &SnapshotView, mins: &mut Vec<f32>, last: &mut Vec<f32>, par: &dyn Parallel) {
-    let (tt, n_slots) = (snap.tt, snap.n_slots());
-    let n_arcs = snap.header.n_arcs as usize;
-    // Same size as last time for a running router: no reallocation.
-    mins.clear();
-    mins.resize(n_arcs, f32::INFINITY);
-    last.clear();
-    last.resize(n_arcs, 0.0);
-    let w = par.workers().clamp(1, MAX_WORKERS);
-    let a_per = n_arcs.div_ceil(w).max(1);
-    let per = parts::<MAX_WORKERS, _>(mins.chunks_mut(a_per).zip(last.chunks_mut(a_per)));
-    par.run(&|me| {
-        let Some(part) = per.get(me) else { return };
-        let mut part = part.lock().unwrap_or_else(|e| e.into_inner());
-        let (m, l) = &mut *part;
-        let first = me * a_per;
-        for (i, (x, y)) in m.iter_mut().zip(l.iter_mut()).enumerate() {
-            let p = &tt[(first + i) * n_slots..(first + i + 1) * n_slots];
-            // Contiguous per arc, so this vectorises (values are validated: no NaN).
-            *x = p
-                .iter()
-                .fold(f32::INFINITY, |m, &x| if x < m { x } else { m });
-            *y = p[n_slots - 1];
-        }
-    });
 }
 
 #[cfg(test)]

@@ -708,7 +708,7 @@ impl Searcher {
                 );
                 if mode == Mode::Static {
                     let planned = out.arcs.iter();
-                    let planned = planned.map(|&a| view.profile(a as usize)[slot] as f64);
+                    let planned = planned.map(|&a| view.arc(a as usize).get(slot) as f64);
                     out.planned_travel_time = Some(planned.sum());
                 }
             }

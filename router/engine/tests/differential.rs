@@ -10,29 +10,6 @@ use tdroute_engine::{
     LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery,
 };
 
-/// Earliest fifo arrival over all simple paths (exact for FIFO arcs: waiting or cycling never
-/// helps), by depth-first enumeration.
-fn brute_fifo(net: &RoadNetwork, s: &Snapshot, from: NodeId, to: NodeId, t: f64) -> f64 {
-    /// Earliest arrival at `to` from `u` entered at `t`, avoiding the nodes `on` the path.
-    fn dfs(g: (&RoadNetwork, &Snapshot, NodeId), u: NodeId, t: f64, on: &mut Vec<bool>) -> f64 {
-        let (net, s, to) = g;
-        if u == to {
-            return t;
-        }
-        let mut best = f64::INFINITY;
-        on[u as usize] = true;
-        for a in net.out_arcs(u) {
-            let v = net.head(a);
-            if !on[v as usize] {
-                best = best.min(dfs(g, v, fifo_reference(s, a, t), on));
-            }
-        }
-        on[u as usize] = false;
-        best
-    }
-    dfs((net, s, to), from, t, &mut vec![false; net.n_nodes()])
-}
-
 /// Checks the route is a real path from `from` to `to` and returns its fifo arrival.
 fn traverse(net: &RoadNetwork, s: &Snapshot, r: &Route) -> f64 {
     assert_eq!(r.path.len(), r.arcs.len() + 1);
@@ -77,16 +54,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
         );
         let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         // Every combination of TD-A* and chain pass-through must give the exact answer.
-        let mut routers: Vec<Searcher> = (0..8)
-            .map(|c| {
-                let mut r = Searcher::new(&rn);
-                r.set_astar(c & 1 == 1);
-                r.set_chains(c & 2 == 2);
-                // The landmarks' bound instead of the hierarchy's exact free-flow time.
-                r.set_hierarchy(c < 4);
-                r
-            })
-            .collect();
+        let mut routers = every_searcher(&rn);
         let mut r = Route::default();
         for _ in 0..4 {
             let from = rng.gen_range(0..n) as NodeId;

@@ -32,7 +32,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
-use tdroute_common::snapshot::{Expected, PayloadCheck, Reason, ValidView, Validated};
+use tdroute_common::snapshot::{Expected, Reason, SnapshotError, ValidView, Validated};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::{
@@ -195,27 +195,30 @@ impl<H: SnapshotHolder> Job for PassShared<H> {
     }
 }
 
-/// [`PayloadCheck::of`] `tt`, in one part per worker of `par`, combined in order.
-fn parallel_check(tt: &[f32], par: &dyn Parallel) -> PayloadCheck {
+/// Every block check of `view` ([`ValidView::check_block`]), one run of blocks per worker of
+/// `par`; the first failure in block order (what a serial check in order reports).
+fn parallel_blocks(view: &ValidView<'_>, par: &dyn Parallel) -> Result<(), SnapshotError> {
+    let n = view.n_blocks();
     let w = par.workers().clamp(1, MAX_WORKERS);
     if w == 1 {
-        return PayloadCheck::of(tt);
+        return view.check_blocks(0..n);
     }
-    let per = tt.len().div_ceil(w).max(1);
-    let checks: [Mutex<Option<PayloadCheck>>; MAX_WORKERS] = Default::default();
+    let per = n.div_ceil(w).max(1);
+    let found: [Mutex<Option<SnapshotError>>; MAX_WORKERS] = Default::default();
     par.run(&|me| {
-        if let Some(part) = tt.chunks(per).nth(me) {
-            let c = PayloadCheck::of(part);
-            *checks[me].lock().unwrap_or_else(|e| e.into_inner()) = Some(c);
+        let Some(slot) = found.get(me) else { return };
+        let from = (me * per).min(n);
+        if let Err(e) = view.check_blocks(from..(from + per).min(n)) {
+            *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
         }
     });
-    let mut all = PayloadCheck::of(&[]);
-    for c in &checks {
-        if let Some(c) = c.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
-            all.combine(c);
+    // Runs are in block order, so the first worker with a failure has the first failure.
+    for f in found {
+        if let Some(e) = f.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            return Err(e);
         }
     }
-    all
+    Ok(())
 }
 
 fn chunk<T>(slots: &[T], c: usize) -> &[T] {
@@ -458,15 +461,14 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let produced = holder.view().header.producer_timestamp_ns;
         self.stats
             .record(stage::SNAPSHOT_TRANSPORT, elapsed_ns(produced, received));
-        // Between passes the workers are idle: they share the payload scan (checksum and
-        // values); during a pass the loop thread scans alone rather than wait for them.
+        // Between passes the workers are idle: they share the block checks (checksums and
+        // values); during a pass the loop thread checks alone rather than wait for them.
         let par: &dyn Parallel = if self.running.is_none() {
             &self.pool
         } else {
             &Serial
         };
-        let valid = match Validated::new_with(holder, &self.expected, |tt| parallel_check(tt, par))
-        {
+        let valid = match Validated::new_with(holder, &self.expected, |v| parallel_blocks(v, par)) {
             Ok(v) => v,
             Err(e) => {
                 let r = e.reason();

@@ -51,7 +51,12 @@ fn main() {
     let names = ServiceNames::for_spec(&a.prefix, &a.network).unwrap();
     let node = create_node(&format!("td-test-publisher-{}", std::process::id())).unwrap();
     let n_slots = 12;
-    let max = net.n_arcs() * n_slots + 16;
+    let max = tdroute_common::snapshot::PayloadLayout {
+        n_arcs: net.n_arcs(),
+        n_slots,
+    }
+    .words()
+        + 16;
     let publisher = match SnapshotPublisher::create(&node, &names, max, &SnapshotQos::default()) {
         Ok(p) => p,
         Err(e) => {

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use rand::Rng;
-use tdroute_common::{CategoryTable, CoordSystem, NetworkBuilder, RoadNetwork, Snapshot};
+use tdroute_common::{CategoryTable, CoordSystem, NetworkBuilder, NodeId, RoadNetwork, Snapshot};
 
 /// A random digraph on `n` nodes with parallel arcs and the odd self loop. With `geometry`
 /// false every node sits at the origin (like a profile network).
@@ -76,4 +76,41 @@ pub fn slot(s: &Snapshot, t: f64) -> usize {
 
 pub fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
+/// Earliest fifo arrival over all simple paths (exact for FIFO arcs: waiting or cycling never
+/// helps), by depth-first enumeration.
+pub fn brute_fifo(net: &RoadNetwork, s: &Snapshot, from: NodeId, to: NodeId, t: f64) -> f64 {
+    /// Earliest arrival at `to` from `u` entered at `t`, avoiding the nodes `on` the path.
+    fn dfs(g: (&RoadNetwork, &Snapshot, NodeId), u: NodeId, t: f64, on: &mut Vec<bool>) -> f64 {
+        let (net, s, to) = g;
+        if u == to {
+            return t;
+        }
+        let mut best = f64::INFINITY;
+        on[u as usize] = true;
+        for a in net.out_arcs(u) {
+            let v = net.head(a);
+            if !on[v as usize] {
+                best = best.min(dfs(g, v, fifo_reference(s, a, t), on));
+            }
+        }
+        on[u as usize] = false;
+        best
+    }
+    dfs((net, s, to), from, t, &mut vec![false; net.n_nodes()])
+}
+
+/// A searcher in every configuration: TD-A* on or off, chain pass-through on or off, the
+/// hierarchy's exact free-flow bound or the landmarks' (each must give the exact answer).
+pub fn every_searcher(rn: &tdroute_engine::RoutingNetwork) -> Vec<tdroute_engine::Searcher> {
+    (0..8)
+        .map(|c| {
+            let mut r = tdroute_engine::Searcher::new(rn);
+            r.set_astar(c & 1 == 1);
+            r.set_chains(c & 2 == 2);
+            r.set_hierarchy(c < 4);
+            r
+        })
+        .collect()
 }
