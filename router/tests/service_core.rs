@@ -61,9 +61,11 @@ fn statuses_capacity_and_rejections() {
     let mut nan = snap(&net, 3, 660.0);
     nan.tt[17] = f32::NAN;
     nan.seal();
+    // Its summaries check (the NaN is skipped by the minimum): used, then withdrawn by the
+    // block check.
     assert_eq!(
         core.handle_snapshot(owned(&nan), |_| true),
-        SnapshotOutcome::Rejected(Reason::Values)
+        SnapshotOutcome::Withdrawn(Reason::Values)
     );
     assert_eq!(core.snapshot_sequence(), 1, "the good one stays");
 

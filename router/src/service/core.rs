@@ -16,11 +16,17 @@
 //!   epoch, the workers leave it alone, and it gets no update from this pass;
 //! - a slot is freed (finished or failed route) only after its chunk is done and published, so
 //!   no worker touches it again in this pass, and a route that reuses it is left alone too;
-//! - a snapshot arriving while a pass runs is validated at once and kept pending; when the pass
-//!   ends it becomes current and its own pass starts. If a newer one arrives first, the pending
+//! - a snapshot arriving while a pass runs is validated at once (its summaries, `O(arcs)`) and
+//!   kept pending; when the pass ends it becomes current and its own pass starts. If a newer one arrives first, the pending
 //!   one is dropped (latest wins: only the newest matters) and counted as *superseded* and as a
 //!   deadline miss, since its updates were never published. The pass in progress is never
 //!   aborted, so updates keep coming even when passes take longer than the snapshot period.
+//!
+//! **The bulk is checked after use starts.** A snapshot is installed as soon as its summaries
+//! check (the read rule makes any values safe to route on: docs/WIRE.md); when its pass has
+//! ended and no newer snapshot waits, the idle workers check its blocks ([`VerifyJob`]). If one
+//! fails, the snapshot is *withdrawn*: counted (rejected by reason, and `withdrawn`), the last
+//! verified snapshot reinstated (`current.rs`) and the tracked routes replanned on it.
 //!
 //! **Nothing a worker reads can be freed under it.** The network is an `Arc`, the snapshot and
 //! its preparation another (`current.rs`), the pass's state a third, and a worker holds clones
@@ -46,10 +52,7 @@ use super::holder::SnapshotHolder;
 use super::pool::{Job, WorkerPool};
 use super::stats::Stats;
 use tdroute_common::ipc::WakeSender;
-use tdroute_engine::MAX_WORKERS;
-use tdroute_engine::{
-    Mode, Parallel, Prepared, Route, RouteError, RoutingNetwork, Searcher, Serial, TdQuery,
-};
+use tdroute_engine::{Mode, Prepared, Route, RouteError, RoutingNetwork, Searcher, TdQuery};
 
 /// Routes handed to a worker at a time while replanning.
 const CHUNK: usize = 8;
@@ -97,6 +100,10 @@ pub enum SnapshotOutcome {
     },
     /// Refused, for this reason; the previous snapshot stays current.
     Rejected(Reason),
+    /// Its summaries checked, so it was made current and its pass ran, but its block check
+    /// failed for this reason: withdrawn, the last verified snapshot reinstated and replanned
+    /// on (see [`RouterCore::take_withdrawal`]).
+    Withdrawn(Reason),
 }
 
 /// What [`RouterCore::offer_snapshot`] did with a snapshot.
@@ -127,6 +134,55 @@ pub struct PassEnd {
     pub updates: usize,
     /// Snapshot received -> last update published took longer than the deadline.
     pub deadline_missed: bool,
+}
+
+/// A snapshot withdrawn after use began: its block check failed ([`RouterCore::poll_pass`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Withdrawal {
+    /// The withdrawn snapshot's sequence.
+    pub sequence: u64,
+    /// What its block check found.
+    pub error: SnapshotError,
+    /// The sequence of the snapshot in use afterwards (the reinstated fallback or a newer
+    /// pending one); `None`: there is none.
+    pub now_in_use: Option<u64>,
+}
+
+/// The block check of the snapshot in use, run by the idle workers after its pass: each claims
+/// blocks until none are left; the failure in the lowest block is kept.
+struct VerifyJob<H: SnapshotHolder> {
+    /// The snapshot checked (a clone of the current one) while the check runs.
+    prepared: Mutex<Option<Arc<Prepared<H>>>>,
+    next: AtomicUsize,
+    /// The failing block with the lowest index, and its error.
+    failed: Mutex<Option<(usize, SnapshotError)>>,
+}
+
+impl<H: SnapshotHolder> Job for VerifyJob<H> {
+    fn work(&self, _w: usize) {
+        let Some(held) = self
+            .prepared
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+        else {
+            return;
+        };
+        let view = held.snapshot().view();
+        let n = view.n_blocks();
+        loop {
+            let b = self.next.fetch_add(1, Ordering::Relaxed);
+            if b >= n {
+                break;
+            }
+            if let Err(e) = view.check_block(b) {
+                let mut f = self.failed.lock().unwrap_or_else(|e| e.into_inner());
+                if f.as_ref().is_none_or(|(at, _)| b < *at) {
+                    *f = Some((b, e));
+                }
+            }
+        }
+    }
 }
 
 /// What the replanning workers share with the event-loop thread. Set by the event loop
@@ -193,32 +249,6 @@ impl<H: SnapshotHolder> Job for PassShared<H> {
         }
         self.finished_ns.fetch_max(now_ns(), Ordering::Relaxed);
     }
-}
-
-/// Every block check of `view` ([`ValidView::check_block`]), one run of blocks per worker of
-/// `par`; the first failure in block order (what a serial check in order reports).
-fn parallel_blocks(view: &ValidView<'_>, par: &dyn Parallel) -> Result<(), SnapshotError> {
-    let n = view.n_blocks();
-    let w = par.workers().clamp(1, MAX_WORKERS);
-    if w == 1 {
-        return view.check_blocks(0..n);
-    }
-    let per = n.div_ceil(w).max(1);
-    let found: [Mutex<Option<SnapshotError>>; MAX_WORKERS] = Default::default();
-    par.run(&|me| {
-        let Some(slot) = found.get(me) else { return };
-        let from = (me * per).min(n);
-        if let Err(e) = view.check_blocks(from..(from + per).min(n)) {
-            *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
-        }
-    });
-    // Runs are in block order, so the first worker with a failure has the first failure.
-    for f in found {
-        if let Some(e) = f.into_inner().unwrap_or_else(|e| e.into_inner()) {
-            return Err(e);
-        }
-    }
-    Ok(())
 }
 
 fn chunk<T>(slots: &[T], c: usize) -> &[T] {
@@ -295,6 +325,12 @@ pub struct RouterCore<H: SnapshotHolder> {
     running: Option<Running>,
     /// A validated snapshot that arrived while a pass runs.
     pending: Option<Validated<H>>,
+    /// The block check of the current snapshot, shared with the workers.
+    verify: Arc<VerifyJob<H>>,
+    /// The block check runs on the workers.
+    verifying: bool,
+    /// Withdrawals not yet taken by [`Self::take_withdrawal`] (the latest).
+    withdrawal: Option<Withdrawal>,
 }
 
 impl<H: SnapshotHolder> RouterCore<H> {
@@ -344,6 +380,13 @@ impl<H: SnapshotHolder> RouterCore<H> {
             stale: false,
             running: None,
             pending: None,
+            verify: Arc::new(VerifyJob {
+                prepared: Mutex::new(None),
+                next: AtomicUsize::new(0),
+                failed: Mutex::new(None),
+            }),
+            verifying: false,
+            withdrawal: None,
         }
     }
 
@@ -370,9 +413,18 @@ impl<H: SnapshotHolder> RouterCore<H> {
     pub fn prepared(&self) -> Option<Arc<Prepared<H>>> {
         self.current.get().cloned()
     }
-    /// A replanning pass is in flight (started and not yet ended by [`Self::poll_pass`]).
+    /// A replanning pass, or the block check after it, is in flight (started and not yet
+    /// ended by [`Self::poll_pass`]).
     pub fn replanning(&self) -> bool {
-        self.running.is_some()
+        self.running.is_some() || self.verifying
+    }
+    /// Every block of the snapshot in use has been checked.
+    pub fn snapshot_verified(&self) -> bool {
+        self.current.is_verified()
+    }
+    /// The last withdrawal since the previous call (the event loop logs it).
+    pub fn take_withdrawal(&mut self) -> Option<Withdrawal> {
+        self.withdrawal.take()
     }
     /// A validated snapshot waits for the running pass to end.
     pub fn has_pending(&self) -> bool {
@@ -426,12 +478,14 @@ impl<H: SnapshotHolder> RouterCore<H> {
         (!self.stale).then(|| self.cfg.stale_ns().saturating_sub(age) + 1)
     }
 
-    /// Validates `holder`; if good, makes it current (the previous one is released), replans
-    /// every active route and calls `publish` for each update (the transport loans, fills
-    /// with [`UpdateSource::fill`] and sends). `publish` returns false if sending failed.
+    /// Validates `holder`; if good, makes it current (the previous one is kept as the
+    /// fallback until this one's blocks are checked), replans every active route and calls
+    /// `publish` for each update (the transport loans, fills with [`UpdateSource::fill`] and
+    /// sends). `publish` returns false if sending failed.
     ///
     /// Blocking: a pass still running is finished first, and this returns when the snapshot's
-    /// own pass has ended (tests and benches; the event loop uses [`Self::offer_snapshot`]
+    /// own pass and block check have ended (and, if it was withdrawn, the pass on the
+    /// reinstated one) (tests and benches; the event loop uses [`Self::offer_snapshot`]
     /// and [`Self::poll_pass`] to go on answering requests meanwhile).
     pub fn handle_snapshot(
         &mut self,
@@ -439,11 +493,17 @@ impl<H: SnapshotHolder> RouterCore<H> {
         mut publish: impl FnMut(&UpdateSource) -> bool,
     ) -> SnapshotOutcome {
         self.finish_pass(&mut publish);
+        let withdrawn = self.stats.withdrawn;
         match self.offer_snapshot(holder) {
             SnapshotOffer::Rejected(r) => SnapshotOutcome::Rejected(r),
             SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {
                 // An accepted snapshot always runs a pass (`None` cannot happen).
                 let end = self.finish_pass(&mut publish);
+                if self.stats.withdrawn > withdrawn {
+                    if let Some(w) = &self.withdrawal {
+                        return SnapshotOutcome::Withdrawn(w.error.reason());
+                    }
+                }
                 SnapshotOutcome::Accepted {
                     updates: end.map_or(0, |e| e.updates),
                     deadline_missed: end.is_some_and(|e| e.deadline_missed),
@@ -461,14 +521,9 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let produced = holder.view().header.producer_timestamp_ns;
         self.stats
             .record(stage::SNAPSHOT_TRANSPORT, elapsed_ns(produced, received));
-        // Between passes the workers are idle: they share the block checks (checksums and
-        // values); during a pass the loop thread checks alone rather than wait for them.
-        let par: &dyn Parallel = if self.running.is_none() {
-            &self.pool
-        } else {
-            &Serial
-        };
-        let valid = match Validated::new_with(holder, &self.expected, |v| parallel_blocks(v, par)) {
+        // The summaries only (`O(arcs)`): the blocks are checked by the workers once the
+        // snapshot's pass is done (`VerifyJob`), off the request path.
+        let valid = match Validated::usable(holder, &self.expected) {
             Ok(v) => v,
             Err(e) => {
                 let r = e.reason();
@@ -480,7 +535,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
             .record(stage::SNAPSHOT_VALIDATE, elapsed_ns(received, now_ns()));
         self.stats.accepted += 1;
         self.stale = false;
-        if self.running.is_some() {
+        if self.replanning() {
             let superseded = self.release_pending().is_some();
             self.pending = Some(valid);
             return SnapshotOffer::Queued { superseded };
@@ -505,7 +560,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
 
     /// Drops the pending snapshot (if any) and counts it as superseded and as a deadline
     /// miss; returns its sequence. The event loop calls this before taking a newer sample
-    /// (it may hold only two: the current one and one more).
+    /// (it may hold only three: the verified fallback, the current one and one more).
     pub fn release_pending(&mut self) -> Option<u64> {
         let p = self.pending.take()?;
         self.stats.superseded += 1;
@@ -518,7 +573,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let Some(meta) = self.current.meta() else {
             return;
         };
-        debug_assert!(self.running.is_none() && self.pool.is_idle());
+        debug_assert!(!self.replanning() && self.pool.is_idle());
         self.active.epoch += 1;
         let p = &self.pass;
         p.epoch.store(self.active.epoch, Ordering::Relaxed);
@@ -551,6 +606,15 @@ impl<H: SnapshotHolder> RouterCore<H> {
     /// deadline, returns it, and starts the pending snapshot's pass if there is one (so call
     /// this again while it returns `Some`). Never blocks.
     pub fn poll_pass(&mut self, publish: &mut dyn FnMut(&UpdateSource) -> bool) -> Option<PassEnd> {
+        if self.verifying {
+            if !self.pool.is_idle() {
+                return None;
+            }
+            self.end_verify();
+            // A pass on the reinstated or pending snapshot may have started (and, with no
+            // routes, may have ended already).
+            return self.poll_pass(publish);
+        }
         let mut run = self.running?;
         // Decided before publishing: once idle, no worker touches any slot of this pass.
         let ended = !run.started || self.pool.is_idle();
@@ -581,9 +645,12 @@ impl<H: SnapshotHolder> RouterCore<H> {
             self.stats.deadline_misses += 1;
         }
         if let Some(next) = self.pending.take() {
+            // Latest wins: the unchecked current one is dropped unchecked.
             if self.install(next).is_ok() {
                 self.start_pass();
             }
+        } else if !self.current.is_verified() && self.current.get().is_some() {
+            self.start_verify();
         }
         Some(PassEnd {
             sequence: run.sequence,
@@ -601,13 +668,64 @@ impl<H: SnapshotHolder> RouterCore<H> {
         publish: &mut dyn FnMut(&UpdateSource) -> bool,
     ) -> Option<PassEnd> {
         let mut last = None;
-        while self.running.is_some() {
+        while self.replanning() {
             self.pool.wait_idle();
             if let Some(end) = self.poll_pass(publish) {
                 last = Some(end);
             }
         }
         last
+    }
+
+    /// Starts the block check of the current snapshot on the idle workers.
+    fn start_verify(&mut self) {
+        debug_assert!(!self.replanning() && self.pool.is_idle());
+        let v = &self.verify;
+        v.next.store(0, Ordering::Relaxed);
+        *v.failed.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        *v.prepared.lock().unwrap_or_else(|e| e.into_inner()) = self.current.get().cloned();
+        self.verifying = true;
+        // A lock release: the stores above happen before the workers read them.
+        let job: Arc<dyn Job> = self.verify.clone();
+        self.pool.start(job);
+    }
+
+    /// The block check ended (the pool is idle): the snapshot is verified, or withdrawn (the
+    /// fallback or a pending newer one takes its place and its pass starts).
+    fn end_verify(&mut self) {
+        self.verifying = false;
+        let v = &self.verify;
+        // The clone goes: the next install may recycle the preparation in place.
+        v.prepared.lock().unwrap_or_else(|e| e.into_inner()).take();
+        let failed = v.failed.lock().unwrap_or_else(|e| e.into_inner()).take();
+        let Some((_, error)) = failed else {
+            self.current.mark_verified();
+            if let Some(next) = self.pending.take() {
+                if self.install(next).is_ok() {
+                    self.start_pass();
+                }
+            }
+            return;
+        };
+        let sequence = self.snapshot_sequence();
+        let r = error.reason();
+        self.stats.accepted = self.stats.accepted.saturating_sub(1);
+        self.stats.reject(r);
+        self.stats.withdrawn += 1;
+        // Latest wins: a newer pending snapshot goes before the fallback (which stays kept
+        // until that one is verified).
+        let replaced = match self.pending.take() {
+            Some(next) => self.install(next).is_ok(),
+            None => self.current.withdraw(&self.pool),
+        };
+        if replaced {
+            self.start_pass();
+        }
+        self.withdrawal = Some(Withdrawal {
+            sequence,
+            error,
+            now_in_use: self.current.meta().map(|m| m.sequence),
+        });
     }
 
     /// Publishes the updates of chunk `c` (its workers are done with it) on this thread

@@ -93,9 +93,9 @@ pub fn run(
             return Ok(()); // dropping the core waits for a running pass
         }
         wake_rx.drain();
-        // At most two samples may be borrowed: the current one and one more. While one is
-        // pending, a newer one is taken only after the pending one is released (superseded:
-        // latest wins). Events are drained before looking, so a sample that arrives after the
+        // At most three samples may be borrowed: the verified fallback, the current one and
+        // one more. While one is pending, a newer one is taken only after the pending one is
+        // released (superseded: latest wins). Events are drained before looking, so a sample that arrives after the
         // look leaves its event pending and wakes us again.
         let take = !core.has_pending() || {
             ports.snapshots.drain_events()?;
@@ -183,6 +183,20 @@ fn publish_ready(
             break;
         };
         log.snapshot_accepted(&end);
+    }
+    if let Some(w) = core.take_withdrawal() {
+        let now = w
+            .now_in_use
+            .map_or_else(|| "none".to_string(), |s| s.to_string());
+        log.event(
+            "snapshot_withdrawn",
+            &[
+                ("sequence", &w.sequence.to_string()),
+                ("reason", w.error.reason().name()),
+                ("error", &w.error.to_string()),
+                ("in_use", &now),
+            ],
+        );
     }
     if sent {
         ports.replan.notify()?;

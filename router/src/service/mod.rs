@@ -25,7 +25,9 @@ pub mod log;
 mod pool;
 pub mod stats;
 
-pub use self::core::{PassEnd, RouterCore, SnapshotOffer, SnapshotOutcome, UpdateSource};
+pub use self::core::{
+    PassEnd, RouterCore, SnapshotOffer, SnapshotOutcome, UpdateSource, Withdrawal,
+};
 #[doc(hidden)]
 pub use active::{Outcome, Slot};
 pub use config::ServiceConfig;

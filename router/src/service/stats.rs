@@ -11,8 +11,10 @@ const MAX_NS: u64 = 3_600_000_000_000;
 /// What the router counts; copied into [`RouterStatus`] on request.
 pub struct Stats {
     hist: Vec<Histogram<u64>>,
-    /// Snapshots that passed validation.
+    /// Snapshots that passed validation (a withdrawn one moves to `rejected`).
     pub accepted: u64,
+    /// Snapshots withdrawn after use began: a block check failed (also in `rejected`).
+    pub withdrawn: u64,
     /// Snapshots refused, per [`Reason`] (its number is the index).
     pub rejected: [u64; N_REASONS],
     /// Route requests answered (any status).
@@ -54,6 +56,7 @@ impl Stats {
                 .map(|_| Histogram::new_with_bounds(1, MAX_NS, 3).expect("valid bounds"))
                 .collect(),
             accepted: 0,
+            withdrawn: 0,
             rejected: [0; N_REASONS],
             requests_answered: 0,
             requests_failed: 0,
