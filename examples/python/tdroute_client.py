@@ -117,7 +117,7 @@ class LatencySummary(ctypes.Structure):
 
 
 class RouterStatus(ctypes.Structure):
-    """tdroute::RouterStatus, 584 bytes (fields from offset 528 on were appended later)."""
+    """tdroute::RouterStatus, 592 bytes (fields from offset 528 on were appended later)."""
     _fields_ = [
         ("request_id", ctypes.c_uint64), ("router_timestamp_ns", ctypes.c_uint64),
         ("snapshot_sequence", ctypes.c_uint64), ("snapshot_age_ns", ctypes.c_uint64),
@@ -132,6 +132,7 @@ class RouterStatus(ctypes.Structure):
         ("routes_cancelled", ctypes.c_uint64), ("routes_expired", ctypes.c_uint64),
         ("routes_finished", ctypes.c_uint64), ("max_clients", ctypes.c_uint32),
         ("connected_clients", ctypes.c_uint32), ("snapshots_superseded", ctypes.c_uint64),
+        ("snapshots_withdrawn", ctypes.c_uint64),
     ]
 
     @staticmethod
@@ -147,10 +148,11 @@ assert ctypes.sizeof(PathList) == 8200
 assert ctypes.sizeof(RouteResponse) == 8280 and ctypes.alignment(RouteResponse) == 8
 assert RouteResponse.path.offset == 80 and SnapshotHeader.params.offset == 72
 assert ctypes.sizeof(StatusRequest) == 16 and ctypes.sizeof(LatencySummary) == 48
-assert ctypes.sizeof(RouterStatus) == 584 and ctypes.alignment(RouterStatus) == 8
+assert ctypes.sizeof(RouterStatus) == 592 and ctypes.alignment(RouterStatus) == 8
 assert RouterStatus.latency.offset == 144 and RouterStatus.stale_events.offset == 528
 assert RouterStatus.routes_finished.offset == 560 and RouterStatus.connected_clients.offset == 572
 assert RouterStatus.snapshots_superseded.offset == 576
+assert RouterStatus.snapshots_withdrawn.offset == 584
 
 
 def now_ns():
@@ -342,7 +344,8 @@ def main():
         "snapshot_sequence", "has_snapshot", "stale", "snapshots_accepted", "active_routes",
         "active_capacity", "requests_answered", "requests_failed", "updates_published",
         "stale_events", "publish_failures", "routes_cancelled", "routes_expired",
-        "routes_finished", "max_clients", "connected_clients", "snapshots_superseded")}
+        "routes_finished", "max_clients", "connected_clients", "snapshots_superseded",
+        "snapshots_withdrawn")}
     status = STATUS_NAMES[resp.status] if resp.status < len(STATUS_NAMES) else str(resp.status)
     path = list(resp.path.nodes[: resp.path.len])
     route = {

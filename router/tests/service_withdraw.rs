@@ -118,6 +118,10 @@ fn a_block_failure_after_install_withdraws_and_reinstates_the_previous_snapshot(
         core.stats.accepted, 1,
         "a withdrawn snapshot no longer counts as accepted"
     );
+    let mut st = tdroute_common::wire::RouterStatus::default();
+    core.status(1, now(), &mut st);
+    assert_eq!(st.snapshots_withdrawn, 1);
+    assert_eq!(st.rejected(Reason::Checksum), 1);
     // Requests are answered on snapshot 1 again, exactly as a fresh search on it.
     core.handle_request(&RouteRequest::new(7, 9, 0, 288), now(), &mut resp);
     assert_eq!((resp.status, resp.snapshot_sequence), (status::OK, 1));

@@ -212,6 +212,7 @@ fn python_example_reads_the_snapshot_and_asks_a_route() {
         rs.active_capacity as u64
     );
     assert_eq!(st["routes_cancelled"], 0, "{st}");
+    assert_eq!(st["snapshots_withdrawn"], 0, "{st}");
     drop(c);
     assert_eq!(router.terminate(Duration::from_secs(10)), Some(0));
     assert_eq!(pred.terminate(Duration::from_secs(10)), Some(0));

@@ -206,7 +206,8 @@ pub fn all() -> Vec<Layout> {
             routes_finished,
             max_clients,
             connected_clients,
-            snapshots_superseded
+            snapshots_superseded,
+            snapshots_withdrawn
         }),
     ]
 }

@@ -62,7 +62,7 @@ pub struct LatencySummary {
     pub max_ns: u64,
 }
 
-/// The router's state. 584 bytes, no implicit padding. Fields are only ever appended (the
+/// The router's state. 592 bytes, no implicit padding. Fields are only ever appended (the
 /// first 528 bytes are the original layout), so offsets never move.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
@@ -121,10 +121,14 @@ pub struct RouterStatus {
     /// Validated snapshots dropped unreplanned because a newer one arrived while they waited
     /// for the running pass (latest wins); each is also a deadline miss.
     pub snapshots_superseded: u64,
+    /// Snapshots withdrawn after use began because a block check failed (integrity failures
+    /// of the bulk: also counted in `snapshots_rejected` by reason; docs/WIRE.md, "Threat
+    /// model").
+    pub snapshots_withdrawn: u64,
 }
 
 const _: () = assert!(std::mem::size_of::<LatencySummary>() == 48);
-const _: () = assert!(std::mem::size_of::<RouterStatus>() == 584);
+const _: () = assert!(std::mem::size_of::<RouterStatus>() == 592);
 
 impl RouterStatus {
     /// Rejections counted for `reason`.
@@ -165,5 +169,6 @@ mod tests {
         assert_eq!(offset_of!(RouterStatus, max_clients), 568);
         assert_eq!(offset_of!(RouterStatus, connected_clients), 572);
         assert_eq!(offset_of!(RouterStatus, snapshots_superseded), 576);
+        assert_eq!(offset_of!(RouterStatus, snapshots_withdrawn), 584);
     }
 }

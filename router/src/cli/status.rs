@@ -59,6 +59,7 @@ pub fn status_json(s: &RouterStatus) -> Value {
         "max_clients": s.max_clients,
         "connected_clients": s.connected_clients,
         "snapshots_superseded": s.snapshots_superseded,
+        "snapshots_withdrawn": s.snapshots_withdrawn,
     })
 }
 
@@ -80,9 +81,10 @@ fn print_human(s: &RouterStatus) {
         .map(|r| format!("{} {}", r.name(), s.rejected(*r)))
         .collect();
     say!(
-        "snapshots: accepted {} (superseded while waiting {}), rejected: {}",
+        "snapshots: accepted {} (superseded while waiting {}), withdrawn after a block check {}, rejected: {}",
         s.snapshots_accepted,
         s.snapshots_superseded,
+        s.snapshots_withdrawn,
         rej.join(", ")
     );
     say!(

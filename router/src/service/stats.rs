@@ -111,6 +111,7 @@ impl Stats {
         out.routes_expired = self.routes_expired;
         out.routes_finished = self.routes_finished;
         out.snapshots_superseded = self.superseded;
+        out.snapshots_withdrawn = self.withdrawn;
         for s in 0..stage::COUNT {
             out.latency[s] = self.summary(s);
         }
