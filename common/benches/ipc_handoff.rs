@@ -67,6 +67,17 @@ fn main() {
             quantile(&mut f.validate, 0.99),
         );
         let (u50, u99) = (quantile(&mut f.uds, 0.5), quantile(&mut f.uds, 0.99));
+        // Published -> usable by a route request: transport + the summary half of validation.
+        let (r50, r99) = (
+            quantile(&mut f.received_usable, 0.5),
+            quantile(&mut f.received_usable, 0.99),
+        );
+        println!(
+            "{label:>20}: published -> usable {:>9.1} / {:>9.1}   uds / usable p50 {:>7.1}x",
+            us(r50),
+            us(r99),
+            u50 as f64 / r50.max(1) as f64
+        );
         println!(
             "{label:>20}: transport {:>9.1} / {:>9.1}   validate {:>9.1} / {:>9.1}   uds baseline {:>9.1} / {:>9.1}   uds/transport p50 {:>7.1}x   write first {:>8.1} steady {:>8.1}   crc {:>8.1}",
             us(t50), us(t99), us(v50), us(v99), us(u50), us(u99),

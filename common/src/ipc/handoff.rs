@@ -28,14 +28,16 @@ use super::{
 use crate::snapshot::{seal_payload, Expected, SnapshotHeader};
 
 const FP: u64 = 0xbe4c_0000_0000_0001;
-const SLOTS: usize = 10;
+/// Slots per arc: a 40 MB payload is then 40,000 arcs x 250 slots, a network of cal's size
+/// (43,386 arcs) with a long horizon, so its summaries are ~1 % of it as on a real network.
+const SLOTS: usize = 250;
 /// Network name used in the hand-off's service names (under the caller's prefix).
 pub const NETWORK: &str = "handoff";
 
 /// One measured configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Case {
-    /// Payload values (`f32`), a multiple of 10 (the header's slots).
+    /// Payload values (`f32`), a multiple of 250 (the header's slots).
     pub n_values: usize,
     /// Rewrite every payload value each round (what the predictor does). `false`: the payload
     /// is written only the first time a sample is loaned (control case).

@@ -32,8 +32,13 @@ const SLOT_S: f64 = 60.0;
 /// Free-flow times perturbed upward, smooth in time: per arc a congestion wave
 /// `1 + amp * (0.5 + 0.5 sin(2 pi t / period + phase))`, a quarter of the arcs heavily congested.
 fn realistic_snapshot(net: &RoadNetwork, seed: u64) -> Snapshot {
+    snapshot_of_slots(net, seed, N_SLOTS)
+}
+
+/// [`realistic_snapshot`] with `n_slots` slots.
+fn snapshot_of_slots(net: &RoadNetwork, seed: u64, n_slots: usize) -> Snapshot {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut s = Snapshot::free_flow(net, N_SLOTS, SLOT_S);
+    let mut s = Snapshot::free_flow(net, n_slots, SLOT_S);
     for a in 0..net.n_arcs() {
         let amp: f64 = if rng.gen_bool(0.25) {
             rng.gen_range(0.5..3.0)
@@ -43,10 +48,10 @@ fn realistic_snapshot(net: &RoadNetwork, seed: u64) -> Snapshot {
         let period: f64 = rng.gen_range(600.0..3600.0);
         let phase: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
         let ff = net.free_flow_time_s(a) as f64;
-        for k in 0..N_SLOTS {
+        for k in 0..n_slots {
             let t = k as f64 * SLOT_S;
             let f = 1.0 + amp * (0.5 + 0.5 * (std::f64::consts::TAU * t / period + phase).sin());
-            s.tt[a * N_SLOTS + k] = (ff * f) as f32;
+            s.tt[a * n_slots + k] = (ff * f) as f32;
         }
     }
     s.seal();
@@ -112,6 +117,31 @@ fn main() {
         let p = PreparedSnapshot::from_valid(&rn, valid).expect("this network's snapshot");
         std::hint::black_box(p.potential_scale());
     });
+    // The router's per-snapshot work before a route can use it: the summary half of
+    // validation and the preparation, at 15, 60 and 240 slots; against the bulk half (every
+    // block), which a router runs later on idle workers and which grows with the slots.
+    let mut per_slots = Vec::new();
+    for n_slots in [15, 60, 240] {
+        let s = snapshot_of_slots(&net, 42, n_slots);
+        let usable_ms = median_ms(&mut || {
+            std::hint::black_box(s.view().validate_usable(&expected).is_ok());
+        });
+        let v = s.view().validate_usable(&expected).expect("valid snapshot");
+        let prepare_ms = median_ms(&mut || {
+            let p = PreparedSnapshot::from_valid(&rn, v).expect("this network's snapshot");
+            std::hint::black_box(p.potential_scale());
+        });
+        let blocks_ms = median_ms(&mut || {
+            std::hint::black_box(v.check_blocks(0..v.n_blocks()).is_ok());
+        });
+        per_slots.push((
+            n_slots,
+            s.to_bytes().len(),
+            usable_ms,
+            prepare_ms,
+            blocks_ms,
+        ));
+    }
     let prep = PreparedSnapshot::new(&rn, snap.view()).expect("valid snapshot");
     let n = net.n_nodes() as u32;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -309,6 +339,26 @@ fn main() {
         "load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, validate p50 {:.2} ms (max {:.2}), PreparedSnapshot::from_valid p50 {:.2} ms (max {:.2})",
         validate_ms.0, validate_ms.1, prep_ms.0, prep_ms.1
     );
+    println!("per-snapshot work before use (median of 11, ms) by slot count:");
+    println!("| slots | snapshot MB | summary check | prepare | before use (sum) | block check (bulk, off the critical path) |");
+    println!("|---:|---:|---:|---:|---:|---:|");
+    for (k, bytes, u, p, b) in &per_slots {
+        println!(
+            "| {k} | {:.1} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            *bytes as f64 / 1e6,
+            u.0,
+            p.0,
+            u.0 + p.0,
+            b.0
+        );
+    }
+    if let (Some(lo), Some(hi)) = (per_slots.first(), per_slots.last()) {
+        println!(
+            "before use, 240 vs 15 slots: {:.2}x (block check: {:.2}x)",
+            (hi.2 .0 + hi.3 .0) / (lo.2 .0 + lo.3 .0),
+            hi.4 .0 / lo.4 .0
+        );
+    }
     let replanned = (1..4)
         .map(|v| same(&a_replan[v], &a_replan[0]))
         .sum::<usize>();

@@ -31,6 +31,10 @@ pub struct CaseResult {
     pub validate: (u64, u64),
     /// Producer stamp -> validated.
     pub received_validated: (u64, u64),
+    /// The summary half of validation (what a router does before it routes on a snapshot).
+    pub usable: (u64, u64),
+    /// Producer stamp -> usable by a route request.
+    pub received_usable: (u64, u64),
     /// The same bytes through a Unix domain socket (the baseline).
     pub uds: (u64, u64),
     /// Median loan + write of a snapshot (ns).
@@ -50,6 +54,8 @@ impl CaseResult {
             transport: pq(&mut f.transport),
             validate: pq(&mut f.validate),
             received_validated: pq(&mut f.received_validated),
+            usable: pq(&mut f.usable),
+            received_usable: pq(&mut f.received_usable),
             uds: pq(&mut f.uds),
             write_ns: f.write_ns,
             crc_ns: f.crc_ns,
@@ -66,6 +72,8 @@ impl CaseResult {
             "transport_p50_us": us(self.transport.0), "transport_p99_us": us(self.transport.1),
             "validate_p50_us": us(self.validate.0), "validate_p99_us": us(self.validate.1),
             "received_validated_p50_us": us(self.received_validated.0), "received_validated_p99_us": us(self.received_validated.1),
+            "usable_p50_us": us(self.usable.0), "usable_p99_us": us(self.usable.1),
+            "received_usable_p50_us": us(self.received_usable.0), "received_usable_p99_us": us(self.received_usable.1),
             "uds_p50_us": us(self.uds.0), "uds_p99_us": us(self.uds.1),
             "write_p50_us": us(self.write_ns), "first_write_us": us(self.first_write_ns), "crc_p50_us": us(self.crc_ns),
         })
@@ -109,6 +117,12 @@ impl HandoffResult {
         b.uds.0 as f64 / b.received_validated.0.max(1) as f64
     }
 
+    /// Unix-socket 40 MB p50 / shared-memory 40 MB published -> usable p50.
+    pub fn uds_speedup_usable(&self) -> f64 {
+        let b = self.find("40MB");
+        b.uds.0 as f64 / b.received_usable.0.max(1) as f64
+    }
+
     /// Every case and the ratios against their targets, for `latency.json`.
     pub fn to_json(&self) -> Value {
         json!({
@@ -117,17 +131,19 @@ impl HandoffResult {
             "transport_ratio_40MB_over_4KB_paced": self.ratio_paced(),
             "uds_over_transport_40MB": self.uds_speedup(),
             "uds_over_received_validated_40MB": self.uds_speedup_validated(),
-            "targets": {"ratio_max": 2.0, "uds_speedup_min": 50.0},
+            "uds_over_received_usable_40MB": self.uds_speedup_usable(),
+            "targets": {"ratio_max": 2.0, "uds_speedup_min": 50.0, "received_usable_40MB_p50_us_max": 1000.0,
+                "received_usable_40MB_p99_us_max": 2000.0, "uds_over_received_usable_min": 10.0},
         })
     }
 
     /// One CSV row per case (`handoff.csv`).
     pub fn csv(&self) -> String {
-        let mut s = String::from("case,payload_bytes,rounds,pause_us,transport_p50_us,transport_p99_us,validate_p50_us,validate_p99_us,received_validated_p50_us,received_validated_p99_us,uds_p50_us,uds_p99_us,write_p50_us,crc_p50_us\n");
+        let mut s = String::from("case,payload_bytes,rounds,pause_us,transport_p50_us,transport_p99_us,validate_p50_us,validate_p99_us,received_validated_p50_us,received_validated_p99_us,uds_p50_us,uds_p99_us,write_p50_us,crc_p50_us,received_usable_p50_us,received_usable_p99_us\n");
         let us = |ns: u64| format!("{:.3}", ns as f64 / 1e3);
         for c in &self.cases {
             s += &format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                 c.label,
                 c.case.payload_bytes(),
                 c.case.rounds,
@@ -141,7 +157,9 @@ impl HandoffResult {
                 us(c.uds.0),
                 us(c.uds.1),
                 us(c.write_ns),
-                us(c.crc_ns)
+                us(c.crc_ns),
+                us(c.received_usable.0),
+                us(c.received_usable.1)
             );
         }
         s
@@ -151,20 +169,22 @@ impl HandoffResult {
     pub fn table(&self) -> String {
         let us = |ns: u64| format!("{:.1}", ns as f64 / 1e3);
         let mut s = format!(
-            "{:<16} {:>10} {:>21} {:>21} {:>21} {:>21}\n",
+            "{:<16} {:>10} {:>21} {:>21} {:>21} {:>21} {:>21}\n",
             "hand-off (us)",
             "bytes",
             "transport p50/p99",
+            "pub->usable p50/99",
             "validate p50/p99",
             "pub->validated p50/99",
             "unix socket p50/p99"
         );
         for c in &self.cases {
             s += &format!(
-                "{:<16} {:>10} {:>21} {:>21} {:>21} {:>21}\n",
+                "{:<16} {:>10} {:>21} {:>21} {:>21} {:>21} {:>21}\n",
                 c.label,
                 c.case.payload_bytes(),
                 format!("{} / {}", us(c.transport.0), us(c.transport.1)),
+                format!("{} / {}", us(c.received_usable.0), us(c.received_usable.1)),
                 format!("{} / {}", us(c.validate.0), us(c.validate.1)),
                 format!(
                     "{} / {}",
@@ -175,6 +195,16 @@ impl HandoffResult {
             );
         }
         let mark = |ok: bool| if ok { "met" } else { "MISSED" };
+        let big = self.find("40MB");
+        s += &format!(
+            "40 MB published -> usable by a route request: p50 {} / p99 {} us (targets <= 1000 / <= 2000: {} / {}); unix socket / published->usable: {:.1}x (target >= 10x: {})\n",
+            us(big.received_usable.0),
+            us(big.received_usable.1),
+            mark(big.received_usable.0 <= 1_000_000),
+            mark(big.received_usable.1 <= 2_000_000),
+            self.uds_speedup_usable(),
+            mark(self.uds_speedup_usable() >= 10.0),
+        );
         s += &format!(
             "transport p50 40 MB / 4 KB: {:.2} back-to-back, {:.2} with the same pause (target <= 2: {}); unix socket / transport (40 MB p50): {:.0}x (target >= 50x: {}); unix socket / published->validated: {:.1}x\n",
             self.ratio_raw(),
