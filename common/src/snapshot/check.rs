@@ -73,7 +73,7 @@ pub(super) fn block(view: &SnapshotView<'_>, b: usize) -> Result<(), SnapshotErr
             .iter()
             .fold(true, |ok, &v| ok & (v >= min) & (v <= f32::MAX));
         let end = i + run.len();
-        let last_ok = end % k != 0 || run[run.len() - 1].to_bits() == last.to_bits();
+        let last_ok = !end.is_multiple_of(k) || run[run.len() - 1].to_bits() == last.to_bits();
         if !(ok && last_ok) {
             return Err(first_bad(run, arc, first_slot, min, last, k));
         }

@@ -96,7 +96,7 @@ pub fn seal_parts(header: &mut SnapshotHeader, tt: &[f32], summary: &mut [f32]) 
                 *m = run.iter().fold(*m, |m, &x| if x < m { x } else { m });
             }
             let end = i + run.len();
-            if end % k == 0 {
+            if end.is_multiple_of(k) {
                 if let Some(l) = lasts.get_mut(arc) {
                     *l = run[run.len() - 1];
                 }

@@ -125,9 +125,8 @@ fn values_breaking_the_minima_are_read_clamped_and_routes_stay_exact() {
                 }
             }
             // The paper's step evaluation reads the same values.
-            if router_paper(&rn, &prep, &reference, from, to, depart).is_none() {
-                continue;
-            }
+            let q = TdQuery::new(from, to, depart, Mode::Paper);
+            paper_reads_the_same(&rn, &prep, &reference, &q);
         }
     }
     assert!(checked > 1500, "too few reachable pairs: {checked}");
@@ -136,20 +135,16 @@ fn values_breaking_the_minima_are_read_clamped_and_routes_stay_exact() {
 
 /// Paper mode on `prep` equals paper mode on the snapshot of the values as read (both on the
 /// engine: the step evaluation reads each arc's value at its entry slot).
-fn router_paper(
+fn paper_reads_the_same(
     rn: &RoutingNetwork,
     prep: &PreparedSnapshot,
     reference: &Snapshot,
-    from: NodeId,
-    to: NodeId,
-    depart: f64,
-) -> Option<()> {
-    let clean = PreparedSnapshot::new(rn, reference.view()).ok()?;
-    let q = TdQuery::new(from, to, depart, Mode::Paper);
+    q: &TdQuery,
+) {
+    let clean = PreparedSnapshot::new(rn, reference.view()).expect("the values as read are valid");
     let (mut a, mut b) = (Route::default(), Route::default());
     let mut s = Searcher::new(rn);
-    let x = s.route(prep, &q, &mut a).map(|_| a.arrival);
-    let y = s.route(&clean, &q, &mut b).map(|_| b.arrival);
+    let x = s.route(prep, q, &mut a).map(|_| a.arrival);
+    let y = s.route(&clean, q, &mut b).map(|_| b.arrival);
     assert_eq!(x, y, "paper mode reads the values as read");
-    Some(())
 }
