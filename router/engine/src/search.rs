@@ -394,7 +394,8 @@ impl Searcher {
                     continue;
                 }
                 let alt = cost.arrival(arc, tu);
-                debug_assert!(alt > tu, "travel times are positive");
+                // `>=`, not `>`: a positive time added to a much later one can round away.
+                debug_assert!(alt >= tu, "travel times are not negative");
                 if alt < self.time_of(v) {
                     self.nodes[vi].reached = g;
                     self.nodes[vi].time = alt;
@@ -431,7 +432,7 @@ impl Searcher {
             }
         }
         let alt = rn.chains.arrival(pass.cost, c, t);
-        debug_assert!(alt > t, "travel times are positive");
+        debug_assert!(alt >= t, "travel times are not negative");
         if alt < self.time_of(end) {
             self.nodes[ei].reached = self.generation;
             self.nodes[ei].time = alt;

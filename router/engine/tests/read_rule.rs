@@ -33,6 +33,8 @@ fn as_read(bad: &Snapshot) -> Snapshot {
             };
         }
     }
+    // Checksums of these values, the summaries kept: a snapshot that passes every check.
+    s.seal_keeping_summaries();
     s
 }
 
