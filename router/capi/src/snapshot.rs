@@ -52,7 +52,8 @@ impl Reader {
             .as_ref()
             .ok_or_else(|| Failure::from(TDR_ERR_TIMEOUT))?;
         let h = s.header();
-        let values = s.payload();
+        // The values section only (the summaries follow it in the sample: docs/WIRE.md).
+        let values = s.view().tt;
         Ok(tdr_snapshot_view {
             sequence: h.sequence,
             fingerprint: h.fingerprint,
@@ -79,9 +80,12 @@ impl Reader {
         let s = self.held.as_ref().ok_or_else(|| {
             Failure::new(TDR_ERR_INVALID_ARGUMENT, "no snapshot acquired to save")
         })?;
+        // The sample's payload is the values then the summaries (layout version 2).
+        let v = s.view();
         let snap = Snapshot {
-            header: *s.header(),
-            tt: s.payload().to_vec(),
+            header: *v.header,
+            tt: v.tt.to_vec(),
+            summary: v.summary.to_vec(),
         };
         snap.write_file(path)
             .map_err(|e| Failure::new(TDR_ERR_INVALID_ARGUMENT, format!("{}: {e}", path.display())))
