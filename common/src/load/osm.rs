@@ -19,6 +19,7 @@ pub mod graph;
 pub mod maxspeed;
 #[cfg(feature = "osm")]
 mod pbf;
+pub mod raw;
 pub mod rules;
 pub mod scc;
 

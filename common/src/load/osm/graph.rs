@@ -9,7 +9,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use super::pbf::RawOsm;
+use super::raw::RawOsm;
 use super::rules::{Direction, OsmRules};
 use super::BuildCounts;
 use crate::category::{Category, CategoryTable, JAM_KMH_MIN};

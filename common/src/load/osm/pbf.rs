@@ -15,6 +15,7 @@ use std::sync::Once;
 
 use osmpbf::{Element, ElementReader, RelMemberType};
 
+use super::raw::{RawOsm, RawWay};
 use super::rules::{car_way, Direction, Excluded, OsmRules};
 use super::{ReadCounts, RestrictionCounts};
 use crate::LoadError;
@@ -23,38 +24,6 @@ use crate::LoadError;
 /// well under one per byte; a "compression bomb" would hold millions, and is refused before
 /// it exhausts memory.
 pub const MAX_ELEMENTS_PER_BYTE: usize = 16;
-
-/// One way the car rules admit, its nodes at `refs[start..end]` of [`RawOsm::refs`].
-#[derive(Debug, Clone, Copy)]
-pub struct RawWay {
-    /// First index into [`RawOsm::refs`].
-    pub start: usize,
-    /// One past the last.
-    pub end: usize,
-    /// Directions a car may drive.
-    pub direction: Direction,
-    /// Free-flow speed along the node order (km/h).
-    pub forward_kmh: f64,
-    /// Against it (km/h).
-    pub backward_kmh: f64,
-    /// Index into [`RawOsm::classes`] of its highway class.
-    pub class: usize,
-}
-
-/// What a PBF file holds for the car network.
-#[derive(Debug, Default)]
-pub struct RawOsm {
-    /// Every node: (OSM id, latitude, longitude in 1e-7 degrees), in file order.
-    pub nodes: Vec<(i64, i32, i32)>,
-    /// Node ids of the admitted ways, concatenated.
-    pub refs: Vec<i64>,
-    /// The admitted ways.
-    pub ways: Vec<RawWay>,
-    /// Highway class names, indexed by [`RawWay::class`].
-    pub classes: Vec<String>,
-    /// Counts for the report.
-    pub counts: ReadCounts,
-}
 
 thread_local! {
     /// Set while this thread decodes a PBF file: a panic then stays quiet (it is turned into a
