@@ -17,7 +17,7 @@ use osmpbf::{Element, ElementReader, RelMemberType};
 
 use super::raw::{RawOsm, RawWay};
 use super::rules::{car_way, Direction, Excluded, OsmRules};
-use super::{ReadCounts, RestrictionCounts};
+use super::RestrictionCounts;
 use crate::LoadError;
 
 /// Node positions plus way references a file may hold per byte of it. Real extracts hold
