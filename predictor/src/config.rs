@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use tdroute_common::bounded::compact;
 use tdroute_common::category::{CategoryToml, ClassifyToml};
+use tdroute_common::load::osm::rules::OsmToml;
 use tdroute_common::{CategoryTable, RoadNetwork};
 
 use crate::speed_law::SpeedLaw;
@@ -206,6 +207,7 @@ struct ModelToml {
     /// only for unknown keys and types.
     #[allow(dead_code)]
     realtime: Option<tdroute_common::realtime_profile::RealtimeToml>,
+    osm: Option<OsmToml>,
 }
 
 impl ModelConfig {
@@ -222,6 +224,7 @@ impl ModelConfig {
             .map_err(|e| ConfigError::new(origin, format!("invalid config: {e}")))?;
         let d = ModelConfig::default();
         let categories = CategoryTable::from_parts(t.classify, t.category, origin)
+            .and_then(|c| c.with_osm(t.osm, origin))
             .map_err(|e| ConfigError::new(origin, e.message))?;
         let cfg = ModelConfig {
             alpha: t.alpha.unwrap_or(d.alpha),
@@ -410,7 +413,13 @@ impl ModelConfig {
                 ));
             }
         }
-        if net.categories().categories.len() != self.categories.categories.len() {
+        // An OpenStreetMap import appends categories for the speeds it needs after the
+        // config's own (docs/NETWORKS.md): the config's must be the network's first ones.
+        if !net
+            .categories()
+            .categories
+            .starts_with(&self.categories.categories)
+        {
             return Err(ConfigError::new(
                 Path::new(""),
                 "the network was loaded with other road categories than this config holds",

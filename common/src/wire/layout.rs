@@ -207,6 +207,7 @@ pub fn all() -> Vec<Layout> {
             max_clients,
             connected_clients,
             snapshots_superseded,
+            snapshots_withdrawn,
             realtime
         }),
         layout!(ThreadSched {

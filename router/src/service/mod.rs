@@ -27,7 +27,9 @@ mod pool;
 pub mod profile;
 pub mod stats;
 
-pub use self::core::{PassEnd, RouterCore, SnapshotOffer, SnapshotOutcome, UpdateSource};
+pub use self::core::{
+    PassEnd, RouterCore, SnapshotOffer, SnapshotOutcome, UpdateSource, Withdrawal,
+};
 #[doc(hidden)]
 pub use active::{Outcome, Slot};
 pub use config::ServiceConfig;
