@@ -275,9 +275,6 @@ fn order_chunk<T>(order: &[T], c: usize) -> &[T] {
     &order[first..((c + 1) * CHUNK).min(order.len())]
 }
 
-fn chunk<T>(slots: &[T], c: usize) -> &[T] {
-    &slots[c * CHUNK..((c + 1) * CHUNK).min(slots.len())]
-}
 
 /// The pass in flight.
 #[derive(Debug, Clone, Copy)]
