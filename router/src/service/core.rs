@@ -275,7 +275,6 @@ fn order_chunk<T>(order: &[T], c: usize) -> &[T] {
     &order[first..((c + 1) * CHUNK).min(order.len())]
 }
 
-
 /// The pass in flight.
 #[derive(Debug, Clone, Copy)]
 struct Running {
