@@ -16,61 +16,14 @@ use std::process::{Command, Stdio};
 
 use tdroute_common::load::osm::{load_with, CacheDir};
 use tdroute_common::{data, CategoryTable, Snapshot};
-use tdroute_tests::Scratch;
+use tdroute_tests::{python_venv, Scratch};
 
 const PACKAGES: &[&str] = &["osmium==4.3.2", "networkx==3.6.1"];
 const PAIRS: usize = 25;
 
-fn target_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.ancestors().nth(3).expect("target/").to_path_buf()
-}
-
-fn checked(cmd: &mut Command) -> std::process::Output {
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed ({}):\n{}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 /// The venv's python with pyosmium and networkx (created if missing).
 fn python() -> PathBuf {
-    let venv = target_dir().join("py-osm");
-    let py = venv.join("bin/python");
-    let has = |py: &Path| {
-        Command::new(py)
-            .args(["-c", "import osmium, networkx"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
-    if !has(&py) {
-        let interp = std::env::var("TDROUTE_PYTHON").unwrap_or_else(|_| "python3".into());
-        checked(Command::new(&interp).arg("-m").arg("venv").arg(&venv));
-        checked(
-            Command::new(&py)
-                .args([
-                    "-m",
-                    "pip",
-                    "install",
-                    "--quiet",
-                    "--disable-pip-version-check",
-                ])
-                .args(PACKAGES),
-        );
-        assert!(
-            has(&py),
-            "osmium/networkx not importable in {}",
-            venv.display()
-        );
-    }
-    py
+    python_venv("py-osm", "osmium, networkx", PACKAGES)
 }
 
 /// The reference's answer for `pairs` (OSM ids) on `pbf`.

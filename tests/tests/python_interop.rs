@@ -6,64 +6,19 @@
 //! `TDROUTE_PYTHON` to choose the interpreter, default `python3`). A missing interpreter or a
 //! failed install fails the test with the command that failed; nothing is skipped.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;
 
 use tdroute_client::{Query, RouterClient};
 use tdroute_common::{CategoryTable, NetworkSpec};
-use tdroute_tests::{assert_no_services_left, eventually, prefix, Proc};
+use tdroute_tests::{assert_no_services_left, checked, eventually, prefix, python_venv, Proc};
 
 const ICEORYX2_PY: &str = "iceoryx2==0.10.0";
 
-/// The workspace's `target/` (the test executable is `target/<profile>/deps/x-hash`).
-fn target_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.ancestors().nth(3).expect("target/").to_path_buf()
-}
-
-fn run(cmd: &mut Command) -> std::process::Output {
-    let out = cmd
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed ({}):\n{}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 /// The venv's python, with iceoryx2 0.10 installed (created if missing).
 fn python_with_iceoryx2() -> PathBuf {
-    let venv = target_dir().join("py-iceoryx2-0.10");
-    let py = venv.join("bin/python");
-    let has = |py: &Path| {
-        Command::new(py)
-            .args(["-c", "import iceoryx2"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
-    if !has(&py) {
-        let interp = std::env::var("TDROUTE_PYTHON").unwrap_or_else(|_| "python3".into());
-        run(Command::new(&interp).arg("-m").arg("venv").arg(&venv));
-        run(Command::new(&py).args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            "--disable-pip-version-check",
-            ICEORYX2_PY,
-        ]));
-        assert!(
-            has(&py),
-            "iceoryx2 still not importable in {}",
-            venv.display()
-        );
-    }
-    py
+    python_venv("py-iceoryx2-0.10", "iceoryx2", &[ICEORYX2_PY])
 }
 
 fn example() -> PathBuf {
@@ -111,7 +66,7 @@ fn python_example_reads_the_snapshot_and_asks_a_route() {
     let rust = c.ask(&Query::new(from, to)).unwrap().response;
     assert_eq!(rust.status, 0, "Rust client: {rust:?}");
 
-    let out = run(Command::new(&py).arg(example()).args([
+    let out = checked(Command::new(&py).arg(example()).args([
         "--network",
         "city",
         "--prefix",
