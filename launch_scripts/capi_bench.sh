@@ -31,6 +31,10 @@ for _ in $(seq 1 100); do
     "$bin/tdroute-router" status --prefix "$prefix" --network "$spec" --json 2>/dev/null | grep -q '"has_snapshot": *1' && break
     sleep 0.2
 done
+# The predictor's rollout takes a core for a third of every period; with only two cores it
+# lands on one bench or the other at random. Pause it while the benches run (the router keeps
+# the snapshot it has), so both clients meet the same quiet router.
+kill -STOP $pred
 c50=(); r50=()
 for i in $(seq 1 "$rounds"); do
     c=$("$bin/c-examples/tdroute_bench" "$prefix" "$net" "$from" "$to" "$asks"); echo "$c"
@@ -38,6 +42,7 @@ for i in $(seq 1 "$rounds"); do
     c50+=("$(sed 's/.*"p50_us":\([0-9.]*\).*/\1/' <<<"$c")")
     r50+=("$(sed 's/.*"p50_us":\([0-9.]*\).*/\1/' <<<"$r")")
 done
+kill -CONT $pred
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 cm=$(median "${c50[@]}"); rm=$(median "${r50[@]}")
 awk -v c="$cm" -v r="$rm" 'BEGIN { printf "capi_bench.sh: round trip p50, median of the runs: C %.2f us, Rust %.2f us, C/Rust %.3f (C adds %.2f us)\n", c, r, c / r, c - r }'
