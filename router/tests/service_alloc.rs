@@ -63,7 +63,8 @@ fn snapshot_and_request_handling_allocate_nothing_after_warm_up() {
         let stall = round % 2 == 1 && core.active_routes() > 0;
         let gate = stall.then(|| locks[0].lock().unwrap());
         if stall {
-            assert_eq!(core.offer_snapshot(s), SnapshotOffer::Accepted);
+            assert_eq!(core.offer_snapshot(s), SnapshotOffer::Preparing);
+            core.wait_prepared();
             assert!(core.replanning());
         } else {
             let out = core.handle_snapshot(s, &mut publish);

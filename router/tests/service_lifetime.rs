@@ -130,7 +130,8 @@ fn a_pass_outlives_a_dropped_core_and_reads_valid_data() {
     let before = arrivals(&slots);
     assert_eq!(before.len(), ROUTES as usize);
     let gate = slots[0].lock().unwrap();
-    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Accepted);
+    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Preparing);
+    core.wait_prepared();
     assert!(core.replanning());
     // The core goes, and so does the only handle of the network outside it: a dropped core
     // does not wait for the pass (it cannot finish while we hold the gate).
@@ -157,7 +158,8 @@ fn a_pass_outlives_a_forgotten_core_and_reads_valid_data() {
     let (mut core, slots, s2) = tracked(&net, rn);
     let before = arrivals(&slots);
     let gate = slots[0].lock().unwrap();
-    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Accepted);
+    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Preparing);
+    core.wait_prepared();
     // Forgotten: no destructor runs, the core's own handles leak (so the network stays),
     // and the pass still finishes on valid data.
     std::mem::forget(core);

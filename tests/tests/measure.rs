@@ -51,6 +51,7 @@ fn measure_writes_every_stage_json_csv_png_and_leaves_nothing() {
     for n in [
         "snapshot_transport",
         "snapshot_validate",
+        "snapshot_usable",
         "replan_search",
         "replan",
         "request_transport",

@@ -12,7 +12,7 @@ pub const N_REASONS: usize = Reason::ALL.len();
 pub mod stage {
     /// Snapshot `producer_timestamp_ns` (payload written) -> router received the sample.
     pub const SNAPSHOT_TRANSPORT: usize = 0;
-    /// Router received the snapshot -> validated.
+    /// The check of a snapshot's header and summaries, on the router's preparer thread.
     pub const SNAPSHOT_VALIDATE: usize = 1;
     /// Router received the snapshot -> last replan update published (the replanning deadline).
     pub const REPLAN: usize = 2;
@@ -25,8 +25,11 @@ pub mod stage {
     /// Router received the snapshot -> the replanning workers finished the last route (so
     /// `REPLAN` minus this is publishing the updates after the search).
     pub const REPLAN_SEARCH: usize = 6;
+    /// Router received the snapshot -> checked, prepared and in use for route requests (a
+    /// snapshot that waited for a pass to end includes that wait).
+    pub const SNAPSHOT_USABLE: usize = 7;
     /// Number of stages in use; the rest of [`super::MAX_STAGES`] is zero.
-    pub const COUNT: usize = 7;
+    pub const COUNT: usize = 8;
     /// Stable names, in index order.
     pub const NAMES: [&str; COUNT] = [
         "snapshot_transport",
@@ -36,6 +39,7 @@ pub mod stage {
         "route_compute",
         "request_service",
         "replan_search",
+        "snapshot_usable",
     ];
 }
 

@@ -32,12 +32,15 @@ pub mod thread_role {
     pub const EVENT_LOOP: u32 = 0;
     /// A replanning worker (`replan-N`, N = [`super::ThreadSched::index`]).
     pub const WORKER: u32 = 1;
+    /// The snapshot preparer (`prepare`: checks and prepares snapshots off the event loop).
+    pub const PREPARE: u32 = 2;
 
     /// Stable short name of a role.
     pub fn name(role: u32) -> &'static str {
         match role {
             EVENT_LOOP => "event_loop",
             WORKER => "worker",
+            PREPARE => "prepare",
             _ => "unknown",
         }
     }

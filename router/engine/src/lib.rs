@@ -54,7 +54,7 @@ pub mod traverse;
 pub use departure::{relative_departure, MAX_DEPARTURE_OFFSET_S};
 pub use distances::TargetDistances;
 pub use parallel::{Parallel, Serial, MAX_WORKERS};
-pub use prepared::{Prepared, PreparedSnapshot};
+pub use prepared::{Prepared, PreparedSnapshot, SpareTables};
 pub use query::TdQuery;
 pub use route::{Route, RouteError};
 pub use routing_network::{LowerBoundSource, RoutingNetwork};

@@ -349,7 +349,34 @@ impl<S: SnapshotSource> Prepared<S> {
     pub fn routing_network(&self) -> &Arc<RoutingNetwork> {
         &self.rn
     }
+
+    /// Splits it into its snapshot and its tables, the tables kept for their room: a caller
+    /// that prepares the next snapshot elsewhere (the router, on a thread of its own, while the
+    /// current one stays in use) recycles them with [`Self::from_parts`] and allocates nothing.
+    pub fn into_parts(self) -> (Validated<S>, SpareTables) {
+        (self.snap, SpareTables(self.tables))
+    }
+
+    /// [`Self::new`] into recycled tables (their vectors keep their room; on a network with
+    /// free-flow landmarks this allocates nothing once warm). Refused, and the tables lost, if
+    /// `snap` was validated for another network.
+    pub fn from_parts(
+        rn: Arc<RoutingNetwork>,
+        spare: SpareTables,
+        snap: Validated<S>,
+        par: &dyn Parallel,
+    ) -> Result<Self, SnapshotError> {
+        check_network(&rn, &snap.view())?;
+        let mut tables = spare.0;
+        tables.compute(&rn, snap.view(), par);
+        Ok(Prepared { rn, snap, tables })
+    }
 }
+
+/// The per-snapshot tables of a [`Prepared`] without their snapshot ([`Prepared::into_parts`]):
+/// only room to be recycled by [`Prepared::from_parts`]; nothing in it can be read.
+#[derive(Debug, Default)]
+pub struct SpareTables(SnapshotTables);
 
 #[cfg(test)]
 mod tests {
@@ -414,6 +441,49 @@ mod tests {
                     }
                     (None, None) => {}
                     _ => panic!("case {case}: landmarks differ"),
+                }
+            }
+        }
+    }
+
+    /// Tables recycled from another snapshot ([`Prepared::into_parts`], then
+    /// [`Prepared::from_parts`]) answer exactly as a fresh preparation of the new one.
+    #[test]
+    fn recycled_tables_answer_as_fresh_ones() {
+        use crate::{Mode, Route, Searcher, TdQuery};
+        let mut rng = ChaCha8Rng::seed_from_u64(18);
+        for case in 0..30 {
+            let net = Arc::new(roads(&mut rng));
+            let rn = Arc::new(RoutingNetwork::new(net.clone()));
+            let snap = |rng: &mut ChaCha8Rng| {
+                let n_slots = rng.gen_range(1..9);
+                let mut s =
+                    Snapshot::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, 30.0, 1.0);
+                for (a, x) in s.tt.iter_mut().enumerate() {
+                    *x = net.free_flow_time_s(a / n_slots) * rng.gen_range(0.8..3.0f32);
+                }
+                s.seal();
+                s
+            };
+            let valid = |s: Snapshot| Validated::new(s, &Expected::of(&net)).unwrap();
+            let first = Prepared::new(rn.clone(), valid(snap(&mut rng)), &Serial).unwrap();
+            let (_, spare) = first.into_parts();
+            let next = snap(&mut rng);
+            let fresh = Prepared::new(rn.clone(), valid(next.clone()), &Serial).unwrap();
+            let recycled =
+                Prepared::from_parts(rn.clone(), spare, valid(next), &Threads(2)).unwrap();
+            let mut searcher = Searcher::new(&rn);
+            let (mut a, mut b) = (Route::default(), Route::default());
+            let n = net.n_nodes() as u32;
+            for _ in 0..20 {
+                let q = TdQuery::new(rng.gen_range(0..n), rng.gen_range(0..n), 5.0, Mode::Fifo);
+                let ra = searcher.route(&fresh.get(), &q, &mut a).map(|_| a.arrival);
+                let rb = searcher
+                    .route(&recycled.get(), &q, &mut b)
+                    .map(|_| b.arrival);
+                assert_eq!(ra, rb, "case {case}");
+                if ra.is_ok() {
+                    assert_eq!(a.path, b.path, "case {case}");
                 }
             }
         }

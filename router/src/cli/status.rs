@@ -128,10 +128,10 @@ fn print_realtime(s: &RouterStatus) {
         .threads()
         .iter()
         .map(|t| {
-            let name = if t.role == thread_role::EVENT_LOOP {
-                "event loop".to_string()
-            } else {
-                format!("replan-{}", t.index)
+            let name = match t.role {
+                thread_role::EVENT_LOOP => "event loop".to_string(),
+                thread_role::PREPARE => "prepare".to_string(),
+                _ => format!("replan-{}", t.index),
             };
             format!(
                 "{name} {} {} on CPUs {}",

@@ -104,7 +104,7 @@ pub fn predictor_stop(log: &str) -> (Option<u64>, Option<u64>) {
 }
 
 /// The router-side stages in report order with their span descriptions.
-const ROUTER_STAGES: [(usize, &str, &str); 7] = [
+const ROUTER_STAGES: [(usize, &str, &str); 8] = [
     (
         stage::SNAPSHOT_TRANSPORT,
         "snapshot_transport",
@@ -113,7 +113,12 @@ const ROUTER_STAGES: [(usize, &str, &str); 7] = [
     (
         stage::SNAPSHOT_VALIDATE,
         "snapshot_validate",
-        "router received -> validated",
+        "the summary check, on the router's preparer thread",
+    ),
+    (
+        stage::SNAPSHOT_USABLE,
+        "snapshot_usable",
+        "router received -> checked, prepared and in use for requests",
     ),
     (
         stage::REPLAN_SEARCH,

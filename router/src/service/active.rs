@@ -228,15 +228,35 @@ pub enum Cancelled {
     NotOwner,
 }
 
+/// Who holds a slot, as the event-loop thread knows it (see [`ActiveRoutes`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Owner {
+    /// Tracked for its client: false once cancelled or expired, even before the slot is free.
+    live: bool,
+    route_id: u64,
+    client_id: u64,
+    origin: u128,
+}
+
 /// The slots, a free list and a count.
 ///
 /// The slots are shared (`Arc`) with the replanning workers, which lock one slot at a time
-/// while a pass runs; the free list belongs to the event-loop thread alone. A slot is freed
-/// only after the pass is done with it (see `core.rs`), and a route inserted while a pass runs
-/// carries that pass's [`Self::epoch`] so the pass skips it.
+/// while a pass runs, for the whole of that route's search; the free list and the owners
+/// belong to the event-loop thread alone. A slot is freed only after the pass is done with it
+/// (see `core.rs`), and a route inserted while a pass runs carries that pass's
+/// [`Self::epoch`] so the pass skips it.
+///
+/// **Cancel and expiry never wait for a search.** They find routes by the owners (no slot
+/// lock) and free a slot only if its lock is free at once; a slot a worker holds is marked
+/// dead for its client (a second cancel finds nothing, no update is published for it) and
+/// freed by [`Self::settle_deferred`] once the pass is over. Until then it still counts in
+/// [`Self::len`].
 pub struct ActiveRoutes {
     pub slots: Arc<[Mutex<Slot>]>,
     free: Vec<u32>,
+    owners: Vec<Owner>,
+    /// Dead slots a worker held when they were removed, to free when none does.
+    deferred: Vec<u32>,
     /// The current (or last) replanning pass; stamped on inserted slots.
     pub epoch: u64,
 }
@@ -248,6 +268,8 @@ impl ActiveRoutes {
         ActiveRoutes {
             slots: (0..capacity).map(|_| Mutex::new(Slot::new(rn))).collect(),
             free: (0..capacity as u32).rev().collect(),
+            owners: vec![Owner::default(); capacity],
+            deferred: Vec::with_capacity(capacity),
             epoch: 0,
         }
     }
@@ -294,6 +316,12 @@ impl ActiveRoutes {
         let mut s = self.slots[i as usize]
             .lock()
             .unwrap_or_else(|e| e.into_inner());
+        self.owners[i as usize] = Owner {
+            live: true,
+            route_id,
+            client_id,
+            origin,
+        };
         s.used = true;
         s.planned_in = self.epoch;
         s.route_id = route_id;
@@ -318,15 +346,12 @@ impl ActiveRoutes {
     /// microseconds for thousands of slots.
     pub fn cancel(&mut self, route_id: u64, client_id: u64) -> Cancelled {
         let mut outcome = Cancelled::NotFound;
-        for i in 0..self.slots.len() {
-            let (used, rid, cid) = {
-                let s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
-                (s.used, s.route_id, s.client_id)
-            };
-            if !used || rid != route_id {
+        for i in 0..self.owners.len() {
+            let o = self.owners[i];
+            if !o.live || o.route_id != route_id {
                 continue;
             }
-            if cid == client_id {
+            if o.client_id == client_id {
                 self.remove(i);
                 outcome = Cancelled::Ok;
             } else if outcome == Cancelled::NotFound {
@@ -340,12 +365,9 @@ impl ActiveRoutes {
     /// many were freed.
     pub fn expire(&mut self, mut connected: impl FnMut(u128) -> bool) -> usize {
         let mut n = 0;
-        for i in 0..self.slots.len() {
-            let (used, origin) = {
-                let s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
-                (s.used, s.origin)
-            };
-            if used && origin != 0 && !connected(origin) {
+        for i in 0..self.owners.len() {
+            let o = self.owners[i];
+            if o.live && o.origin != 0 && !connected(o.origin) {
                 self.remove(i);
                 n += 1;
             }
@@ -353,13 +375,46 @@ impl ActiveRoutes {
         n
     }
 
-    /// Frees slot `i`.
+    /// Ends slot `i`'s route: frees the slot now if no worker holds it, else at
+    /// [`Self::settle_deferred`]. Never waits for a lock.
     pub fn remove(&mut self, i: usize) {
-        let mut s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
+        if !std::mem::take(&mut self.owners[i].live) {
+            return;
+        }
+        if !self.try_free(i) {
+            self.deferred.push(i as u32);
+        }
+    }
+
+    /// The route in slot `i` is tracked for its client (not cancelled or expired).
+    pub fn is_live(&self, i: usize) -> bool {
+        self.owners[i].live
+    }
+
+    /// Frees the dead slots no worker holds any more (the end of a pass: all of them).
+    pub fn settle_deferred(&mut self) {
+        let mut k = 0;
+        while k < self.deferred.len() {
+            if self.try_free(self.deferred[k] as usize) {
+                self.deferred.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
+    }
+
+    /// Frees slot `i` if its lock is free at once; false if someone holds it.
+    fn try_free(&mut self, i: usize) -> bool {
+        let mut s = match self.slots[i].try_lock() {
+            Ok(s) => s,
+            Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => return false,
+        };
         if s.used {
             s.used = false;
             self.free.push(i as u32);
         }
+        true
     }
 }
 

@@ -16,11 +16,20 @@
 //!   epoch, the workers leave it alone, and it gets no update from this pass;
 //! - a slot is freed (finished or failed route) only after its chunk is done and published, so
 //!   no worker touches it again in this pass, and a route that reuses it is left alone too;
-//! - a snapshot arriving while a pass runs is validated at once (its summaries, `O(arcs)`) and
-//!   kept pending; when the pass ends it becomes current and its own pass starts. If a newer one arrives first, the pending
-//!   one is dropped (latest wins: only the newest matters) and counted as *superseded* and as a
-//!   deadline miss, since its updates were never published. The pass in progress is never
-//!   aborted, so updates keep coming even when passes take longer than the snapshot period.
+//! - a snapshot arriving while a pass runs is kept pending; when the pass ends it is prepared
+//!   and then becomes current and its own pass starts. If a newer one arrives first, the
+//!   pending one is dropped (latest wins: only the newest matters) and counted as *superseded*
+//!   and as a deadline miss, since its updates were never published. The pass in progress is
+//!   never aborted, so updates keep coming even when passes take longer than the snapshot
+//!   period.
+//!
+//! **Requests never wait for bulk work.** Checking a snapshot's summaries and preparing it
+//! (`O(arcs)` plus the late landmarks' searches) runs on the preparer thread
+//! (`preparer.rs`), the parallel parts on the idle workers; the caller goes on answering
+//! requests on the snapshot in use and takes the result when the preparer wakes it
+//! ([`RouterCore::poll_pass`]). A cancel or an expiry never waits for a worker's search
+//! either: a route whose slot a worker holds is cancelled at once for its client and its slot
+//! freed when the worker is done with it (`active.rs`).
 //!
 //! **The bulk is checked after use starts.** A snapshot is installed as soon as its summaries
 //! check (the read rule makes any values safe to route on: docs/WIRE.md); when its pass has
@@ -38,7 +47,7 @@ use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize, Ordering}
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
-use tdroute_common::snapshot::{Expected, Reason, SnapshotError, ValidView, Validated};
+use tdroute_common::snapshot::{Expected, Reason, SnapshotError, ValidView};
 use tdroute_common::wire::response::{flags, status};
 use tdroute_common::wire::status::stage;
 use tdroute_common::wire::{
@@ -51,6 +60,7 @@ use super::config::ServiceConfig;
 use super::current::Current;
 use super::holder::SnapshotHolder;
 use super::pool::{Job, WorkerPool};
+use super::preparer::{Preparer, Ready};
 use super::stats::Stats;
 use tdroute_common::ipc::WakeSender;
 use tdroute_engine::{Mode, Prepared, Route, RouteError, RoutingNetwork, Searcher, TdQuery};
@@ -110,16 +120,16 @@ pub enum SnapshotOutcome {
 /// What [`RouterCore::offer_snapshot`] did with a snapshot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SnapshotOffer {
-    /// Valid; now current, and its replanning pass started.
-    Accepted,
-    /// Valid, but a pass is running: kept pending until it ends. `superseded`: an older
-    /// pending snapshot was dropped for it.
+    /// Handed to the preparer, which checks and prepares it off the caller's thread; it
+    /// becomes current and its pass starts when [`RouterCore::poll_pass`] takes the result, or
+    /// it is refused then ([`RouterCore::take_rejection`]).
+    Preparing,
+    /// A pass, a block check or a preparation is running: kept pending until it ends.
+    /// `superseded`: an older pending snapshot was dropped for it.
     Queued {
         /// An older pending snapshot was dropped for this one.
         superseded: bool,
     },
-    /// Refused, for this reason; nothing changed.
-    Rejected(Reason),
 }
 
 /// A replanning pass that ended (see [`RouterCore::poll_pass`]).
@@ -335,20 +345,25 @@ struct Running {
 /// assert_eq!(kept.get().view().header.sequence, 1);
 /// ```
 pub struct RouterCore<H: SnapshotHolder> {
-    expected: Expected,
     cfg: ServiceConfig,
     current: Current<H>,
     pass: Arc<PassShared<H>>,
     /// The caller's own search engine, for requests (the workers' may be busy).
     request: Worker,
-    pool: WorkerPool,
+    pool: Arc<WorkerPool>,
+    /// Checks and prepares snapshots off the caller's thread.
+    preparer: Preparer<H>,
+    /// A snapshot is with the preparer: its (receive time, sequence).
+    preparing: Option<(u64, u64)>,
+    /// The last snapshot the preparer refused, not yet taken by [`Self::take_rejection`].
+    rejection: Option<(u64, Reason)>,
     active: ActiveRoutes,
     /// Counters and latency histograms (the status's).
     pub stats: Stats,
     stale: bool,
     running: Option<Running>,
-    /// A validated snapshot that arrived while a pass runs.
-    pending: Option<Validated<H>>,
+    /// A snapshot that arrived while a pass (or a preparation) ran, not checked yet.
+    pending: Option<H>,
     /// The replanning cost per route, for admission and the late-pass cutoff.
     admission: Admission,
     /// (next decision time, slot) of the routes of the next pass, sorted; sized at start.
@@ -399,13 +414,17 @@ impl<H: SnapshotHolder> RouterCore<H> {
             replanned: AtomicUsize::new(0),
             finished_ns: AtomicU64::new(0),
         });
+        let expected = Expected::of(rn.network());
+        let pool = Arc::new(WorkerPool::new(threads, waker));
         RouterCore {
-            expected: Expected::of(rn.network()),
             cfg,
             pass,
             request: Worker::new(&rn),
-            current: Current::new(rn),
-            pool: WorkerPool::new(threads, waker),
+            preparer: Preparer::new(rn.clone(), expected, pool.clone()),
+            preparing: None,
+            rejection: None,
+            current: Current::new(),
+            pool,
             active,
             stats: Stats::new(),
             stale: false,
@@ -446,10 +465,27 @@ impl<H: SnapshotHolder> RouterCore<H> {
     pub fn prepared(&self) -> Option<Arc<Prepared<H>>> {
         self.current.get().cloned()
     }
-    /// A replanning pass, or the block check after it, is in flight (started and not yet
-    /// ended by [`Self::poll_pass`]).
+    /// A replanning pass, the block check after it, or the preparation of a snapshot for
+    /// its pass is in flight (started and not yet ended by [`Self::poll_pass`]).
     pub fn replanning(&self) -> bool {
-        self.running.is_some() || self.verifying
+        self.running.is_some() || self.verifying || self.preparing.is_some()
+    }
+    /// A snapshot is being checked and prepared (off this thread). The event loop takes no
+    /// new sample meanwhile: the fallback, the one in use and this one are all it may hold.
+    pub fn preparing(&self) -> bool {
+        self.preparing.is_some()
+    }
+    /// The last snapshot refused since the previous call: its sequence and why (the event
+    /// loop logs it; the counters have every one).
+    pub fn take_rejection(&mut self) -> Option<(u64, Reason)> {
+        self.rejection.take()
+    }
+    /// For tests: the lock the preparer holds while it checks and prepares a snapshot.
+    /// Holding it stalls the next preparation, which makes "a request while a snapshot is
+    /// prepared" deterministic.
+    #[doc(hidden)]
+    pub fn prepare_gate(&self) -> Arc<Mutex<()>> {
+        self.preparer.gate()
     }
     /// Every block of the snapshot in use has been checked.
     pub fn snapshot_verified(&self) -> bool {
@@ -459,7 +495,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
     pub fn take_withdrawal(&mut self) -> Option<Withdrawal> {
         self.withdrawal.take()
     }
-    /// A validated snapshot waits for the running pass to end.
+    /// A snapshot waits for the running pass (or preparation) to end.
     pub fn has_pending(&self) -> bool {
         self.pending.is_some()
     }
@@ -475,11 +511,12 @@ impl<H: SnapshotHolder> RouterCore<H> {
         self.pass.replanned.load(Ordering::Relaxed)
     }
 
-    /// The newest validated snapshot's receive time (pending or current).
+    /// The newest snapshot's receive time (pending, being prepared, or current).
     fn newest_received_ns(&self) -> Option<u64> {
-        match &self.pending {
-            Some(p) => Some(p.source().received_ns()),
-            None => self.current.meta().map(|m| m.received_ns),
+        match (&self.pending, self.preparing) {
+            (Some(p), _) => Some(p.received_ns()),
+            (None, Some((received, _))) => Some(received),
+            (None, None) => self.current.meta().map(|m| m.received_ns),
         }
     }
     /// Routes tracked now.
@@ -527,68 +564,88 @@ impl<H: SnapshotHolder> RouterCore<H> {
     ) -> SnapshotOutcome {
         self.finish_pass(&mut publish);
         let withdrawn = self.stats.withdrawn;
-        match self.offer_snapshot(holder) {
-            SnapshotOffer::Rejected(r) => SnapshotOutcome::Rejected(r),
-            SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {
-                // An accepted snapshot always runs a pass (`None` cannot happen).
-                let end = self.finish_pass(&mut publish);
-                if self.stats.withdrawn > withdrawn {
-                    if let Some(w) = &self.withdrawal {
-                        return SnapshotOutcome::Withdrawn(w.error.reason());
-                    }
-                }
-                SnapshotOutcome::Accepted {
-                    updates: end.map_or(0, |e| e.updates),
-                    deadline_missed: end.is_some_and(|e| e.deadline_missed),
-                }
+        self.rejection = None;
+        self.offer_snapshot(holder);
+        // An accepted snapshot always runs a pass; a refused one runs none.
+        let end = self.finish_pass(&mut publish);
+        if let Some((_, r)) = self.rejection.take() {
+            return SnapshotOutcome::Rejected(r);
+        }
+        if self.stats.withdrawn > withdrawn {
+            if let Some(w) = &self.withdrawal {
+                return SnapshotOutcome::Withdrawn(w.error.reason());
             }
+        }
+        SnapshotOutcome::Accepted {
+            updates: end.map_or(0, |e| e.updates),
+            deadline_missed: end.is_some_and(|e| e.deadline_missed),
         }
     }
 
-    /// Validates `holder`. If good and no pass runs, makes it current and starts its
-    /// replanning pass on the workers (returns at once); if a pass runs, keeps it pending
-    /// (replacing, and counting as superseded, an older pending one). Call
-    /// [`Self::poll_pass`] afterwards and whenever the workers signal the end of a pass.
+    /// Takes `holder` and returns at once. If nothing runs, hands it to the preparer, which
+    /// checks its summaries and prepares it off this thread; when that ends
+    /// ([`Self::poll_pass`] takes the result) it becomes current and its replanning pass
+    /// starts, or it is refused and counted ([`Self::take_rejection`]). If a pass, a block
+    /// check or a preparation runs, keeps it pending (replacing, and counting as superseded,
+    /// an older pending one). Call [`Self::poll_pass`] afterwards and whenever the workers or
+    /// the preparer wake the caller.
     pub fn offer_snapshot(&mut self, holder: H) -> SnapshotOffer {
         let received = holder.received_ns();
         let produced = holder.view().header.producer_timestamp_ns;
         self.stats
             .record(stage::SNAPSHOT_TRANSPORT, elapsed_ns(produced, received));
-        // The summaries only (`O(arcs)`): the blocks are checked by the workers once the
-        // snapshot's pass is done (`VerifyJob`), off the request path.
-        let valid = match Validated::usable(holder, &self.expected) {
-            Ok(v) => v,
-            Err(e) => {
-                let r = e.reason();
-                self.stats.reject(r);
-                return SnapshotOffer::Rejected(r);
-            }
-        };
-        self.stats
-            .record(stage::SNAPSHOT_VALIDATE, elapsed_ns(received, now_ns()));
-        self.stats.accepted += 1;
-        self.stale = false;
         if self.replanning() {
             let superseded = self.release_pending().is_some();
-            self.pending = Some(valid);
+            self.pending = Some(holder);
             return SnapshotOffer::Queued { superseded };
         }
-        if let Err(r) = self.install(valid) {
-            return SnapshotOffer::Rejected(r);
-        }
-        self.start_pass();
-        SnapshotOffer::Accepted
+        self.submit(holder);
+        SnapshotOffer::Preparing
     }
 
-    /// Makes `valid` current (between passes). A refusal (a snapshot validated for another
-    /// network: not possible here, since validation used this network) is counted.
-    fn install(&mut self, valid: Validated<H>) -> Result<(), Reason> {
-        self.current.install(valid, &self.pool).map_err(|e| {
-            let r = e.reason();
-            self.stats.accepted = self.stats.accepted.saturating_sub(1);
-            self.stats.reject(r);
-            r
-        })
+    /// Hands `holder` to the preparer with the spare tables (nothing else runs).
+    fn submit(&mut self, holder: H) {
+        debug_assert!(!self.replanning() && self.pool.is_idle());
+        let sequence = holder.view().header.sequence;
+        self.preparing = Some((holder.received_ns(), sequence));
+        let spare = self.current.take_spare();
+        self.preparer.submit(holder, spare);
+    }
+
+    /// The preparer's result: the snapshot becomes current and its pass starts, or it is
+    /// refused (the one in use stays) and a pending one goes to the preparer.
+    fn take_prepared(&mut self, ready: Ready<H>) {
+        let Some((received, sequence)) = self.preparing.take() else {
+            return;
+        };
+        match ready.result {
+            Ok(p) => {
+                self.stats.record(
+                    stage::SNAPSHOT_VALIDATE,
+                    elapsed_ns(ready.started_ns, ready.checked_ns),
+                );
+                self.stats
+                    .record(stage::SNAPSHOT_USABLE, elapsed_ns(received, now_ns()));
+                self.stats.accepted += 1;
+                self.stale = false;
+                self.current.install(p);
+                self.start_pass();
+            }
+            Err(e) => {
+                if let Some(t) = ready.spare {
+                    self.current.give_spare(t);
+                }
+                // `None`: the preparation panicked (reported on stderr); no reason to count.
+                if let Some(e) = e {
+                    let r = e.reason();
+                    self.stats.reject(r);
+                    self.rejection = Some((sequence, r));
+                }
+                if let Some(next) = self.pending.take() {
+                    self.submit(next);
+                }
+            }
+        }
     }
 
     /// Drops the pending snapshot (if any) and counts it as superseded and as a deadline
@@ -598,7 +655,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let p = self.pending.take()?;
         self.stats.superseded += 1;
         self.stats.deadline_misses += 1;
-        Some(p.view().header().sequence)
+        Some(p.view().header.sequence)
     }
 
     /// Starts the current snapshot's pass (called right after an install).
@@ -664,6 +721,9 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let epoch = self.active.epoch;
         self.urgency.clear();
         for (i, s) in self.active.slots.iter().enumerate() {
+            if !self.active.is_live(i) {
+                continue; // free, or cancelled and waiting to be freed
+            }
             // Nobody holds a slot between passes but a test (`slot_locks`): such a slot goes
             // last rather than block the loop (the worker checks it under its lock anyway).
             match s.try_lock() {
@@ -695,6 +755,12 @@ impl<H: SnapshotHolder> RouterCore<H> {
     /// deadline, returns it, and starts the pending snapshot's pass if there is one (so call
     /// this again while it returns `Some`). Never blocks.
     pub fn poll_pass(&mut self, publish: &mut dyn FnMut(&UpdateSource) -> bool) -> Option<PassEnd> {
+        if self.preparing.is_some() {
+            let ready = self.preparer.try_take()?;
+            self.take_prepared(ready);
+            // Its pass may have started (and, with no routes, may have ended already).
+            return self.poll_pass(publish);
+        }
         if self.verifying {
             if !self.pool.is_idle() {
                 return None;
@@ -726,6 +792,8 @@ impl<H: SnapshotHolder> RouterCore<H> {
         self.running = None;
         // The pass's clone goes: the next install may recycle the preparation in place.
         self.pass.prepared().take();
+        // No worker holds a slot now: free those cancelled while one did.
+        self.active.settle_deferred();
         let now = now_ns();
         let searched = match self.pass.finished_ns.load(Ordering::Relaxed) {
             f if run.started && f > 0 => f,
@@ -741,10 +809,8 @@ impl<H: SnapshotHolder> RouterCore<H> {
         }
         self.pass_ended(&run, carried, now);
         if let Some(next) = self.pending.take() {
-            // Latest wins: the unchecked current one is dropped unchecked.
-            if self.install(next).is_ok() {
-                self.start_pass();
-            }
+            // Latest wins: the unchecked current one will be dropped unchecked.
+            self.submit(next);
         } else if !self.current.is_verified() && self.current.get().is_some() {
             self.start_verify();
         }
@@ -757,20 +823,37 @@ impl<H: SnapshotHolder> RouterCore<H> {
         })
     }
 
-    /// Waits (blocking, no spinning) for the running pass, and any pending snapshot's pass
-    /// after it, to end, publishing their updates; returns the last one that ended.
+    /// Waits (blocking, no spinning) for the running pass, and any pending snapshot's
+    /// preparation and pass after it, to end, publishing their updates; returns the last
+    /// pass that ended.
     pub fn finish_pass(
         &mut self,
         publish: &mut dyn FnMut(&UpdateSource) -> bool,
     ) -> Option<PassEnd> {
         let mut last = None;
         while self.replanning() {
-            self.pool.wait_idle();
+            if self.preparing.is_some() {
+                self.wait_prepared();
+            } else {
+                self.pool.wait_idle();
+            }
             if let Some(end) = self.poll_pass(publish) {
                 last = Some(end);
             }
         }
         last
+    }
+
+    /// Blocks until the snapshot with the preparer (if any) is current and its pass started,
+    /// or refused (then a pending one may be with the preparer: call again while
+    /// [`Self::preparing`]). For tests and benches; the event loop never waits.
+    pub fn wait_prepared(&mut self) {
+        if self.preparing.is_some() {
+            match self.preparer.wait() {
+                Some(ready) => self.take_prepared(ready),
+                None => self.preparing = None,
+            }
+        }
     }
 
     /// Starts the block check of the current snapshot on the idle workers.
@@ -797,9 +880,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
         let Some((_, error)) = failed else {
             self.current.mark_verified();
             if let Some(next) = self.pending.take() {
-                if self.install(next).is_ok() {
-                    self.start_pass();
-                }
+                self.submit(next);
             }
             return;
         };
@@ -808,14 +889,14 @@ impl<H: SnapshotHolder> RouterCore<H> {
         self.stats.accepted = self.stats.accepted.saturating_sub(1);
         self.stats.reject(r);
         self.stats.withdrawn += 1;
-        // Latest wins: a newer pending snapshot goes before the fallback (which stays kept
-        // until that one is verified).
-        let replaced = match self.pending.take() {
-            Some(next) => self.install(next).is_ok(),
-            None => self.current.withdraw(&self.pool),
-        };
-        if replaced {
-            self.start_pass();
+        // The verified fallback takes its place at once (it is still prepared). Latest wins:
+        // a newer pending snapshot goes to the preparer and replaces it when ready; else the
+        // tracked routes are replanned on the fallback.
+        let reinstated = self.current.withdraw();
+        match self.pending.take() {
+            Some(next) => self.submit(next),
+            None if reinstated => self.start_pass(),
+            None => {}
         }
         self.withdrawal = Some(Withdrawal {
             sequence,
@@ -841,6 +922,11 @@ impl<H: SnapshotHolder> RouterCore<H> {
                     .lock()
                     .unwrap_or_else(|e| e.into_inner());
                 if !s.used || s.outcome == Outcome::Unchanged {
+                    continue;
+                }
+                if !self.active.is_live(i) {
+                    // Cancelled or expired while a worker searched it: nothing to tell.
+                    s.outcome = Outcome::Unchanged;
                     continue;
                 }
                 let src = UpdateSource {
@@ -1068,6 +1154,13 @@ impl<H: SnapshotHolder> RouterCore<H> {
     pub fn run_on_workers(&self, f: &(dyn Fn(usize) + Sync)) {
         debug_assert!(self.running.is_none(), "between passes only");
         self.pool.run(f)
+    }
+
+    /// Runs `f` on the snapshot preparer's thread and returns when it has run: how the
+    /// real-time profile reaches that thread. At set-up only (no snapshot being prepared).
+    pub fn run_on_preparer(&self, f: Box<dyn FnOnce() + Send>) {
+        debug_assert!(self.preparing.is_none(), "between preparations only");
+        self.preparer.call(f)
     }
 
     /// The worker threads.

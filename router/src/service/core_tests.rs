@@ -116,7 +116,8 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
     let locks = core.slot_locks();
     let gate = locks[0].lock().unwrap();
     let s2 = snap(&net, 2, 0.0);
-    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Accepted);
+    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Preparing);
+    core.wait_prepared();
     assert!(core.replanning());
     let mut seen = Seen::default();
     assert_eq!(core.poll_pass(&mut |u| seen.add(u)), None, "stalled");
@@ -200,7 +201,8 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
     // Route 21's old arrival is what it was told when tracked on snapshot 2.
     assert_eq!(seen.last[&(4, 21)].old_arrival_s, resp.arrival_s);
     core.status(2, now_ns(), &mut st);
-    assert_eq!(st.snapshots_accepted, 4);
+    // 1, 2 and 4: the superseded 3 was dropped before it was checked.
+    assert_eq!(st.snapshots_accepted, 3);
     assert_eq!(st.latency[stage::REPLAN].count, 3, "passes of 1, 2 and 4");
     // The search part of each pass ends before its last update is published.
     let (search, all) = (st.latency[stage::REPLAN_SEARCH], st.latency[stage::REPLAN]);
@@ -233,7 +235,8 @@ fn a_slot_freed_during_a_pass_is_reused_without_a_bogus_update() {
     let locks = core.slot_locks();
     let gate = locks[8].lock().unwrap();
     let s2 = snap(&net, 2, 20_000.0);
-    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Accepted);
+    assert_eq!(core.offer_snapshot(owned(&s2)), SnapshotOffer::Preparing);
+    core.wait_prepared();
     // The worker finishes chunk 0 and stalls at slot 8; the loop publishes chunk 0 meanwhile.
     let mut seen = Seen::default();
     let until = Instant::now() + Duration::from_secs(30);

@@ -1,26 +1,28 @@
 //! The snapshot in use: the validated holder and its preparation, owned together
 //! ([`tdroute_engine::Prepared`]) in an `Arc` that the replanning workers clone for a pass,
-//! and the last snapshot whose bulk was verified, kept as the fallback until the one in use
-//! is verified too.
+//! the last snapshot whose bulk was verified, kept prepared as the fallback until the one in
+//! use is verified too, and spare tables for the next preparation.
 //!
 //! Two threads read it at once while a pass runs: the workers (through their clones) and the
-//! event-loop thread (requests answered meanwhile, on the same snapshot). Nothing borrows
-//! across an install: a new snapshot replaces the `Arc`'s contents in place when no one else
-//! holds it (between passes the workers have dropped their clones: no allocation per
-//! snapshot), or a fresh `Arc` takes its place while the old one lives on with its holders.
+//! event-loop thread (requests answered meanwhile, on the same snapshot). The next snapshot is
+//! prepared elsewhere (`preparer.rs`, into the spare tables) while this one stays in use, and
+//! [`Current::install`] only moves the result in: the new preparation replaces the `Arc`'s
+//! contents in place when no one else holds it (between passes the workers have dropped their
+//! clones: no allocation per snapshot), or a fresh `Arc` takes its place while the old one
+//! lives on with its holders.
 //!
 //! **Verified or not.** A snapshot is installed as soon as its summaries are checked
 //! (`Validated::usable`): the read rule makes it safe to route on. Its blocks are checked
 //! afterwards by the workers (`core.rs`). Until that ends, the snapshot it replaced, if that
-//! one was verified, is kept here as the fallback; [`Current::withdraw`] reinstates it when a
-//! block fails, [`Current::mark_verified`] releases it when all pass. So at most three samples
-//! are held at once: the fallback, the one in use and one pending (the subscriber's
-//! `subscriber_max_borrowed`).
+//! one was verified, is kept here, prepared, as the fallback; [`Current::withdraw`] reinstates
+//! it at once (nothing to prepare) when a block fails, [`Current::mark_verified`] releases it
+//! when all pass. So at most three samples are held at once: the fallback, the one in use and
+//! one more, pending or being prepared (the subscriber's `subscriber_max_borrowed`); the spare
+//! tables hold none.
 
 use std::sync::Arc;
 
-use tdroute_common::snapshot::{SnapshotError, Validated};
-use tdroute_engine::{Parallel, Prepared, RoutingNetwork};
+use tdroute_engine::{Prepared, SpareTables};
 
 use super::holder::SnapshotHolder;
 
@@ -44,23 +46,24 @@ impl Meta {
     }
 }
 
-/// The accepted snapshot (if any), its preparation, and the fallback.
+/// The accepted snapshot (if any), its preparation, the fallback and the spare tables.
 pub(crate) struct Current<H: SnapshotHolder> {
-    rn: Arc<RoutingNetwork>,
     installed: Option<Arc<Prepared<H>>>,
     /// Every block of `installed` passed its check.
     verified: bool,
-    /// The last verified snapshot, while `installed` is not verified yet.
-    fallback: Option<Validated<H>>,
+    /// The last verified snapshot, prepared, while `installed` is not verified yet.
+    fallback: Option<Prepared<H>>,
+    /// Tables without a snapshot, for the next preparation.
+    spare: Option<SpareTables>,
 }
 
 impl<H: SnapshotHolder> Current<H> {
-    pub(crate) fn new(rn: Arc<RoutingNetwork>) -> Self {
+    pub(crate) fn new() -> Self {
         Current {
-            rn,
             installed: None,
             verified: false,
             fallback: None,
+            spare: None,
         }
     }
 
@@ -79,68 +82,76 @@ impl<H: SnapshotHolder> Current<H> {
         self.verified
     }
 
-    /// Makes `snap` current (not verified yet) and prepares it, the parallel parts on `par`
-    /// (the replanning pool, idle then). The previous one becomes the fallback if it was
-    /// verified (the older fallback is released), and is released otherwise, here, on the
-    /// caller's thread, unless someone still holds the previous preparation (then it lives on
-    /// with them). Refused only for a snapshot validated for another network (the current one
-    /// stays).
-    pub(crate) fn install(
-        &mut self,
-        snap: Validated<H>,
-        par: &dyn Parallel,
-    ) -> Result<(), SnapshotError> {
-        let old = self.put(snap, par)?;
+    /// Tables to prepare the next snapshot into: recycled (a fresh, empty set while fewer
+    /// than three exist: the one in use, the fallback's and this one).
+    pub(crate) fn take_spare(&mut self) -> SpareTables {
+        self.spare.take().unwrap_or_default()
+    }
+
+    /// Takes back tables a refused preparation did not use.
+    pub(crate) fn give_spare(&mut self, t: SpareTables) {
+        self.spare = Some(t);
+    }
+
+    /// Makes `p` current (not verified yet). The previous one becomes the fallback if it was
+    /// verified (the older fallback is released) and is released otherwise, here, on the
+    /// caller's thread, unless someone still holds it (then it lives on with them). What is
+    /// released leaves its tables as the spare.
+    pub(crate) fn install(&mut self, p: Prepared<H>) {
+        let old = self.put(p);
         if std::mem::replace(&mut self.verified, false) {
             if let Some(old) = old {
-                self.fallback = Some(old);
+                if let Some(f) = self.fallback.replace(old) {
+                    self.recycle(f);
+                }
             }
+        } else if let Some(old) = old {
+            self.recycle(old);
         }
-        Ok(())
     }
 
     /// Every block of the snapshot in use passed: the fallback is released.
     pub(crate) fn mark_verified(&mut self) {
         self.verified = true;
-        self.fallback = None;
+        if let Some(f) = self.fallback.take() {
+            self.recycle(f);
+        }
     }
 
-    /// A block of the snapshot in use failed: it is dropped and the fallback, verified,
-    /// reinstated (prepared on `par`). Returns whether one was reinstated; without a
-    /// fallback there is no snapshot in use afterwards.
-    pub(crate) fn withdraw(&mut self, par: &dyn Parallel) -> bool {
+    /// A block of the snapshot in use failed: it is released and the fallback, verified and
+    /// still prepared, put in its place (nothing to compute). Returns whether one was
+    /// reinstated; without a fallback there is no snapshot in use afterwards.
+    pub(crate) fn withdraw(&mut self) -> bool {
         self.verified = false;
-        match self.fallback.take() {
+        let old = match self.fallback.take() {
             Some(f) => {
-                // A fallback was validated for this network, so `put` cannot refuse it.
-                let ok = self.put(f, par).is_ok();
-                self.verified = ok;
-                ok
+                self.verified = true;
+                self.put(f)
             }
-            None => {
-                self.installed = None;
-                false
-            }
+            None => self.installed.take().and_then(|a| Arc::try_unwrap(a).ok()),
+        };
+        if let Some(old) = old {
+            self.recycle(old);
+        }
+        self.verified
+    }
+
+    /// Puts `p` in place; returns the preparation it replaced (`None` if there was none, or if
+    /// someone still holds it: then it lives on with them).
+    fn put(&mut self, p: Prepared<H>) -> Option<Prepared<H>> {
+        match self.installed.as_mut().and_then(Arc::get_mut) {
+            Some(slot) => Some(std::mem::replace(slot, p)),
+            None => self
+                .installed
+                .replace(Arc::new(p))
+                .and_then(|a| Arc::try_unwrap(a).ok()),
         }
     }
 
-    /// Puts `snap` in place and prepares it; returns the snapshot it replaced (`None` if there
-    /// was none, or if workers still hold it: then it lives on with them).
-    fn put(
-        &mut self,
-        snap: Validated<H>,
-        par: &dyn Parallel,
-    ) -> Result<Option<Validated<H>>, SnapshotError> {
-        match self.installed.as_mut().and_then(Arc::get_mut) {
-            Some(p) => Ok(Some(p.replace(snap, par)?)),
-            None => {
-                let fresh = Arc::new(Prepared::new(self.rn.clone(), snap, par)?);
-                let old = self.installed.replace(fresh);
-                // Held by a worker or a caller's clone: the fallback cannot be taken from it.
-                Ok(old
-                    .and_then(|a| Arc::try_unwrap(a).ok())
-                    .map(Prepared::into_snapshot))
-            }
-        }
+    /// Releases `p`'s snapshot and keeps its tables as the spare.
+    fn recycle(&mut self, p: Prepared<H>) {
+        let (snap, tables) = p.into_parts();
+        drop(snap);
+        self.spare = Some(tables);
     }
 }

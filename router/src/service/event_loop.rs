@@ -1,8 +1,9 @@
 //! The running router: iceoryx2 ports around a [`RouterCore`], one WaitSet, one thread (plus
 //! the replanning workers).
 //!
-//! The loop thread owns every port and never replans: an accepted snapshot starts a pass on
-//! the workers and the loop goes back to waiting, answering requests meanwhile. It publishes
+//! The loop thread owns every port and never replans, checks or prepares a snapshot: a
+//! received one goes to the preparer thread, an accepted one starts a pass on the workers,
+//! and the loop goes back to waiting, answering requests meanwhile. It publishes
 //! the updates of finished chunks each time it wakes, and all remaining ones when the workers
 //! signal the end of the pass through a wake-up socket attached to the same WaitSet (no
 //! polling, no timeout while a pass runs; `tdroute_common::ipc::wakeup`).
@@ -23,7 +24,7 @@ use tdroute_common::ipc::{
 };
 
 use super::config::ServiceConfig;
-use super::core::{RouterCore, SnapshotOffer, UpdateSource};
+use super::core::{RouterCore, UpdateSource};
 use super::log::Log;
 use tdroute_engine::RoutingNetwork;
 
@@ -111,13 +112,23 @@ pub fn run_with(
             return Ok(true); // dropping the core waits for a running pass
         }
         wake_rx.drain();
+        // First what the workers and the preparer finished: a preparation that ended frees
+        // the room for the next sample.
+        publish_ready(&mut core, &ports, log)?;
         // At most three samples may be borrowed: the verified fallback, the current one and
-        // one more. While one is pending, a newer one is taken only after the pending one is
-        // released (superseded: latest wins). Events are drained before looking, so a sample that arrives after the
-        // look leaves its event pending and wakes us again.
-        let take = !core.has_pending() || {
+        // one more, pending or being prepared. While one is prepared no sample is taken (its
+        // end wakes us, and we look then); while one is pending, a newer one is taken only
+        // after the pending one is released (superseded: latest wins). Events are drained
+        // before looking, so a sample that arrives after the look leaves its event pending
+        // and wakes us again.
+        let take = if core.preparing() {
             ports.snapshots.drain_events()?;
-            ports.snapshots.has_new()?
+            false
+        } else {
+            !core.has_pending() || {
+                ports.snapshots.drain_events()?;
+                ports.snapshots.has_new()?
+            }
         };
         if take {
             if let Some(seq) = core.release_pending() {
@@ -129,14 +140,7 @@ pub fn run_with(
             .transpose()?
             .flatten()
         {
-            let seq = sample.header().sequence;
-            match core.offer_snapshot(sample) {
-                SnapshotOffer::Accepted | SnapshotOffer::Queued { .. } => {}
-                SnapshotOffer::Rejected(r) => log.event(
-                    "snapshot_rejected",
-                    &[("sequence", &seq.to_string()), ("reason", r.name())],
-                ),
-            }
+            core.offer_snapshot(sample);
         }
         publish_ready(&mut core, &ports, log)?;
         ports.route.drain_events()?;
@@ -201,6 +205,12 @@ fn publish_ready(
             break;
         };
         log.snapshot_accepted(&end);
+    }
+    if let Some((seq, r)) = core.take_rejection() {
+        log.event(
+            "snapshot_rejected",
+            &[("sequence", &seq.to_string()), ("reason", r.name())],
+        );
     }
     if let Some(w) = core.take_withdrawal() {
         let now = w

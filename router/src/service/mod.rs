@@ -24,6 +24,7 @@ pub mod event_loop;
 mod holder;
 pub mod log;
 mod pool;
+mod preparer;
 pub mod profile;
 pub mod stats;
 

@@ -105,6 +105,14 @@ impl WorkerPool {
         self.shared.start.notify_all();
     }
 
+    /// Wakes the pool's waker (if it has one) as the end of a job does: for another thread
+    /// of the router that hands results to the same event loop (`preparer.rs`).
+    pub(crate) fn wake(&self) {
+        if let Some(w) = &self.lock().waker {
+            w.wake();
+        }
+    }
+
     /// No job running (every worker returned from the last one).
     pub(crate) fn is_idle(&self) -> bool {
         self.lock().busy == 0

@@ -1,6 +1,7 @@
 //! The real-time profile of `tdroute-router run` applied to the router's threads (docs/CLI.md,
 //! "Real-time profile"): each replanning worker binds and schedules itself (through
-//! [`RouterCore::run_on_workers`]), then the event-loop thread does, and memory is locked once
+//! [`RouterCore::run_on_workers`]), so does the snapshot preparer (with the workers' plan,
+//! through [`RouterCore::run_on_preparer`]), then the event-loop thread does, and memory is locked once
 //! everything the steady state uses is allocated (the core's slots, search buffers and
 //! histograms, the ports). The system calls are `tdroute_common::realtime`'s.
 
@@ -11,7 +12,7 @@ use tdroute_common::wire::{RealtimeStatus, ThreadSched};
 
 use super::core::RouterCore;
 use super::holder::SnapshotHolder;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// What `tdroute-router run` asks for (options merged over the config's `[realtime]` table).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -45,6 +46,13 @@ impl RouterProfile {
                 *slot.lock().unwrap_or_else(|e| e.into_inner()) = r;
             }
         });
+        // The preparer does the bulk work the workers did before it: their plan.
+        let prep: Arc<Mutex<(ThreadState, Vec<Refusal>)>> = Arc::default();
+        let (plan, slot) = (self.workers.clone(), prep.clone());
+        core.run_on_preparer(Box::new(move || {
+            let r = rt::apply_thread("prepare", &plan);
+            *slot.lock().unwrap_or_else(|e| e.into_inner()) = r;
+        }));
         // The loop's CPU first, its priority after locking: faulting everything in is start-up
         // work, not worth running ahead of everyone else.
         let cpus_only = ThreadPlan {
@@ -72,6 +80,9 @@ impl RouterProfile {
             threads.push(ThreadSched::of(thread_role::WORKER, w as u32, &state));
             refused.extend(r);
         }
+        let (state, r) = std::mem::take(&mut *prep.lock().unwrap_or_else(|e| e.into_inner()));
+        threads.push(ThreadSched::of(thread_role::PREPARE, 0, &state));
+        refused.extend(r);
         out.n_threads = threads.len().min(MAX_STATUS_THREADS) as u32;
         for (dst, t) in out.threads.iter_mut().zip(&threads) {
             *dst = *t;
