@@ -176,7 +176,7 @@ fn best_effort_runs_degraded_and_status_says_what_was_refused() {
         assert_ne!(rt.flags & bit, 0, "{what}: {rt:?}");
     }
     assert_eq!(rt.flags & rt_flags::LOCKED, 0, "{rt:?}");
-    assert_eq!(rt.n_threads, 3, "event loop and 2 workers");
+    assert_eq!(rt.n_threads, 4, "event loop, 2 workers and the preparer");
     assert!(
         rt.threads()
             .iter()
@@ -230,15 +230,19 @@ fn the_profile_is_in_force_when_allowed() {
     assert_eq!(rt.flags & rt_flags::DEGRADED, 0, "{rt:?}");
     assert_ne!(rt.flags & rt_flags::LOCKED, 0, "{rt:?}");
     let t = rt.threads();
-    assert_eq!(t.len(), 2);
+    assert_eq!(t.len(), 3, "event loop, 1 worker, the preparer");
     assert_eq!(
         (t[0].policy, t[0].priority, t[0].cpu_mask),
         (1, 80, 1),
         "{t:?}"
     );
+    // The worker and the preparer (the bulk work) run at the workers' priority.
+    for w in &t[1..] {
+        assert_eq!((w.policy, w.priority, w.cpu_mask), (1, 70, 1), "{t:?}");
+    }
     assert_eq!(
-        (t[1].policy, t[1].priority, t[1].cpu_mask),
-        (1, 70, 1),
+        t[2].role,
+        tdroute_common::wire::status_rt::thread_role::PREPARE,
         "{t:?}"
     );
     assert_eq!(r.terminate(Duration::from_secs(10)), Some(0));
