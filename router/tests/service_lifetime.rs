@@ -210,19 +210,18 @@ fn malformed_snapshots_are_refused_with_their_reason() {
         core.handle_snapshot(owned(&good), |_| true),
         SnapshotOutcome::Accepted { .. }
     ));
-    // Changed, then given the checksum of what is there (`seal` insists on a payload of the
-    // announced size), so that only the intended check fails.
-    let resealed = |f: &dyn Fn(&mut Snapshot)| {
+    // Changed after sealing: each change breaks a check that comes before the summaries'
+    // checksum, so only the intended check fails.
+    let broken = |f: &dyn Fn(&mut Snapshot)| {
         let mut s = snap(&net, 2, 660.0);
         f(&mut s);
-        s.header.checksum = tdroute_common::snapshot::checksum(&s.tt);
         s
     };
     let n_slots = good.header.n_slots as usize;
     let cases: Vec<(&str, Snapshot, Reason)> = vec![
         (
             "no slots",
-            resealed(&|s| {
+            broken(&|s| {
                 s.header.n_slots = 0;
                 s.tt.clear();
             }),
@@ -230,22 +229,22 @@ fn malformed_snapshots_are_refused_with_their_reason() {
         ),
         (
             "reserved flags",
-            resealed(&|s| s.header.flags = 4),
+            broken(&|s| s.header.flags = 4),
             Reason::Format,
         ),
         (
             "payload too long",
-            resealed(&|s| s.tt.extend(vec![1.0; n_slots])),
+            broken(&|s| s.tt.extend(vec![1.0; n_slots])),
             Reason::Size,
         ),
         (
             "payload too short",
-            resealed(&|s| s.tt.truncate(s.tt.len() - 1)),
+            broken(&|s| s.tt.truncate(s.tt.len() - 1)),
             Reason::Size,
         ),
         (
             "wrong arc count",
-            resealed(&|s| {
+            broken(&|s| {
                 s.header.n_arcs += 1;
                 s.tt.extend(vec![1.0; n_slots]);
             }),
