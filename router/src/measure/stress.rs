@@ -74,8 +74,9 @@ impl Drop for Burner {
 }
 
 /// The stages compared, in report order.
-pub const COMPARED: [&str; 10] = [
+pub const COMPARED: [&str; 11] = [
     "snapshot_transport",
+    "snapshot_usable",
     "replan",
     "replan_steady",
     "request_transport",
