@@ -30,10 +30,13 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+mod cch;
+mod cch_potential;
 mod chains;
 mod core_graph;
 pub mod cost;
 mod departure;
+mod dissection;
 mod distances;
 pub mod heap;
 mod hierarchy;
@@ -57,7 +60,7 @@ pub use parallel::{Parallel, Serial, MAX_WORKERS};
 pub use prepared::{Prepared, PreparedSnapshot, SpareTables};
 pub use query::TdQuery;
 pub use route::{Route, RouteError};
-pub use routing_network::{LowerBoundSource, RoutingNetwork};
+pub use routing_network::{CorePotential, LowerBoundSource, RoutingNetwork};
 pub use search::Searcher;
 pub use tdroute_common::Mode;
 

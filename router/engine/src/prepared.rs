@@ -15,11 +15,12 @@ use tdroute_common::snapshot::{
     Expected, SnapshotError, SnapshotSource, SnapshotView, ValidView, Validated,
 };
 
+use crate::cch::{Cch, CchMetric};
 use crate::core_graph::LastSlot;
 use crate::cost::RelativeView;
 use crate::horizon::{HorizonBuffers, TargetRow};
 use crate::landmarks::{Landmarks, BOUND_SHRINK, DEFAULT_LANDMARKS};
-use crate::parallel::{Parallel, Serial};
+use crate::parallel::{parts, Parallel, Serial};
 use crate::routing_network::LowerBoundSource;
 use crate::RoutingNetwork;
 
@@ -101,6 +102,10 @@ pub(crate) struct SnapshotTables {
     /// Per chain: the sum of its arcs' smallest values, a lower bound on driving it whenever
     /// it is entered (the bounded search's pruning test, `search.rs`).
     chain_min: Vec<f64>,
+    /// On a network with a CCH (`cch.rs`): its customization on the per-arc minima (the
+    /// early potential) and on the last-slot values (past the horizon, instead of the late
+    /// landmarks).
+    cch: [CchMetric; 2],
 }
 
 /// Refuses a snapshot validated for another network than `rn`'s.
@@ -143,8 +148,11 @@ impl SnapshotTables {
         self.chain_min = rn
             .chains
             .sums(&self.mins, std::mem::take(&mut self.chain_min));
+        if let Some(cch) = &rn.cch {
+            customize(rn, cch, self, par);
+        }
         let (last, tail, horizon) = (&self.last, &self.tail, &mut self.horizon);
-        self.late = rn.core.has_landmarks().then(|| {
+        self.late = (rn.core.has_landmarks() && rn.cch.is_none()).then(|| {
             let ls = LastSlot { last, tails: tail };
             crate::horizon::build(rn, ls, horizon, par)
         });
@@ -169,6 +177,29 @@ impl SnapshotTables {
             }
         };
     }
+}
+
+/// The two customizations of `rn`'s CCH for the snapshot whose minima, last values and chain
+/// sums `t` holds, one per worker of `par` if it has two. An input edge of the CCH is a core
+/// graph edge: an arc (its minimum, its last value) or a chain (the sums of those).
+fn customize(rn: &RoutingNetwork, cch: &Cch, t: &mut SnapshotTables, par: &dyn Parallel) {
+    let (m, src, first) = (rn.network().n_arcs(), &rn.core.fwd.src, &rn.chains.first);
+    let (mins, chain_min, last, tail) = (&t.mins, &t.chain_min, &t.last, &t.tail);
+    let tasks = parts::<2, _>(t.cch.iter_mut().enumerate());
+    let workers = par.workers().max(1);
+    par.run(&|me| {
+        for task in tasks.iter().skip(me).step_by(workers) {
+            let mut task = task.lock().unwrap_or_else(|e| e.into_inner());
+            let (i, metric) = &mut *task;
+            let early = *i == 0;
+            metric.customize(cch, |e| match src[e] as usize {
+                a if a < m && early => f64::from(mins[a]),
+                a if a < m => f64::from(last[a]),
+                c if early => chain_min[c - m],
+                c => tail[first[c - m] as usize],
+            });
+        }
+    });
 }
 
 impl<'a> PreparedSnapshot<'a> {
@@ -224,6 +255,12 @@ impl<'a> PreparedSnapshot<'a> {
             .map(|lm| (lm, self.tables.late_from))
     }
 
+    /// The start of the last slot (relative to the snapshot's start): from here on every arc
+    /// costs its last-slot value.
+    pub(crate) fn late_from(&self) -> f64 {
+        self.tables.late_from
+    }
+
     /// Interior node `t`'s distances from and to the late landmarks (`horizon::target_row`).
     pub(crate) fn late_target_row(&self, t: u32, out: &mut TargetRow) {
         if let Some(lm) = &self.tables.late {
@@ -253,6 +290,18 @@ impl<'a> PreparedSnapshot<'a> {
             last: &self.tables.last,
             tails: &self.tables.tail,
         }
+    }
+
+    /// The network's CCH with this snapshot's metrics: on the per-arc minima, and on the
+    /// last-slot values.
+    pub(crate) fn cch(&self) -> Option<(&'a Cch, &CchMetric, &CchMetric)> {
+        let [early, late] = &self.tables.cch;
+        self.rn.cch.as_ref().map(|c| (c, early, late))
+    }
+
+    /// The snapshot's per-arc minima and last-slot values.
+    pub(crate) fn mins_and_lasts(&self) -> (&[f32], &[f32]) {
+        (&self.tables.mins, &self.tables.last)
     }
 
     /// Landmarks built on this snapshot (a [`LowerBoundSource::PerSnapshot`] network's).

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use tdroute_common::RoadNetwork;
 
+use crate::cch::Cch;
 use crate::chains::{Chains, NONE};
 use crate::core_graph::CoreGraph;
 use crate::hierarchy::Hierarchy;
@@ -62,6 +63,24 @@ pub struct RoutingNetwork {
     /// with the free-flow landmarks (none for [`LowerBoundSource::PerSnapshot`]), for small
     /// cores only (`hierarchy::MAX_NODES`).
     pub(crate) hierarchy: Option<Hierarchy>,
+    /// The core graph's customizable contraction hierarchy (`cch.rs`), for cores too large
+    /// for `hierarchy` (or when asked for, [`CorePotential::Cch`]): each snapshot customizes it
+    /// on its per-arc minima and last-slot values, and the search's potential is then the
+    /// exact distance under those (`cch_potential.rs`). Its node `r` is the core node of row
+    /// `r`, its input edges are [`CoreGraph::edges`] in order.
+    pub(crate) cch: Option<Cch>,
+}
+
+/// Which exact potential the core graph gets (docs/ROUTING.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CorePotential {
+    /// The free-flow contraction hierarchy for cores up to 8,192 nodes (the landmarks' bound
+    /// for fresh queries, exact free-flow times for tracked routes), the CCH above: what
+    /// [`RoutingNetwork::new`] builds.
+    #[default]
+    Auto,
+    /// The CCH whatever the core's size (to compare, and to test it on small networks).
+    Cch,
 }
 
 /// One way on from a pass-through node.
@@ -91,22 +110,40 @@ impl RoutingNetwork {
     /// hierarchy: about 80 ms on cal), with the lower-bound source chosen from the network
     /// (free flow if it has geometry and positive free-flow times, else per snapshot).
     pub fn new(net: Arc<RoadNetwork>) -> Self {
-        let n = net.n_nodes();
-        let has_geometry = n > 0 && (1..n as u32).any(|u| net.coord(u) != net.coord(0));
-        let lower: Vec<f64> = (0..net.n_arcs())
-            .map(|a| net.free_flow_time_s(a) as f64)
-            .collect();
-        let usable = lower.iter().all(|&x| x.is_finite() && x > 0.0);
-        let source = if has_geometry && usable {
-            LowerBoundSource::FreeFlow
-        } else {
-            LowerBoundSource::PerSnapshot
-        };
+        let source = Self::new_source(&net);
         Self::with_source(net, source)
     }
 
     /// Like [`RoutingNetwork::new`] with the lower-bound source forced (tests, benches).
     pub fn with_source(net: Arc<RoadNetwork>, source: LowerBoundSource) -> Self {
+        Self::with_options(net, source, CorePotential::Auto)
+    }
+
+    /// Like [`RoutingNetwork::new`] with the exact potential chosen (see [`CorePotential`]).
+    pub fn with_potential(net: Arc<RoadNetwork>, potential: CorePotential) -> Self {
+        let source = Self::new_source(&net);
+        Self::with_options(net, source, potential)
+    }
+
+    fn new_source(net: &RoadNetwork) -> LowerBoundSource {
+        let n = net.n_nodes();
+        let has_geometry = n > 0 && (1..n as u32).any(|u| net.coord(u) != net.coord(0));
+        let usable = (0..net.n_arcs()).all(|a| {
+            let x = net.free_flow_time_s(a) as f64;
+            x.is_finite() && x > 0.0
+        });
+        if has_geometry && usable {
+            LowerBoundSource::FreeFlow
+        } else {
+            LowerBoundSource::PerSnapshot
+        }
+    }
+
+    fn with_options(
+        net: Arc<RoadNetwork>,
+        source: LowerBoundSource,
+        potential: CorePotential,
+    ) -> Self {
         let rev = ReverseGraph::of(&net);
         let chains = Chains::build(&net, &rev);
         let mut node_at: Vec<u32> = (0..net.n_nodes() as u32)
@@ -177,7 +214,16 @@ impl RoutingNetwork {
             .as_ref()
             .map_or_else(CoreGraph::default, |lm| CoreGraph::build(&net, &chains, lm));
         let small = core.n_core() <= crate::hierarchy::MAX_NODES;
-        let hierarchy = (landmarks.is_some() && small).then(|| {
+        let use_cch = landmarks.is_some() && (!small || potential == CorePotential::Cch);
+        let cch = use_cch.then(|| {
+            let edges: Vec<(u32, u32)> = core.edges().map(|(u, v, _)| (u, v)).collect();
+            let xy: Vec<(f64, f64)> = node_at[..core.n_core()]
+                .iter()
+                .map(|&v| plane(&net, v))
+                .collect();
+            Cch::build(core.n_core(), &xy, &edges)
+        });
+        let hierarchy = (landmarks.is_some() && !use_cch).then(|| {
             let len = |src: u32| match src as usize {
                 a if a < net.n_arcs() => lower[a],
                 a => chains
@@ -207,6 +253,7 @@ impl RoutingNetwork {
             lower,
             landmarks,
             hierarchy,
+            cch,
         }
     }
 
@@ -245,8 +292,24 @@ impl RoutingNetwork {
         self.hierarchy.is_some()
     }
 
+    /// Whether the core graph has a customizable contraction hierarchy (see [`CorePotential`]),
+    /// so every search's potential is the exact distance under the snapshot's minima.
+    pub fn has_cch(&self) -> bool {
+        self.cch.is_some()
+    }
+
     /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
     pub fn chain_count(&self) -> usize {
         self.chains.len()
+    }
+}
+
+/// Node `v`'s position on a plane, for the nested-dissection order: planar coordinates as they
+/// are, longitude scaled by the cosine of the latitude.
+fn plane(net: &RoadNetwork, v: u32) -> (f64, f64) {
+    let c = net.coord(v);
+    match net.coord_system() {
+        tdroute_common::CoordSystem::LonLat => (c.x * c.y.to_radians().cos(), c.y),
+        tdroute_common::CoordSystem::Planar { .. } => (c.x, c.y),
     }
 }

@@ -50,6 +50,8 @@
 
 use tdroute_common::NodeId;
 
+use crate::cch::{Cch, CchMetric};
+use crate::cch_potential::CchQuery;
 use crate::chains::NONE;
 use crate::cost::{ArcCost, PaperFast, RelativeView, StaticFast};
 use crate::departure::relative_departure;
@@ -79,6 +81,11 @@ pub struct Searcher {
     blocked: Vec<u32>,
     /// The distance queries of the hierarchy potential.
     hq: hierarchy::Query,
+    /// The CCH potential's distance queries: under the snapshot's minima (early) and its
+    /// last-slot values (late, started on first use: many searches never get past the
+    /// horizon).
+    cq: [CchQuery; 2],
+    late_started: bool,
     astar: bool,
     chains: bool,
     use_hierarchy: bool,
@@ -125,6 +132,20 @@ enum Early<'a> {
     /// nodes have a row there. A tracked route's kept distances (by row), or (`None`) the
     /// router's own, computed for this query.
     Exact(&'a Hierarchy, Option<&'a [f64]>),
+    /// The exact distance under the snapshot's per-arc minima, from the network's CCH
+    /// customized for the snapshot (`cch.rs`); needs chains, like `Exact`.
+    Cch(&'a Cch, &'a CchMetric),
+}
+
+/// The bound for labels past the horizon, where every arc costs its last-slot value.
+#[derive(Clone, Copy)]
+enum Late<'a> {
+    /// None (the early bound holds alone).
+    None,
+    /// The ALT bound of the snapshot's last-slot landmarks (`horizon.rs`).
+    Alt(&'a Landmarks),
+    /// The exact distance under the last-slot values, from the CCH customized on them.
+    Cch(&'a Cch, &'a CchMetric),
 }
 
 /// The potential of one query: a scaled free-flow lower bound towards the target ([`Early`]), or
@@ -143,7 +164,7 @@ enum Early<'a> {
 struct Potential<'a> {
     early: Early<'a>,
     scale: f64,
-    late: Option<&'a Landmarks>,
+    late: Late<'a>,
     late_from: f64,
     /// The target's distances to and from the late landmarks (its row in `late` if it is a
     /// core node, else computed from its chains: `late` stores core rows only).
@@ -155,6 +176,11 @@ struct Potential<'a> {
     ceiling: f64,
     /// Per chain: a lower bound on its driving time (empty when `ceiling` is infinite).
     chain_min: &'a [f64],
+    /// Where the CCH queries' seeds come from: the network, the target node and the
+    /// snapshot's per-arc last-slot values (for the late query, started on first use).
+    rn: &'a RoutingNetwork,
+    to: NodeId,
+    lasts: &'a [f32],
 }
 
 /// What one run of the search loop works with besides the searcher's buffers, fixed before the
@@ -189,6 +215,8 @@ impl Searcher {
             heap: MinHeap::default(),
             blocked: Vec::new(),
             hq: hierarchy::Query::default(),
+            cq: Default::default(),
+            late_started: false,
             astar: true,
             chains: true,
             use_hierarchy: false,
@@ -308,9 +336,36 @@ impl Searcher {
                 self.nodes[i].pot = p.scale * d;
                 self.nodes[i].pot
             }
+            Early::Cch(cch, m) => {
+                // Core rows only, as for `Exact`.
+                let d = if i < cch.n_nodes() {
+                    BOUND_SHRINK * self.cq[0].distance(cch, m, cch.rank[i])
+                } else {
+                    0.0
+                };
+                self.nodes[i].pot_at = self.generation;
+                self.nodes[i].pot = d;
+                d
+            }
         };
         match p.late {
-            Some(late) if time >= p.late_from => {
+            Late::Cch(cch, m) if time >= p.late_from => {
+                if self.nodes[i].late_at != self.generation {
+                    if !self.late_started {
+                        self.late_started = true;
+                        start_cch(&mut self.cq[1], p, cch, m, p.lasts);
+                    }
+                    let b = if i < cch.n_nodes() {
+                        BOUND_SHRINK * self.cq[1].distance(cch, m, cch.rank[i])
+                    } else {
+                        0.0
+                    };
+                    self.nodes[i].late_at = self.generation;
+                    self.nodes[i].pot_late = b.max(early);
+                }
+                self.nodes[i].pot_late
+            }
+            Late::Alt(late) if time >= p.late_from => {
                 if self.nodes[i].late_at != self.generation {
                     self.nodes[i].late_at = self.generation;
                     // Only core rows are stored; with chains, the only other nodes whose
@@ -566,13 +621,22 @@ impl Searcher {
         let view = RelativeView::of(&snap.view());
         let slot = crate::cost::slot_of(&view, depart);
         let astar = self.astar && mode != Mode::Paper;
-        // Past-the-horizon landmarks hold for fifo from the last slot's start, and for static
-        // everywhere if its one slot is the last.
-        let late = snap.late_landmarks().and_then(|(lm, from)| match mode {
-            Mode::Fifo => Some((lm, from)),
-            Mode::Static if slot + 1 == view.n_slots() => Some((lm, f64::NEG_INFINITY)),
+        // Past-the-horizon bounds hold for fifo from the last slot's start, and for static
+        // everywhere if its one slot is the last. Both kinds store core rows only, so they
+        // need chains (without them every node is pushed).
+        let cch = snap.cch().filter(|_| astar && self.chains);
+        let late_from = match mode {
+            Mode::Fifo => Some(snap.late_from()),
+            Mode::Static if slot + 1 == view.n_slots() => Some(f64::NEG_INFINITY),
             _ => None,
-        });
+        }
+        .filter(|_| astar && self.chains);
+        let late = match (late_from, cch, snap.late_landmarks()) {
+            (None, _, _) => Late::None,
+            (Some(_), Some((c, _, m)), _) => Late::Cch(c, m),
+            (Some(_), None, Some((lm, _))) => Late::Alt(lm),
+            (Some(_), None, None) => Late::None,
+        };
         // Slack over the known arrival for rounding: the search sums a chain past the horizon
         // in one addition, a traversal arc by arc.
         let known = q.known_arrival.map_or(f64::INFINITY, |k| k - t0);
@@ -584,6 +648,7 @@ impl Searcher {
         let kept = q.distances;
         let rn = snap.rn;
         let early = match (astar && snap.scale > 0.0, snap.landmarks()) {
+            _ if cch.is_some() => cch.map_or(Early::Zero, |(c, m, _)| Early::Cch(c, m)),
             (false, _) | (_, None) => Early::Zero,
             (true, Some(lm)) => {
                 let kept = |h: &Hierarchy| {
@@ -602,10 +667,8 @@ impl Searcher {
         let mut pot = Potential {
             early,
             scale: snap.scale,
-            // Only core rows of the late landmarks are stored, so they need chains (without
-            // them every node is pushed).
-            late: late.filter(|_| astar && self.chains).map(|(lm, _)| lm),
-            late_from: late.map_or(f64::INFINITY, |(_, from)| from),
+            late,
+            late_from: late_from.unwrap_or(f64::INFINITY),
             late_t: TargetRow::UNKNOWN,
             target: snap.rn.row[to as usize],
             ceiling,
@@ -614,12 +677,18 @@ impl Searcher {
             } else {
                 &[]
             },
+            rn,
+            to,
+            lasts: snap.mins_and_lasts().1,
         };
         let (src, dst) = (rn.row[from as usize], rn.row[to as usize]);
-        if let Early::Exact(h, None) = pot.early {
-            self.start_distances(rn, h, to);
+        match pot.early {
+            Early::Exact(h, None) => self.start_distances(rn, h, to),
+            Early::Cch(c, m) => start_cch(&mut self.cq[0], &pot, c, m, snap.mins_and_lasts().0),
+            _ => {}
         }
-        if let Some(late) = pot.late {
+        self.late_started = false;
+        if let Late::Alt(late) = pot.late {
             let t = &mut pot.late_t;
             if (dst as usize) < late.n_rows() {
                 let (f, b) = late.row(dst);
@@ -718,6 +787,25 @@ impl Searcher {
     }
 }
 
+/// Starts `q` towards `p`'s target under metric `m` of `cch`, whose input weights are the
+/// per-arc `w` (the minima or the last values): a core target from its own rank, an interior
+/// one from the starts of its chains, seeded with the sum of `w` along the chain to it.
+fn start_cch(q: &mut CchQuery, p: &Potential, cch: &Cch, m: &CchMetric, w: &[f32]) {
+    let rn = p.rn;
+    let dst = p.target as usize;
+    if dst < cch.n_nodes() {
+        q.start(cch, m, [(cch.rank[dst], 0.0)]);
+    } else {
+        let ch = &rn.chains;
+        let seeds = ch.through(p.to).iter().filter_map(|&c| {
+            let (_, acc) = ch.reach(rn.network(), c, p.to, |a| f64::from(w[a]))?;
+            let start = rn.row[ch.start[c as usize] as usize];
+            Some((cch.rank[start as usize], acc))
+        });
+        q.start(cch, m, seeds);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -737,7 +825,12 @@ mod tests {
         let (mut checked, mut shortcuts) = (0, 0);
         for case in 0..400 {
             let net = Arc::new(roads(&mut rng));
-            let rn = RoutingNetwork::new(net.clone());
+            // Every third case with the CCH potential (early and past the horizon).
+            let rn = if case % 3 == 2 {
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+            } else {
+                RoutingNetwork::new(net.clone())
+            };
             shortcuts += rn.chain_count();
             let n_slots = rng.gen_range(1..6);
             let slot_s = rng.gen_range(5.0..120.0);
@@ -810,7 +903,11 @@ mod tests {
         let mut checked = 0;
         for case in 0..300 {
             let net = Arc::new(roads(&mut rng));
-            let rn = RoutingNetwork::new(net.clone());
+            let rn = if case % 3 == 2 {
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+            } else {
+                RoutingNetwork::new(net.clone())
+            };
             let n_slots = rng.gen_range(1..6);
             let slot_s = rng.gen_range(5.0..120.0);
             let mut before =

@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
 use tdroute_engine::{
-    LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances,
+    CorePotential, LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances,
     TdQuery,
 };
 
@@ -25,24 +25,28 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
             .load(&CategoryTable::default())
             .unwrap(),
     );
-    let rn = RoutingNetwork::new(net.clone());
-    assert_eq!(rn.lower_bound_source(), LowerBoundSource::FreeFlow);
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let n_slots = 30;
-    for (lo, hi) in [(1.0f32, 2.5f32), (0.7, 2.0)] {
+    // The default potentials (cal's core is small: the free-flow hierarchy) and the CCH.
+    let nets = [CorePotential::Auto, CorePotential::Cch]
+        .map(|p| RoutingNetwork::with_potential(net.clone(), p));
+    assert!(!nets[0].has_cch() && nets[1].has_cch());
+    for (lo, hi, rn) in [(1.0f32, 2.5f32, 0), (0.7, 2.0, 0), (1.0, 2.5, 1), (0.7, 2.0, 1)] {
+        let rn = &nets[rn];
+        assert_eq!(rn.lower_bound_source(), LowerBoundSource::FreeFlow);
         let mut s = Snapshot::free_flow(&net, n_slots, 60.0);
         for x in s.tt.iter_mut() {
             *x *= rng.gen_range(lo..hi);
         }
         s.seal();
-        let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
+        let prep = PreparedSnapshot::new(rn, s.view()).expect("valid snapshot");
         if lo < 1.0 {
             assert!(prep.potential_scale() < 1.0);
         }
-        let mut slow = Searcher::new(&rn);
+        let mut slow = Searcher::new(rn);
         slow.set_astar(false);
         slow.set_chains(false);
-        let (mut fast, mut bounded) = (Searcher::new(&rn), Searcher::new(&rn));
+        let (mut fast, mut bounded) = (Searcher::new(rn), Searcher::new(rn));
         let (mut a, mut b, mut c) = (Route::default(), Route::default(), Route::default());
         let (mut plan, mut kept) = (Route::default(), TargetDistances::default());
         let n = net.n_nodes() as u32;
@@ -76,8 +80,9 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
                         assert_eq!(c, b, "{from}->{to} known {known}");
                     }
                     // Replanned with the target's exact free-flow distances: the same answer.
-                    bounded.target_distances(&rn, to, &mut kept);
-                    assert_eq!(kept.target(), Some(to), "cal's core is small enough");
+                    bounded.target_distances(rn, to, &mut kept);
+                    let hierarchy = !rn.has_cch();
+                    assert_eq!(kept.target(), hierarchy.then_some(to), "cal's core is small");
                     prep.replay(&b.path, &b.arcs, depart, &mut plan).unwrap();
                     bounded
                         .route(&prep, &TdQuery::replan(&plan).with_distances(&kept), &mut c)

@@ -7,8 +7,19 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{NodeId, RoadNetwork, Snapshot};
 use tdroute_engine::{
-    LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery,
+    CorePotential, LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher,
+    TdQuery,
 };
+
+/// The network's routing data: every other case with the CCH potential forced (these cores
+/// are far below the size that gets it by default), so both exact potentials are checked.
+fn routing(net: &std::sync::Arc<RoadNetwork>, i: usize) -> RoutingNetwork {
+    if i % 2 == 1 {
+        RoutingNetwork::with_potential(net.clone(), CorePotential::Cch)
+    } else {
+        RoutingNetwork::new(net.clone())
+    }
+}
 
 /// Checks the route is a real path from `from` to `to` and returns its fifo arrival.
 fn traverse(net: &RoadNetwork, s: &Snapshot, r: &Route) -> f64 {
@@ -43,7 +54,8 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
         // Mostly above free flow, sometimes below (hand-made snapshots may be).
         let (lo, hi) = if i % 3 == 0 { (0.2, 3.0) } else { (1.0, 4.0) };
         let s = random_snapshot(rng, &net, lo, hi);
-        let rn = RoutingNetwork::new(net.clone());
+        let rn = routing(&net, i);
+        assert_eq!(rn.has_cch(), geometry && i % 2 == 1, "case {i}");
         assert_eq!(
             rn.lower_bound_source(),
             if geometry {
@@ -118,7 +130,7 @@ fn static_equals_floyd_warshall_and_realizes_under_fifo() {
         let m = rng.gen_range(0..=3 * n);
         let net = random_network(rng, n, m, i % 4 != 0);
         let s = random_snapshot(rng, &net, 0.3, 3.0);
-        let rn = RoutingNetwork::new(net.clone());
+        let rn = routing(&net, i);
         let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         let mut router = Searcher::new(&rn);
         let mut r = Route::default();
@@ -300,9 +312,13 @@ fn astar_and_chains_match_dijkstra_on_builtin_city() {
             .unwrap(),
     );
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    for (lo, hi) in [(1.0, 3.0), (0.4, 2.0)] {
+    for (i, (lo, hi)) in [(1.0, 3.0), (0.4, 2.0), (1.0, 3.0), (0.4, 2.0)]
+        .into_iter()
+        .enumerate()
+    {
         let s = random_snapshot(&mut rng, &net, lo, hi);
-        let rn = RoutingNetwork::new(net.clone());
+        let rn = routing(&net, i);
+        assert_eq!(rn.has_cch(), i % 2 == 1);
         let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         assert!(prep.potential_scale() > 0.0);
         let mut reference = Searcher::new(&rn);

@@ -98,7 +98,12 @@ fn values_breaking_the_minima_are_read_clamped_and_routes_stay_exact() {
             );
         }
         assert!(reference.tt.iter().all(|v| v.is_finite() && *v > 0.0));
-        let rn = RoutingNetwork::new(net.clone());
+        // Every other case with the CCH potential (customized on the published minima).
+        let rn = if case % 2 == 1 {
+            RoutingNetwork::with_potential(net.clone(), tdroute_engine::CorePotential::Cch)
+        } else {
+            RoutingNetwork::new(net.clone())
+        };
         let prep = PreparedSnapshot::from_valid(&rn, usable).unwrap();
         let mut routers = every_searcher(&rn);
         let mut r = Route::default();
