@@ -10,7 +10,13 @@
 //! `builtin:city`) runs it on another network; `TDROUTE_BENCH_QUERIES=N` changes the count;
 //! `TDROUTE_BENCH_SNAPSHOT=FILE` takes a snapshot file for the network instead of the made-up
 //! one (e.g. the predictor's: `tdroute-predictor predict --network SPEC --out FILE`), the
-//! departures then counted from its start.
+//! departures then counted from its start. `TDROUTE_BENCH_POTENTIAL=auto|cch|landmarks` chooses
+//! the core's exact potential (`CorePotential`; default `auto`: the CCH above 8,192 core
+//! nodes). Whenever the network has a CCH, the bench also runs fifo TD-A* and the preparation
+//! with `CorePotential::Landmarks` (the engine before the CCH) on the same queries and
+//! snapshot: the same-run baseline. `TDROUTE_BENCH_QUICK=1` runs only fifo TD-Dijkstra, fifo
+//! TD-A* (and the baseline) and the preparation at the snapshot's own slot count (for a quick
+//! look at a large network: the full bench takes minutes on Maine).
 
 #[path = "../../benches/support/mod.rs"]
 mod support;
@@ -23,7 +29,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{CategoryTable, RoadNetwork, Snapshot};
 use tdroute_engine::{
-    Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances, TdQuery,
+    CorePotential, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances,
+    TdQuery,
 };
 
 const N_SLOTS: usize = 60;
@@ -76,8 +83,14 @@ fn main() {
     let t = Instant::now();
     let net = Arc::new(spec.load(&CategoryTable::default()).expect("load network"));
     let load_ms = t.elapsed().as_secs_f64() * 1e3;
+    let potential = match std::env::var("TDROUTE_BENCH_POTENTIAL").as_deref() {
+        Ok("cch") => CorePotential::Cch,
+        Ok("landmarks") => CorePotential::Landmarks,
+        Ok("auto") | Ok("") | Err(_) => CorePotential::Auto,
+        Ok(other) => panic!("TDROUTE_BENCH_POTENTIAL: {other:?}, expected auto, cch or landmarks"),
+    };
     let t = Instant::now();
-    let rn = RoutingNetwork::new(net.clone());
+    let rn = RoutingNetwork::with_potential(net.clone(), potential);
     let rn_ms = t.elapsed().as_secs_f64() * 1e3;
     let snap = match std::env::var("TDROUTE_BENCH_SNAPSHOT")
         .ok()
@@ -121,7 +134,9 @@ fn main() {
     // validation and the preparation, at 15, 60 and 240 slots; against the bulk half (every
     // block), which a router runs later on idle workers and which grows with the slots.
     let mut per_slots = Vec::new();
-    for n_slots in [15, 60, 240] {
+    let quick = std::env::var("TDROUTE_BENCH_QUICK").is_ok_and(|v| v == "1");
+    let slot_counts: &[usize] = if quick { &[] } else { &[15, 60, 240] };
+    for &n_slots in slot_counts {
         let s = snapshot_of_slots(&net, 42, n_slots);
         let usable_ms = median_ms(&mut || {
             std::hint::black_box(s.view().validate_usable(&expected).is_ok());
@@ -155,6 +170,39 @@ fn main() {
         })
         .collect();
 
+    // The same-run baseline: the engine before the CCH (landmarks, and the free-flow hierarchy
+    // on small cores), on the same snapshot and queries.
+    let baseline = rn.has_cch().then(|| {
+        let t = Instant::now();
+        let base = RoutingNetwork::with_potential(net.clone(), CorePotential::Landmarks);
+        let base_ms = t.elapsed().as_secs_f64() * 1e3;
+        let prep_ms = median_ms(&mut || {
+            let p = PreparedSnapshot::from_valid(&base, valid).expect("this network's snapshot");
+            std::hint::black_box(p.potential_scale());
+        });
+        let p = PreparedSnapshot::from_valid(&base, valid).expect("this network's snapshot");
+        let mut s = Searcher::new(&base);
+        let (mut route, mut us, mut popped, mut answers) =
+            (Route::default(), Vec::new(), 0, Vec::new());
+        for &(a, b, t) in queries.iter().take(50) {
+            let _ = s.route(&p, &TdQuery::new(a, b, t, Mode::Fifo), &mut route);
+        }
+        for &(a, b, t) in &queries {
+            let t0 = Instant::now();
+            let r = s.route(&p, &TdQuery::new(a, b, t, Mode::Fifo), &mut route);
+            us.push(t0.elapsed().as_secs_f64() * 1e6);
+            popped += s.last_popped();
+            answers.push(r.map_or(f64::INFINITY, |()| route.arrival));
+        }
+        us.sort_by(f64::total_cmp);
+        let row = Row {
+            name: "fifo TD-A*, baseline: CorePotential::Landmarks (before the CCH)",
+            us,
+            popped: popped as f64 / queries.len().max(1) as f64,
+        };
+        (base_ms, prep_ms, row, answers)
+    });
+
     let mut router = Searcher::new(&rn);
     let mut route = Route::default();
     let mut run = |name: &'static str, mode: Mode, astar: bool, answers: &mut Vec<f64>| -> Row {
@@ -187,8 +235,11 @@ fn main() {
     let (mut a_dij, mut a_astar, mut a_static, mut a_static_astar, mut a_paper) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut a_exact = Vec::new();
-    let mut rows = vec![
-        run("paper (Alg. 1)", Mode::Paper, false, &mut a_paper),
+    let mut rows = Vec::new();
+    if !quick {
+        rows.push(run("paper (Alg. 1)", Mode::Paper, false, &mut a_paper));
+    }
+    rows.extend([
         run("fifo TD-Dijkstra", Mode::Fifo, false, &mut a_dij),
         run("fifo TD-A*", Mode::Fifo, true, &mut a_astar),
         run(
@@ -197,131 +248,144 @@ fn main() {
             true,
             &mut a_exact,
         ),
-        run("static Dijkstra", Mode::Static, false, &mut a_static),
-        run("static A*", Mode::Static, true, &mut a_static_astar),
-    ];
+    ]);
+    if !quick {
+        rows.push(run("static Dijkstra", Mode::Static, false, &mut a_static));
+        rows.push(run("static A*", Mode::Static, true, &mut a_static_astar));
+    }
+    let mut a_base = Vec::new();
+    if let Some((base_ms, base_prep, row, answers)) = baseline {
+        println!(
+            "baseline CorePotential::Landmarks: RoutingNetwork::new {base_ms:.1} ms, PreparedSnapshot::from_valid p50 {:.2} ms (max {:.2})",
+            base_prep.0, base_prep.1
+        );
+        rows.insert(3, row);
+        a_base = answers;
+    }
 
-    // Replanning: each query's fifo route on this snapshot is the plan; on the next snapshot
-    // (a fifth of the arcs' values changed) the plan is replayed and the search bounded by it
-    // (`TdQuery::replan`, what the router's replanning workers do), against a fresh TD-A*
-    // search on the next snapshot. Same answers expected.
-    let mut next = snap.clone();
-    let mut rng = ChaCha8Rng::seed_from_u64(8);
-    for a in 0..net.n_arcs() {
-        if rng.gen_bool(0.2) {
-            let f: f32 = rng.gen_range(0.8..1.6);
-            for v in &mut next.tt[a * n_slots..(a + 1) * n_slots] {
-                *v = (*v * f).max(net.free_flow_time_s(a));
+    let mut a_replan: [Vec<f64>; 4] = Default::default();
+    let mut peer_answers = Vec::new();
+    if !quick {
+        // Replanning: each query's fifo route on this snapshot is the plan; on the next snapshot
+        // (a fifth of the arcs' values changed) the plan is replayed and the search bounded by it
+        // (`TdQuery::replan`, what the router's replanning workers do), against a fresh TD-A*
+        // search on the next snapshot. Same answers expected.
+        let mut next = snap.clone();
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for a in 0..net.n_arcs() {
+            if rng.gen_bool(0.2) {
+                let f: f32 = rng.gen_range(0.8..1.6);
+                for v in &mut next.tt[a * n_slots..(a + 1) * n_slots] {
+                    *v = (*v * f).max(net.free_flow_time_s(a));
+                }
             }
         }
-    }
-    next.seal();
-    let prep_next = PreparedSnapshot::new(&rn, next.view()).expect("valid snapshot");
-    router.set_astar(true);
-    router.set_hierarchy(false);
-    // The plans, and their targets' distances as a tracked route keeps them.
-    let plans: Vec<Option<(Route, TargetDistances)>> = queries
-        .iter()
-        .map(|&(a, b, t)| {
-            let (mut r, mut kept) = (Route::default(), TargetDistances::default());
-            let found = router
-                .route(&prep, &TdQuery::new(a, b, t, Mode::Fifo), &mut r)
-                .ok();
-            router.target_distances(&rn, b, &mut kept);
-            found.map(|_| (r, kept))
-        })
-        .collect();
-    for &(a, b, t) in queries.iter().take(50) {
-        let _ = router.route(&prep_next, &TdQuery::new(a, b, t, Mode::Fifo), &mut route);
-        // warm-up
-    }
-    let mut a_replan: [Vec<f64>; 4] = Default::default();
-    let mut plan = Route::default();
-    let variants = [
-        "fifo replan: fresh TD-A* on the next snapshot",
-        "fifo replan: plan replayed + bounded TD-A* (replan)",
-        "fifo replan: as above, target distances computed per query",
-        "fifo replan: as above, target distances kept (with_distances)",
-    ];
-    for (v, name) in variants.into_iter().enumerate() {
-        router.set_hierarchy(v == 2);
-        let (mut us, mut popped) = (Vec::with_capacity(queries.len()), 0usize);
-        for (&(a, b, t), old) in queries.iter().zip(&plans) {
-            let Some((old, kept)) = old else { continue };
-            let t0 = Instant::now();
-            let r = if v == 0 {
-                router.route(&prep_next, &TdQuery::new(a, b, t, Mode::Fifo), &mut route)
-            } else {
-                prep_next
-                    .replay(&old.path, &old.arcs, t, &mut plan)
-                    .unwrap();
-                if v == 3 {
-                    router.route(
-                        &prep_next,
-                        &TdQuery::replan(&plan).with_distances(kept),
-                        &mut route,
-                    )
-                } else {
-                    router.route(&prep_next, &TdQuery::replan(&plan), &mut route)
-                }
-            };
-            us.push(t0.elapsed().as_secs_f64() * 1e6);
-            popped += router.last_popped();
-            a_replan[v].push(r.map_or(f64::INFINITY, |()| route.arrival));
+        next.seal();
+        let prep_next = PreparedSnapshot::new(&rn, next.view()).expect("valid snapshot");
+        router.set_astar(true);
+        router.set_hierarchy(false);
+        // The plans, and their targets' distances as a tracked route keeps them.
+        let plans: Vec<Option<(Route, TargetDistances)>> = queries
+            .iter()
+            .map(|&(a, b, t)| {
+                let (mut r, mut kept) = (Route::default(), TargetDistances::default());
+                let found = router
+                    .route(&prep, &TdQuery::new(a, b, t, Mode::Fifo), &mut r)
+                    .ok();
+                router.target_distances(&rn, b, &mut kept);
+                found.map(|_| (r, kept))
+            })
+            .collect();
+        for &(a, b, t) in queries.iter().take(50) {
+            let _ = router.route(&prep_next, &TdQuery::new(a, b, t, Mode::Fifo), &mut route);
+            // warm-up
         }
-        us.sort_by(f64::total_cmp);
-        let n = us.len().max(1) as f64;
+        let mut plan = Route::default();
+        let variants = [
+            "fifo replan: fresh TD-A* on the next snapshot",
+            "fifo replan: plan replayed + bounded TD-A* (replan)",
+            "fifo replan: as above, target distances computed per query",
+            "fifo replan: as above, target distances kept (with_distances)",
+        ];
+        for (v, name) in variants.into_iter().enumerate() {
+            router.set_hierarchy(v == 2);
+            let (mut us, mut popped) = (Vec::with_capacity(queries.len()), 0usize);
+            for (&(a, b, t), old) in queries.iter().zip(&plans) {
+                let Some((old, kept)) = old else { continue };
+                let t0 = Instant::now();
+                let r = if v == 0 {
+                    router.route(&prep_next, &TdQuery::new(a, b, t, Mode::Fifo), &mut route)
+                } else {
+                    prep_next
+                        .replay(&old.path, &old.arcs, t, &mut plan)
+                        .unwrap();
+                    if v == 3 {
+                        router.route(
+                            &prep_next,
+                            &TdQuery::replan(&plan).with_distances(kept),
+                            &mut route,
+                        )
+                    } else {
+                        router.route(&prep_next, &TdQuery::replan(&plan), &mut route)
+                    }
+                };
+                us.push(t0.elapsed().as_secs_f64() * 1e6);
+                popped += router.last_popped();
+                a_replan[v].push(r.map_or(f64::INFINITY, |()| route.arrival));
+            }
+            us.sort_by(f64::total_cmp);
+            let n = us.len().max(1) as f64;
+            rows.push(Row {
+                name,
+                us,
+                popped: popped as f64 / n,
+            });
+        }
+        router.set_hierarchy(false);
+
+        // Peer: petgraph on the departure slot's weights, one graph per slot.
+        let graphs: Vec<DiGraph<(), f64>> = (0..n_slots)
+            .map(|k| {
+                let mut g = DiGraph::with_capacity(net.n_nodes(), net.n_arcs());
+                for _ in 0..net.n_nodes() {
+                    g.add_node(());
+                }
+                for a in 0..net.n_arcs() {
+                    g.add_edge(
+                        NodeIndex::new(net.tail(a) as usize),
+                        NodeIndex::new(net.head(a) as usize),
+                        snap.tt[a * n_slots + k] as f64,
+                    );
+                }
+                g
+            })
+            .collect();
+        let view = snap.view();
+        let mut peer_us = Vec::with_capacity(queries.len());
+        peer_answers.reserve(queries.len());
+        for &(a, b, t) in &queries {
+            let g = &graphs[view.slot_of(t)];
+            let t0 = Instant::now();
+            let d = petgraph::algo::dijkstra(
+                g,
+                NodeIndex::new(a as usize),
+                Some(NodeIndex::new(b as usize)),
+                |e| *e.weight(),
+            );
+            peer_us.push(t0.elapsed().as_secs_f64() * 1e6);
+            peer_answers.push(
+                d.get(&NodeIndex::new(b as usize))
+                    .copied()
+                    .unwrap_or(f64::INFINITY),
+            );
+        }
+        peer_us.sort_by(f64::total_cmp);
         rows.push(Row {
-            name,
-            us,
-            popped: popped as f64 / n,
+            name: "petgraph dijkstra (peer)",
+            us: peer_us,
+            popped: f64::NAN,
         });
     }
-    router.set_hierarchy(false);
-
-    // Peer: petgraph on the departure slot's weights, one graph per slot.
-    let graphs: Vec<DiGraph<(), f64>> = (0..n_slots)
-        .map(|k| {
-            let mut g = DiGraph::with_capacity(net.n_nodes(), net.n_arcs());
-            for _ in 0..net.n_nodes() {
-                g.add_node(());
-            }
-            for a in 0..net.n_arcs() {
-                g.add_edge(
-                    NodeIndex::new(net.tail(a) as usize),
-                    NodeIndex::new(net.head(a) as usize),
-                    snap.tt[a * n_slots + k] as f64,
-                );
-            }
-            g
-        })
-        .collect();
-    let view = snap.view();
-    let mut peer_us = Vec::with_capacity(queries.len());
-    let mut peer_answers = Vec::with_capacity(queries.len());
-    for &(a, b, t) in &queries {
-        let g = &graphs[view.slot_of(t)];
-        let t0 = Instant::now();
-        let d = petgraph::algo::dijkstra(
-            g,
-            NodeIndex::new(a as usize),
-            Some(NodeIndex::new(b as usize)),
-            |e| *e.weight(),
-        );
-        peer_us.push(t0.elapsed().as_secs_f64() * 1e6);
-        peer_answers.push(
-            d.get(&NodeIndex::new(b as usize))
-                .copied()
-                .unwrap_or(f64::INFINITY),
-        );
-    }
-    peer_us.sort_by(f64::total_cmp);
-    rows.push(Row {
-        name: "petgraph dijkstra (peer)",
-        us: peer_us,
-        popped: f64::NAN,
-    });
-
     let same = |x: &[f64], y: &[f64]| {
         x.iter()
             .zip(y)
@@ -335,6 +399,12 @@ fn main() {
         net.n_arcs(),
         queries.len()
     );
+    match rn.cch_size() {
+        Some((n, e, depth)) => println!(
+            "potential {potential:?}: CCH of the core, {n} nodes, {e} supergraph edges, elimination tree depth {depth}"
+        ),
+        None => println!("potential {potential:?}: no CCH (core graph hierarchy: {})", rn.has_hierarchy()),
+    }
     println!(
         "load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, validate p50 {:.2} ms (max {:.2}), PreparedSnapshot::from_valid p50 {:.2} ms (max {:.2})",
         validate_ms.0, validate_ms.1, prep_ms.0, prep_ms.1
@@ -362,6 +432,12 @@ fn main() {
     let replanned = (1..4)
         .map(|v| same(&a_replan[v], &a_replan[0]))
         .sum::<usize>();
+    if !a_base.is_empty() {
+        println!(
+            "answers differing: baseline TD-A* vs TD-Dijkstra {}",
+            same(&a_base, &a_dij)
+        );
+    }
     println!("answers differing: TD-A* vs TD-Dijkstra {}, exact potential vs TD-Dijkstra {}, static A* vs static Dijkstra {}, static vs petgraph {}, replanned (3 ways) vs fresh {replanned}", same(&a_astar, &a_dij), same(&a_exact, &a_dij), same(&a_static_astar, &a_static), same(&a_static, &peer_answers));
     let paper_better = a_paper
         .iter()
@@ -369,8 +445,9 @@ fn main() {
         .filter(|(p, f)| **p < **f - 1e-9)
         .count();
     println!("paper arrival earlier than fifo optimum (step vs integrated evaluation): {paper_better} of {}", queries.len());
-    let peer50 = pct(&rows.last().unwrap().us, 0.5);
-    let peer99 = pct(&rows.last().unwrap().us, 0.99);
+    let peer = rows.iter().find(|r| r.name.starts_with("petgraph"));
+    let peer50 = peer.map_or(f64::NAN, |r| pct(&r.us, 0.5));
+    let peer99 = peer.map_or(f64::NAN, |r| pct(&r.us, 0.99));
     println!("| mode | p50 us | p99 us | mean us | popped/query | p50 / petgraph p50 | p99 / petgraph p99 |");
     println!("|---|---:|---:|---:|---:|---:|---:|");
     for r in &rows {

@@ -45,7 +45,14 @@ pub(crate) struct Cch {
 impl Cch {
     /// The CCH of the graph on `0..n` with the directed `edges` `(from, to)` (parallel edges
     /// and loops allowed) at positions `xy` (for the order only).
+    #[cfg(test)]
     pub fn build(n: usize, xy: &[(f64, f64)], edges: &[(u32, u32)]) -> Self {
+        Self::with_order(&Self::order(n, xy, edges), edges)
+    }
+
+    /// The nested-dissection order (`dissection.rs`) of the graph on `0..n` with the directed
+    /// `edges` at positions `xy`: `order[i]` is the node ranked `i`.
+    pub fn order(n: usize, xy: &[(f64, f64)], edges: &[(u32, u32)]) -> Vec<u32> {
         debug_assert_eq!(xy.len(), n);
         // Undirected adjacency for the order.
         let mut deg = vec![0u32; n + 1];
@@ -69,12 +76,11 @@ impl Cch {
                 fill[v as usize] += 1;
             }
         }
-        let order = dissection::order(&Graph {
+        dissection::order(&Graph {
             first: &first,
             adj: &adj,
             xy,
-        });
-        Self::with_order(&order, edges)
+        })
     }
 
     /// The CCH for a given contraction `order` (every node of `0..order.len()` once).
@@ -301,7 +307,9 @@ mod tests {
                 let fwd = upward(&cch, &m, cch.rank[s as usize], true);
                 for t in 0..n as u32 {
                     let bwd = upward(&cch, &m, cch.rank[t as usize], false);
-                    let got = (0..n).map(|r| fwd[r] + bwd[r]).fold(f64::INFINITY, f64::min);
+                    let got = (0..n)
+                        .map(|r| fwd[r] + bwd[r])
+                        .fold(f64::INFINITY, f64::min);
                     assert_eq!(got, want[t as usize], "case {case}: {s} -> {t}");
                     finite += got.is_finite() as usize;
                 }

@@ -36,12 +36,7 @@ pub(crate) struct CchQuery {
 impl CchQuery {
     /// Starts a target whose distance from rank `r` is `d` for each `(r, d)` of `seeds` (the
     /// target's own rank with 0, or the ranks an interior target is reached from).
-    pub fn start(
-        &mut self,
-        cch: &Cch,
-        m: &CchMetric,
-        seeds: impl IntoIterator<Item = (u32, f64)>,
-    ) {
+    pub fn start(&mut self, cch: &Cch, m: &CchMetric, seeds: impl IntoIterator<Item = (u32, f64)>) {
         let n = cch.n_nodes();
         if self.back.len() != n {
             *self = CchQuery {
@@ -201,7 +196,11 @@ mod tests {
                     })
                     .collect();
                 let want = to_target(n, &edges, &w, &seeds);
-                q.start(&cch, &m, seeds.iter().map(|&(v, d)| (cch.rank[v as usize], d)));
+                q.start(
+                    &cch,
+                    &m,
+                    seeds.iter().map(|&(v, d)| (cch.rank[v as usize], d)),
+                );
                 for _ in 0..2 * n {
                     let v = rng.gen_range(0..n as u32);
                     let got = q.distance(&cch, &m, cch.rank[v as usize]);

@@ -86,17 +86,21 @@ impl Csr {
 
 impl CoreGraph {
     /// The core graph of `net`, with landmarks at the free-flow landmarks (an interior one
-    /// moved to a chain's start; at most [`MAX_LANDMARKS`], further ones are not used).
-    pub fn build(net: &RoadNetwork, chains: &Chains, free_flow: &Landmarks) -> Self {
+    /// moved to a chain's start; at most [`MAX_LANDMARKS`], further ones are not used); core
+    /// index `c` is node `core_rows[c]` (the core nodes in row order).
+    pub fn build(
+        net: &RoadNetwork,
+        chains: &Chains,
+        free_flow: &Landmarks,
+        core_rows: &[u32],
+    ) -> Self {
         let (n, m) = (net.n_nodes(), net.n_arcs());
         let mut index = vec![NONE; n];
-        let mut n_core = 0u32;
-        for (i, &interior) in index.iter_mut().zip(&chains.interior) {
-            if !interior {
-                *i = n_core;
-                n_core += 1;
-            }
+        for (c, &v) in core_rows.iter().enumerate() {
+            debug_assert!(!chains.interior[v as usize], "core nodes only");
+            index[v as usize] = c as u32;
         }
+        let n_core = core_rows.len() as u32;
         let mut edges = Vec::new();
         for a in 0..m {
             let (u, v) = (index[net.tail(a) as usize], index[net.head(a) as usize]);
@@ -143,7 +147,7 @@ impl CoreGraph {
     }
 
     /// Core nodes; core index `c` is the node of row `c` (`RoutingNetwork::row` puts the core
-    /// nodes first, in id order, as the indices are given here).
+    /// nodes first, and [`Self::build`] is given them in row order).
     pub fn n_core(&self) -> usize {
         self.fwd.first.len().saturating_sub(1)
     }

@@ -32,8 +32,14 @@ const BALANCE: (f64, f64) = (0.3, 0.7);
 const DIRECTIONS: [(f64, f64); 4] = [
     (1.0, 0.0),
     (0.0, 1.0),
-    (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2),
-    (std::f64::consts::FRAC_1_SQRT_2, -std::f64::consts::FRAC_1_SQRT_2),
+    (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    ),
+    (
+        std::f64::consts::FRAC_1_SQRT_2,
+        -std::f64::consts::FRAC_1_SQRT_2,
+    ),
 ];
 
 /// An undirected graph on `0..n` in CSR form, with a position per node.

@@ -81,6 +81,9 @@ pub enum CorePotential {
     Auto,
     /// The CCH whatever the core's size (to compare, and to test it on small networks).
     Cch,
+    /// No CCH: the hierarchy for small cores, the landmarks alone above (what the engine did
+    /// before the CCH; the routing bench's same-run baseline).
+    Landmarks,
 }
 
 /// One way on from a pass-through node.
@@ -149,6 +152,21 @@ impl RoutingNetwork {
         let mut node_at: Vec<u32> = (0..net.n_nodes() as u32)
             .filter(|&v| !chains.interior[v as usize])
             .collect();
+        let n_core = node_at.len();
+        let small = n_core <= crate::hierarchy::MAX_NODES;
+        let use_cch = source == LowerBoundSource::FreeFlow
+            && match potential {
+                CorePotential::Auto => !small,
+                CorePotential::Cch => true,
+                CorePotential::Landmarks => false,
+            };
+        if use_cch {
+            // The core's rows in nested-dissection order: the CCH's ranks are then its rows,
+            // and nodes of one cell of the dissection (near each other in the plane) get
+            // nearby rows, so a search's labels and the CCH's memo lie together.
+            let order = core_order(&net, &chains, &node_at);
+            node_at = order.iter().map(|&i| node_at[i as usize]).collect();
+        }
         node_at.extend((0..net.n_nodes() as u32).filter(|&v| chains.interior[v as usize]));
         let mut row = vec![0u32; net.n_nodes()];
         for (r, &v) in node_at.iter().enumerate() {
@@ -210,20 +228,16 @@ impl RoutingNetwork {
             }
         }
         cont_first.push(cont.len() as u32);
-        let core = landmarks
-            .as_ref()
-            .map_or_else(CoreGraph::default, |lm| CoreGraph::build(&net, &chains, lm));
-        let small = core.n_core() <= crate::hierarchy::MAX_NODES;
-        let use_cch = landmarks.is_some() && (!small || potential == CorePotential::Cch);
-        let cch = use_cch.then(|| {
-            let edges: Vec<(u32, u32)> = core.edges().map(|(u, v, _)| (u, v)).collect();
-            let xy: Vec<(f64, f64)> = node_at[..core.n_core()]
-                .iter()
-                .map(|&v| plane(&net, v))
-                .collect();
-            Cch::build(core.n_core(), &xy, &edges)
+        let core = landmarks.as_ref().map_or_else(CoreGraph::default, |lm| {
+            CoreGraph::build(&net, &chains, lm, &node_at[..n_core])
         });
-        let hierarchy = (landmarks.is_some() && !use_cch).then(|| {
+        let cch = use_cch.then(|| {
+            // The rows are already in the order (above).
+            let edges: Vec<(u32, u32)> = core.edges().map(|(u, v, _)| (u, v)).collect();
+            let identity: Vec<u32> = (0..n_core as u32).collect();
+            Cch::with_order(&identity, &edges)
+        });
+        let hierarchy = (landmarks.is_some() && small && !use_cch).then(|| {
             let len = |src: u32| match src as usize {
                 a if a < net.n_arcs() => lower[a],
                 a => chains
@@ -298,10 +312,41 @@ impl RoutingNetwork {
         self.cch.is_some()
     }
 
+    /// The CCH's size, if there is one: nodes (the core's), supergraph edges, and the depth
+    /// of its elimination tree (what a potential query walks at most), for benches and logs.
+    pub fn cch_size(&self) -> Option<(usize, usize, usize)> {
+        self.cch
+            .as_ref()
+            .map(|c| (c.n_nodes(), c.n_edges(), c.depth()))
+    }
+
     /// How many chains the search relaxes as one shortcut each (see `chains.rs`).
     pub fn chain_count(&self) -> usize {
         self.chains.len()
     }
+}
+
+/// The nested-dissection order of the core graph whose nodes are `core` (ids): indices into
+/// `core`, contracted first to last. Its edges are the arcs between core nodes and the chains
+/// (as in `CoreGraph::build`), its positions the nodes' coordinates on a plane.
+fn core_order(net: &RoadNetwork, chains: &Chains, core: &[u32]) -> Vec<u32> {
+    let mut index = vec![NONE; net.n_nodes()];
+    for (i, &v) in core.iter().enumerate() {
+        index[v as usize] = i as u32;
+    }
+    let mut edges = Vec::with_capacity(net.n_arcs());
+    for a in 0..net.n_arcs() {
+        let (u, v) = (index[net.tail(a) as usize], index[net.head(a) as usize]);
+        if u != NONE && v != NONE {
+            edges.push((u, v));
+        }
+    }
+    for c in 0..chains.len() {
+        let (u, v) = (chains.start[c], chains.end[c]);
+        edges.push((index[u as usize], index[v as usize]));
+    }
+    let xy: Vec<(f64, f64)> = core.iter().map(|&v| plane(net, v)).collect();
+    Cch::order(core.len(), &xy, &edges)
 }
 
 /// Node `v`'s position on a plane, for the nested-dissection order: planar coordinates as they

@@ -64,6 +64,15 @@ use crate::query::TdQuery;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
 const NO_PRED: u32 = u32::MAX;
+
+/// The early CCH bound's factor: shrunk twice, where the late one is shrunk once. The late
+/// bound is the exact distance under the last-slot values, the early one under the per-arc
+/// minima, and every last value is at least its minimum, so the late distance is at least the
+/// early one up to the rounding of the sums (about 1e-15 of them); with the extra margin of
+/// 1e-9 the late bound is at least the early one outright, which is what lets a label past the
+/// horizon take the late bound alone as the maximum of both (the regime argument of
+/// [`Potential`]).
+const CCH_EARLY: f64 = BOUND_SHRINK * BOUND_SHRINK;
 // A predecessor `p < n_arcs` is an arc; `n_arcs + c` is chain `c` (`Chains::build` keeps both
 // below `NO_PRED`).
 
@@ -315,6 +324,27 @@ impl Searcher {
     #[inline]
     fn potential(&mut self, p: &Potential, v: u32, time: f64) -> f64 {
         let i = v as usize;
+        if let Late::Cch(cch, m) = p.late {
+            if time >= p.late_from {
+                // The late CCH bound alone: it is at least the early one (see `CCH_EARLY`), so
+                // it is their maximum, and a label past the horizon needs one walk, not two.
+                if self.nodes[i].late_at != self.generation {
+                    if !self.late_started {
+                        self.late_started = true;
+                        start_cch(&mut self.cq[1], p, cch, m, p.lasts);
+                    }
+                    // Core rows only, as for `Exact`.
+                    let b = if i < cch.n_nodes() {
+                        BOUND_SHRINK * self.cq[1].distance(cch, m, cch.rank[i])
+                    } else {
+                        0.0
+                    };
+                    self.nodes[i].late_at = self.generation;
+                    self.nodes[i].pot_late = b;
+                }
+                return self.nodes[i].pot_late;
+            }
+        }
         let early = match p.early {
             Early::Zero => 0.0,
             _ if self.nodes[i].pot_at == self.generation => self.nodes[i].pot,
@@ -339,7 +369,7 @@ impl Searcher {
             Early::Cch(cch, m) => {
                 // Core rows only, as for `Exact`.
                 let d = if i < cch.n_nodes() {
-                    BOUND_SHRINK * self.cq[0].distance(cch, m, cch.rank[i])
+                    CCH_EARLY * self.cq[0].distance(cch, m, cch.rank[i])
                 } else {
                     0.0
                 };
@@ -349,22 +379,6 @@ impl Searcher {
             }
         };
         match p.late {
-            Late::Cch(cch, m) if time >= p.late_from => {
-                if self.nodes[i].late_at != self.generation {
-                    if !self.late_started {
-                        self.late_started = true;
-                        start_cch(&mut self.cq[1], p, cch, m, p.lasts);
-                    }
-                    let b = if i < cch.n_nodes() {
-                        BOUND_SHRINK * self.cq[1].distance(cch, m, cch.rank[i])
-                    } else {
-                        0.0
-                    };
-                    self.nodes[i].late_at = self.generation;
-                    self.nodes[i].pot_late = b.max(early);
-                }
-                self.nodes[i].pot_late
-            }
             Late::Alt(late) if time >= p.late_from => {
                 if self.nodes[i].late_at != self.generation {
                     self.nodes[i].late_at = self.generation;

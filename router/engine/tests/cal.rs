@@ -11,8 +11,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
 use tdroute_engine::{
-    CorePotential, LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TargetDistances,
-    TdQuery,
+    CorePotential, LowerBoundSource, Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher,
+    TargetDistances, TdQuery,
 };
 
 #[test]
@@ -31,7 +31,12 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
     let nets = [CorePotential::Auto, CorePotential::Cch]
         .map(|p| RoutingNetwork::with_potential(net.clone(), p));
     assert!(!nets[0].has_cch() && nets[1].has_cch());
-    for (lo, hi, rn) in [(1.0f32, 2.5f32, 0), (0.7, 2.0, 0), (1.0, 2.5, 1), (0.7, 2.0, 1)] {
+    for (lo, hi, rn) in [
+        (1.0f32, 2.5f32, 0),
+        (0.7, 2.0, 0),
+        (1.0, 2.5, 1),
+        (0.7, 2.0, 1),
+    ] {
         let rn = &nets[rn];
         assert_eq!(rn.lower_bound_source(), LowerBoundSource::FreeFlow);
         let mut s = Snapshot::free_flow(&net, n_slots, 60.0);
@@ -82,7 +87,11 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
                     // Replanned with the target's exact free-flow distances: the same answer.
                     bounded.target_distances(rn, to, &mut kept);
                     let hierarchy = !rn.has_cch();
-                    assert_eq!(kept.target(), hierarchy.then_some(to), "cal's core is small");
+                    assert_eq!(
+                        kept.target(),
+                        hierarchy.then_some(to),
+                        "cal's core is small"
+                    );
                     prep.replay(&b.path, &b.arcs, depart, &mut plan).unwrap();
                     bounded
                         .route(&prep, &TdQuery::replan(&plan).with_distances(&kept), &mut c)
