@@ -65,6 +65,22 @@ fn snapshot_of_slots(net: &RoadNetwork, seed: u64, n_slots: usize) -> Snapshot {
     s
 }
 
+/// Two scoped threads per run: the preparation's parallel parts as a router's two workers run
+/// them.
+struct TwoThreads;
+
+impl tdroute_engine::Parallel for TwoThreads {
+    fn workers(&self) -> usize {
+        2
+    }
+    fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+        std::thread::scope(|s| {
+            s.spawn(|| job(1));
+            job(0);
+        });
+    }
+}
+
 fn pct(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
@@ -90,7 +106,7 @@ fn main() {
         Ok(other) => panic!("TDROUTE_BENCH_POTENTIAL: {other:?}, expected auto, cch or landmarks"),
     };
     let t = Instant::now();
-    let rn = RoutingNetwork::with_potential(net.clone(), potential);
+    let rn = Arc::new(RoutingNetwork::with_potential(net.clone(), potential));
     let rn_ms = t.elapsed().as_secs_f64() * 1e3;
     let snap = match std::env::var("TDROUTE_BENCH_SNAPSHOT")
         .ok()
@@ -130,6 +146,17 @@ fn main() {
         let p = PreparedSnapshot::from_valid(&rn, valid).expect("this network's snapshot");
         std::hint::black_box(p.potential_scale());
     });
+    // The router's way: the tables recomputed in place (`Prepared::replace`) with the parallel
+    // parts on two workers (here scoped threads, in the router its pool).
+    let prep2_ms = {
+        let v = || tdroute_common::snapshot::Validated::new(snap.clone(), &expected).unwrap();
+        let mut p = tdroute_engine::Prepared::new(rn.clone(), v(), &TwoThreads).unwrap();
+        let mut next = Some(v());
+        median_ms(&mut || {
+            let s = next.take().expect("a snapshot to hand over");
+            next = Some(p.replace(s, &TwoThreads).unwrap());
+        })
+    };
     // The router's per-snapshot work before a route can use it: the summary half of
     // validation and the preparation, at 15, 60 and 240 slots; against the bulk half (every
     // block), which a router runs later on idle workers and which grows with the slots.
@@ -406,8 +433,8 @@ fn main() {
         None => println!("potential {potential:?}: no CCH (core graph hierarchy: {})", rn.has_hierarchy()),
     }
     println!(
-        "load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, validate p50 {:.2} ms (max {:.2}), PreparedSnapshot::from_valid p50 {:.2} ms (max {:.2})",
-        validate_ms.0, validate_ms.1, prep_ms.0, prep_ms.1
+        "load {load_ms:.1} ms, RoutingNetwork::new {rn_ms:.1} ms, validate p50 {:.2} ms (max {:.2}), PreparedSnapshot::from_valid p50 {:.2} ms (max {:.2}), Prepared::replace on 2 workers p50 {:.2} ms (max {:.2})",
+        validate_ms.0, validate_ms.1, prep_ms.0, prep_ms.1, prep2_ms.0, prep2_ms.1
     );
     println!("per-snapshot work before use (median of 11, ms) by slot count:");
     println!("| slots | snapshot MB | summary check | prepare | before use (sum) | block check (bulk, off the critical path) |");

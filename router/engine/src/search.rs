@@ -64,6 +64,8 @@ use crate::query::TdQuery;
 use crate::{Mode, PreparedSnapshot, Route, RouteError, RoutingNetwork};
 
 const NO_PRED: u32 = u32::MAX;
+// A predecessor `p < n_arcs` is an arc; `n_arcs + c` is chain `c` (`Chains::build` keeps both
+// below `NO_PRED`).
 
 /// The early CCH bound's factor: shrunk twice, where the late one is shrunk once. The late
 /// bound is the exact distance under the last-slot values, the early one under the per-arc
@@ -73,8 +75,6 @@ const NO_PRED: u32 = u32::MAX;
 /// horizon take the late bound alone as the maximum of both (the regime argument of
 /// [`Potential`]).
 const CCH_EARLY: f64 = BOUND_SHRINK * BOUND_SHRINK;
-// A predecessor `p < n_arcs` is an arc; `n_arcs + c` is chain `c` (`Chains::build` keeps both
-// below `NO_PRED`).
 
 /// The per-thread search: owns every buffer a query needs and answers queries
 /// ([`Self::route`]) on any prepared snapshot. One per thread (it is `Send`, not shared);
