@@ -62,7 +62,10 @@ fn check(name: &str, seed: u64) {
             if let (Some(p), Some(q)) = (a.planned_travel_time, b.planned_travel_time) {
                 assert!(common::close(p, q), "{what}: planned {p} vs {q}");
             }
-            assert!(fast.last_popped() < slow.last_popped(), "{what}: no pruning");
+            assert!(
+                fast.last_popped() < slow.last_popped(),
+                "{what}: no pruning"
+            );
             if mode == Mode::Fifo {
                 prep.replay(&b.path, &b.arcs, depart, &mut plan).unwrap();
                 bounded
