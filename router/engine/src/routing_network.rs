@@ -33,7 +33,8 @@ pub struct RoutingNetwork {
     pub(crate) lower: Vec<f64>,
     pub(crate) landmarks: Option<Landmarks>,
     /// Each node's **row** in every per-node search table (the search's labels, both landmark
-    /// sets): core nodes (`chains.rs`) first, in id order, then the interior ones. A search
+    /// sets): core nodes (`chains.rs`) first, in id order (with a CCH: in its nested-dissection
+    /// order, so a rank is a row), then the interior ones. A search
     /// relaxes chains as shortcuts and so labels almost only core nodes; packed at the front,
     /// their labels and landmark rows lie together (about 0.4 MB on cal) instead of spread
     /// over the whole tables.
