@@ -495,49 +495,6 @@ mod tests {
         }
     }
 
-    /// Tables recycled from another snapshot ([`Prepared::into_parts`], then
-    /// [`Prepared::from_parts`]) answer exactly as a fresh preparation of the new one.
-    #[test]
-    fn recycled_tables_answer_as_fresh_ones() {
-        use crate::{Mode, Route, Searcher, TdQuery};
-        let mut rng = ChaCha8Rng::seed_from_u64(18);
-        for case in 0..30 {
-            let net = Arc::new(roads(&mut rng));
-            let rn = Arc::new(RoutingNetwork::new(net.clone()));
-            let snap = |rng: &mut ChaCha8Rng| {
-                let n_slots = rng.gen_range(1..9);
-                let mut s =
-                    Snapshot::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, 30.0, 1.0);
-                for (a, x) in s.tt.iter_mut().enumerate() {
-                    *x = net.free_flow_time_s(a / n_slots) * rng.gen_range(0.8..3.0f32);
-                }
-                s.seal();
-                s
-            };
-            let valid = |s: Snapshot| Validated::new(s, &Expected::of(&net)).unwrap();
-            let first = Prepared::new(rn.clone(), valid(snap(&mut rng)), &Serial).unwrap();
-            let (_, spare) = first.into_parts();
-            let next = snap(&mut rng);
-            let fresh = Prepared::new(rn.clone(), valid(next.clone()), &Serial).unwrap();
-            let recycled =
-                Prepared::from_parts(rn.clone(), spare, valid(next), &Threads(2)).unwrap();
-            let mut searcher = Searcher::new(&rn);
-            let (mut a, mut b) = (Route::default(), Route::default());
-            let n = net.n_nodes() as u32;
-            for _ in 0..20 {
-                let q = TdQuery::new(rng.gen_range(0..n), rng.gen_range(0..n), 5.0, Mode::Fifo);
-                let ra = searcher.route(&fresh.get(), &q, &mut a).map(|_| a.arrival);
-                let rb = searcher
-                    .route(&recycled.get(), &q, &mut b)
-                    .map(|_| b.arrival);
-                assert_eq!(ra, rb, "case {case}");
-                if ra.is_ok() {
-                    assert_eq!(a.path, b.path, "case {case}");
-                }
-            }
-        }
-    }
-
     /// Only a snapshot validated for this network is prepared; an invalid one is refused with
     /// its reason instead of panicking in the preparation.
     #[test]

@@ -829,6 +829,70 @@ mod tests {
     use std::sync::Arc;
     use tdroute_common::Snapshot;
 
+    /// Two scoped threads per run (a pool's two workers).
+    struct TwoThreads;
+    impl crate::Parallel for TwoThreads {
+        fn workers(&self) -> usize {
+            2
+        }
+        fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+            std::thread::scope(|s| {
+                s.spawn(|| job(1));
+                job(0);
+            });
+        }
+    }
+
+    /// Tables recycled from another snapshot ([`Prepared::into_parts`], then
+    /// [`Prepared::from_parts`]) answer exactly as a fresh preparation of the new one, with
+    /// the landmarks and (every other case) with the CCH's metrics recycled. (Here rather than
+    /// in `prepared.rs`, whose tests would otherwise import the search: a circle of files.)
+    #[test]
+    fn recycled_tables_answer_as_fresh_ones() {
+        use crate::prepared::Prepared;
+        use tdroute_common::snapshot::{Expected, Validated};
+        let mut rng = ChaCha8Rng::seed_from_u64(18);
+        for case in 0..30 {
+            let net = Arc::new(roads(&mut rng));
+            let rn = Arc::new(if case % 2 == 1 {
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+            } else {
+                RoutingNetwork::new(net.clone())
+            });
+            let snap = |rng: &mut ChaCha8Rng| {
+                let n_slots = rng.gen_range(1..9);
+                let mut s =
+                    Snapshot::filled(net.fingerprint(), net.n_arcs(), n_slots, 0.0, 30.0, 1.0);
+                for (a, x) in s.tt.iter_mut().enumerate() {
+                    *x = net.free_flow_time_s(a / n_slots) * rng.gen_range(0.8..3.0f32);
+                }
+                s.seal();
+                s
+            };
+            let valid = |s: Snapshot| Validated::new(s, &Expected::of(&net)).unwrap();
+            let first = Prepared::new(rn.clone(), valid(snap(&mut rng)), &crate::Serial).unwrap();
+            let (_, spare) = first.into_parts();
+            let next = snap(&mut rng);
+            let fresh = Prepared::new(rn.clone(), valid(next.clone()), &crate::Serial).unwrap();
+            let recycled =
+                Prepared::from_parts(rn.clone(), spare, valid(next), &TwoThreads).unwrap();
+            let mut searcher = Searcher::new(&rn);
+            let (mut a, mut b) = (Route::default(), Route::default());
+            let n = net.n_nodes() as u32;
+            for _ in 0..20 {
+                let q = TdQuery::new(rng.gen_range(0..n), rng.gen_range(0..n), 5.0, Mode::Fifo);
+                let ra = searcher.route(&fresh.get(), &q, &mut a).map(|_| a.arrival);
+                let rb = searcher
+                    .route(&recycled.get(), &q, &mut b)
+                    .map(|_| b.arrival);
+                assert_eq!(ra, rb, "case {case}");
+                if ra.is_ok() {
+                    assert_eq!(a.path, b.path, "case {case}");
+                }
+            }
+        }
+    }
+
     /// Chain shortcuts, their sums past the horizon and the horizon landmarks against plain
     /// TD-Dijkstra (no potential, no chains; itself checked against exhaustive search in
     /// `tests/differential.rs`) on road-like networks, where most nodes are interior, with
