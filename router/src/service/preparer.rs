@@ -25,8 +25,8 @@ use super::pool::WorkerPool;
 
 /// What the preparer produced from a submitted snapshot.
 pub(crate) struct Ready<H: SnapshotHolder> {
-    /// The prepared snapshot, or why it was refused (its summaries failed, or, `None`, its
-    /// preparation panicked: a bug, reported on stderr). A refused snapshot's tables come
+    /// The prepared snapshot, or why it was refused (its summaries failed, or, `None`, the
+    /// check or the preparation panicked: a bug, reported on stderr). A refused snapshot's tables come
     /// back in `spare`.
     pub(crate) result: Result<Prepared<H>, Option<SnapshotError>>,
     pub(crate) spare: Option<SpareTables>,
@@ -221,7 +221,21 @@ fn run<H: SnapshotHolder>(
         };
         let ready = {
             let _gate = sh.gate.lock().unwrap_or_else(|e| e.into_inner());
-            prepare(job, rn, expected, pool)
+            // A panic anywhere in the check or the preparation (a bug) still produces a result,
+            // so whoever waits for it never hangs; the snapshot is dropped.
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                prepare(job, rn, expected, pool)
+            }))
+            .unwrap_or_else(|_| {
+                eprintln!("error: a snapshot check or preparation panicked (the one in use stays)");
+                let now = now_ns();
+                Ready {
+                    result: Err(None),
+                    spare: None,
+                    started_ns: now,
+                    checked_ns: now,
+                }
+            })
         };
         let mut st = sh.lock();
         st.ready = Some(ready);
@@ -253,20 +267,8 @@ fn prepare<H: SnapshotHolder>(
         }
     };
     let checked_ns = now_ns();
-    let prepared = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        Prepared::from_parts(rn.clone(), spare, valid, pool)
-    }));
-    let result = match prepared {
-        Ok(Ok(p)) => Ok(p),
-        // Validated against this network's `expected`: cannot be another network's.
-        Ok(Err(e)) => Err(Some(e)),
-        Err(_) => {
-            eprintln!(
-                "error: the snapshot preparation panicked (the previous snapshot stays in use)"
-            );
-            Err(None)
-        }
-    };
+    // Validated against this network's `expected`: cannot be refused as another network's.
+    let result = Prepared::from_parts(rn.clone(), spare, valid, pool).map_err(Some);
     Ready {
         result,
         spare: None,
