@@ -24,3 +24,5 @@ pub mod measure;
 #[cfg(feature = "tools")]
 pub mod plot;
 pub mod service;
+#[cfg(feature = "tools")]
+pub mod view;

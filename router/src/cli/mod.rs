@@ -33,6 +33,8 @@ pub mod source;
 pub mod status;
 pub mod subset;
 pub mod target;
+#[cfg(feature = "tools")]
+pub mod view;
 
 use clap::{Parser, Subcommand};
 
@@ -92,6 +94,9 @@ pub enum Command {
     Subset(subset::SubsetArgs),
     /// Print the network's arcs in CSR order (the snapshot's columns), for foreign readers.
     Arcs(arcs::ArcsArgs),
+    #[cfg(feature = "tools")]
+    /// Serve a web view of the running pipeline (map, congestion, routes, latency).
+    View(view::ViewArgs),
 }
 
 /// Parses the arguments and runs the subcommand; returns the process exit code.
@@ -124,5 +129,7 @@ pub fn main() -> i32 {
         Command::Measure(args) => measure::run(&args),
         #[cfg(feature = "tools")]
         Command::HandoffChild(args) => measure::handoff_child(&args),
+        #[cfg(feature = "tools")]
+        Command::View(args) => view::run(&args),
     }
 }

@@ -1,0 +1,306 @@
+// tdroute view: draws the network from /api/geometry, colours arcs by the delay factors of the
+// chosen slot (/api/delays), follows the push channel (/api/events) and asks routes
+// (/api/route). Formats: docs/VIEW.md.
+"use strict";
+
+const NO_FACTOR = 255, CODES_PER_UNIT = 32, FADE_MS = 4000;
+// Delay factor buckets (upper bounds) and their colours: free flow green to standstill red.
+const BUCKETS = [1.1, 1.3, 1.6, 2.0, 3.0, 5.0, Infinity];
+const COLOURS = ["#3fb950", "#a3d14b", "#e3c53b", "#f0883e", "#f85149", "#c62c5a", "#8b1a4a"];
+const S = {
+  geo: null, delays: null, delaySeq: -1, slot: 0, state: null, fetching: false,
+  scale: 1, cx: 0, cy: 0, counted: -1, pick: [], route: null, fades: [], lastPaths: new Map(), drawn: 0,
+};
+const canvas = document.getElementById("map");
+const ctx = canvas.getContext("2d");
+const $ = (id) => document.getElementById(id);
+
+function parseGeometry(buf) {
+  const dv = new DataView(buf);
+  const magic = new TextDecoder().decode(new Uint8Array(buf, 0, 8));
+  if (magic !== "TDVGEO01") throw new Error("geometry: bad magic " + magic);
+  const n = dv.getUint32(12, true), m = dv.getUint32(16, true);
+  const g = { n, m, kind: dv.getUint32(20, true),
+    xy: new Float32Array(buf, 56, 2 * n),
+    tail: new Uint32Array(buf, 56 + 8 * n, m),
+    head: new Uint32Array(buf, 56 + 8 * n + 4 * m, m) };
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let i = 0; i < n; i++) {
+    const x = g.xy[2 * i], y = g.xy[2 * i + 1];
+    if (x < x0) x0 = x; if (x > x1) x1 = x; if (y < y0) y0 = y; if (y > y1) y1 = y;
+  }
+  g.box = n ? [x0, y0, x1, y1] : [-1, -1, 1, 1];
+  return g;
+}
+
+function fit() {
+  const [x0, y0, x1, y1] = S.geo.box;
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  S.scale = 0.92 * Math.min(w / Math.max(x1 - x0, 1e-6), h / Math.max(y1 - y0, 1e-6));
+  S.cx = (x0 + x1) / 2; S.cy = (y0 + y1) / 2;
+}
+const sx = (x) => (x - S.cx) * S.scale + canvas.clientWidth / 2;
+const sy = (y) => canvas.clientHeight / 2 - (y - S.cy) * S.scale;
+
+function resize() {
+  const r = window.devicePixelRatio || 1;
+  canvas.width = Math.round(canvas.clientWidth * r);
+  canvas.height = Math.round(canvas.clientHeight * r);
+  ctx.setTransform(r, 0, 0, r, 0, 0);
+  draw();
+}
+
+function bucketOf(code) {
+  if (code === NO_FACTOR) return -1;
+  const f = 1 + code / CODES_PER_UNIT;
+  for (let b = 0; b < BUCKETS.length; b++) if (f <= BUCKETS[b]) return b;
+  return BUCKETS.length - 1;
+}
+
+function drawPath(path, colour, width, alpha, dash) {
+  if (!path || path.length < 2) return;
+  const xy = S.geo.xy;
+  ctx.save();
+  ctx.globalAlpha = alpha; ctx.strokeStyle = colour; ctx.lineWidth = width;
+  ctx.lineJoin = "round"; ctx.lineCap = "round";
+  if (dash) ctx.setLineDash(dash);
+  ctx.beginPath();
+  for (let i = 0; i < path.length; i++) {
+    const u = path[i];
+    if (u >= S.geo.n) continue;
+    const X = sx(xy[2 * u]), Y = sy(xy[2 * u + 1]);
+    if (i === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y);
+  }
+  ctx.stroke();
+  ctx.restore();
+}
+
+function marker(u, colour, label) {
+  const X = sx(S.geo.xy[2 * u]), Y = sy(S.geo.xy[2 * u + 1]);
+  ctx.fillStyle = colour; ctx.beginPath(); ctx.arc(X, Y, 6, 0, 2 * Math.PI); ctx.fill();
+  ctx.fillStyle = "#000"; ctx.font = "bold 10px sans-serif"; ctx.textAlign = "center";
+  ctx.fillText(label, X, Y + 3.5);
+}
+
+function draw() {
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  ctx.fillStyle = "#14161a"; ctx.fillRect(0, 0, w, h);
+  const g = S.geo;
+  if (!g) return;
+  // Each directed arc is drawn offset to its right, so both directions of a road show.
+  const off = Math.min(2, Math.max(0.6, S.scale * 4));
+  const width = Math.min(3, Math.max(1, S.scale * 6));
+  const paths = COLOURS.map(() => new Path2D());
+  const none = new Path2D();
+  const d = S.delays, xy = g.xy;
+  for (let a = 0; a < g.m; a++) {
+    const t = g.tail[a], hd = g.head[a];
+    if (t >= g.n || hd >= g.n) continue;
+    let x0 = sx(xy[2 * t]), y0 = sy(xy[2 * t + 1]), x1 = sx(xy[2 * hd]), y1 = sy(xy[2 * hd + 1]);
+    if ((x0 < 0 && x1 < 0) || (x0 > w && x1 > w) || (y0 < 0 && y1 < 0) || (y0 > h && y1 > h)) continue;
+    const dx = x1 - x0, dy = y1 - y0, len = Math.hypot(dx, dy) || 1;
+    const ox = (-dy / len) * off, oy = (dx / len) * off;
+    const b = d ? bucketOf(d[a]) : -1;
+    const p = b < 0 ? none : paths[b];
+    p.moveTo(x0 - ox, y0 - oy); p.lineTo(x1 - ox, y1 - oy);
+  }
+  ctx.lineWidth = width; ctx.lineCap = "round";
+  ctx.strokeStyle = "#4a5160"; ctx.stroke(none);
+  COLOURS.forEach((c, i) => { ctx.strokeStyle = c; ctx.stroke(paths[i]); });
+  const now = performance.now();
+  S.fades = S.fades.filter((f) => f.until > now);
+  for (const f of S.fades) drawPath(f.path, "#ffffff", 3, 0.8 * (f.until - now) / FADE_MS, [6, 5]);
+  for (const r of (S.state && S.state.routes) || []) {
+    drawPath(r.path, r.own ? "#5fd7ff" : "#e39cff", 3.5, r.finished ? 0.35 : 0.95);
+  }
+  if (S.route && S.route.path) drawPath(S.route.path, "#ffe066", 5, 0.9);
+  S.pick.forEach((u, i) => marker(u, i ? "#ff7b72" : "#7ee787", i ? "B" : "A"));
+  if (S.fades.length) requestAnimationFrame(draw);
+}
+
+async function fetchDelays() {
+  const st = S.state && S.state.snapshot;
+  if (!st || S.fetching) return;
+  S.fetching = true;
+  try {
+    const seq = st.sequence, slot = Math.min(S.slot, st.n_slots - 1);
+    const r = await fetch(`/api/delays?seq=${seq}&slot=${slot}`);
+    if (r.ok) {
+      const buf = await r.arrayBuffer();
+      const dv = new DataView(buf);
+      const gotSeq = Number(dv.getBigUint64(0, true));
+      S.delays = new Uint8Array(buf, 16, dv.getUint32(12, true));
+      const fresh = gotSeq !== S.counted;
+      S.delaySeq = gotSeq;
+      S.counted = gotSeq;
+      draw();
+      if (fresh) {
+        S.drawn += 1;
+        $("snapshot-count").textContent = S.drawn;
+        $("snapshot-count").dataset.seq = gotSeq;
+        fetch("/api/shown", { method: "POST", headers: { "Content-Type": "application/json" },
+          body: JSON.stringify({ seq: gotSeq }) }).catch(() => {});
+      }
+    }
+  } catch (e) { console.warn("delays", e); }
+  S.fetching = false;
+  const now = S.state && S.state.snapshot;
+  if (now && now.sequence !== S.delaySeq) fetchDelays();
+}
+
+const fmtMin = (s) => (s >= 0 ? "+" : "") + (s / 60).toFixed(1) + " min";
+
+function relArrival(arrival) {
+  const st = S.state && S.state.snapshot;
+  return st ? fmtMin(arrival - st.t0_s) : arrival.toFixed(1) + " s";
+}
+
+function onState(st) {
+  const prevSeq = S.state && S.state.snapshot ? S.state.snapshot.sequence : -1;
+  S.state = st;
+  $("network").textContent = `${st.network} (${st.n_nodes} nodes, ${st.n_arcs} arcs)`;
+  const snap = st.snapshot;
+  if (snap) {
+    $("snapshot-seq").textContent = snap.sequence;
+    $("snapshot-age").textContent = snap.age_ms.toFixed(0) + " ms";
+    const slider = $("slot");
+    slider.max = Math.max(0, snap.n_slots - 1);
+    S.slotS = snap.slot_s;
+    $("slot-label").textContent = S.slot ? fmtMin(S.slot * snap.slot_s) : "now";
+  }
+  $("snapshot-refused").textContent = st.snapshots_refused;
+  const now = performance.now();
+  const keys = new Set();
+  for (const r of st.routes) {
+    keys.add(r.key);
+    const last = S.lastPaths.get(r.key);
+    if (last && last.join(",") !== r.path.join(",") && last.length > 1) {
+      // Replanned: the old remaining path fades out (unless the route only moved on along it).
+      const rest = last.indexOf(r.path[0]);
+      const prefixOnly = rest >= 0 && last.slice(rest).join(",") === r.path.join(",");
+      if (!prefixOnly) S.fades.push({ path: last, until: now + FADE_MS });
+    }
+    S.lastPaths.set(r.key, r.path);
+  }
+  for (const k of [...S.lastPaths.keys()]) if (!keys.has(k)) S.lastPaths.delete(k);
+  $("route-count").textContent = st.routes.length;
+  $("routes").innerHTML = st.routes.map((r) =>
+    `<li class="${r.own ? "own" : "other"}">#${r.route_id} ${r.finished ? "arrived" : "arrives " + relArrival(r.arrival_s)}` +
+    ` <small>(snapshot ${r.snapshot_sequence}, ${r.path.length} nodes)</small></li>`).join("");
+  const rt = st.router;
+  if (rt) {
+    $("router-summary").innerHTML =
+      `snapshot ${rt.snapshot_sequence}${rt.stale ? " <b class=miss>STALE</b>" : ""}, ` +
+      `requests ${rt.requests_answered}, active routes ${rt.active_routes}<br>` +
+      `deadline ${rt.deadline_ms.toFixed(0)} ms, <span class="${rt.deadline_misses ? "miss" : ""}">misses <b id="deadline-misses">${rt.deadline_misses}</b></span>`;
+    $("latency").tBodies[0].innerHTML = Object.entries(rt.latency).filter(([, l]) => l.count > 0)
+      .map(([k, l]) => `<tr><td>${k}</td><td>${l.p50_us.toFixed(0)}</td><td>${l.p99_us.toFixed(0)}</td><td>${l.max_us.toFixed(0)}</td></tr>`).join("");
+  } else {
+    $("router-summary").textContent = "no router answering";
+  }
+  if (snap && snap.sequence !== prevSeq) fetchDelays(); else draw();
+}
+
+function nearestNode(X, Y) {
+  const g = S.geo, wx = (X - canvas.clientWidth / 2) / S.scale + S.cx,
+    wy = (canvas.clientHeight / 2 - Y) / S.scale + S.cy;
+  let best = -1, bd = Infinity;
+  for (let u = 0; u < g.n; u++) {
+    const d = (g.xy[2 * u] - wx) ** 2 + (g.xy[2 * u + 1] - wy) ** 2;
+    if (d < bd) { bd = d; best = u; }
+  }
+  return best;
+}
+
+async function askRoute(track) {
+  const [from, to] = S.pick;
+  const box = $("route-result");
+  box.dataset.status = "pending";
+  box.textContent = track ? "tracking..." : "asking...";
+  try {
+    const r = await fetch("/api/route", { method: "POST", headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ from, to, track }) });
+    const a = await r.json();
+    if (!r.ok || a.status !== "ok") {
+      box.dataset.status = a.status || "error";
+      box.textContent = a.error || a.status;
+      return;
+    }
+    S.route = a;
+    Object.assign(box.dataset, { status: "ok", from: a.from, to: a.to, seq: a.snapshot_sequence,
+      depart: a.departure_s, arrival: a.arrival_s, travelTime: a.travel_time_s, tracked: a.tracked });
+    box.innerHTML = `${a.from} &rarr; ${a.to}: arrives <b>${relArrival(a.arrival_s)}</b> ` +
+      `(${(a.travel_time_s / 60).toFixed(1)} min, ${a.path.length} nodes, snapshot ${a.snapshot_sequence})` +
+      (a.tracked ? `<br>tracked as route #${a.route_id}` : "");
+    $("track").disabled = a.tracked;
+  } catch (e) {
+    box.dataset.status = "error";
+    box.textContent = String(e);
+  }
+  draw();
+}
+
+function setupInput() {
+  let drag = null;
+  canvas.addEventListener("mousedown", (e) => { drag = { x: e.offsetX, y: e.offsetY, moved: false }; });
+  canvas.addEventListener("mousemove", (e) => {
+    if (!drag) return;
+    const dx = e.offsetX - drag.x, dy = e.offsetY - drag.y;
+    if (drag.moved || Math.hypot(dx, dy) > 4) {
+      drag.moved = true;
+      S.cx -= dx / S.scale; S.cy += dy / S.scale;
+      drag.x = e.offsetX; drag.y = e.offsetY;
+      draw();
+    }
+  });
+  canvas.addEventListener("mouseup", (e) => {
+    const click = drag && !drag.moved;
+    drag = null;
+    if (!click || !S.geo || !S.geo.n) return;
+    const u = nearestNode(e.offsetX, e.offsetY);
+    if (S.pick.length >= 2) { S.pick = []; S.route = null; $("track").disabled = true; }
+    S.pick.push(u);
+    if (S.pick.length === 2) askRoute(false);
+    else { $("route-result").dataset.status = "none"; $("route-result").textContent = `from node ${u}: click a destination`; }
+    draw();
+  });
+  canvas.addEventListener("wheel", (e) => {
+    e.preventDefault();
+    const k = Math.exp(-e.deltaY * 0.0015);
+    const wx = (e.offsetX - canvas.clientWidth / 2) / S.scale + S.cx;
+    const wy = (canvas.clientHeight / 2 - e.offsetY) / S.scale + S.cy;
+    S.scale *= k;
+    S.cx = wx - (e.offsetX - canvas.clientWidth / 2) / S.scale;
+    S.cy = wy - (canvas.clientHeight / 2 - e.offsetY) / S.scale;
+    draw();
+  }, { passive: false });
+  $("slot").addEventListener("input", (e) => {
+    S.slot = Number(e.target.value);
+    $("slot-label").textContent = S.slot && S.slotS ? fmtMin(S.slot * S.slotS) : "now";
+    S.delaySeq = -1; // refetch the same snapshot for the new slot (not counted as new)
+    fetchDelays().then(() => {});
+  });
+  $("track").addEventListener("click", () => { if (S.pick.length === 2) askRoute(true); });
+  $("clear").addEventListener("click", () => { S.pick = []; S.route = null; $("track").disabled = true;
+    $("route-result").dataset.status = "none"; $("route-result").textContent = "click an origin on the map"; draw(); });
+  window.addEventListener("resize", resize);
+}
+
+function legend() {
+  $("legend").innerHTML = COLOURS.map((c) => `<span style="background:${c}"></span>`).join("");
+  $("legend").insertAdjacentHTML("afterend", `<div id="legend-labels"><span>free flow</span><span>x1.6</span><span>x3</span><span>x5+</span></div>`);
+}
+
+async function main() {
+  legend();
+  setupInput();
+  const r = await fetch("/api/geometry");
+  S.geo = parseGeometry(await r.arrayBuffer());
+  resize();
+  fit();
+  draw();
+  document.body.dataset.ready = "1";
+  const es = new EventSource("/api/events");
+  es.addEventListener("state", (e) => onState(JSON.parse(e.data)));
+}
+main().catch((e) => { document.body.dataset.error = String(e); console.error(e); });

@@ -1,0 +1,74 @@
+//! The push channel: server-sent events (`GET /api/events`, docs/VIEW.md). Each open stream
+//! has a thread of its own that sends the whole state (`event: state`) when it changes, at
+//! most every [`MIN_INTERVAL`], and at least every [`KEEPALIVE`]. It always sends the newest
+//! state, so a browser that reads slowly gets fewer frames; nothing queues up for it, and
+//! nothing the IPC thread does waits for it. At most [`MAX_STREAMS`] streams are open at once.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::state::Shared;
+
+/// Streams open at once at most; one more is refused with 503.
+pub const MAX_STREAMS: usize = 8;
+/// Frames of one stream are at least this far apart (a burst of replan updates is one frame).
+pub const MIN_INTERVAL: Duration = Duration::from_millis(40);
+/// A frame goes out at least this often, so the page's "age" keeps counting and a dead
+/// connection is noticed.
+pub const KEEPALIVE: Duration = Duration::from_secs(2);
+
+static OPEN: AtomicUsize = AtomicUsize::new(0);
+
+struct Slot;
+impl Drop for Slot {
+    fn drop(&mut self) {
+        OPEN.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// Starts a stream on `req`'s connection, or answers 503 if [`MAX_STREAMS`] are open.
+pub fn open(req: tiny_http::Request, shared: Arc<Shared>) {
+    if OPEN.fetch_add(1, Ordering::SeqCst) >= MAX_STREAMS {
+        OPEN.fetch_sub(1, Ordering::SeqCst);
+        super::http::respond_error(req, 503, &format!("{MAX_STREAMS} event streams are open already"));
+        return;
+    }
+    let slot = Slot;
+    let spawned = std::thread::Builder::new()
+        .name("view-push".into())
+        .spawn(move || {
+            let _slot = slot;
+            stream(req.into_writer(), &shared);
+        });
+    if spawned.is_err() {
+        eprintln!("view: could not start a push thread");
+    }
+}
+
+fn stream(mut w: Box<dyn Write + Send>, shared: &Shared) {
+    // The raw stream: the status line and headers are ours; the body ends when the
+    // connection closes.
+    let head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n\
+                X-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\nretry: 1000\n\n";
+    if w.write_all(head.as_bytes()).and_then(|_| w.flush()).is_err() {
+        return;
+    }
+    loop {
+        let state = shared.state_json();
+        let seen = state["version"].as_u64().unwrap_or(0);
+        let frame = format!("event: state\ndata: {state}\n\n");
+        if w.write_all(frame.as_bytes()).and_then(|_| w.flush()).is_err() {
+            return; // the browser went away
+        }
+        let sent = Instant::now();
+        let v = shared.wait_change(seen, KEEPALIVE);
+        if shared.stopped() {
+            return;
+        }
+        if v != seen {
+            std::thread::sleep(MIN_INTERVAL.saturating_sub(sent.elapsed()));
+        }
+    }
+}
