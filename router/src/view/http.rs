@@ -231,11 +231,21 @@ struct ShownBody {
     seq: u64,
 }
 
+/// A JSON object of type `T` (serde would also take an array of the fields in order: refused,
+/// so a body means one thing only).
+fn object<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, String> {
+    let v: Value = serde_json::from_slice(body).map_err(|e| e.to_string())?;
+    if !v.is_object() {
+        return Err(format!("expected a JSON object, got {v}"));
+    }
+    serde_json::from_value(v).map_err(|e| e.to_string())
+}
+
 fn post(path: &str, body: &[u8], shared: &Shared, inbox: &Inbox) -> (u16, Value) {
     let bad = |m: String| (400, json!({ "error": m }));
     match path {
         "/api/route" => {
-            let b: RouteBody = match serde_json::from_slice(body) {
+            let b: RouteBody = match object(body) {
                 Ok(b) => b,
                 Err(e) => return bad(format!("/api/route: {e} (expected {{\"from\": N, \"to\": N, \"track\": bool, \"depart\": seconds}})")),
             };
@@ -260,7 +270,7 @@ fn post(path: &str, body: &[u8], shared: &Shared, inbox: &Inbox) -> (u16, Value)
                 ROUTE_WAIT,
             )
         }
-        "/api/shown" => match serde_json::from_slice::<ShownBody>(body) {
+        "/api/shown" => match object::<ShownBody>(body) {
             Ok(b) if shared.shown(b.seq) => (200, json!({ "seq": b.seq })),
             Ok(b) => (404, json!({ "error": format!("snapshot {} was not seen", b.seq) })),
             Err(e) => bad(format!("/api/shown: {e} (expected {{\"seq\": N}})")),
