@@ -106,9 +106,30 @@ pub fn http(addr: &str, raw: &[u8]) -> (u16, Vec<u8>) {
     s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
     // A server may answer (413) and close before the whole body is written: not an error.
     let _ = s.write_all(raw);
+    // Read until the server closes or the announced body is complete (a server may keep the
+    // connection open despite `Connection: close`).
     let mut out = Vec::new();
-    let _ = s.read_to_end(&mut out);
+    let mut buf = [0u8; 64 * 1024];
+    loop {
+        match s.read(&mut buf) {
+            Ok(0) | Err(_) => break,
+            Ok(k) => out.extend_from_slice(&buf[..k]),
+        }
+        if complete(&out) {
+            break;
+        }
+    }
     parse_response(&out).unwrap_or_else(|| panic!("no HTTP answer: {:?}", String::from_utf8_lossy(&out)))
+}
+
+/// Whether `out` holds a whole answer with a Content-Length.
+fn complete(out: &[u8]) -> bool {
+    let Some(end) = out.windows(4).position(|w| w == b"\r\n\r\n") else { return false };
+    let head = String::from_utf8_lossy(&out[..end]).to_ascii_lowercase();
+    head.lines()
+        .find_map(|l| l.strip_prefix("content-length:"))
+        .and_then(|l| l.trim().parse::<usize>().ok())
+        .is_some_and(|n| out.len() >= end + 4 + n)
 }
 
 /// Status code and body of a whole HTTP/1.1 answer (Content-Length or chunked).
