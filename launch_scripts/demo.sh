@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The tdroute demo (README): predictor, router and a tracking client on one machine.
 #
-#   launch_scripts/demo.sh [NETWORK_SPEC] [--duration SECONDS] [--speed-factor F]
+#   launch_scripts/demo.sh [NETWORK_SPEC] [--duration SECONDS] [--speed-factor F] [--view [ADDR:PORT]]
 #   launch_scripts/demo.sh osm:../shared/data/osm/andorra-latest.osm.pbf   # a real map
+#   launch_scripts/demo.sh --view --duration 600   # and watch it in a browser (docs/VIEW.md)
 #
 # Builds the release binaries if needed, starts `tdroute-predictor run` and `tdroute-router run`
 # on NETWORK_SPEC (default `builtin`, the built-in city), then tracks routes with
@@ -10,18 +11,24 @@
 # the router's status, and stops everything on Ctrl-C or after --duration (default 30 s). Every
 # run uses its own service prefix (demo/<pid>) and checks that no iceoryx2 service of it is left
 # in shared memory afterwards (exit status 1 if one is, or if the router stopped early). Logs go
-# to target/demo-<pid>/.
+# to target/demo-<pid>/. With --view it also starts `tdroute-router view` (default
+# 127.0.0.1:8080) and prints the URL to open.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 NETWORK=builtin
 DURATION=30
 SPEED=60
+VIEW=
 while [ $# -gt 0 ]; do
     case "$1" in
+        --view)
+            VIEW=127.0.0.1:8080
+            if [ $# -gt 1 ] && [[ "$2" == *:[0-9]* ]]; then VIEW="$2"; shift; fi
+            shift ;;
         --duration) DURATION="$2"; shift 2 ;;
         --speed-factor) SPEED="$2"; shift 2 ;;
-        -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
         -*) echo "demo.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
         *) NETWORK="$1"; shift ;;
     esac
@@ -80,6 +87,18 @@ for _ in $(seq 100); do
         | grep -q '"has_snapshot":true'; then break; fi
     sleep 0.2
 done
+
+if [ -n "$VIEW" ]; then
+    "$BIN/tdroute-router" view --network "$NETWORK" --prefix "$PREFIX" --listen "$VIEW" \
+        > "$LOGS/view.log" 2>&1 &
+    PIDS+=($!)
+    for _ in $(seq 100); do grep -q '^view: http' "$LOGS/view.log" 2>/dev/null && break; sleep 0.1; done
+    if URL=$(grep -o 'http://[^ ]*' "$LOGS/view.log" | head -1); then
+        echo "== view: open $URL in a browser"
+    else
+        echo "== view did not start:" >&2; cat "$LOGS/view.log" >&2; FAILED=1
+    fi
+fi
 
 # Pick route ends: opposite corners by node id, then other pairs. On an OpenStreetMap extract
 # the ends are places (the nearest road node to LAT,LON; Andorra and Monaco have their own).

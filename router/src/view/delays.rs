@@ -68,7 +68,7 @@ mod tests {
         assert_eq!(quantize(-3.0), 0);
         assert_eq!(quantize(f32::NEG_INFINITY), 0);
         assert_eq!(quantize(2.0), 32);
-        assert_eq!(quantize(8.9), 252);
+        assert_eq!(quantize(8.9), 253); // (8.9 - 1) * 32 = 252.8
         assert_eq!(quantize(1e30), 254);
         assert_eq!(quantize(f32::INFINITY), 254);
         assert_eq!(quantize(f32::NAN), NO_FACTOR);

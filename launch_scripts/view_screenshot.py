@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""A screenshot of a running `tdroute-router view` in headless chromium (the README's and
+docs/figures/view-*.png), through chromedriver (W3C WebDriver, standard library only).
+
+    launch_scripts/view_screenshot.py URL OUT.png [--size 1400x900] [--slot K]
+        [--route X1,Y1,X2,Y2] [--wait-fade SECONDS] [--settle SECONDS]
+
+--route clicks two points (offsets from the map's centre, CSS pixels) to draw a route;
+--slot moves the horizon slider; --wait-fade waits (up to SECONDS) until a replanned route's old
+path is fading on the map before the shot. Needs chromium and chromedriver
+(launch_scripts/install_browser.sh).
+"""
+import argparse, base64, json, shutil, socket, subprocess, sys, time, urllib.request
+
+p = argparse.ArgumentParser()
+p.add_argument("url"); p.add_argument("out")
+p.add_argument("--size", default="1400x900"); p.add_argument("--slot", type=int)
+p.add_argument("--route"); p.add_argument("--wait-fade", type=float, default=0)
+p.add_argument("--settle", type=float, default=3)
+a = p.parse_args()
+w, h = (int(v) for v in a.size.split("x"))
+s = socket.socket(); s.bind(("127.0.0.1", 0)); port = s.getsockname()[1]; s.close()
+driver = subprocess.Popen([shutil.which("chromedriver") or "chromedriver", f"--port={port}"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+base = f"http://127.0.0.1:{port}"
+
+def call(method, path, body=None):
+    data = json.dumps(body).encode() if body is not None else None
+    req = urllib.request.Request(base + path, data=data, method=method,
+                                 headers={"Content-Type": "application/json"})
+    with urllib.request.urlopen(req, timeout=60) as r:
+        return json.load(r)["value"]
+
+try:
+    for _ in range(100):
+        try:
+            if call("GET", "/status")["ready"]: break
+        except OSError: time.sleep(0.1)
+    sid = call("POST", "/session", {"capabilities": {"alwaysMatch": {"browserName": "chrome",
+        "goog:chromeOptions": {"binary": shutil.which("chromium"), "args": ["--headless=new",
+        "--no-sandbox", "--disable-gpu", "--hide-scrollbars", f"--window-size={w},{h}"]}}}})["sessionId"]
+    S = f"/session/{sid}"
+    js = lambda src: call("POST", S + "/execute/sync", {"script": src, "args": []})
+    call("POST", S + "/url", {"url": a.url})
+    until = time.time() + 60
+    while time.time() < until and not js("return Number(document.getElementById('snapshot-count').textContent) >= 1"):
+        time.sleep(0.2)
+    if a.slot is not None:
+        js(f"const e = document.getElementById('slot'); e.value = {a.slot}; e.dispatchEvent(new Event('input')); return 1")
+    if a.route:
+        x1, y1, x2, y2 = (int(v) for v in a.route.split(","))
+        el = call("POST", S + "/element", {"using": "css selector", "value": "#map"})
+        E = "element-6066-11e4-a52e-4f735466cecf"
+        for x, y in ((x1, y1), (x2, y2)):
+            call("POST", S + "/actions", {"actions": [{"type": "pointer", "id": "m", "parameters": {"pointerType": "mouse"},
+                "actions": [{"type": "pointerMove", "duration": 0, "origin": {E: el[E]}, "x": x, "y": y},
+                            {"type": "pointerDown", "button": 0}, {"type": "pointerUp", "button": 0}]}]})
+            time.sleep(0.3)
+    time.sleep(a.settle)
+    if a.wait_fade:
+        until = time.time() + a.wait_fade
+        while time.time() < until and not js("return S.fades.length > 0"):
+            time.sleep(0.1)
+        time.sleep(0.4)
+    png = base64.b64decode(call("GET", S + "/screenshot"))
+    open(a.out, "wb").write(png)
+    print(f"view_screenshot: {a.out} ({len(png)} bytes)")
+    call("DELETE", S)
+finally:
+    driver.kill()
