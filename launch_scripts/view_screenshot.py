@@ -3,8 +3,9 @@
 docs/figures/view-*.png), through chromedriver (W3C WebDriver, standard library only).
 
     launch_scripts/view_screenshot.py URL OUT.png [--size 1400x900] [--slot K]
-        [--route X1,Y1,X2,Y2] [--wait-fade SECONDS] [--settle SECONDS]
+        [--zoom F] [--pan DX,DY] [--route X1,Y1,X2,Y2] [--wait-fade SECONDS] [--settle SECONDS]
 
+--pan DX,DY moves the map's centre by that many CSS pixels, then --zoom F zooms around it;
 --route clicks two points (offsets from the map's centre, CSS pixels) to draw a route;
 --slot moves the horizon slider; --wait-fade waits (up to SECONDS) until a replanned route's old
 path is fading on the map before the shot. Needs chromium and chromedriver
@@ -17,6 +18,7 @@ p.add_argument("url"); p.add_argument("out")
 p.add_argument("--size", default="1400x900"); p.add_argument("--slot", type=int)
 p.add_argument("--route"); p.add_argument("--wait-fade", type=float, default=0)
 p.add_argument("--settle", type=float, default=3)
+p.add_argument("--zoom", type=float, default=1); p.add_argument("--pan", default="0,0")
 a = p.parse_args()
 w, h = (int(v) for v in a.size.split("x"))
 s = socket.socket(); s.bind(("127.0.0.1", 0)); port = s.getsockname()[1]; s.close()
@@ -31,6 +33,7 @@ def call(method, path, body=None):
     with urllib.request.urlopen(req, timeout=60) as r:
         return json.load(r)["value"]
 
+sid = None
 try:
     for _ in range(100):
         try:
@@ -45,6 +48,9 @@ try:
     until = time.time() + 60
     while time.time() < until and not js("return Number(document.getElementById('snapshot-count').textContent) >= 1"):
         time.sleep(0.2)
+    if a.zoom != 1 or a.pan != "0,0":
+        dx, dy = (float(v) for v in a.pan.split(","))
+        js(f"S.cx += {dx} / S.scale; S.cy -= {dy} / S.scale; S.scale *= {a.zoom}; requestDraw(true); return 1")
     if a.slot is not None:
         js(f"const e = document.getElementById('slot'); e.value = {a.slot}; e.dispatchEvent(new Event('input')); return 1")
     if a.route:
@@ -65,6 +71,8 @@ try:
     png = base64.b64decode(call("GET", S + "/screenshot"))
     open(a.out, "wb").write(png)
     print(f"view_screenshot: {a.out} ({len(png)} bytes)")
-    call("DELETE", S)
 finally:
+    if sid:  # ends the browser too (killing the driver alone would leave it running)
+        try: call("DELETE", f"/session/{sid}")
+        except OSError: pass
     driver.kill()

@@ -26,6 +26,10 @@ pub const MAX_ROUTES: usize = 64;
 const MAX_PATH_SENT: usize = 4096;
 /// A finished route stays on the map this long (ns).
 const FINISHED_KEPT_NS: u64 = 10_000_000_000;
+/// A route without an update for this long (ns) is dropped: its client has gone (the router
+/// expires such routes without telling anyone) or the pipeline restarted. A live route is
+/// replanned, with a new arrival, on nearly every snapshot.
+const SILENT_KEPT_NS: u64 = 30_000_000_000;
 /// Delay-byte slots kept ready (per snapshot and slot).
 const DELAY_CACHE: usize = 8;
 /// Snapshots whose timing is kept for `/api/latency`.
@@ -228,8 +232,10 @@ impl Shared {
             }
             s.status = st;
             let now = now_ns();
-            s.routes
-                .retain(|r| !r.finished || now.saturating_sub(r.updated_ns) < FINISHED_KEPT_NS);
+            s.routes.retain(|r| {
+                let quiet = now.saturating_sub(r.updated_ns);
+                quiet < if r.finished { FINISHED_KEPT_NS } else { SILENT_KEPT_NS }
+            });
         });
     }
 

@@ -9,7 +9,7 @@ const BUCKETS = [1.1, 1.3, 1.6, 2.0, 3.0, 5.0, Infinity];
 const COLOURS = ["#3fb950", "#a3d14b", "#e3c53b", "#f0883e", "#f85149", "#c62c5a", "#8b1a4a"];
 const S = {
   geo: null, delays: null, delaySeq: -1, slot: 0, state: null, fetching: false,
-  scale: 1, cx: 0, cy: 0, counted: -1, pick: [], route: null, fades: [], lastPaths: new Map(), drawn: 0,
+  scale: 1, cx: 0, cy: 0, counted: -1, raf: 0, layer: null, layerDirty: true, pick: [], route: null, fades: [], lastPaths: new Map(), drawn: 0,
 };
 const canvas = document.getElementById("map");
 const ctx = canvas.getContext("2d");
@@ -47,7 +47,7 @@ function resize() {
   canvas.width = Math.round(canvas.clientWidth * r);
   canvas.height = Math.round(canvas.clientHeight * r);
   ctx.setTransform(r, 0, 0, r, 0, 0);
-  draw();
+  requestDraw(true);
 }
 
 function bucketOf(code) {
@@ -82,11 +82,18 @@ function marker(u, colour, label) {
   ctx.fillText(label, X, Y + 3.5);
 }
 
-function draw() {
-  const w = canvas.clientWidth, h = canvas.clientHeight;
-  ctx.fillStyle = "#14161a"; ctx.fillRect(0, 0, w, h);
+// The network is rendered into an off-screen layer only when what it shows changes (delays,
+// slot, zoom, pan, size): on a big network that takes a few hundred ms in a software renderer.
+// A frame copies the layer and draws the routes and markers on top.
+function renderLayer(w, h) {
+  const r = window.devicePixelRatio || 1;
+  if (!S.layer) S.layer = document.createElement("canvas");
+  const L = S.layer;
+  if (L.width !== canvas.width || L.height !== canvas.height) { L.width = canvas.width; L.height = canvas.height; }
+  const lc = L.getContext("2d");
+  lc.setTransform(r, 0, 0, r, 0, 0);
+  lc.fillStyle = "#14161a"; lc.fillRect(0, 0, w, h);
   const g = S.geo;
-  if (!g) return;
   // Each directed arc is drawn offset to its right, so both directions of a road show.
   const off = Math.min(2, Math.max(0.6, S.scale * 4));
   const width = Math.min(3, Math.max(1, S.scale * 6));
@@ -96,7 +103,7 @@ function draw() {
   for (let a = 0; a < g.m; a++) {
     const t = g.tail[a], hd = g.head[a];
     if (t >= g.n || hd >= g.n) continue;
-    let x0 = sx(xy[2 * t]), y0 = sy(xy[2 * t + 1]), x1 = sx(xy[2 * hd]), y1 = sy(xy[2 * hd + 1]);
+    const x0 = sx(xy[2 * t]), y0 = sy(xy[2 * t + 1]), x1 = sx(xy[2 * hd]), y1 = sy(xy[2 * hd + 1]);
     if ((x0 < 0 && x1 < 0) || (x0 > w && x1 > w) || (y0 < 0 && y1 < 0) || (y0 > h && y1 > h)) continue;
     const dx = x1 - x0, dy = y1 - y0, len = Math.hypot(dx, dy) || 1;
     const ox = (-dy / len) * off, oy = (dx / len) * off;
@@ -104,9 +111,21 @@ function draw() {
     const p = b < 0 ? none : paths[b];
     p.moveTo(x0 - ox, y0 - oy); p.lineTo(x1 - ox, y1 - oy);
   }
-  ctx.lineWidth = width; ctx.lineCap = "round";
-  ctx.strokeStyle = "#4a5160"; ctx.stroke(none);
-  COLOURS.forEach((c, i) => { ctx.strokeStyle = c; ctx.stroke(paths[i]); });
+  lc.lineCap = "butt";
+  lc.lineWidth = width; lc.strokeStyle = "#4a5160"; lc.stroke(none);
+  // Slower roads on top and wider, so a congested arc shows even among many free ones.
+  COLOURS.forEach((c, i) => {
+    lc.strokeStyle = c; lc.lineWidth = width + (i >= 2 ? 1 : 0) + (i >= 4 ? 1 : 0); lc.stroke(paths[i]);
+  });
+  S.layerDirty = false;
+}
+
+function draw() {
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  const g = S.geo;
+  if (!g) { ctx.fillStyle = "#14161a"; ctx.fillRect(0, 0, w, h); return; }
+  if (S.layerDirty || !S.layer) renderLayer(w, h);
+  ctx.drawImage(S.layer, 0, 0, w, h);
   const now = performance.now();
   S.fades = S.fades.filter((f) => f.until > now);
   for (const f of S.fades) drawPath(f.path, "#ffffff", 3, 0.8 * (f.until - now) / FADE_MS, [6, 5]);
@@ -115,7 +134,14 @@ function draw() {
   }
   if (S.route && S.route.path) drawPath(S.route.path, "#ffe066", 5, 0.9);
   S.pick.forEach((u, i) => marker(u, i ? "#ff7b72" : "#7ee787", i ? "B" : "A"));
-  if (S.fades.length) requestAnimationFrame(draw);
+  // Keep animating while paths fade.
+  if (S.fades.length) requestDraw();
+}
+
+// At most one draw per animation frame, however many changes arrive.
+function requestDraw(layer) {
+  if (layer) S.layerDirty = true;
+  if (!S.raf) S.raf = requestAnimationFrame(() => { S.raf = 0; draw(); });
 }
 
 async function fetchDelays() {
@@ -133,7 +159,8 @@ async function fetchDelays() {
       const fresh = gotSeq !== S.counted;
       S.delaySeq = gotSeq;
       S.counted = gotSeq;
-      draw();
+      S.layerDirty = true;
+      draw(); // now, so the counter below never runs ahead of the pixels
       if (fresh) {
         S.drawn += 1;
         $("snapshot-count").textContent = S.drawn;
@@ -198,7 +225,7 @@ function onState(st) {
   } else {
     $("router-summary").textContent = "no router answering";
   }
-  if (snap && snap.sequence !== prevSeq) fetchDelays(); else draw();
+  if (snap && snap.sequence !== prevSeq) fetchDelays(); else requestDraw();
 }
 
 function nearestNode(X, Y) {
@@ -237,7 +264,7 @@ async function askRoute(track) {
     box.dataset.status = "error";
     box.textContent = String(e);
   }
-  draw();
+  requestDraw();
 }
 
 function setupInput() {
@@ -250,7 +277,7 @@ function setupInput() {
       drag.moved = true;
       S.cx -= dx / S.scale; S.cy += dy / S.scale;
       drag.x = e.offsetX; drag.y = e.offsetY;
-      draw();
+      requestDraw(true);
     }
   });
   canvas.addEventListener("mouseup", (e) => {
@@ -262,7 +289,7 @@ function setupInput() {
     S.pick.push(u);
     if (S.pick.length === 2) askRoute(false);
     else { $("route-result").dataset.status = "none"; $("route-result").textContent = `from node ${u}: click a destination`; }
-    draw();
+    requestDraw();
   });
   canvas.addEventListener("wheel", (e) => {
     e.preventDefault();
@@ -272,7 +299,7 @@ function setupInput() {
     S.scale *= k;
     S.cx = wx - (e.offsetX - canvas.clientWidth / 2) / S.scale;
     S.cy = wy - (canvas.clientHeight / 2 - e.offsetY) / S.scale;
-    draw();
+    requestDraw(true);
   }, { passive: false });
   $("slot").addEventListener("input", (e) => {
     S.slot = Number(e.target.value);
@@ -282,7 +309,7 @@ function setupInput() {
   });
   $("track").addEventListener("click", () => { if (S.pick.length === 2) askRoute(true); });
   $("clear").addEventListener("click", () => { S.pick = []; S.route = null; $("track").disabled = true;
-    $("route-result").dataset.status = "none"; $("route-result").textContent = "click an origin on the map"; draw(); });
+    $("route-result").dataset.status = "none"; $("route-result").textContent = "click an origin on the map"; requestDraw(); });
   window.addEventListener("resize", resize);
 }
 
@@ -298,6 +325,7 @@ async function main() {
   S.geo = parseGeometry(await r.arrayBuffer());
   resize();
   fit();
+  S.layerDirty = true;
   draw();
   document.body.dataset.ready = "1";
   const es = new EventSource("/api/events");
