@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The web view's two targets (docs/BENCHMARKS.md, "Web view"), in one set of runs:
 #
-#   launch_scripts/view_bench.sh [--network SPEC] [--duration S] [--rounds N] [--out DIR]
+#   launch_scripts/view_bench.sh [--network SPEC] [--duration S] [--rounds N] [--out DIR] [--no-browser]
 #
 # Runs `tdroute-router measure` (predictor + router under paced load) ROUNDS times without and
 # ROUNDS times with the view attached, interleaved (off, on, off, on, ...), so both see the same
@@ -10,7 +10,9 @@
 # Reports per run the router's request p99 (`request_service`) and the client round-trip p99
 # from measure's latency.json, and, for the "on" runs, the time from the router receiving each
 # snapshot to the page having drawn it (the view's /api/latency: router_received_ns ->
-# shown_ns, CLOCK_MONOTONIC of one host). Default network: cal from the data folder.
+# shown_ns, CLOCK_MONOTONIC of one host). With --no-browser the view's only client is a
+# `curl` reading the push channel (the view's own cost, without a browser's rendering on the
+# same cores). Default network: cal from the data folder.
 # Needs chromium (launch_scripts/install_browser.sh), python3 and the release binaries.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,12 +21,14 @@ NETWORK="sstd:$DATA/tpq-road-networks/cal"
 DURATION=40
 ROUNDS=3
 OUT=target/view-bench
+BROWSER=1
 while [ $# -gt 0 ]; do
     case "$1" in
         --network) NETWORK="$2"; shift 2 ;;
         --duration) DURATION="$2"; shift 2 ;;
         --rounds) ROUNDS="$2"; shift 2 ;;
         --out) OUT="$2"; shift 2 ;;
+        --no-browser) BROWSER=0; shift ;;
         -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
         *) echo "view_bench.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
     esac
@@ -52,8 +56,12 @@ one_run() { # MODE ROUND
         view=$!
         local url=
         for _ in $(seq 300); do url=$(grep -o 'http://[^ ]*' "$dir/view.log" | head -1) && [ -n "$url" ] && break; sleep 0.1; done
-        chromium --headless=new --no-sandbox --disable-gpu --disable-dev-shm-usage --window-size=1200,800 \
-            --user-data-dir="$dir/chromium-profile" "$url" > /dev/null 2>&1 &
+        if [ "$BROWSER" = 1 ]; then
+            chromium --headless=new --no-sandbox --disable-gpu --disable-dev-shm-usage --window-size=1200,800 \
+                --user-data-dir="$dir/chromium-profile" "$url" > /dev/null 2>&1 &
+        else
+            curl -sN "${url}api/events" > /dev/null &
+        fi
         browser=$!
         # The view stays for the load's duration (which starts about when the router has its
         # first snapshot), then leaves before measure stops the pipeline and checks that no

@@ -24,7 +24,7 @@ fn footprint(pipe: &Pipeline) -> (u64, usize) {
 }
 
 fn post_raw(pipe: &Pipeline, ctype: Option<&str>, body: &[u8]) -> (u16, Value) {
-    let mut raw = format!("POST /api/route HTTP/1.1\r\nHost: x\r\nConnection: close\r\n");
+    let mut raw = String::from("POST /api/route HTTP/1.1\r\nHost: x\r\nConnection: close\r\n");
     if let Some(c) = ctype {
         raw += &format!("Content-Type: {c}\r\n");
     }

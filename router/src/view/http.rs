@@ -256,7 +256,7 @@ fn post(path: &str, body: &[u8], shared: &Shared, inbox: &Inbox) -> (u16, Value)
                 }
             }
             if let Some(d) = b.depart {
-                if !(d.abs() <= MAX_DEPART_S) {
+                if d.is_nan() || d.abs() > MAX_DEPART_S {
                     return bad(format!("depart = {d}: expected seconds within ±{MAX_DEPART_S:e}"));
                 }
             }

@@ -446,6 +446,6 @@ mod tests {
         sh.refuse("test".into());
         assert!(t.join().unwrap() > v0);
         assert_eq!(sh.wait_change(v0 + 1, Duration::from_millis(1)), v0 + 1);
-        assert!(sh.shown(5) == false, "no timing for an unseen snapshot");
+        assert!(!sh.shown(5), "no timing for an unseen snapshot");
     }
 }
