@@ -20,7 +20,10 @@ fn footprint(pipe: &Pipeline) -> (u64, usize) {
     let (_, s) = pipe.get_json("/api/state");
     let answered = s["router"]["requests_answered"].as_u64().expect("status");
     let failed = s["router"]["requests_failed"].as_u64().expect("status");
-    (answered + failed, s["routes"].as_array().map_or(0, Vec::len))
+    (
+        answered + failed,
+        s["routes"].as_array().map_or(0, Vec::len),
+    )
 }
 
 fn post_raw(pipe: &Pipeline, ctype: Option<&str>, body: &[u8]) -> (u16, Value) {
@@ -100,18 +103,31 @@ fn bad_requests_get_4xx_and_change_nothing() {
         let (c, b) = pipe.get(path);
         assert_eq!(c, want, "GET {path}: {}", String::from_utf8_lossy(&b));
     }
-    for (method, path) in [("POST", "/api/state"), ("DELETE", "/api/route"), ("PUT", "/")] {
-        let raw = format!("{method} {path} HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
+    for (method, path) in [
+        ("POST", "/api/state"),
+        ("DELETE", "/api/route"),
+        ("PUT", "/"),
+    ] {
+        let raw = format!(
+            "{method} {path} HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\nConnection: close\r\n\r\n"
+        );
         assert_eq!(pipe.raw(raw.as_bytes()).0, 405, "{method} {path}");
     }
-    assert_eq!(pipe.post_json("/api/shown", r#"{"seq": 18446744073709551615}"#).0, 404);
+    assert_eq!(
+        pipe.post_json("/api/shown", r#"{"seq": 18446744073709551615}"#)
+            .0,
+        404
+    );
     assert_eq!(pipe.post_json("/api/shown", r#"{"sequence": 1}"#).0, 400);
     assert_eq!(footprint(&pipe), before, "bad requests changed something");
     // The same measure sees a good request (so the check above could fail).
     let (c, v) = pipe.post_json("/api/route", r#"{"from": 3, "to": 296, "track": true}"#);
     assert_eq!(c, 200, "{v}");
     let after = footprint(&pipe);
-    assert!(after.0 > before.0 && after.1 == before.1 + 1, "{before:?} -> {after:?}");
+    assert!(
+        after.0 > before.0 && after.1 == before.1 + 1,
+        "{before:?} -> {after:?}"
+    );
     // The view still serves after all that.
     assert_eq!(pipe.get("/api/geometry").0, 200);
     pipe.stop();
@@ -130,8 +146,14 @@ fn a_route_through_the_view_equals_the_offline_router_on_its_snapshot() {
         save_snapshot(&pipe, seq, &file);
         let off = offline_route(&file, from, to, a["departure_s"].as_f64().unwrap());
         assert_eq!(off["path"], a["path"], "{from} -> {to}: {off} vs {a}");
-        let (x, y) = (off["arrival"].as_f64().unwrap(), a["arrival_s"].as_f64().unwrap());
-        assert!(close(x, y), "{from} -> {to}: arrival {x} offline vs {y} through the view");
+        let (x, y) = (
+            off["arrival"].as_f64().unwrap(),
+            a["arrival_s"].as_f64().unwrap(),
+        );
+        assert!(
+            close(x, y),
+            "{from} -> {to}: arrival {x} offline vs {y} through the view"
+        );
     }
     pipe.stop();
 }
@@ -146,7 +168,11 @@ fn a_tracked_route_is_replanned_in_the_state_and_delays_follow_the_snapshot() {
     let id = a["route_id"].as_u64().unwrap();
     let later = eventually(Duration::from_secs(30), || {
         let (_, s) = pipe.get_json("/api/state");
-        let r = s["routes"].as_array()?.iter().find(|r| r["route_id"] == id && r["own"] == true)?.clone();
+        let r = s["routes"]
+            .as_array()?
+            .iter()
+            .find(|r| r["route_id"] == id && r["own"] == true)?
+            .clone();
         (r["snapshot_sequence"].as_u64()? > first).then_some(r)
     })
     .expect("a replan of the tracked route in the state");
@@ -160,9 +186,17 @@ fn a_tracked_route_is_replanned_in_the_state_and_delays_follow_the_snapshot() {
         assert_eq!(b.len(), 16 + n_arcs);
         assert_eq!(u64::from_le_bytes(b[..8].try_into().unwrap()), seq);
         assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 59);
-        assert!(b[16..].iter().any(|&c| c > 0), "some congestion predicted somewhere");
+        assert!(
+            b[16..].iter().any(|&c| c > 0),
+            "some congestion predicted somewhere"
+        );
     } else {
-        assert_eq!(c, 404, "only a snapshot passed on meanwhile: {}", String::from_utf8_lossy(&b));
+        assert_eq!(
+            c,
+            404,
+            "only a snapshot passed on meanwhile: {}",
+            String::from_utf8_lossy(&b)
+        );
     }
     let (c, g) = pipe.get("/api/geometry");
     assert_eq!(c, 200);

@@ -36,17 +36,28 @@ fn browser_or_skip() -> Option<(PathBuf, PathBuf)> {
 
 #[test]
 fn the_page_draws_the_network_follows_snapshots_and_routes_on_click() {
-    let Some((chromium, driver)) = browser_or_skip() else { return };
+    let Some((chromium, driver)) = browser_or_skip() else {
+        return;
+    };
     let pipe = Pipeline::start("view-browser", "1");
     let b = Browser::start(&chromium, &driver, 1200, 800);
     b.goto(&format!("http://{}/", pipe.addr));
-    b.wait_js("return document.body.dataset.ready === '1' || document.body.dataset.error || null;", Duration::from_secs(30))
-        .expect("the page loaded the geometry");
-    assert_eq!(b.js("return document.body.dataset.error || null;", json!([])), serde_json::Value::Null);
+    b.wait_js(
+        "return document.body.dataset.ready === '1' || document.body.dataset.error || null;",
+        Duration::from_secs(30),
+    )
+    .expect("the page loaded the geometry");
+    assert_eq!(
+        b.js("return document.body.dataset.error || null;", json!([])),
+        serde_json::Value::Null
+    );
 
     // At least two snapshots drawn (the page's own counter).
-    b.wait_js("return Number(document.getElementById('snapshot-count').textContent) >= 2 || null;", Duration::from_secs(60))
-        .expect("two snapshots drawn");
+    b.wait_js(
+        "return Number(document.getElementById('snapshot-count').textContent) >= 2 || null;",
+        Duration::from_secs(60),
+    )
+    .expect("two snapshots drawn");
 
     // The canvas holds the network: many pixels differ from the background, in several
     // colours (roads coloured by delay factor).
@@ -59,8 +70,15 @@ fn the_page_draws_the_network_follows_snapshots_and_routes_on_click() {
          return [n, cols.size, c.width * c.height];",
         json!([]),
     );
-    let (drawn, colours, total) = (px[0].as_u64().unwrap(), px[1].as_u64().unwrap(), px[2].as_u64().unwrap());
-    assert!(drawn > total / 50, "canvas nearly blank: {drawn} of {total} pixels drawn");
+    let (drawn, colours, total) = (
+        px[0].as_u64().unwrap(),
+        px[1].as_u64().unwrap(),
+        px[2].as_u64().unwrap(),
+    );
+    assert!(
+        drawn > total / 50,
+        "canvas nearly blank: {drawn} of {total} pixels drawn"
+    );
     assert!(colours >= 3, "only {colours} colours drawn");
 
     // Two clicks: origin top left, destination bottom right of the map.
@@ -75,7 +93,11 @@ fn the_page_draws_the_network_follows_snapshots_and_routes_on_click() {
         )
         .expect("a route answer in the page");
     assert_eq!(r["status"], "ok", "{r}");
-    let num = |k: &str| r[k].as_str().and_then(|s| s.parse::<f64>().ok()).unwrap_or_else(|| panic!("{k} in {r}"));
+    let num = |k: &str| {
+        r[k].as_str()
+            .and_then(|s| s.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("{k} in {r}"))
+    };
     let (from, to, seq) = (num("from") as u64, num("to") as u64, num("seq") as u64);
     assert_ne!(from, to, "two different nodes picked: {r}");
     let scratch = Scratch::new("view-browser");
@@ -83,12 +105,21 @@ fn the_page_draws_the_network_follows_snapshots_and_routes_on_click() {
     save_snapshot(&pipe, seq, &file);
     let off = offline_route(&file, from, to, num("depart"));
     let (x, y) = (off["arrival"].as_f64().unwrap(), num("arrival"));
-    assert!(close(x, y), "{from} -> {to} on snapshot {seq}: offline {x}, page {y}");
+    assert!(
+        close(x, y),
+        "{from} -> {to} on snapshot {seq}: offline {x}, page {y}"
+    );
 
     // Track it: the page lists it as the view's own route.
-    b.js("document.getElementById('track').click(); return null;", json!([]));
-    b.wait_js("return document.querySelectorAll('#routes li.own').length >= 1 || null;", Duration::from_secs(20))
-        .expect("the tracked route listed");
+    b.js(
+        "document.getElementById('track').click(); return null;",
+        json!([]),
+    );
+    b.wait_js(
+        "return document.querySelectorAll('#routes li.own').length >= 1 || null;",
+        Duration::from_secs(20),
+    )
+    .expect("the tracked route listed");
 
     let png = b.screenshot();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");

@@ -78,7 +78,10 @@ pub fn run(args: &ViewArgs) -> i32 {
     let name = args.network.name();
     let r = crate::view::serve(net, &cfg, |addr| {
         let mut out = std::io::stdout().lock();
-        let _ = writeln!(out, "view: http://{addr}/ (network {name}, prefix {prefix})");
+        let _ = writeln!(
+            out,
+            "view: http://{addr}/ (network {name}, prefix {prefix})"
+        );
         let _ = out.flush();
     });
     match r {

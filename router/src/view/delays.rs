@@ -102,7 +102,10 @@ mod tests {
             for a in 0..net.n_arcs() {
                 let want = 1.0 + ((a * 7 + k * 3) % 11) as f32 * 0.4;
                 let got = factor_of(b[DELAYS_HEADER + a]).unwrap();
-                assert!((got - want).abs() <= 0.5 / CODES_PER_UNIT + 1e-4, "arc {a} slot {k}: {got} vs {want}");
+                assert!(
+                    (got - want).abs() <= 0.5 / CODES_PER_UNIT + 1e-4,
+                    "arc {a} slot {k}: {got} vs {want}"
+                );
             }
         }
     }

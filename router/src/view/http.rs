@@ -115,7 +115,11 @@ fn handle(mut req: Request, shared: &Arc<Shared>, inbox: &Inbox) {
             return send_json(req, code, &v);
         }
         _ if known_get || known_post => {
-            return respond_error(req, 405, &format!("{path} takes {}", if known_get { "GET" } else { "POST" }))
+            return respond_error(
+                req,
+                405,
+                &format!("{path} takes {}", if known_get { "GET" } else { "POST" }),
+            )
         }
         _ => return respond_error(req, 404, &format!("no such path: {path}")),
     }
@@ -129,13 +133,32 @@ fn handle(mut req: Request, shared: &Arc<Shared>, inbox: &Inbox) {
         _ => &[],
     };
     if let Some(k) = params.unknown(allowed) {
-        return respond_error(req, 400, &format!("{path}: unknown parameter '{k}' (known: {allowed:?})"));
+        return respond_error(
+            req,
+            400,
+            &format!("{path}: unknown parameter '{k}' (known: {allowed:?})"),
+        );
     }
     match path {
-        "/" | "/index.html" => send(req, 200, "text/html; charset=utf-8", page::INDEX_HTML.into()),
-        "/view.js" => send(req, 200, "text/javascript; charset=utf-8", page::VIEW_JS.into()),
+        "/" | "/index.html" => send(
+            req,
+            200,
+            "text/html; charset=utf-8",
+            page::INDEX_HTML.into(),
+        ),
+        "/view.js" => send(
+            req,
+            200,
+            "text/javascript; charset=utf-8",
+            page::VIEW_JS.into(),
+        ),
         "/view.css" => send(req, 200, "text/css; charset=utf-8", page::VIEW_CSS.into()),
-        "/api/geometry" => send(req, 200, "application/octet-stream", shared.geometry.clone()),
+        "/api/geometry" => send(
+            req,
+            200,
+            "application/octet-stream",
+            shared.geometry.clone(),
+        ),
         "/api/state" => send_json(req, 200, &shared.state_json()),
         "/api/events" => push::open(req, shared.clone()),
         "/api/latency" => {
@@ -198,10 +221,19 @@ fn read_body(req: &mut Request) -> Result<Vec<u8>, (u16, String)> {
             && h.value.as_str().split(';').next().map(str::trim) == Some("application/json")
     });
     if !json {
-        return Err((415, "the body must be JSON (Content-Type: application/json)".into()));
+        return Err((
+            415,
+            "the body must be JSON (Content-Type: application/json)".into(),
+        ));
     }
     if req.body_length().is_some_and(|n| n > MAX_BODY) {
-        return Err((413, format!("body of {} bytes; at most {MAX_BODY}", req.body_length().unwrap_or(0))));
+        return Err((
+            413,
+            format!(
+                "body of {} bytes; at most {MAX_BODY}",
+                req.body_length().unwrap_or(0)
+            ),
+        ));
     }
     let mut body = Vec::new();
     req.as_reader()
@@ -252,12 +284,16 @@ fn post(path: &str, body: &[u8], shared: &Shared, inbox: &Inbox) -> (u16, Value)
             let n = shared.net.n_nodes();
             for (what, u) in [("from", b.from), ("to", b.to)] {
                 if u as usize >= n {
-                    return bad(format!("unknown node {what} = {u}: the network has nodes 0..{n}"));
+                    return bad(format!(
+                        "unknown node {what} = {u}: the network has nodes 0..{n}"
+                    ));
                 }
             }
             if let Some(d) = b.depart {
                 if d.is_nan() || d.abs() > MAX_DEPART_S {
-                    return bad(format!("depart = {d}: expected seconds within ±{MAX_DEPART_S:e}"));
+                    return bad(format!(
+                        "depart = {d}: expected seconds within ±{MAX_DEPART_S:e}"
+                    ));
                 }
             }
             inbox.ask(
@@ -272,7 +308,10 @@ fn post(path: &str, body: &[u8], shared: &Shared, inbox: &Inbox) -> (u16, Value)
         }
         "/api/shown" => match object::<ShownBody>(body) {
             Ok(b) if shared.shown(b.seq) => (200, json!({ "seq": b.seq })),
-            Ok(b) => (404, json!({ "error": format!("snapshot {} was not seen", b.seq) })),
+            Ok(b) => (
+                404,
+                json!({ "error": format!("snapshot {} was not seen", b.seq) }),
+            ),
             Err(e) => bad(format!("/api/shown: {e} (expected {{\"seq\": N}})")),
         },
         _ => (404, json!({ "error": format!("no such path: {path}") })),
@@ -286,9 +325,9 @@ impl Params {
     fn parse(q: &str) -> Result<Params, String> {
         let mut v = Vec::new();
         for part in q.split('&').filter(|p| !p.is_empty()) {
-            let (k, val) = part
-                .split_once('=')
-                .ok_or_else(|| format!("query parameter '{part}' has no value (expected KEY=VALUE)"))?;
+            let (k, val) = part.split_once('=').ok_or_else(|| {
+                format!("query parameter '{part}' has no value (expected KEY=VALUE)")
+            })?;
             if v.iter().any(|(kk, _)| kk == k) {
                 return Err(format!("query parameter '{k}' given twice"));
             }
@@ -329,7 +368,13 @@ mod tests {
         assert_eq!(p.unknown(&["slot"]), Some("seq"));
         assert!(Params::parse("slot=1&slot=2").is_err());
         assert!(Params::parse("slot").is_err());
-        for bad in ["slot=-1", "slot=1e3", "slot=", "slot=18446744073709551616", "slot=NaN"] {
+        for bad in [
+            "slot=-1",
+            "slot=1e3",
+            "slot=",
+            "slot=18446744073709551616",
+            "slot=NaN",
+        ] {
             assert!(Params::parse(bad).unwrap().number("slot").is_err(), "{bad}");
         }
         assert_eq!(Params::parse("").unwrap().0.len(), 0);

@@ -13,8 +13,8 @@ use serde_json::{json, Value};
 use tdroute_client::{Query, RouterClient};
 use tdroute_common::clock::now_ns;
 use tdroute_common::ipc::{
-    IpcError, ReplanQos, ReplanSubscriber, ServiceNames, SnapshotQos, SnapshotSubscriber, Wake,
-    WakeReceiver, WakeSender, Waiter,
+    IpcError, ReplanQos, ReplanSubscriber, ServiceNames, SnapshotQos, SnapshotSubscriber, Waiter,
+    Wake, WakeReceiver, WakeSender,
 };
 use tdroute_common::snapshot::Expected;
 use tdroute_common::wire::response::status;
@@ -79,16 +79,22 @@ impl Inbox {
         match self.tx.try_send(Command { ask, reply }) {
             Ok(()) => {}
             Err(TrySendError::Full(_)) => {
-                return (503, json!({"error": format!("{QUEUE} route requests are waiting already; try again")}))
+                return (
+                    503,
+                    json!({"error": format!("{QUEUE} route requests are waiting already; try again")}),
+                )
             }
             Err(TrySendError::Disconnected(_)) => {
                 return (503, json!({"error": "the view is shutting down"}))
             }
         }
         self.wake.lock().unwrap_or_else(|e| e.into_inner()).wake();
-        answer
-            .recv_timeout(timeout)
-            .unwrap_or_else(|_| (504, json!({"error": format!("no answer within {} ms", timeout.as_millis())})))
+        answer.recv_timeout(timeout).unwrap_or_else(|_| {
+            (
+                504,
+                json!({"error": format!("no answer within {} ms", timeout.as_millis())}),
+            )
+        })
     }
 }
 
@@ -116,12 +122,12 @@ fn run_inner(shared: &Shared, cfg: &PipelineConfig, out: Outbox) -> Result<(), S
     let e = |e: IpcError| e.to_string();
     let mut client = RouterClient::with_names(cfg.names.clone()).map_err(|e| e.to_string())?;
     client.set_timeout(cfg.timeout);
-    let snapshots = SnapshotSubscriber::open(client.node(), &cfg.names, &SnapshotQos::default())
-        .map_err(e)?;
+    let snapshots =
+        SnapshotSubscriber::open(client.node(), &cfg.names, &SnapshotQos::default()).map_err(e)?;
     let replans =
         ReplanSubscriber::open(client.node(), &cfg.names, &ReplanQos::default()).map_err(e)?;
-    let waiter = Waiter::with_wakeup(&[snapshots.listener(), replans.listener()], &out.wake)
-        .map_err(e)?;
+    let waiter =
+        Waiter::with_wakeup(&[snapshots.listener(), replans.listener()], &out.wake).map_err(e)?;
     let expected = Expected::of(&shared.net);
     let own = client.client_id();
     let mut next_status = Instant::now();
@@ -145,10 +151,9 @@ fn run_inner(shared: &Shared, cfg: &PipelineConfig, out: Outbox) -> Result<(), S
                         },
                         received_ns: sample.received_ns(),
                     }),
-                    Err(err) => shared.refuse(format!(
-                        "snapshot {}: {err}",
-                        sample.header().sequence
-                    )),
+                    Err(err) => {
+                        shared.refuse(format!("snapshot {}: {err}", sample.header().sequence))
+                    }
                 }
             }
             replans.drain_events()?;

@@ -32,7 +32,11 @@ impl Drop for Slot {
 pub fn open(req: tiny_http::Request, shared: Arc<Shared>) {
     if OPEN.fetch_add(1, Ordering::SeqCst) >= MAX_STREAMS {
         OPEN.fetch_sub(1, Ordering::SeqCst);
-        super::http::respond_error(req, 503, &format!("{MAX_STREAMS} event streams are open already"));
+        super::http::respond_error(
+            req,
+            503,
+            &format!("{MAX_STREAMS} event streams are open already"),
+        );
         return;
     }
     let slot = Slot;
@@ -52,14 +56,20 @@ fn stream(mut w: Box<dyn Write + Send>, shared: &Shared) {
     // connection closes.
     let head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n\
                 X-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\nretry: 1000\n\n";
-    if w.write_all(head.as_bytes()).and_then(|_| w.flush()).is_err() {
+    if w.write_all(head.as_bytes())
+        .and_then(|_| w.flush())
+        .is_err()
+    {
         return;
     }
     loop {
         let state = shared.state_json();
         let seen = state["version"].as_u64().unwrap_or(0);
         let frame = format!("event: state\ndata: {state}\n\n");
-        if w.write_all(frame.as_bytes()).and_then(|_| w.flush()).is_err() {
+        if w.write_all(frame.as_bytes())
+            .and_then(|_| w.flush())
+            .is_err()
+        {
             return; // the browser went away
         }
         let sent = Instant::now();

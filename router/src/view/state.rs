@@ -136,7 +136,11 @@ impl std::fmt::Display for Unavailable {
                 write!(f, "snapshot {s} is not held (held: {held:?})")
             }
             Unavailable::BadSlot(k, n) => {
-                write!(f, "slot {k} is past the snapshot's {n} slots (0..={})", n.saturating_sub(1))
+                write!(
+                    f,
+                    "slot {k} is past the snapshot's {n} slots (0..={})",
+                    n.saturating_sub(1)
+                )
             }
         }
     }
@@ -223,7 +227,11 @@ impl Shared {
             if let Some(r) = &st {
                 if r.has_snapshot != 0 && r.snapshot_age_ns != u64::MAX {
                     let at = r.router_timestamp_ns.saturating_sub(r.snapshot_age_ns);
-                    if let Some(t) = s.timing.iter_mut().find(|t| t.sequence == r.snapshot_sequence) {
+                    if let Some(t) = s
+                        .timing
+                        .iter_mut()
+                        .find(|t| t.sequence == r.snapshot_sequence)
+                    {
                         if t.router_received_ns == 0 {
                             t.router_received_ns = at;
                         }
@@ -234,7 +242,12 @@ impl Shared {
             let now = now_ns();
             s.routes.retain(|r| {
                 let quiet = now.saturating_sub(r.updated_ns);
-                quiet < if r.finished { FINISHED_KEPT_NS } else { SILENT_KEPT_NS }
+                quiet
+                    < if r.finished {
+                        FINISHED_KEPT_NS
+                    } else {
+                        SILENT_KEPT_NS
+                    }
             });
         });
     }
@@ -294,7 +307,10 @@ impl Shared {
         let s = self.lock();
         let cur = s.current.clone().ok_or(Unavailable::NoSnapshot)?;
         let Some(want) = seq else { return Ok(cur) };
-        let held: Vec<Arc<Held>> = [Some(cur), s.previous.clone()].into_iter().flatten().collect();
+        let held: Vec<Arc<Held>> = [Some(cur), s.previous.clone()]
+            .into_iter()
+            .flatten()
+            .collect();
         held.iter()
             .find(|h| h.sequence() == want)
             .cloned()
@@ -310,13 +326,22 @@ impl Shared {
             return Err(Unavailable::BadSlot(slot, n_slots));
         }
         let key = (held.sequence(), slot as u32);
-        if let Some((_, _, b)) = self.lock().delay_cache.iter().find(|(q, k, _)| (*q, *k) == key) {
+        if let Some((_, _, b)) = self
+            .lock()
+            .delay_cache
+            .iter()
+            .find(|(q, k, _)| (*q, *k) == key)
+        {
             return Ok(b.clone());
         }
         let bytes = Arc::new(delays::encode(&self.net, &held.snap.view(), key.0, slot));
         let mut s = self.lock();
         if s.current.as_ref().map(|c| c.sequence()) == Some(key.0) {
-            push_bounded(&mut s.delay_cache, (key.0, key.1, bytes.clone()), DELAY_CACHE);
+            push_bounded(
+                &mut s.delay_cache,
+                (key.0, key.1, bytes.clone()),
+                DELAY_CACHE,
+            );
         }
         Ok(bytes)
     }
@@ -395,7 +420,10 @@ mod tests {
         let mut snap = Snapshot::free_flow(net, 3, 60.0);
         snap.header.sequence = seq;
         snap.seal();
-        Held { snap, received_ns: now_ns() }
+        Held {
+            snap,
+            received_ns: now_ns(),
+        }
     }
 
     #[test]
@@ -407,9 +435,18 @@ mod tests {
         }
         assert_eq!(sh.snapshot(None).unwrap().sequence(), 3);
         assert_eq!(sh.snapshot(Some(2)).unwrap().sequence(), 2);
-        assert_eq!(sh.snapshot(Some(1)).unwrap_err(), Unavailable::NotHeld(1, vec![3, 2]));
-        assert!(matches!(sh.delays(None, 3), Err(Unavailable::BadSlot(3, 3))));
-        assert!(matches!(sh.delays(None, usize::MAX), Err(Unavailable::BadSlot(..))));
+        assert_eq!(
+            sh.snapshot(Some(1)).unwrap_err(),
+            Unavailable::NotHeld(1, vec![3, 2])
+        );
+        assert!(matches!(
+            sh.delays(None, 3),
+            Err(Unavailable::BadSlot(3, 3))
+        ));
+        assert!(matches!(
+            sh.delays(None, usize::MAX),
+            Err(Unavailable::BadSlot(..))
+        ));
         let d = sh.delays(Some(2), 1).unwrap();
         assert_eq!(u64::from_le_bytes(d[..8].try_into().unwrap()), 2);
         // Free flow everywhere: every factor is 1.

@@ -31,19 +31,42 @@ impl Pipeline {
         let predictor = Proc::start(
             "td-predictor",
             &[
-                "run", "--network", "builtin", "--prefix", &p, "--publish-period",
-                publish_period_s, "--vehicles", "2000", "--quiet",
+                "run",
+                "--network",
+                "builtin",
+                "--prefix",
+                &p,
+                "--publish-period",
+                publish_period_s,
+                "--vehicles",
+                "2000",
+                "--quiet",
             ],
         );
         let router = Proc::start(
             "td-router",
-            &["run", "--network", "builtin", "--prefix", &p, "--period", publish_period_s],
+            &[
+                "run",
+                "--network",
+                "builtin",
+                "--prefix",
+                &p,
+                "--period",
+                publish_period_s,
+            ],
         );
         let mut view = Proc::start(
             "td-router",
             &[
-                "view", "--network", "builtin", "--prefix", &p, "--listen", "127.0.0.1:0",
-                "--status-period-ms", "200",
+                "view",
+                "--network",
+                "builtin",
+                "--prefix",
+                &p,
+                "--listen",
+                "127.0.0.1:0",
+                "--status-period-ms",
+                "200",
             ],
         );
         let first = view
@@ -55,7 +78,13 @@ impl Pipeline {
             .and_then(|r| r.split('/').next())
             .unwrap_or_else(|| panic!("unexpected first line: {first}"))
             .to_string();
-        let pipe = Pipeline { prefix: p, predictor, router, view, addr };
+        let pipe = Pipeline {
+            prefix: p,
+            predictor,
+            router,
+            view,
+            addr,
+        };
         eventually(Duration::from_secs(90), || {
             let (c, v) = pipe.get_json("/api/state");
             (c == 200 && v["snapshot"].is_object() && v["router"]["has_snapshot"] == true)
@@ -93,9 +122,21 @@ impl Pipeline {
 
     /// SIGTERM to all three: each exits 0 and nothing is left in shared memory.
     pub fn stop(mut self) {
-        assert_eq!(self.view.terminate(Duration::from_secs(10)), Some(0), "view exit");
-        assert_eq!(self.router.terminate(Duration::from_secs(10)), Some(0), "router exit");
-        assert_eq!(self.predictor.terminate(Duration::from_secs(10)), Some(0), "predictor exit");
+        assert_eq!(
+            self.view.terminate(Duration::from_secs(10)),
+            Some(0),
+            "view exit"
+        );
+        assert_eq!(
+            self.router.terminate(Duration::from_secs(10)),
+            Some(0),
+            "router exit"
+        );
+        assert_eq!(
+            self.predictor.terminate(Duration::from_secs(10)),
+            Some(0),
+            "predictor exit"
+        );
         assert_no_services_left(&self.prefix, "city");
     }
 }
@@ -119,12 +160,15 @@ pub fn http(addr: &str, raw: &[u8]) -> (u16, Vec<u8>) {
             break;
         }
     }
-    parse_response(&out).unwrap_or_else(|| panic!("no HTTP answer: {:?}", String::from_utf8_lossy(&out)))
+    parse_response(&out)
+        .unwrap_or_else(|| panic!("no HTTP answer: {:?}", String::from_utf8_lossy(&out)))
 }
 
 /// Whether `out` holds a whole answer with a Content-Length.
 fn complete(out: &[u8]) -> bool {
-    let Some(end) = out.windows(4).position(|w| w == b"\r\n\r\n") else { return false };
+    let Some(end) = out.windows(4).position(|w| w == b"\r\n\r\n") else {
+        return false;
+    };
     let head = String::from_utf8_lossy(&out[..end]).to_ascii_lowercase();
     head.lines()
         .find_map(|l| l.strip_prefix("content-length:"))
@@ -152,7 +196,10 @@ pub fn parse_response(out: &[u8]) -> Option<(u16, Vec<u8>)> {
             rest = rest.get(nl + 4 + n..)?;
         }
         body = plain;
-    } else if let Some(l) = lower.lines().find_map(|l| l.strip_prefix("content-length:")) {
+    } else if let Some(l) = lower
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length:"))
+    {
         body.truncate(l.trim().parse().ok()?);
     }
     Some((code, body))
@@ -167,7 +214,11 @@ pub fn offline_route(snapshot: &Path, from: u64, to: u64, depart: f64) -> Value 
         .args(["--depart", &format!("{depart}"), "--json"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     if v.is_array() {
         v[0].clone()
@@ -179,7 +230,12 @@ pub fn offline_route(snapshot: &Path, from: u64, to: u64, depart: f64) -> Value 
 /// Saves the view's copy of snapshot `seq` to `path` (`GET /api/snapshot?seq=`).
 pub fn save_snapshot(pipe: &Pipeline, seq: u64, path: &Path) {
     let (code, bytes) = pipe.get(&format!("/api/snapshot?seq={seq}"));
-    assert_eq!(code, 200, "snapshot {seq}: {}", String::from_utf8_lossy(&bytes));
+    assert_eq!(
+        code,
+        200,
+        "snapshot {seq}: {}",
+        String::from_utf8_lossy(&bytes)
+    );
     std::fs::write(path, bytes).unwrap();
 }
 

@@ -54,7 +54,11 @@ impl Browser {
             .spawn()
             .expect("start chromedriver");
         let addr = format!("127.0.0.1:{port}");
-        let mut b = Browser { driver, addr, session: String::new() };
+        let mut b = Browser {
+            driver,
+            addr,
+            session: String::new(),
+        };
         eventually(Duration::from_secs(30), || {
             std::net::TcpStream::connect(&b.addr).ok()?;
             let (_, v) = b.call("GET", "/status", None);
@@ -71,7 +75,10 @@ impl Browser {
         }}});
         let (code, v) = b.call("POST", "/session", Some(&caps));
         assert_eq!(code, 200, "new session: {v}");
-        b.session = v["value"]["sessionId"].as_str().expect("session id").to_string();
+        b.session = v["value"]["sessionId"]
+            .as_str()
+            .expect("session id")
+            .to_string();
         b
     }
 
@@ -102,7 +109,11 @@ impl Browser {
 
     /// Runs `script` (a function body; `arguments` are `args`) in the page; its return value.
     pub fn js(&self, script: &str, args: Value) -> Value {
-        self.cmd("POST", "/execute/sync", json!({ "script": script, "args": args }))
+        self.cmd(
+            "POST",
+            "/execute/sync",
+            json!({ "script": script, "args": args }),
+        )
     }
 
     /// Waits until `script` returns something other than null/false (then returns it).
@@ -115,7 +126,11 @@ impl Browser {
 
     /// The element of a CSS selector.
     pub fn element(&self, css: &str) -> Value {
-        let v = self.cmd("POST", "/element", json!({"using": "css selector", "value": css}));
+        let v = self.cmd(
+            "POST",
+            "/element",
+            json!({"using": "css selector", "value": css}),
+        );
         v[ELEMENT].clone()
     }
 
@@ -174,7 +189,11 @@ pub fn base64_decode(s: &str) -> Option<Vec<u8>> {
             n |= v << (18 - 6 * i);
         }
         let bytes = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
-        out.extend_from_slice(&bytes[..3usize.saturating_sub(pad).min(chunk.len().saturating_sub(1))]);
+        out.extend_from_slice(
+            &bytes[..3usize
+                .saturating_sub(pad)
+                .min(chunk.len().saturating_sub(1))],
+        );
     }
     Some(out)
 }
