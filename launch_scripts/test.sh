@@ -11,6 +11,11 @@ cd "$(dirname "$0")/.."
 skips="$(mktemp "${TMPDIR:-/tmp}/tdroute-skips.XXXXXX")"
 trap 'rm -f "$skips"' EXIT
 export TDROUTE_SKIP_LOG="$skips"
+# The view's browser test drives Debian's chromium: install it when we can (root with apt, as on
+# the project's machines); otherwise that one test says it skipped (CI makes that a failure).
+if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    ./launch_scripts/install_browser.sh || echo "test.sh: chromium could not be installed; the browser test will skip"
+fi
 status=0
 cargo test --workspace --locked "$@" || status=$?
 # Where data::data_dir looks: $TDROUTE_DATA_DIR, else shared/data beside the checkout.
