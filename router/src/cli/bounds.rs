@@ -224,13 +224,13 @@ pub fn subset_nodes(text: &str) -> Result<usize, String> {
     parse_count(text, 2..=u32::MAX as usize, "a number of nodes")
 }
 
-/// `subset --best-of`: `1..=`[`super::subset::MAX_BEST_OF`].
+/// Most seeds `subset --best-of` tries: each is a whole region growing, so a larger count is a
+/// typo that would run for hours.
+pub const MAX_BEST_OF: u64 = 10_000;
+
+/// `subset --best-of`: `1..=`[`MAX_BEST_OF`].
 pub fn best_of(text: &str) -> Result<u64, String> {
-    parse_count(
-        text,
-        1..=super::subset::MAX_BEST_OF,
-        "a number of seeds to try",
-    )
+    parse_count(text, 1..=MAX_BEST_OF, "a number of seeds to try")
 }
 
 #[cfg(test)]

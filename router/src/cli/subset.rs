@@ -45,10 +45,6 @@ pub struct SubsetArgs {
     pub json: bool,
 }
 
-/// Most seeds `--best-of` tries: each is a whole region growing, so a larger count is a typo
-/// that would run for hours.
-pub const MAX_BEST_OF: u64 = 10_000;
-
 /// Cuts the subset, writes it atomically and returns the exit code.
 pub fn run(args: &SubsetArgs) -> i32 {
     match execute(args) {
@@ -62,8 +58,12 @@ pub fn run(args: &SubsetArgs) -> i32 {
 
 fn execute(args: &SubsetArgs) -> Result<(), String> {
     // A `SubsetArgs` built in code skips the parsers.
-    check_count(args.best_of, 1..=MAX_BEST_OF, "a number of seeds to try")
-        .map_err(|e| format!("--best-of {}: {e}", args.best_of))?;
+    check_count(
+        args.best_of,
+        1..=super::bounds::MAX_BEST_OF,
+        "a number of seeds to try",
+    )
+    .map_err(|e| format!("--best-of {}: {e}", args.best_of))?;
     // Every output is checked before the cut and written together after it.
     let map_path = with_suffix(&args.out, ".nodes.csv");
     for suffix in [".cnode", ".cedge", ".nodes.csv"] {

@@ -13,6 +13,8 @@ use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 
+use super::font::FAMILY;
+
 /// What a figure's drawing code returns.
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
@@ -38,9 +40,6 @@ pub trait Figure {
     where
         DB::ErrorType: 'static;
 }
-
-/// The font family of all text: [`super::font::ensure`] registers a TrueType file under it.
-pub const FAMILY: &str = "sans-serif";
 
 /// A text style of `px` pixels in [`FAMILY`], for captions, labels and text elements.
 pub fn font(px: u32) -> (&'static str, u32) {

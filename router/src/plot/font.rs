@@ -19,7 +19,10 @@ pub const CANDIDATES: [&str; 5] = [
 
 static REGISTERED: OnceLock<Result<PathBuf, String>> = OnceLock::new();
 
-/// Registers a TTF font as plotters' [`super::chart::FAMILY`] (once); returns the file used.
+/// The font family of all text: [`ensure`] registers a TrueType file under it.
+pub const FAMILY: &str = "sans-serif";
+
+/// Registers a TTF font as plotters' [`FAMILY`] (once); returns the file used.
 pub fn ensure() -> Result<PathBuf, String> {
     ensure_with(None)
 }
@@ -40,7 +43,7 @@ pub fn ensure_with(explicit: Option<&std::path::Path>) -> Result<PathBuf, String
                 // plotters keeps a &'static reference: the font lives for the whole process.
                 let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
                 for style in [FontStyle::Normal, FontStyle::Bold] {
-                    if plotters::style::register_font(super::chart::FAMILY, style, bytes).is_err() {
+                    if plotters::style::register_font(FAMILY, style, bytes).is_err() {
                         return Err(format!("{}: not a usable TrueType font", path.display()));
                     }
                 }

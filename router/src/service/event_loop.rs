@@ -47,6 +47,9 @@ pub struct RouterPorts {
 /// dead processes left, so a killed client's port disappears).
 pub const CLIENT_SWEEP: Duration = Duration::from_secs(2);
 
+/// A client sweep that took this long or more is logged (with `--verbose`).
+pub const SLOW_SWEEP: Duration = Duration::from_millis(1);
+
 impl RouterPorts {
     /// Creates the node and every port, sized for `max_clients` clients at once; refuses if
     /// another router serves `names`.
@@ -166,6 +169,15 @@ pub fn run_with(
             let expired = core.expire_routes(|origin| ports.route.has_client(origin));
             if expired > 0 {
                 log.event("routes_expired", &[("routes", &expired.to_string())]);
+            }
+            // The sweep lists iceoryx2's nodes on the file system: a slow one holds up every
+            // request behind it, so it is reported (with --verbose).
+            let took = last_sweep.elapsed();
+            if log.verbose && took >= SLOW_SWEEP {
+                log.event(
+                    "client_sweep_slow",
+                    &[("us", &took.as_micros().to_string())],
+                );
             }
         }
         if core.tick(now_ns()) {

@@ -160,7 +160,12 @@ fn handle(mut req: Request, shared: &Arc<Shared>, inbox: &Inbox) {
             shared.geometry.clone(),
         ),
         "/api/state" => send_json(req, 200, &shared.state_json()),
-        "/api/events" => push::open(req, shared.clone()),
+        "/api/events" => {
+            if let Some(req) = push::open(req, shared.clone()) {
+                let msg = format!("{} event streams are open already", push::MAX_STREAMS);
+                respond_error(req, 503, &msg);
+            }
+        }
         "/api/latency" => {
             let rows: Vec<Value> = shared
                 .timing()

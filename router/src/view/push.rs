@@ -28,16 +28,12 @@ impl Drop for Slot {
     }
 }
 
-/// Starts a stream on `req`'s connection, or answers 503 if [`MAX_STREAMS`] are open.
-pub fn open(req: tiny_http::Request, shared: Arc<Shared>) {
+/// Starts a stream on `req`'s connection; gives `req` back, unanswered, if [`MAX_STREAMS`]
+/// are open (the server answers it 503).
+pub fn open(req: tiny_http::Request, shared: Arc<Shared>) -> Option<tiny_http::Request> {
     if OPEN.fetch_add(1, Ordering::SeqCst) >= MAX_STREAMS {
         OPEN.fetch_sub(1, Ordering::SeqCst);
-        super::http::respond_error(
-            req,
-            503,
-            &format!("{MAX_STREAMS} event streams are open already"),
-        );
-        return;
+        return Some(req);
     }
     let slot = Slot;
     let spawned = std::thread::Builder::new()
@@ -49,6 +45,7 @@ pub fn open(req: tiny_http::Request, shared: Arc<Shared>) {
     if spawned.is_err() {
         eprintln!("view: could not start a push thread");
     }
+    None
 }
 
 fn stream(mut w: Box<dyn Write + Send>, shared: &Shared) {
