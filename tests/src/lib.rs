@@ -11,8 +11,8 @@ use tdroute_common::ipc::{IpcError, SnapshotPublisher};
 use tdroute_common::snapshot::seal_payload;
 use tdroute_common::{RoadNetwork, SnapshotHeader};
 pub use tdroute_test_support::{
-    bin, checked, code, eventually, prefix, python_venv, run, run_with_timeout, stderr, stdout,
-    Proc, Scratch,
+    bin, checked, code, eventually, prefix, python_venv, run, run_with_timeout,
+    start_builtin_pipeline, stderr, stdout, Proc, Scratch,
 };
 
 /// Which snapshot the test publisher sends.

@@ -15,7 +15,9 @@ use std::time::Duration;
 use tdroute::api::*;
 use tdroute::*;
 use tdroute_common::alloc_count::{self, CountingAllocator};
-use tdroute_tests::{assert_no_services_left, bin, eventually, prefix, Proc, Scratch};
+use tdroute_tests::{
+    assert_no_services_left, bin, eventually, prefix, start_builtin_pipeline, Proc, Scratch,
+};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
@@ -51,33 +53,7 @@ struct Pipeline {
 impl Pipeline {
     fn start(tag: &str, publish_period_s: &str) -> Pipeline {
         let p = prefix(tag);
-        let predictor = Proc::start(
-            "td-predictor",
-            &[
-                "run",
-                "--network",
-                "builtin",
-                "--prefix",
-                &p,
-                "--publish-period",
-                publish_period_s,
-                "--vehicles",
-                "2000",
-                "--quiet",
-            ],
-        );
-        let router = Proc::start(
-            "td-router",
-            &[
-                "run",
-                "--network",
-                "builtin",
-                "--prefix",
-                &p,
-                "--period",
-                publish_period_s,
-            ],
-        );
+        let (predictor, router) = start_builtin_pipeline(&p, publish_period_s);
         tdroute_common::ipc::set_log_level_warn();
         let mut c = tdroute_client::RouterClient::connect(&p, "city").unwrap();
         eventually(Duration::from_secs(60), || {

@@ -20,6 +20,7 @@
 mod bins;
 mod fixture;
 mod limited;
+mod pipeline;
 mod proc;
 mod python;
 mod run;
@@ -30,6 +31,7 @@ mod watched;
 pub use bins::{bin, prefix};
 pub use fixture::small_snapshot;
 pub use limited::{run_limited, run_with_limits, Limits, Outcome, MEMORY_LIMIT};
+pub use pipeline::start_builtin_pipeline;
 pub use proc::Proc;
 pub use python::{checked, python_venv};
 pub use run::{code, run, run_with_timeout, stderr, stdout, DEFAULT_TIMEOUT};

@@ -12,7 +12,9 @@ use std::process::Command;
 use std::time::Duration;
 
 use serde_json::Value;
-use tdroute_tests::{assert_no_services_left, bin, eventually, prefix, Proc};
+use tdroute_tests::{
+    assert_no_services_left, bin, eventually, prefix, start_builtin_pipeline, Proc,
+};
 
 /// A predictor, a router and a view on `builtin` (network name `city`).
 pub struct Pipeline {
@@ -28,33 +30,7 @@ impl Pipeline {
     /// Starts the three and waits until the view has a snapshot.
     pub fn start(tag: &str, publish_period_s: &str) -> Pipeline {
         let p = prefix(tag);
-        let predictor = Proc::start(
-            "td-predictor",
-            &[
-                "run",
-                "--network",
-                "builtin",
-                "--prefix",
-                &p,
-                "--publish-period",
-                publish_period_s,
-                "--vehicles",
-                "2000",
-                "--quiet",
-            ],
-        );
-        let router = Proc::start(
-            "td-router",
-            &[
-                "run",
-                "--network",
-                "builtin",
-                "--prefix",
-                &p,
-                "--period",
-                publish_period_s,
-            ],
-        );
+        let (predictor, router) = start_builtin_pipeline(&p, publish_period_s);
         let mut view = Proc::start(
             "td-router",
             &[
