@@ -135,33 +135,8 @@ impl CchQuery {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::heap::MinHeap;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    /// Backward Dijkstra from the seeds: the reference.
-    fn to_target(n: usize, edges: &[(u32, u32)], w: &[f64], seeds: &[(u32, f64)]) -> Vec<f64> {
-        let mut dist = vec![f64::INFINITY; n];
-        let mut heap = MinHeap::default();
-        for &(v, d) in seeds {
-            if d < dist[v as usize] {
-                dist[v as usize] = d;
-                heap.push(d, v);
-            }
-        }
-        while let Some((d, x)) = heap.pop() {
-            if d > dist[x as usize] {
-                continue;
-            }
-            for (i, &(u, v)) in edges.iter().enumerate() {
-                if v == x && d + w[i] < dist[u as usize] {
-                    dist[u as usize] = d + w[i];
-                    heap.push(d + w[i], u);
-                }
-            }
-        }
-        dist
-    }
 
     /// Lazy distances, asked in random order and repeatedly, equal Dijkstra's for single and
     /// several seeds, on random graphs (zero lengths, loops, parallel edges, disconnected).
@@ -195,7 +170,12 @@ mod tests {
                         (rng.gen_range(0..n as u32), d)
                     })
                     .collect();
-                let want = to_target(n, &edges, &w, &seeds);
+                let weighted: Vec<(u32, u32, f64)> = edges
+                    .iter()
+                    .zip(&w)
+                    .map(|(&(u, v), &l)| (u, v, l))
+                    .collect();
+                let want = crate::test_networks::to_target(n, &weighted, &seeds);
                 q.start(
                     &cch,
                     &m,

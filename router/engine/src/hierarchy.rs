@@ -345,30 +345,6 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// Backward Dijkstra from the seeds on the plain graph: the reference.
-    fn to_target(n: usize, edges: &[(u32, u32, f64)], seeds: &[(u32, f64)]) -> Vec<f64> {
-        let mut dist = vec![f64::INFINITY; n];
-        let mut heap = MinHeap::default();
-        for &(v, d) in seeds {
-            if d < dist[v as usize] {
-                dist[v as usize] = d;
-                heap.push(d, v);
-            }
-        }
-        while let Some((d, x)) = heap.pop() {
-            if d > dist[x as usize] {
-                continue;
-            }
-            for &(u, v, len) in edges {
-                if v == x && d + len < dist[u as usize] {
-                    dist[u as usize] = d + len;
-                    heap.push(d + len, u);
-                }
-            }
-        }
-        dist
-    }
-
     fn random_graph(rng: &mut ChaCha8Rng) -> (usize, Vec<(u32, u32, f64)>) {
         let n = rng.gen_range(1..60);
         let m = rng.gen_range(0..4 * n);
@@ -410,7 +386,7 @@ mod tests {
                         (rng.gen_range(0..n as u32), d)
                     })
                     .collect();
-                let want = to_target(n, &edges, &seeds);
+                let want = crate::test_networks::to_target(n, &edges, &seeds);
                 q.start(&h, seeds.iter().copied());
                 for v in 0..n as u32 {
                     let got = q.distance(&h, v);
@@ -442,7 +418,7 @@ mod tests {
         let h = Hierarchy::build(n, edges.iter().copied());
         let mut q = Query::default();
         q.start(&h, [(k, 0.0)]);
-        let want = to_target(n, &edges, &[(k, 0.0)]);
+        let want = crate::test_networks::to_target(n, &edges, &[(k, 0.0)]);
         for v in 0..n as u32 {
             assert_eq!(q.distance(&h, v), want[v as usize], "node {v}");
         }

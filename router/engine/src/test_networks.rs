@@ -57,3 +57,28 @@ fn add(b: &mut NetworkBuilder, u: u32, v: u32, len: f32, one_way: bool) {
         b.add_arc(v, u, len, 0);
     }
 }
+
+/// Backward Dijkstra from the seeds (node, distance) over the plain edges (from, to, length):
+/// every node's distance to the nearest seed. The reference of the hierarchy and CCH tests.
+pub fn to_target(n: usize, edges: &[(u32, u32, f64)], seeds: &[(u32, f64)]) -> Vec<f64> {
+    let mut dist = vec![f64::INFINITY; n];
+    let mut heap = crate::heap::MinHeap::default();
+    for &(v, d) in seeds {
+        if d < dist[v as usize] {
+            dist[v as usize] = d;
+            heap.push(d, v);
+        }
+    }
+    while let Some((d, x)) = heap.pop() {
+        if d > dist[x as usize] {
+            continue;
+        }
+        for &(u, v, len) in edges {
+            if v == x && d + len < dist[u as usize] {
+                dist[u as usize] = d + len;
+                heap.push(d + len, u);
+            }
+        }
+    }
+    dist
+}
