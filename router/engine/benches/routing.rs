@@ -11,8 +11,8 @@
 //! `TDROUTE_BENCH_SNAPSHOT=FILE` takes a snapshot file for the network instead of the made-up
 //! one (e.g. the predictor's: `tdroute-predictor predict --network SPEC --out FILE`), the
 //! departures then counted from its start. `TDROUTE_BENCH_POTENTIAL=auto|cch|landmarks` chooses
-//! the core's exact potential (`CorePotential`; default `auto`: the CCH above 8,192 core
-//! nodes). Whenever the network has a CCH, the bench also runs fifo TD-A* and the preparation
+//! the core's exact potential (`CorePotential`; default `auto`: the CCH on every network with
+//! free-flow bounds). Whenever the network has a CCH, the bench also runs fifo TD-A* and the preparation
 //! with `CorePotential::Landmarks` (the engine before the CCH) on the same queries and
 //! snapshot: the same-run baseline. `TDROUTE_BENCH_QUICK=1` runs only fifo TD-Dijkstra, fifo
 //! TD-A* (and the baseline) and the preparation at the snapshot's own slot count (for a quick

@@ -62,10 +62,11 @@ pub struct RoutingNetwork {
     /// The core graph's contraction hierarchy under free-flow times, for the search's exact
     /// free-flow potential (`hierarchy.rs`); its node `r` is the core node of row `r`. Built
     /// with the free-flow landmarks (none for [`LowerBoundSource::PerSnapshot`]), for small
-    /// cores only (`hierarchy::MAX_NODES`).
+    /// cores only (`hierarchy::MAX_NODES`), and only without a CCH
+    /// ([`CorePotential::Landmarks`]).
     pub(crate) hierarchy: Option<Hierarchy>,
-    /// The core graph's customizable contraction hierarchy (`cch.rs`), for cores too large
-    /// for `hierarchy` (or when asked for, [`CorePotential::Cch`]): each snapshot customizes it
+    /// The core graph's customizable contraction hierarchy (`cch.rs`), on every network with
+    /// free-flow lower bounds unless [`CorePotential::Landmarks`]: each snapshot customizes it
     /// on its per-arc minima and last-slot values, and the search's potential is then the
     /// exact distance under those (`cch_potential.rs`). Its node `r` is the core node of row
     /// `r`, its input edges are [`CoreGraph::edges`] in order.
@@ -75,12 +76,14 @@ pub struct RoutingNetwork {
 /// Which exact potential the core graph gets (docs/ROUTING.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CorePotential {
-    /// The free-flow contraction hierarchy for cores up to 8,192 nodes (the landmarks' bound
-    /// for fresh queries, exact free-flow times for tracked routes), the CCH above: what
-    /// [`RoutingNetwork::new`] builds.
+    /// The CCH on every network with free-flow lower bounds (geometry and positive free-flow
+    /// times), whatever its size: what [`RoutingNetwork::new`] builds. It is the fastest
+    /// potential measured at every size from cal (21k nodes: fewer pops, a third of the
+    /// per-snapshot preparation) to Maine (195k), docs/BENCHMARKS.md.
     #[default]
     Auto,
-    /// The CCH whatever the core's size (to compare, and to test it on small networks).
+    /// The CCH: today the same as [`CorePotential::Auto`], kept so that a test or bench that
+    /// needs the CCH says so.
     Cch,
     /// No CCH: the hierarchy for small cores, the landmarks alone above (what the engine did
     /// before the CCH; the routing bench's same-run baseline).
@@ -157,8 +160,7 @@ impl RoutingNetwork {
         let small = n_core <= crate::hierarchy::MAX_NODES;
         let use_cch = source == LowerBoundSource::FreeFlow
             && match potential {
-                CorePotential::Auto => !small,
-                CorePotential::Cch => true,
+                CorePotential::Auto | CorePotential::Cch => true,
                 CorePotential::Landmarks => false,
             };
         if use_cch {

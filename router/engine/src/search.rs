@@ -854,8 +854,9 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(18);
         for case in 0..30 {
             let net = Arc::new(roads(&mut rng));
+            // Every other case without the CCH (the free-flow hierarchy of small cores).
             let rn = Arc::new(if case % 2 == 1 {
-                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Landmarks)
             } else {
                 RoutingNetwork::new(net.clone())
             });
@@ -903,9 +904,10 @@ mod tests {
         let (mut checked, mut shortcuts) = (0, 0);
         for case in 0..400 {
             let net = Arc::new(roads(&mut rng));
-            // Every third case with the CCH potential (early and past the horizon).
+            // Every third case without the CCH (the free-flow hierarchy and the landmarks),
+            // the others with it, the default (early and past the horizon).
             let rn = if case % 3 == 2 {
-                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Landmarks)
             } else {
                 RoutingNetwork::new(net.clone())
             };
@@ -981,8 +983,9 @@ mod tests {
         let mut checked = 0;
         for case in 0..300 {
             let net = Arc::new(roads(&mut rng));
+            // Every third case without the CCH, the others with it (the default).
             let rn = if case % 3 == 2 {
-                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Landmarks)
             } else {
                 RoutingNetwork::new(net.clone())
             };

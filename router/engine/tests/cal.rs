@@ -27,10 +27,11 @@ fn astar_with_chains_equals_dijkstra_on_cal() {
     );
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let n_slots = 30;
-    // The default potentials (cal's core is small: the free-flow hierarchy) and the CCH.
-    let nets = [CorePotential::Auto, CorePotential::Cch]
+    // The engine before the CCH (cal's core is small: the free-flow hierarchy) and the
+    // default, the CCH.
+    let nets = [CorePotential::Landmarks, CorePotential::Auto]
         .map(|p| RoutingNetwork::with_potential(net.clone(), p));
-    assert!(!nets[0].has_cch() && nets[1].has_cch());
+    assert!(nets[0].has_hierarchy() && !nets[0].has_cch() && nets[1].has_cch());
     for (lo, hi, rn) in [
         (1.0f32, 2.5f32, 0),
         (0.7, 2.0, 0),

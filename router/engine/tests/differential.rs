@@ -11,11 +11,12 @@ use tdroute_engine::{
     TdQuery,
 };
 
-/// The network's routing data: every other case with the CCH potential forced (these cores
-/// are far below the size that gets it by default), so both exact potentials are checked.
+/// The network's routing data: every other case without the CCH (the free-flow hierarchy and
+/// the landmarks, the engine before it), the others with the default CCH potential, so both
+/// exact potentials are checked.
 fn routing(net: &std::sync::Arc<RoadNetwork>, i: usize) -> RoutingNetwork {
     if i % 2 == 1 {
-        RoutingNetwork::with_potential(net.clone(), CorePotential::Cch)
+        RoutingNetwork::with_potential(net.clone(), CorePotential::Landmarks)
     } else {
         RoutingNetwork::new(net.clone())
     }
@@ -55,7 +56,7 @@ fn fifo_dijkstra_and_astar_equal_exhaustive_search() {
         let (lo, hi) = if i % 3 == 0 { (0.2, 3.0) } else { (1.0, 4.0) };
         let s = random_snapshot(rng, &net, lo, hi);
         let rn = routing(&net, i);
-        assert_eq!(rn.has_cch(), geometry && i % 2 == 1, "case {i}");
+        assert_eq!(rn.has_cch(), geometry && i % 2 == 0, "case {i}");
         assert_eq!(
             rn.lower_bound_source(),
             if geometry {
@@ -318,7 +319,7 @@ fn astar_and_chains_match_dijkstra_on_builtin_city() {
     {
         let s = random_snapshot(&mut rng, &net, lo, hi);
         let rn = routing(&net, i);
-        assert_eq!(rn.has_cch(), i % 2 == 1);
+        assert_eq!(rn.has_cch(), i % 2 == 0);
         let prep = PreparedSnapshot::new(&rn, s.view()).expect("valid snapshot");
         assert!(prep.potential_scale() > 0.0);
         let mut reference = Searcher::new(&rn);

@@ -26,10 +26,11 @@ fn queries_allocate_nothing_after_warm_up() {
         *x *= rng.gen_range(1.0..2.5);
     }
     s.seal();
-    // Both exact potentials: the default one of a small core, and the CCH.
-    for potential in [CorePotential::Auto, CorePotential::Cch] {
+    // Both exact potentials: the default CCH, and the free-flow hierarchy without it.
+    for potential in [CorePotential::Auto, CorePotential::Landmarks] {
         let rn = RoutingNetwork::with_potential(net.clone(), potential);
-        assert_eq!(rn.has_cch(), potential == CorePotential::Cch);
+        assert_eq!(rn.has_cch(), potential == CorePotential::Auto);
+        assert_eq!(rn.has_hierarchy(), potential == CorePotential::Landmarks);
         queries_on(&rn, &s, &mut rng);
         tables_on(&net, potential, &s);
     }

@@ -98,9 +98,10 @@ fn values_breaking_the_minima_are_read_clamped_and_routes_stay_exact() {
             );
         }
         assert!(reference.tt.iter().all(|v| v.is_finite() && *v > 0.0));
-        // Every other case with the CCH potential (customized on the published minima).
+        // Every other case without the CCH (the free-flow hierarchy), the others with the
+        // default CCH potential (customized on the published minima).
         let rn = if case % 2 == 1 {
-            RoutingNetwork::with_potential(net.clone(), tdroute_engine::CorePotential::Cch)
+            RoutingNetwork::with_potential(net.clone(), tdroute_engine::CorePotential::Landmarks)
         } else {
             RoutingNetwork::new(net.clone())
         };

@@ -18,7 +18,7 @@ use tdroute_common::Snapshot;
 
 use super::*;
 use crate::service::OwnedSnapshot;
-use tdroute_engine::PreparedSnapshot;
+use tdroute_engine::{CorePotential, PreparedSnapshot};
 
 fn owned(s: &Snapshot) -> OwnedSnapshot {
     OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())
@@ -88,8 +88,25 @@ fn pair(i: u32, n: u32) -> (u32, u32) {
 
 #[test]
 fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
+    answered_while_the_pass_runs(CorePotential::Auto);
+}
+
+/// The same with the free-flow hierarchy instead of the CCH: each tracked route then keeps its
+/// target's distances from the tracking search, and every replanning reads them.
+#[test]
+fn requests_are_answered_while_the_pass_runs_with_kept_target_distances() {
+    answered_while_the_pass_runs(CorePotential::Landmarks);
+}
+
+fn answered_while_the_pass_runs(potential: CorePotential) {
     let net = city();
-    let rn = Arc::new(RoutingNetwork::new(Arc::new(net.clone())));
+    let rn = Arc::new(RoutingNetwork::with_potential(
+        Arc::new(net.clone()),
+        potential,
+    ));
+    // The default is the CCH; the hierarchy (and with it the kept distances) only without.
+    assert_eq!(rn.has_cch(), potential == CorePotential::Auto);
+    assert_eq!(rn.has_hierarchy(), potential == CorePotential::Landmarks);
     let mut core: RouterCore<OwnedSnapshot> = RouterCore::new(rn.clone(), one_worker(64));
     let n = net.n_nodes() as u32;
     let s1 = snap(&net, 1, 0.0);
@@ -105,11 +122,14 @@ fn requests_are_answered_on_the_new_snapshot_while_its_pass_runs() {
         ends.insert(i as u64 + 1, (from, to, 600.0 + i as f64));
     }
     assert_eq!(core.active_routes(), 20);
-    assert!(rn.has_hierarchy());
     for slot in core.slot_locks().iter() {
         let s = slot.lock().unwrap();
-        // Kept from the tracking search, for every replanning of the route.
-        assert_eq!(s.targets.target(), s.used.then_some(s.to));
+        // Kept from the tracking search, for every replanning of the route (with the
+        // hierarchy); the CCH's potential needs none.
+        assert_eq!(
+            s.targets.target(),
+            (s.used && rn.has_hierarchy()).then_some(s.to)
+        );
     }
 
     // Stall the single worker at slot 0 (the first route's), then hand over snapshot 2.
