@@ -326,6 +326,55 @@ fn batch_prints_one_object_per_line_and_goes_on() {
     }
 }
 
+/// A header names the columns in any order; one it cannot read stops the batch before any
+/// output; an end form the network cannot resolve (positions on planar coordinates, OSM ids
+/// on a network without them) is refused per line, naming the column.
+#[test]
+fn batch_headers_choose_the_columns_and_bad_ones_exit_2_before_any_output() {
+    let s = Scratch::new("batch-header");
+    let (c, v) = batch(&s, "depart,to,from\n0,9,0\n");
+    assert_eq!(c, 0);
+    assert_eq!(
+        (v[0]["from"].as_u64(), v[0]["to"].as_u64()),
+        (Some(0), Some(9))
+    );
+    assert_eq!(v[0]["arrival"], 36.0, "the same answer as from,to,depart");
+    for (header, says) in [
+        ("from,to,when", "unknown column 'when'"),
+        ("from,to", "depart is missing"),
+        ("from,from_osm,to,depart", "from end needs exactly one"),
+        ("from,to_lat,depart", "to end needs exactly one"),
+        ("from,to,depart,to", "given twice"),
+    ] {
+        let q = s.file("h.csv", &format!("{header}\n0,9,0\n"));
+        let o = run(&["route", "--profile", &table4(), "--queries", &q]);
+        assert_eq!(code(&o), 2, "{header}");
+        assert_eq!(stdout(&o), "", "{header}: nothing printed");
+        let e = stderr(&o);
+        assert!(e.contains("h.csv:1") && e.contains(says), "{header}: {e}");
+    }
+    let q = s.file(
+        "forms.csv",
+        "from_lat,from_lon,to,depart\n1,2,9,0\n\nfrom_osm,to,depart\n",
+    );
+    let o = run(&["route", "--profile", &table4(), "--queries", &q]);
+    assert_eq!(code(&o), 2);
+    let e = stderr(&o);
+    assert!(
+        e.contains("forms.csv:2: fields from_lat,from_lon 1,2") && e.contains("planar"),
+        "{e}"
+    );
+    let q = s.file("osm.csv", "from_osm,to,depart\n5,9,0\n0,9,x\n");
+    let o = run(&["route", "--profile", &table4(), "--queries", &q]);
+    let e = stderr(&o);
+    assert!(
+        e.contains("osm.csv:2: field from_osm 5") && e.contains("no OpenStreetMap ids"),
+        "{e}"
+    );
+    assert!(e.contains("osm.csv:3: field depart"), "{e}");
+    assert_eq!(stdout(&o).lines().count(), 2, "one object per line");
+}
+
 #[test]
 fn config_gives_the_road_categories_and_bad_ones_exit_2() {
     let s = Scratch::new("config");

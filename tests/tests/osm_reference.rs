@@ -1,9 +1,9 @@
 //! The OpenStreetMap import against an independent one: `tests/osm_reference.py` parses the
 //! same extracts with pyosmium, applies the car rules of docs/NETWORKS.md in its own code and
 //! computes shortest distances with networkx. The largest strongly connected component must
-//! have the same nodes and arcs, and `td-router route` (given the pairs as OSM ids,
-//! `--from-osm` / `--to-osm`, on a snapshot whose travel time is the arc length in metres)
-//! must find the same shortest distances.
+//! have the same nodes and arcs, and `td-router route` (given the pairs in a batch file as OSM
+//! ids and again as positions, and one pair by `--from-osm` / `--to-osm`, on a snapshot whose
+//! travel time is the arc length in metres) must find the same shortest distances.
 //!
 //! The test installs what it needs: a virtual environment under `target/py-osm/` with
 //! `osmium` and `networkx` from PyPI, created on first use and reused afterwards
@@ -90,40 +90,75 @@ fn the_import_and_its_shortest_paths_match_an_independent_one() {
         snap.seal();
         let snap_file = scratch.path("len.snap");
         snap.write_file(&snap_file).unwrap();
-        for (i, &(a, b)) in pairs.iter().enumerate() {
-            let expected = want["distances_m"][i]
-                .as_f64()
-                .expect("both in the component");
+        let route = |args: &[String]| {
             let out = Command::new(&router)
                 .env("TDROUTE_CACHE_DIR", scratch.dir())
                 .args(["route", "--network"])
                 .arg(format!("osm:{}", pbf.display()))
                 .arg("--snapshot")
                 .arg(&snap_file)
-                .args([
-                    "--from-osm",
-                    &a.to_string(),
-                    "--to-osm",
-                    &b.to_string(),
-                    "--json",
-                ])
+                .args(args)
                 .output()
                 .unwrap();
             assert!(
                 out.status.success(),
-                "{file}: route {a} -> {b}: {}",
+                "{file}: route {args:?}: {}",
                 String::from_utf8_lossy(&out.stderr)
             );
-            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-            let got = v["travel_time"].as_f64().unwrap();
-            assert!(
-                (got - expected).abs() <= 1e-4 * expected + 0.01,
-                "{file}: {a} -> {b}: tdroute {got} m, networkx {expected} m"
-            );
-            let ids = v["path_osm_ids"].as_array().expect("path_osm_ids");
-            assert_eq!(ids.first().and_then(|x| x.as_i64()), Some(a), "{file}");
-            assert_eq!(ids.last().and_then(|x| x.as_i64()), Some(b), "{file}");
-            assert_eq!(ids.len(), v["path"].as_array().unwrap().len(), "{file}");
+            let text = String::from_utf8(out.stdout).unwrap();
+            text.lines()
+                .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+                .collect::<Vec<_>>()
+        };
+        // All pairs in one batch, ends as OSM ids; then as positions (each node's own
+        // coordinates, so the nearest node is at that very position); the first pair also
+        // through the single query's flags.
+        let mut by_osm = String::from("from_osm,to_osm,depart\n");
+        let mut by_pos = String::from("depart,from_lat,from_lon,to_lat,to_lon\n");
+        for &(a, b) in &pairs {
+            let [pa, pb] = [a, b].map(|x| net.coord(net.node_of_osm_id(x).unwrap()));
+            by_osm += &format!("{a},{b},0\n");
+            by_pos += &format!("0,{},{},{},{}\n", pa.y, pa.x, pb.y, pb.x);
+        }
+        let batch = |name: &str, text: &str| {
+            let path = scratch.path(name);
+            std::fs::write(&path, text).unwrap();
+            route(&["--queries".into(), path.display().to_string()])
+        };
+        let (osm, pos) = (batch("osm.csv", &by_osm), batch("pos.csv", &by_pos));
+        let single = route(&[
+            "--from-osm".into(),
+            pairs[0].0.to_string(),
+            "--to-osm".into(),
+            pairs[0].1.to_string(),
+            "--json".into(),
+        ]);
+        assert_eq!((osm.len(), pos.len()), (PAIRS, PAIRS), "{file}");
+        assert_eq!(single[0]["path"], osm[0]["path"], "{file}: flags and batch");
+        for (i, &(a, b)) in pairs.iter().enumerate() {
+            let expected = want["distances_m"][i]
+                .as_f64()
+                .expect("both in the component");
+            for (form, v) in [("osm ids", &osm[i]), ("positions", &pos[i])] {
+                let got = v["travel_time"].as_f64().unwrap();
+                let ids = v["path_osm_ids"].as_array().expect("path_osm_ids");
+                assert_eq!(ids.len(), v["path"].as_array().unwrap().len(), "{file}");
+                let ends = (
+                    ids[0].as_i64().unwrap(),
+                    ids.last().unwrap().as_i64().unwrap(),
+                );
+                if ends != (a, b) {
+                    // Only a position shared by two nodes may resolve to the other one.
+                    assert_eq!(form, "positions", "{file}: {a} -> {b} resolved to {ends:?}");
+                    let at = |x: i64| net.coord(net.node_of_osm_id(x).unwrap());
+                    assert_eq!((at(ends.0), at(ends.1)), (at(a), at(b)), "{file}: {ends:?}");
+                    continue;
+                }
+                assert!(
+                    (got - expected).abs() <= 1e-4 * expected + 0.01,
+                    "{file}: {a} -> {b} by {form}: tdroute {got} m, networkx {expected} m"
+                );
+            }
         }
     }
 }

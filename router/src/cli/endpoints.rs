@@ -55,19 +55,35 @@ impl Endpoint {
     /// The node it names in `net`; `flag` is the stem of the flags (`--from`, `--to`) for the
     /// message. A node id is passed through (the search checks it).
     pub fn resolve(&self, net: &RoadNetwork, flag: &str) -> Result<NodeId, String> {
+        let names = EndNames {
+            instead: format!("{flag} N"),
+            osm: format!("{flag}-osm"),
+            coord: format!("{flag}-coord"),
+        };
+        self.resolve_as(net, &names)
+    }
+
+    /// [`Endpoint::resolve`] with the messages naming the end as `names` says (a flag, or a
+    /// column of a batch file).
+    pub fn resolve_as(&self, net: &RoadNetwork, names: &EndNames) -> Result<NodeId, String> {
+        let EndNames {
+            instead,
+            osm,
+            coord,
+        } = names;
         match *self {
             Endpoint::Node(u) => Ok(u),
             Endpoint::Osm(id) => {
                 if !net.has_osm_ids() {
                     return Err(format!(
-                        "{flag}-osm {id}: network {} has no OpenStreetMap ids (only osm:FILE \
-                         networks do): give {flag} N",
+                        "{osm} {id}: network {} has no OpenStreetMap ids (only osm:FILE \
+                         networks do): give {instead}",
                         net.name()
                     ));
                 }
                 net.node_of_osm_id(id).ok_or_else(|| {
                     format!(
-                        "{flag}-osm {id}: no node of network {} has this OpenStreetMap id \
+                        "{osm} {id}: no node of network {} has this OpenStreetMap id \
                          (expected a node on a car road of its largest strongly connected \
                          component)",
                         net.name()
@@ -77,20 +93,17 @@ impl Endpoint {
             Endpoint::Coord { lat, lon } => {
                 if net.coord_system() != CoordSystem::LonLat {
                     return Err(format!(
-                        "{flag}-coord {lat},{lon}: network {} has planar coordinates, not \
-                         longitude/latitude: give {flag} N",
+                        "{coord} {lat},{lon}: network {} has planar coordinates, not \
+                         longitude/latitude: give {instead}",
                         net.name()
                     ));
                 }
                 let (u, d) = net.nearest_node(lon, lat).ok_or_else(|| {
-                    format!(
-                        "{flag}-coord {lat},{lon}: network {} has no nodes",
-                        net.name()
-                    )
+                    format!("{coord} {lat},{lon}: network {} has no nodes", net.name())
                 })?;
                 if d > MAX_SNAP_M {
                     return Err(format!(
-                        "{flag}-coord {lat},{lon}: the nearest node ({u}) is {:.1} km away: \
+                        "{coord} {lat},{lon}: the nearest node ({u}) is {:.1} km away: \
                          expected a position within {} km of the network",
                         d / 1e3,
                         MAX_SNAP_M / 1e3
@@ -100,6 +113,18 @@ impl Endpoint {
             }
         }
     }
+}
+
+/// How messages name one end's three forms: `--from`, `--from-osm`, `--from-coord` on the
+/// command line; `field from`, `field from_osm`, `fields from_lat,from_lon` in a batch file.
+#[derive(Debug, Clone)]
+pub struct EndNames {
+    /// What to give instead where a form does not apply (`--from N`).
+    pub instead: String,
+    /// The OSM-id form.
+    pub osm: String,
+    /// The position form.
+    pub coord: String,
 }
 
 /// Adds the OSM ids and coordinates of `path` to a route's JSON object `v`, for a network with
