@@ -33,7 +33,7 @@
 //!
 //! **The bulk is checked after use starts.** A snapshot is installed as soon as its summaries
 //! check (the read rule makes any values safe to route on: docs/WIRE.md); when its pass has
-//! ended and no newer snapshot waits, the idle workers check its blocks ([`VerifyJob`]). If one
+//! ended and no newer snapshot waits, the idle workers check its blocks (`VerifyJob`, `core/jobs.rs`). If one
 //! fails, the snapshot is *withdrawn*: counted (rejected by reason, and `withdrawn`), the last
 //! verified snapshot reinstated (`current.rs`) and the tracked routes replanned on it.
 //!
@@ -43,8 +43,11 @@
 //! cannot make a worker read freed memory (the pass finishes on what it holds); no lifetime is
 //! erased and no destructor has to run for this to hold.
 
+mod jobs;
+mod pass;
+
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 
 use tdroute_common::clock::{elapsed_ns, now_ns};
 use tdroute_common::snapshot::{Expected, Reason, SnapshotError, ValidView};
@@ -59,45 +62,12 @@ use super::admission::Admission;
 use super::config::ServiceConfig;
 use super::current::Current;
 use super::holder::SnapshotHolder;
-use super::pool::{Job, WorkerPool};
+use super::pool::WorkerPool;
 use super::preparer::{Preparer, Ready};
 use super::stats::Stats;
+use jobs::{route_buffer, PassShared, Replanner, Running, VerifyJob, Worker, CHUNK};
 use tdroute_common::ipc::WakeSender;
-use tdroute_engine::{Mode, Prepared, Route, RouteError, RoutingNetwork, Searcher, TdQuery};
-
-/// Routes handed to a worker at a time while replanning.
-const CHUNK: usize = 8;
-
-/// A search engine and its result buffer (one per replanning worker, one for requests).
-struct Worker {
-    router: Searcher,
-    route: Route,
-}
-
-/// A route buffer with room for the longest path a slot holds, so filling it never allocates.
-fn route_buffer() -> Route {
-    let mut r = Route::default();
-    r.path.reserve(MAX_PATH_NODES * 2);
-    r.arcs.reserve(MAX_PATH_NODES * 2);
-    r.entry_times.reserve(MAX_PATH_NODES * 2);
-    r
-}
-
-impl Worker {
-    fn new(rn: &RoutingNetwork) -> Self {
-        Worker {
-            router: Searcher::new(rn),
-            route: route_buffer(),
-        }
-    }
-}
-
-/// A replanning worker: its engine, and the buffer for a route's old plan driven on the new
-/// snapshot (`Slot::replan`).
-struct Replanner {
-    engine: Worker,
-    plan: Route,
-}
+use tdroute_engine::{Mode, Prepared, RouteError, RoutingNetwork, TdQuery};
 
 /// What happened to an incoming snapshot ([`RouterCore::handle_snapshot`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -157,148 +127,6 @@ pub struct Withdrawal {
     /// The sequence of the snapshot in use afterwards (the reinstated fallback or a newer
     /// pending one); `None`: there is none.
     pub now_in_use: Option<u64>,
-}
-
-/// The block check of the snapshot in use, run by the idle workers after its pass: each claims
-/// blocks until none are left; the failure in the lowest block is kept.
-struct VerifyJob<H: SnapshotHolder> {
-    /// The snapshot checked (a clone of the current one) while the check runs.
-    prepared: Mutex<Option<Arc<Prepared<H>>>>,
-    next: AtomicUsize,
-    /// The failing block with the lowest index, and its error.
-    failed: Mutex<Option<(usize, SnapshotError)>>,
-}
-
-impl<H: SnapshotHolder> Job for VerifyJob<H> {
-    fn work(&self, _w: usize) {
-        let Some(held) = self
-            .prepared
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone()
-        else {
-            return;
-        };
-        let view = held.snapshot().view();
-        let n = view.n_blocks();
-        loop {
-            let b = self.next.fetch_add(1, Ordering::Relaxed);
-            if b >= n {
-                break;
-            }
-            if let Err(e) = view.check_block(b) {
-                let mut f = self.failed.lock().unwrap_or_else(|e| e.into_inner());
-                if f.as_ref().is_none_or(|(at, _)| b < *at) {
-                    *f = Some((b, e));
-                }
-            }
-        }
-    }
-}
-
-/// What the replanning workers share with the event-loop thread. Set by the event loop
-/// before a pass starts, read-only (or behind the slot locks) while it runs.
-struct PassShared<H: SnapshotHolder> {
-    /// The pass's snapshot and its preparation (a clone of the current one), from the pass's
-    /// start to its end; `None` between passes, so the current one is not shared then and the
-    /// next install can recycle it.
-    prepared: Mutex<Option<Arc<Prepared<H>>>>,
-    slots: Arc<[Mutex<Slot>]>,
-    workers: Box<[Mutex<Replanner>]>,
-    /// Next chunk to claim.
-    next: AtomicUsize,
-    /// Per chunk: the workers are done with it in this pass.
-    done: Box<[AtomicBool]>,
-    /// The pass's routes, most urgent first (slot indices; see `order_by_urgency`): chunk `c`
-    /// is `order[c * CHUNK..]`. Written between passes only.
-    order: Box<[AtomicU32]>,
-    /// Entries of `order` in this pass (its chunks: `div_ceil(CHUNK)`).
-    n_routes: AtomicUsize,
-    /// CLOCK_MONOTONIC ns after which no chunk but the first is taken (0: none): a late pass
-    /// publishes what is done and carries the rest (`admission.rs`).
-    cutoff_ns: AtomicU64,
-    t0_bits: AtomicU64,
-    epoch: AtomicU64,
-    /// Routes the running (or last) pass replanned.
-    replanned: AtomicUsize,
-    /// When the last worker ran out of chunks (CLOCK_MONOTONIC ns; 0 before).
-    finished_ns: AtomicU64,
-}
-
-impl<H: SnapshotHolder> PassShared<H> {
-    fn prepared(&self) -> MutexGuard<'_, Option<Arc<Prepared<H>>>> {
-        self.prepared.lock().unwrap_or_else(|e| e.into_inner())
-    }
-}
-
-impl<H: SnapshotHolder> Job for PassShared<H> {
-    fn work(&self, w: usize) {
-        // Our own clone, for the whole pass: what we read lives as long as we read it.
-        let Some(held) = self.prepared().clone() else {
-            return;
-        };
-        let prep = held.get();
-        let prep = &prep;
-        let t0 = f64::from_bits(self.t0_bits.load(Ordering::Relaxed));
-        let epoch = self.epoch.load(Ordering::Relaxed);
-        let mut wk = self.workers[w].lock().unwrap_or_else(|e| e.into_inner());
-        let Replanner {
-            engine: Worker { router, route },
-            plan,
-        } = &mut *wk;
-        let order = &self.order[..self.n_routes.load(Ordering::Relaxed)];
-        let n_chunks = order.len().div_ceil(CHUNK);
-        let cutoff = self.cutoff_ns.load(Ordering::Relaxed);
-        loop {
-            let c = self.next.fetch_add(1, Ordering::Relaxed);
-            if c >= n_chunks {
-                break;
-            }
-            // Past the cutoff the rest waits for the next pass (the first chunk, the most
-            // urgent routes, is always done).
-            if c > 0 && cutoff != 0 && now_ns() >= cutoff {
-                break;
-            }
-            for i in order_chunk(order, c) {
-                let i = i.load(Ordering::Relaxed) as usize;
-                let mut s = self.slots[i].lock().unwrap_or_else(|e| e.into_inner());
-                if s.planned_in == epoch {
-                    // Tracked during this pass, on this pass's snapshot: a search would only
-                    // find the same plan again.
-                    s.outcome = Outcome::Unchanged;
-                    continue;
-                }
-                if s.used {
-                    self.replanned.fetch_add(1, Ordering::Relaxed);
-                }
-                s.replan(prep, t0, router, plan, route);
-            }
-            self.done[c].store(true, Ordering::Release);
-        }
-        self.finished_ns.fetch_max(now_ns(), Ordering::Relaxed);
-    }
-}
-
-/// Chunk `c` of `order`; the caller keeps `c` below the pass's chunk count.
-fn order_chunk<T>(order: &[T], c: usize) -> &[T] {
-    let first = (c * CHUNK).min(order.len());
-    &order[first..((c + 1) * CHUNK).min(order.len())]
-}
-
-/// The pass in flight.
-#[derive(Debug, Clone, Copy)]
-struct Running {
-    sequence: u64,
-    received_ns: u64,
-    /// Chunks before this one are published.
-    cursor: usize,
-    updates: usize,
-    /// Workers were started (an empty pass has nothing to run).
-    started: bool,
-    /// When they were started (CLOCK_MONOTONIC ns).
-    started_ns: u64,
-    /// Routes in the pass's order (used slots at its start).
-    routes: usize,
 }
 
 /// The router without its transport.
@@ -658,192 +486,6 @@ impl<H: SnapshotHolder> RouterCore<H> {
         Some(p.view().header.sequence)
     }
 
-    /// Starts the current snapshot's pass (called right after an install).
-    fn start_pass(&mut self) {
-        let Some(meta) = self.current.meta() else {
-            return;
-        };
-        debug_assert!(!self.replanning() && self.pool.is_idle());
-        self.active.epoch += 1;
-        let p = &self.pass;
-        p.epoch.store(self.active.epoch, Ordering::Relaxed);
-        p.t0_bits.store(meta.t0_s.to_bits(), Ordering::Relaxed);
-        p.next.store(0, Ordering::Relaxed);
-        p.replanned.store(0, Ordering::Relaxed);
-        p.finished_ns.store(0, Ordering::Relaxed);
-        for d in p.done.iter() {
-            d.store(false, Ordering::Relaxed);
-        }
-        // Cut at the deadline, a pass takes the most urgent routes first; otherwise every slot
-        // in slot order (the order written at start), as every route is replanned anyway.
-        let routes = if self.cfg.cut_late_passes {
-            self.order_by_urgency(meta.t0_s)
-        } else {
-            self.pass.order.len()
-        };
-        let p = &self.pass;
-        p.n_routes.store(routes, Ordering::Relaxed);
-        let cutoff = if self.cfg.cut_late_passes {
-            self.admission.cutoff_ns(
-                meta.received_ns,
-                self.cfg.deadline.as_nanos() as u64,
-                self.cfg.threads,
-                CHUNK,
-            )
-        } else {
-            0
-        };
-        p.cutoff_ns.store(cutoff, Ordering::Relaxed);
-        *p.prepared() = self.current.get().cloned();
-        let started = !self.active.is_empty();
-        if started {
-            // The pool's start is a lock release: the stores above happen before the workers
-            // read them. A clone of an existing `Arc`: no allocation.
-            let job: Arc<dyn Job> = self.pass.clone();
-            self.pool.start(job);
-        }
-        self.running = Some(Running {
-            sequence: meta.sequence,
-            received_ns: meta.received_ns,
-            cursor: 0,
-            updates: 0,
-            started,
-            started_ns: now_ns(),
-            routes,
-        });
-    }
-
-    /// Writes the pass's order: every tracked route not planned in this pass, the nearest next
-    /// decision point first (`Slot::next_decision_s`), so a pass cut at the deadline has done
-    /// the most urgent ones. Returns how many. Between passes only (the workers are idle); no
-    /// allocation (`urgency` has room for every slot).
-    fn order_by_urgency(&mut self, t0: f64) -> usize {
-        let epoch = self.active.epoch;
-        self.urgency.clear();
-        for (i, s) in self.active.slots.iter().enumerate() {
-            if !self.active.is_live(i) {
-                continue; // free, or cancelled and waiting to be freed
-            }
-            // Nobody holds a slot between passes but a test (`slot_locks`): such a slot goes
-            // last rather than block the loop (the worker checks it under its lock anyway).
-            match s.try_lock() {
-                Ok(s) if s.used && s.planned_in != epoch => {
-                    self.urgency.push((s.next_decision_s(t0), i as u32));
-                }
-                Ok(_) => {}
-                Err(std::sync::TryLockError::Poisoned(p)) => {
-                    let s = p.into_inner();
-                    if s.used && s.planned_in != epoch {
-                        self.urgency.push((s.next_decision_s(t0), i as u32));
-                    }
-                }
-                Err(std::sync::TryLockError::WouldBlock) => {
-                    self.urgency.push((f64::INFINITY, i as u32));
-                }
-            }
-        }
-        self.urgency
-            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (k, &(_, i)) in self.urgency.iter().enumerate() {
-            self.pass.order[k].store(i, Ordering::Relaxed);
-        }
-        self.urgency.len()
-    }
-
-    /// Publishes (through `publish`, as in [`Self::handle_snapshot`]) the updates of every
-    /// chunk the workers have finished. If the pass has ended, records its REPLAN time and
-    /// deadline, returns it, and starts the pending snapshot's pass if there is one (so call
-    /// this again while it returns `Some`). Never blocks.
-    pub fn poll_pass(&mut self, publish: &mut dyn FnMut(&UpdateSource) -> bool) -> Option<PassEnd> {
-        if self.preparing.is_some() {
-            let ready = self.preparer.try_take()?;
-            self.take_prepared(ready);
-            // Its pass may have started (and, with no routes, may have ended already).
-            return self.poll_pass(publish);
-        }
-        if self.verifying {
-            if !self.pool.is_idle() {
-                return None;
-            }
-            self.end_verify();
-            // A pass on the reinstated or pending snapshot may have started (and, with no
-            // routes, may have ended already).
-            return self.poll_pass(publish);
-        }
-        let mut run = self.running?;
-        // Decided before publishing: once idle, no worker touches any slot of this pass.
-        let ended = !run.started || self.pool.is_idle();
-        let n_chunks = run.routes.div_ceil(CHUNK);
-        let mut carried = 0;
-        while run.cursor < n_chunks && (ended || self.pass.done[run.cursor].load(Ordering::Acquire))
-        {
-            if self.pass.done[run.cursor].load(Ordering::Acquire) {
-                run.updates += self.publish_chunk(run.cursor, &run, publish);
-            } else if run.started {
-                // Ended without it: cut at the deadline, its routes wait for the next pass.
-                carried += order_chunk(&self.pass.order[..run.routes], run.cursor).len();
-            }
-            run.cursor += 1;
-        }
-        if !ended {
-            self.running = Some(run);
-            return None;
-        }
-        self.running = None;
-        // The pass's clone goes: the next install may recycle the preparation in place.
-        self.pass.prepared().take();
-        // No worker holds a slot now: free those cancelled while one did.
-        self.active.settle_deferred();
-        let now = now_ns();
-        let searched = match self.pass.finished_ns.load(Ordering::Relaxed) {
-            f if run.started && f > 0 => f,
-            _ => now,
-        };
-        let took = elapsed_ns(run.received_ns, now);
-        self.stats
-            .record(stage::REPLAN_SEARCH, elapsed_ns(run.received_ns, searched));
-        self.stats.record(stage::REPLAN, took);
-        let missed = took > self.cfg.deadline.as_nanos() as u64;
-        if missed {
-            self.stats.deadline_misses += 1;
-        }
-        self.pass_ended(&run, carried, now);
-        if let Some(next) = self.pending.take() {
-            // Latest wins: the unchecked current one will be dropped unchecked.
-            self.submit(next);
-        } else if !self.current.is_verified() && self.current.get().is_some() {
-            self.start_verify();
-        }
-        Some(PassEnd {
-            sequence: run.sequence,
-            received_ns: run.received_ns,
-            replan_ns: took,
-            updates: run.updates,
-            deadline_missed: missed,
-        })
-    }
-
-    /// Waits (blocking, no spinning) for the running pass, and any pending snapshot's
-    /// preparation and pass after it, to end, publishing their updates; returns the last
-    /// pass that ended.
-    pub fn finish_pass(
-        &mut self,
-        publish: &mut dyn FnMut(&UpdateSource) -> bool,
-    ) -> Option<PassEnd> {
-        let mut last = None;
-        while self.replanning() {
-            if self.preparing.is_some() {
-                self.wait_prepared();
-            } else {
-                self.pool.wait_idle();
-            }
-            if let Some(end) = self.poll_pass(publish) {
-                last = Some(end);
-            }
-        }
-        last
-    }
-
     /// Blocks until the snapshot with the preparer (if any) is current and its pass started,
     /// or refused (then a pending one may be with the preparer: call again while
     /// [`Self::preparing`]). For tests and benches; the event loop never waits.
@@ -854,102 +496,6 @@ impl<H: SnapshotHolder> RouterCore<H> {
                 None => self.preparing = None,
             }
         }
-    }
-
-    /// Starts the block check of the current snapshot on the idle workers.
-    fn start_verify(&mut self) {
-        debug_assert!(!self.replanning() && self.pool.is_idle());
-        let v = &self.verify;
-        v.next.store(0, Ordering::Relaxed);
-        *v.failed.lock().unwrap_or_else(|e| e.into_inner()) = None;
-        *v.prepared.lock().unwrap_or_else(|e| e.into_inner()) = self.current.get().cloned();
-        self.verifying = true;
-        // A lock release: the stores above happen before the workers read them.
-        let job: Arc<dyn Job> = self.verify.clone();
-        self.pool.start(job);
-    }
-
-    /// The block check ended (the pool is idle): the snapshot is verified, or withdrawn (the
-    /// fallback or a pending newer one takes its place and its pass starts).
-    fn end_verify(&mut self) {
-        self.verifying = false;
-        let v = &self.verify;
-        // The clone goes: the next install may recycle the preparation in place.
-        v.prepared.lock().unwrap_or_else(|e| e.into_inner()).take();
-        let failed = v.failed.lock().unwrap_or_else(|e| e.into_inner()).take();
-        let Some((_, error)) = failed else {
-            self.current.mark_verified();
-            if let Some(next) = self.pending.take() {
-                self.submit(next);
-            }
-            return;
-        };
-        let sequence = self.snapshot_sequence();
-        let r = error.reason();
-        self.stats.accepted = self.stats.accepted.saturating_sub(1);
-        self.stats.reject(r);
-        self.stats.withdrawn += 1;
-        // The verified fallback takes its place at once (it is still prepared). Latest wins:
-        // a newer pending snapshot goes to the preparer and replaces it when ready; else the
-        // tracked routes are replanned on the fallback.
-        let reinstated = self.current.withdraw();
-        match self.pending.take() {
-            Some(next) => self.submit(next),
-            None if reinstated => self.start_pass(),
-            None => {}
-        }
-        self.withdrawal = Some(Withdrawal {
-            sequence,
-            error,
-            now_in_use: self.current.meta().map(|m| m.sequence),
-        });
-    }
-
-    /// Publishes the updates of chunk `c` (its workers are done with it) on this thread
-    /// (ports are single-threaded) and frees finished slots.
-    fn publish_chunk(
-        &mut self,
-        c: usize,
-        run: &Running,
-        publish: &mut dyn FnMut(&UpdateSource) -> bool,
-    ) -> usize {
-        let (seq, received) = (run.sequence, run.received_ns);
-        let mut updates = 0;
-        for k in 0..order_chunk(&self.pass.order[..run.routes], c).len() {
-            let i = self.pass.order[c * CHUNK + k].load(Ordering::Relaxed) as usize;
-            let outcome = {
-                let mut s = self.active.slots[i]
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner());
-                if !s.used || s.outcome == Outcome::Unchanged {
-                    continue;
-                }
-                if !self.active.is_live(i) {
-                    // Cancelled or expired while a worker searched it: nothing to tell.
-                    s.outcome = Outcome::Unchanged;
-                    continue;
-                }
-                let src = UpdateSource {
-                    slot: &s,
-                    snapshot_sequence: seq,
-                    snapshot_received_ns: received,
-                    stale: false,
-                };
-                if publish(&src) {
-                    self.stats.updates_published += 1;
-                    updates += 1;
-                } else {
-                    self.stats.publish_failures += 1;
-                }
-                // Published once: a later pass that skips the slot must not send it again.
-                std::mem::replace(&mut s.outcome, Outcome::Unchanged)
-            };
-            if matches!(outcome, Outcome::Finished | Outcome::Failed) {
-                self.active.remove(i);
-                self.stats.routes_finished += 1;
-            }
-        }
-        updates
     }
 
     /// Answers `req` (taken at `received_ns`) into `out`, which arrives zeroed or stale: every
@@ -1117,24 +663,6 @@ impl<H: SnapshotHolder> RouterCore<H> {
                 self.cfg.deadline.as_nanos() as u64,
                 self.cfg.threads,
             )
-    }
-
-    /// The end of a pass, for admission and the counters: its cost per route, whether it was
-    /// cut (`carried` routes left for the next pass), and the start of the steady state.
-    fn pass_ended(&mut self, run: &Running, carried: usize, now: u64) {
-        if run.started {
-            let replanned = self.pass.replanned.load(Ordering::Relaxed);
-            self.admission.observe_pass(
-                elapsed_ns(run.received_ns, run.started_ns),
-                elapsed_ns(run.started_ns, now),
-                replanned.min(run.routes),
-            );
-        }
-        if carried > 0 {
-            self.stats.late_passes += 1;
-            self.stats.routes_carried += carried as u64;
-        }
-        self.stats.mark_steady(now);
     }
 
     /// The capacity fields of the status.

@@ -18,7 +18,7 @@ use tdroute_common::Snapshot;
 
 use super::*;
 use crate::service::OwnedSnapshot;
-use tdroute_engine::{CorePotential, PreparedSnapshot};
+use tdroute_engine::{CorePotential, PreparedSnapshot, Route, Searcher};
 
 fn owned(s: &Snapshot) -> OwnedSnapshot {
     OwnedSnapshot::new(s.clone(), tdroute_common::clock::now_ns())
