@@ -20,6 +20,7 @@ pub mod clients;
 pub mod error;
 pub mod events;
 pub mod handoff;
+pub mod log;
 pub mod names;
 pub mod node;
 pub mod replan;

@@ -31,8 +31,11 @@ pub fn cleanup_dead_nodes(node: &IpcNode) -> u64 {
     node.try_cleanup_dead_nodes().cleanups
 }
 
-/// Quiets iceoryx2's own logging below `level` (its default prints info lines).
+/// Quiets iceoryx2's own logging below warnings (its default prints info lines), and makes
+/// what it still logs one short line per message, a burst folded into one line per second
+/// (`log.rs`).
 pub fn set_log_level_warn() {
+    super::log::install();
     set_log_level(LogLevel::Warn);
 }
 
