@@ -82,6 +82,9 @@ fn measure_writes_every_stage_json_csv_png_and_leaves_nothing() {
     );
     assert_eq!(c["timeouts"], 0, "{c}");
     assert_eq!(c["active_routes_max"], 20, "{c}");
+    // 20 routes on city fit the deadline: none refused for capacity (a subset of the refusals).
+    assert_eq!(c["track_refused_capacity"], 0, "{c}");
+    assert!(c["track_refused"].as_u64().is_some(), "{c}");
     assert_eq!(c["leftover_services"].as_array().unwrap().len(), 0, "{c}");
     assert_eq!(
         (c["predictor_exit"].as_i64(), c["router_exit"].as_i64()),

@@ -505,9 +505,9 @@ fn summary_lines(r: &PipelineResult) -> Vec<String> {
         ));
     }
     v.push(format!(
-        "asks {} (ok {}, timeouts {}), tracked {} (refused {}), updates received {}, routes finished {}",
+        "asks {} (ok {}, timeouts {}), tracked {} (refused {}, {} of them for capacity), updates received {}, routes finished {}",
         r.load.asked, r.load.answered_ok, r.load.timeouts, r.load.tracked, r.load.track_refused,
-        r.load.updates, r.load.finished
+        r.load.track_refused_capacity, r.load.updates, r.load.finished
     ));
     if let (Some(pubs), Some(over)) = (r.predictor_published, r.predictor_overruns) {
         v.push(format!(

@@ -86,6 +86,10 @@ pub struct LoadOutcome {
     pub tracked: u64,
     /// Track requests refused (status != ok).
     pub track_refused: u64,
+    /// Of those, refused by the router's admission control (status `capacity`: one more
+    /// route would not fit the replanning deadline; or `capacity_full`: no slot left). After one, the client tracks no more
+    /// until a status sample shows room (`route_capacity` above the active routes).
+    pub track_refused_capacity: u64,
     /// Replan updates received for the tracked routes.
     pub updates: u64,
     /// Tracked routes that finished (their last update arrived).
@@ -156,6 +160,7 @@ pub fn run(
         timeouts: 0,
         tracked: 0,
         track_refused: 0,
+        track_refused_capacity: 0,
         updates: 0,
         finished: 0,
         active_min: u32::MAX,
@@ -173,10 +178,14 @@ pub fn run(
     let mut active = 0usize;
     client.subscribe()?;
     // Fill the active set first (refusals, e.g. unreachable pairs, are retried with new pairs;
-    // give up after as many refusals as wanted routes).
-    while active < cfg.track && (out.track_refused as usize) <= cfg.track {
-        if track_one(client, &mut ends, &mut out)? {
-            active += 1;
+    // give up after as many refusals as wanted routes, or at the router's first capacity
+    // refusal: it is full, and asking again at once would only be refused again).
+    let mut full = false;
+    while !full && active < cfg.track && (out.track_refused as usize) <= cfg.track {
+        match track_one(client, &mut ends, &mut out)? {
+            Tracking::Tracked => active += 1,
+            Tracking::Full => full = true,
+            Tracking::Refused => {}
         }
     }
     let start = Instant::now();
@@ -190,9 +199,11 @@ pub fn run(
             while let Some(u) = client.next_update(Duration::ZERO)? {
                 on_update(&u, out, &mut active);
             }
-            while active < cfg.track && out.track_refused as usize <= 2 * cfg.track {
-                if track_one(client, &mut ends, out)? {
-                    active += 1;
+            while !full && active < cfg.track && out.track_refused as usize <= 2 * cfg.track {
+                match track_one(client, &mut ends, out)? {
+                    Tracking::Tracked => active += 1,
+                    Tracking::Full => full = true,
+                    Tracking::Refused => {}
                 }
             }
             let now = Instant::now();
@@ -201,6 +212,8 @@ pub fn run(
                 out.status_samples += 1;
                 out.active_min = out.active_min.min(s.active_routes);
                 out.active_max = out.active_max.max(s.active_routes);
+                // Room again (the estimate follows the passes): try one more.
+                full &= s.realtime.route_capacity <= s.active_routes;
                 on_status(&s);
                 next_status = now + cfg.status_every;
             }
@@ -243,20 +256,32 @@ pub fn run(
     Ok(out)
 }
 
-/// Asks a route to be kept active; whether the router took it.
+/// What the router did with a track request.
+enum Tracking {
+    Tracked,
+    /// Refused for the router's capacity (status `capacity` or `capacity_full`).
+    Full,
+    /// Refused for this pair (e.g. unreachable): another pair may be taken.
+    Refused,
+}
+
+/// Asks a route to be kept active.
 fn track_one(
     client: &mut RouterClient,
     ends: &mut Endpoints,
     out: &mut LoadOutcome,
-) -> Result<bool, ClientError> {
+) -> Result<Tracking, ClientError> {
     let a = client.track(&ends.next())?;
     if a.response.status == status::OK && a.response.flags & flags::TRACKED != 0 {
         out.tracked += 1;
-        Ok(true)
-    } else {
-        out.track_refused += 1;
-        Ok(false)
+        return Ok(Tracking::Tracked);
     }
+    out.track_refused += 1;
+    if matches!(a.response.status, status::CAPACITY | status::CAPACITY_FULL) {
+        out.track_refused_capacity += 1;
+        return Ok(Tracking::Full);
+    }
+    Ok(Tracking::Refused)
 }
 
 fn ask_one(

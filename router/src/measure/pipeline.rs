@@ -412,7 +412,8 @@ pub fn counters_json(r: &PipelineResult) -> Value {
     json!({
         "asked": l.asked, "answered_ok": l.answered_ok,
         "answered_other_by_status": l.answered_other.to_vec(), "timeouts": l.timeouts,
-        "tracked": l.tracked, "track_refused": l.track_refused, "updates_received": l.updates,
+        "tracked": l.tracked, "track_refused": l.track_refused,
+        "track_refused_capacity": l.track_refused_capacity, "updates_received": l.updates,
         "routes_finished": l.finished, "active_routes_min": l.active_min, "active_routes_max": l.active_max,
         "status_samples": l.status_samples, "interrupted": l.interrupted,
         "load_seconds": l.elapsed.as_secs_f64(),
