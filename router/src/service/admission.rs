@@ -7,10 +7,18 @@
 //!
 //! and refuses to track one more route (status `capacity`) when `predicted(tracked + 1)`
 //! exceeds the deadline. `fixed` is the part of a pass that does not grow with the routes
-//! (snapshot received -> workers started: validation and preparation), `per_route` the pass's
-//! wall time from the workers' start to the last update published, per route replanned. Both
-//! are the **largest of the last [`WINDOW`] passes** that replanned a route: a conservative
-//! estimate that follows the load within a few snapshots and never rests on one lucky pass.
+//! (snapshot received -> the first worker began: validation, preparation and waking the
+//! threads; and the last worker's end -> the last update published: waking the event loop),
+//! the **largest of the last [`WINDOW`] passes** that replanned a route. `per_route` is the
+//! workers' wall time, from the first one's start to the last one's end, per route replanned,
+//! over the same passes: the larger of their total time over their total
+//! routes and the largest single ratio among passes of at least [`MIN_ROUTES`] routes. A
+//! conservative estimate that follows the load within a few snapshots and never rests on one
+//! lucky pass; and one stall of a few milliseconds in a pass of three routes (the VM's, or a
+//! preemption) does not make every route look that expensive, as the largest single ratio
+//! would (it cut the built-in demo's capacity to four routes). While the window holds fewer
+//! than [`MIN_ROUTES`] routes in all, `per_route` is at least the tracking estimate below: a
+//! few replans of routes near their targets say little about what a new route costs.
 //!
 //! Before any pass has replanned a route, `per_route` is estimated from the searches that
 //! tracked the routes (their mean, divided by the worker threads): a replan starts from the old
@@ -26,11 +34,23 @@ use tdroute_common::wire::status_rt::capacity_basis;
 /// Passes the estimate looks back on.
 pub const WINDOW: usize = 4;
 
+/// Routes a pass needs for its own time per route to count alone (a stall spread over this
+/// many routes is a small error per route).
+pub const MIN_ROUTES: u64 = 64;
+
+/// One pass as the estimate sees it.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pass {
+    fixed_ns: u64,
+    routes_ns: u64,
+    routes: u64,
+}
+
 /// The estimate and its inputs.
 #[derive(Debug, Clone, Default)]
 pub struct Admission {
-    /// `(fixed_ns, per_route_ns)` of the last passes that replanned a route; ring buffer.
-    passes: [(u64, u64); WINDOW],
+    /// The last passes that replanned a route; ring buffer.
+    passes: [Pass; WINDOW],
     n_passes: usize,
     /// Sum (ns) and count of the tracking searches so far: the estimate before any pass.
     tracking_sum_ns: u64,
@@ -38,15 +58,18 @@ pub struct Admission {
 }
 
 impl Admission {
-    /// Records a pass: `fixed_ns` from the snapshot's arrival to the workers' start,
-    /// `routes_ns` from the workers' start to the last update published, `routes` replanned.
+    /// Records a pass: `fixed_ns` the part that does not grow with the routes (see the module
+    /// doc), `routes_ns` the workers' wall time, `routes` replanned.
     /// A pass that replanned nothing says nothing about the cost per route.
     pub fn observe_pass(&mut self, fixed_ns: u64, routes_ns: u64, routes: usize) {
         if routes == 0 {
             return;
         }
-        let per_route = routes_ns.div_ceil(routes as u64).max(1);
-        self.passes[self.n_passes % WINDOW] = (fixed_ns, per_route);
+        self.passes[self.n_passes % WINDOW] = Pass {
+            fixed_ns,
+            routes_ns,
+            routes: routes as u64,
+        };
         self.n_passes += 1;
     }
 
@@ -72,13 +95,35 @@ impl Admission {
         let k = self.n_passes.min(WINDOW);
         if k > 0 {
             let recent = &self.passes[..k];
-            let fixed = recent.iter().map(|p| p.0).max().unwrap_or(0);
-            let per_route = recent.iter().map(|p| p.1).max().unwrap_or(1);
-            return Some((fixed, per_route));
+            let fixed = recent.iter().map(|p| p.fixed_ns).max().unwrap_or(0);
+            let (ns, routes) = recent.iter().fold((0u128, 0u128), |(t, n), p| {
+                (t + u128::from(p.routes_ns), n + u128::from(p.routes))
+            });
+            let overall = ns.div_ceil(routes.max(1)).min(u128::from(u64::MAX)) as u64;
+            let largest = recent
+                .iter()
+                .filter(|p| p.routes >= MIN_ROUTES)
+                .map(|p| p.routes_ns.div_ceil(p.routes))
+                .max()
+                .unwrap_or(0);
+            // Fewer routes than that in the whole window say little about a new route (the
+            // few replanned may be nearly at their targets): the tracking searches bound it.
+            let few = if routes < u128::from(MIN_ROUTES) {
+                self.tracking_estimate(threads).unwrap_or(0)
+            } else {
+                0
+            };
+            return Some((fixed, overall.max(largest).max(few).max(1)));
         }
+        self.tracking_estimate(threads)
+            .map(|per_route| (0, per_route))
+    }
+
+    /// The mean tracking search divided by the workers; `None` before the first.
+    fn tracking_estimate(&self, threads: usize) -> Option<u64> {
         (self.tracking_n > 0).then(|| {
             let mean = self.tracking_sum_ns / self.tracking_n;
-            (0, mean.div_ceil(threads.max(1) as u64).max(1))
+            mean.div_ceil(threads.max(1) as u64).max(1)
         })
     }
 
@@ -158,6 +203,33 @@ mod tests {
         }
         // The expensive pass left the window.
         assert_eq!(a.capacity(50 * MS, 2), Some(980));
+    }
+
+    #[test]
+    fn a_stall_in_a_small_pass_is_spread_over_the_window() {
+        let mut a = Admission::default();
+        // Three routes; one pass stalled 10 ms, three took 0.3 ms: 10.9 ms over 12 routes.
+        a.observe_pass(MS, 10 * MS, 3);
+        for _ in 0..3 {
+            a.observe_pass(MS, 300_000, 3);
+        }
+        assert_eq!(a.estimate(2), Some((MS, 908_334)));
+        assert_eq!(
+            a.capacity(50 * MS, 2),
+            Some(53),
+            "not 4, as the stalled pass alone says"
+        );
+        // Cheap replans of a few routes are bounded below by the tracking searches (mean 80
+        // us over 2 workers) while the window holds fewer than MIN_ROUTES routes.
+        let mut c = Admission::default();
+        c.observe_tracking(80_000);
+        for _ in 0..WINDOW {
+            c.observe_pass(MS, 15_000, 3);
+        }
+        assert_eq!(c.estimate(2), Some((MS, 40_000)), "not 5 us per route");
+        // A large pass counts alone: its 100 us per route beats the window's mean.
+        a.observe_pass(MS, 100 * MS, 1000);
+        assert_eq!(a.estimate(2).unwrap().1, 100_000);
     }
 
     #[test]

@@ -241,6 +241,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
             epoch: AtomicU64::new(0),
             replanned: AtomicUsize::new(0),
             finished_ns: AtomicU64::new(0),
+            began_ns: AtomicU64::new(u64::MAX),
         });
         let expected = Expected::of(rn.network());
         let pool = Arc::new(WorkerPool::new(threads, waker));

@@ -113,6 +113,9 @@ pub(super) struct PassShared<H: SnapshotHolder> {
     pub(super) replanned: AtomicUsize,
     /// When the last worker ran out of chunks (CLOCK_MONOTONIC ns; 0 before).
     pub(super) finished_ns: AtomicU64,
+    /// When the first worker began this pass (CLOCK_MONOTONIC ns; `u64::MAX` before): the
+    /// threads' wake-up belongs to the pass's fixed part, not to its routes (`admission.rs`).
+    pub(super) began_ns: AtomicU64,
 }
 
 impl<H: SnapshotHolder> PassShared<H> {
@@ -123,6 +126,7 @@ impl<H: SnapshotHolder> PassShared<H> {
 
 impl<H: SnapshotHolder> Job for PassShared<H> {
     fn work(&self, w: usize) {
+        self.began_ns.fetch_min(now_ns(), Ordering::Relaxed);
         // Our own clone, for the whole pass: what we read lives as long as we read it.
         let Some(held) = self.prepared().clone() else {
             return;

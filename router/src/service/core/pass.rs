@@ -30,6 +30,7 @@ impl<H: SnapshotHolder> RouterCore<H> {
         p.next.store(0, Ordering::Relaxed);
         p.replanned.store(0, Ordering::Relaxed);
         p.finished_ns.store(0, Ordering::Relaxed);
+        p.began_ns.store(u64::MAX, Ordering::Relaxed);
         for d in p.done.iter() {
             d.store(false, Ordering::Relaxed);
         }
@@ -304,9 +305,20 @@ impl<H: SnapshotHolder> RouterCore<H> {
     pub(super) fn pass_ended(&mut self, run: &Running, carried: usize, now: u64) {
         if run.started {
             let replanned = self.pass.replanned.load(Ordering::Relaxed);
+            // The routes' part is the workers' time, from the first one's start to the last
+            // one's end; waking the threads before it and the event loop after it (to publish)
+            // do not grow with the routes: they are part of the fixed cost.
+            let began = match self.pass.began_ns.load(Ordering::Relaxed) {
+                u64::MAX => run.started_ns,
+                b => b.clamp(run.started_ns, now),
+            };
+            let finished = match self.pass.finished_ns.load(Ordering::Relaxed) {
+                0 => now,
+                f => f.clamp(began, now),
+            };
             self.admission.observe_pass(
-                elapsed_ns(run.received_ns, run.started_ns),
-                elapsed_ns(run.started_ns, now),
+                elapsed_ns(run.received_ns, began) + elapsed_ns(finished, now),
+                elapsed_ns(began, finished),
                 replanned.min(run.routes),
             );
         }
