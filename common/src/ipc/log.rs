@@ -33,10 +33,41 @@ static CONCISE: Concise = Concise {
     suppressed: AtomicU64::new(0),
 };
 
-/// A `fmt::Write` into a fixed buffer that keeps what fits and notes that the rest was cut.
+/// A `fmt::Write` into a fixed buffer that keeps what fits (whole characters, newlines as
+/// spaces, room left for the `...` and newline the line may end with) and notes that the rest
+/// was cut.
 struct Line {
-    buf: heapless::String<MAX_LINE>,
+    bytes: [u8; MAX_LINE],
+    len: usize,
     cut: bool,
+}
+
+impl Line {
+    fn new() -> Self {
+        Line {
+            bytes: [0; MAX_LINE],
+            len: 0,
+            cut: false,
+        }
+    }
+
+    /// What was written: whole UTF-8 characters only, so always valid.
+    fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or_default()
+    }
+
+    /// Appends `s` whole if it fits in the full buffer (for the line's end).
+    fn push_end(&mut self, s: &str) {
+        if self.len + s.len() <= MAX_LINE {
+            self.bytes[self.len..self.len + s.len()].copy_from_slice(s.as_bytes());
+            self.len += s.len();
+        }
+    }
+
+    /// Drops trailing whitespace.
+    fn trim_end(&mut self) {
+        self.len = self.as_str().trim_end().len();
+    }
 }
 
 impl std::fmt::Write for Line {
@@ -45,12 +76,14 @@ impl std::fmt::Write for Line {
             return Ok(());
         }
         for c in s.chars() {
-            // Room for the "...\n" the line may end with.
             let c = if c == '\n' { ' ' } else { c };
-            if self.buf.len() + c.len_utf8() > MAX_LINE - 4 || self.buf.push(c).is_err() {
+            let n = c.len_utf8();
+            if self.len + n > MAX_LINE - 4 {
                 self.cut = true;
                 return Ok(());
             }
+            c.encode_utf8(&mut self.bytes[self.len..self.len + n]);
+            self.len += n;
         }
         Ok(())
     }
@@ -72,16 +105,10 @@ fn format_line(
     message: std::fmt::Arguments,
     suppressed: u64,
 ) -> Line {
-    let mut origin_text = Line {
-        buf: heapless::String::new(),
-        cut: false,
-    };
+    let mut origin_text = Line::new();
     let _ = write!(origin_text, "{origin}");
-    let name = origin_name(&origin_text.buf);
-    let mut line = Line {
-        buf: heapless::String::new(),
-        cut: false,
-    };
+    let name = origin_name(origin_text.as_str());
+    let mut line = Line::new();
     let level = match level {
         LogLevel::Trace => "trace",
         LogLevel::Debug => "debug",
@@ -95,8 +122,7 @@ fn format_line(
         let _ = write!(line, " ({name})");
     }
     let _ = write!(line, ": {message}");
-    let text = line.buf.trim_end().len();
-    line.buf.truncate(text);
+    line.trim_end();
     if suppressed > 0 {
         let _ = write!(line, " ({suppressed} more left out since the last line)");
     }
@@ -117,9 +143,8 @@ impl Log for Concise {
             suppressed = self.suppressed.swap(0, Ordering::Relaxed);
         }
         let mut line = format_line(level, origin, message, suppressed);
-        let end = if line.cut { "...\n" } else { "\n" };
-        let _ = line.buf.push_str(end);
-        let _ = std::io::stderr().write_all(line.buf.as_bytes());
+        line.push_end(if line.cut { "...\n" } else { "\n" });
+        let _ = std::io::stderr().write_all(line.as_str().as_bytes());
     }
 }
 
@@ -146,7 +171,7 @@ mod tests {
             0,
         );
         assert_eq!(
-            l.buf.as_str(),
+            l.as_str(),
             "iceoryx2 warning (Sender): Unable to establish connection to new receiver 4753."
         );
         assert!(!l.cut);
@@ -157,11 +182,11 @@ mod tests {
             format_args!("{long}\nnext"),
             3,
         );
-        assert!(l.cut && l.buf.len() <= MAX_LINE - 4, "{}", l.buf.len());
-        assert!(l.buf.starts_with("iceoryx2 error: xxx"));
+        assert!(l.cut && l.len <= MAX_LINE - 4, "{}", l.len);
+        assert!(l.as_str().starts_with("iceoryx2 error: xxx"));
         let l = format_line(LogLevel::Info, format_args!("N"), format_args!("a\nb "), 2);
         assert_eq!(
-            l.buf.as_str(),
+            l.as_str(),
             "iceoryx2 info (N): a b (2 more left out since the last line)"
         );
     }
