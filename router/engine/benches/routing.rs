@@ -16,7 +16,10 @@
 //! with `CorePotential::Landmarks` (the engine before the CCH) on the same queries and
 //! snapshot: the same-run baseline. `TDROUTE_BENCH_QUICK=1` runs only fifo TD-Dijkstra, fifo
 //! TD-A* (and the baseline) and the preparation at the snapshot's own slot count (for a quick
-//! look at a large network: the full bench takes minutes on Maine).
+//! look at a large network: the full bench takes minutes on Maine). `TDROUTE_BENCH_QUICK=astar`
+//! runs fifo TD-A* alone, `TDROUTE_BENCH_REPEAT=N` times (default 1) over the same queries,
+//! without the baseline or the answer check: for a profiler (`perf record`) to see the query
+//! and little else.
 
 #[path = "../../benches/support/mod.rs"]
 mod support;
@@ -161,7 +164,9 @@ fn main() {
     // validation and the preparation, at 15, 60 and 240 slots; against the bulk half (every
     // block), which a router runs later on idle workers and which grows with the slots.
     let mut per_slots = Vec::new();
-    let quick = std::env::var("TDROUTE_BENCH_QUICK").is_ok_and(|v| v == "1");
+    let quick_env = std::env::var("TDROUTE_BENCH_QUICK").unwrap_or_default();
+    let astar_only = quick_env == "astar";
+    let quick = quick_env == "1" || astar_only;
     let slot_counts: &[usize] = if quick { &[] } else { &[15, 60, 240] };
     for &n_slots in slot_counts {
         let s = snapshot_of_slots(&net, 42, n_slots);
@@ -199,7 +204,7 @@ fn main() {
 
     // The same-run baseline: the engine before the CCH (landmarks, and the free-flow hierarchy
     // on small cores), on the same snapshot and queries.
-    let baseline = rn.has_cch().then(|| {
+    let baseline = (rn.has_cch() && !astar_only).then(|| {
         let t = Instant::now();
         let base = RoutingNetwork::with_potential(net.clone(), CorePotential::Landmarks);
         let base_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -266,16 +271,22 @@ fn main() {
     if !quick {
         rows.push(run("paper (Alg. 1)", Mode::Paper, false, &mut a_paper));
     }
-    rows.extend([
-        run("fifo TD-Dijkstra", Mode::Fifo, false, &mut a_dij),
-        run("fifo TD-A*", Mode::Fifo, true, &mut a_astar),
-        run(
-            "fifo TD-A*, exact free-flow potential",
-            Mode::Fifo,
-            true,
-            &mut a_exact,
-        ),
-    ]);
+    if astar_only {
+        for _ in 0..support::env_count("TDROUTE_BENCH_REPEAT", 1) {
+            rows.push(run("fifo TD-A*", Mode::Fifo, true, &mut a_astar));
+        }
+    } else {
+        rows.extend([
+            run("fifo TD-Dijkstra", Mode::Fifo, false, &mut a_dij),
+            run("fifo TD-A*", Mode::Fifo, true, &mut a_astar),
+            run(
+                "fifo TD-A*, exact free-flow potential",
+                Mode::Fifo,
+                true,
+                &mut a_exact,
+            ),
+        ]);
+    }
     if !quick {
         rows.push(run("static Dijkstra", Mode::Static, false, &mut a_static));
         rows.push(run("static A*", Mode::Static, true, &mut a_static_astar));
