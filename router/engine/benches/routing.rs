@@ -19,7 +19,9 @@
 //! look at a large network: the full bench takes minutes on Maine). `TDROUTE_BENCH_QUICK=astar`
 //! runs fifo TD-A* alone, `TDROUTE_BENCH_REPEAT=N` times (default 1) over the same queries,
 //! without the baseline or the answer check: for a profiler (`perf record`) to see the query
-//! and little else.
+//! and little else. `TDROUTE_BENCH_CLOCK=cpu` times each query by the thread's CPU clock
+//! instead of the wall clock: on a machine shared with other work it leaves out the time the
+//! thread waited for a core (not the cache misses others cause), so A/B runs compare better.
 
 #[path = "../../benches/support/mod.rs"]
 mod support;
@@ -82,6 +84,23 @@ impl tdroute_engine::Parallel for TwoThreads {
             job(0);
         });
     }
+}
+
+/// Microseconds since an arbitrary origin: the thread's CPU clock (`TDROUTE_BENCH_CLOCK=cpu`)
+/// or the wall clock.
+fn clock_us(cpu: bool, origin: Instant) -> f64 {
+    if !cpu {
+        return origin.elapsed().as_secs_f64() * 1e6;
+    }
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec for the call's duration; the clock id is a
+    // constant Linux defines.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    ts.tv_sec as f64 * 1e6 + ts.tv_nsec as f64 * 1e-3
 }
 
 fn pct(sorted: &[f64], p: f64) -> f64 {
@@ -235,6 +254,8 @@ fn main() {
         (base_ms, prep_ms, row, answers)
     });
 
+    let cpu_clock = std::env::var("TDROUTE_BENCH_CLOCK").is_ok_and(|v| v == "cpu");
+    let origin = Instant::now();
     let mut router = Searcher::new(&rn);
     let mut route = Route::default();
     let mut run = |name: &'static str, mode: Mode, astar: bool, answers: &mut Vec<f64>| -> Row {
@@ -248,9 +269,9 @@ fn main() {
         let mut popped = 0usize;
         answers.clear();
         for &(a, b, t) in &queries {
-            let t0 = Instant::now();
+            let t0 = clock_us(cpu_clock, origin);
             let r = router.route(&prep, &TdQuery::new(a, b, t, mode), &mut route);
-            us.push(t0.elapsed().as_secs_f64() * 1e6);
+            us.push(clock_us(cpu_clock, origin) - t0);
             popped += router.last_popped();
             answers.push(match r {
                 Ok(()) => route.planned_travel_time.unwrap_or(route.arrival),

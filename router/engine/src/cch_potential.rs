@@ -22,36 +22,48 @@ use crate::chains::NONE;
 /// Per-thread buffers of one target's CCH distances under one metric.
 #[derive(Debug, Default)]
 pub(crate) struct CchQuery {
-    /// Per rank: the backward search's label (valid iff `back_at == generation`).
-    back: Vec<f64>,
-    back_at: Vec<u32>,
-    /// Per rank: the distance to the target (valid iff `dist_at == generation`).
-    dist: Vec<f64>,
-    dist_at: Vec<u32>,
+    /// Per rank: the backward search's label and the distance to the target, with their
+    /// stamps, in one record: a rank the search or the walk reaches costs one cache line, not
+    /// one per array.
+    memo: Vec<Memo>,
     generation: u32,
     /// The target's ancestors (the backward search's ranks), then the walk of `distance`.
     ranks: Vec<u32>,
 }
+
+/// One rank's state in a [`CchQuery`].
+#[derive(Debug, Clone, Copy)]
+struct Memo {
+    /// The distance to the target (valid iff `dist_at == generation`).
+    dist: f64,
+    /// The backward search's label (valid iff `back_at == generation`).
+    back: f64,
+    dist_at: u32,
+    back_at: u32,
+}
+
+const FRESH: Memo = Memo {
+    dist: f64::INFINITY,
+    back: f64::INFINITY,
+    dist_at: 0,
+    back_at: 0,
+};
 
 impl CchQuery {
     /// Starts a target whose distance from rank `r` is `d` for each `(r, d)` of `seeds` (the
     /// target's own rank with 0, or the ranks an interior target is reached from).
     pub fn start(&mut self, cch: &Cch, m: &CchMetric, seeds: impl IntoIterator<Item = (u32, f64)>) {
         let n = cch.n_nodes();
-        if self.back.len() != n {
+        if self.memo.len() != n {
             *self = CchQuery {
-                back: vec![f64::INFINITY; n],
-                back_at: vec![0; n],
-                dist: vec![f64::INFINITY; n],
-                dist_at: vec![0; n],
+                memo: vec![FRESH; n],
                 generation: 0,
                 ranks: Vec::new(),
             };
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
-            self.back_at.fill(0);
-            self.dist_at.fill(0);
+            self.memo.fill(FRESH);
             self.generation = 1;
         }
         let g = self.generation;
@@ -61,20 +73,20 @@ impl CchQuery {
             several |= i > 0;
             // Mark the ancestors not yet marked (with infinite labels).
             let mut x = r;
-            while x != NONE && self.back_at[x as usize] != g {
-                self.back_at[x as usize] = g;
-                self.back[x as usize] = f64::INFINITY;
+            while x != NONE && self.memo[x as usize].back_at != g {
+                self.memo[x as usize].back_at = g;
+                self.memo[x as usize].back = f64::INFINITY;
                 self.ranks.push(x);
                 x = cch.parent[x as usize];
             }
-            let b = &mut self.back[r as usize];
+            let b = &mut self.memo[r as usize].back;
             *b = b.min(d);
         }
         if several {
             self.ranks.sort_unstable();
         }
         for &x in &self.ranks {
-            let d = self.back[x as usize];
+            let d = self.memo[x as usize].back;
             if d == f64::INFINITY {
                 continue;
             }
@@ -82,8 +94,8 @@ impl CchQuery {
                 // Every head is an ancestor of `x`, hence marked.
                 let h = cch.head[e] as usize;
                 let via = m.down[e] + d;
-                if via < self.back[h] {
-                    self.back[h] = via;
+                if via < self.memo[h].back {
+                    self.memo[h].back = via;
                 }
             }
         }
@@ -93,9 +105,9 @@ impl CchQuery {
     /// there is no path).
     #[inline]
     pub fn distance(&mut self, cch: &Cch, m: &CchMetric, r: u32) -> f64 {
-        let g = self.generation;
-        if self.dist_at[r as usize] == g {
-            return self.dist[r as usize];
+        let memo = &self.memo[r as usize];
+        if memo.dist_at == self.generation {
+            return memo.dist;
         }
         self.walk(cch, m, r)
     }
@@ -106,30 +118,55 @@ impl CchQuery {
         // The ranks of the backward search stay in `ranks[..mark]`; the walk goes above them.
         let mark = self.ranks.len();
         let mut x = r;
-        while x != NONE && self.dist_at[x as usize] != g {
+        while x != NONE && self.memo[x as usize].dist_at != g {
             self.ranks.push(x);
             x = cch.parent[x as usize];
         }
         while self.ranks.len() > mark {
             let x = self.ranks.pop().unwrap_or(r) as usize;
-            let mut d = if self.back_at[x] == g {
-                self.back[x]
+            let memo = &self.memo;
+            let own = if memo[x].back_at == g {
+                memo[x].back
             } else {
                 f64::INFINITY
             };
-            for e in cch.edges(x as u32) {
-                let h = cch.head[e] as usize;
-                debug_assert_eq!(self.dist_at[h], g, "heads are known ancestors");
-                let via = m.up[e] + self.dist[h];
-                if via < d {
-                    d = via;
-                }
-            }
-            self.dist[x] = d;
-            self.dist_at[x] = g;
+            let es = cch.edges(x as u32);
+            let d = upward_min(own, &cch.head[es.clone()], &m.up[es], |h| {
+                debug_assert_eq!(memo[h].dist_at, g, "heads are known ancestors");
+                memo[h].dist
+            });
+            self.memo[x].dist = d;
+            self.memo[x].dist_at = g;
         }
-        self.dist[r as usize]
+        self.memo[r as usize].dist
     }
+}
+
+/// `min(own, min over i of len[i] + dist(head[i]))`, with four running minima: one minimum
+/// would chain every edge's comparison on the one before (the walk's inner loop, where the
+/// top ranks have hundreds of upward edges), four let them overlap. The same value (a minimum
+/// does not depend on the order it is taken in).
+#[inline(always)]
+fn upward_min(own: f64, head: &[u32], len: &[f64], dist: impl Fn(usize) -> f64) -> f64 {
+    debug_assert_eq!(head.len(), len.len());
+    let mut acc = [own, f64::INFINITY, f64::INFINITY, f64::INFINITY];
+    let (h4, len4) = (head.chunks_exact(4), len.chunks_exact(4));
+    let (hr, lr) = (h4.remainder(), len4.remainder());
+    for (h, l) in h4.zip(len4) {
+        for j in 0..4 {
+            let via = l[j] + dist(h[j] as usize);
+            if via < acc[j] {
+                acc[j] = via;
+            }
+        }
+    }
+    for (&h, &l) in hr.iter().zip(lr) {
+        let via = l + dist(h as usize);
+        if via < acc[0] {
+            acc[0] = via;
+        }
+    }
+    acc[0].min(acc[1]).min(acc[2].min(acc[3]))
 }
 
 #[cfg(test)]

@@ -69,7 +69,8 @@ pub struct RoutingNetwork {
     /// free-flow lower bounds unless [`CorePotential::Landmarks`]: each snapshot customizes it
     /// on its per-arc minima and last-slot values, and the search's potential is then the
     /// exact distance under those (`cch_potential.rs`). Its node `r` is the core node of row
-    /// `r`, its input edges are [`CoreGraph::edges`] in order.
+    /// `r`, and so is its rank `r` (the rows are in its order), which is how the search asks
+    /// it; its input edges are [`CoreGraph::edges`] in order.
     pub(crate) cch: Option<Cch>,
 }
 
@@ -238,7 +239,10 @@ impl RoutingNetwork {
             // The rows are already in the order (above).
             let edges: Vec<(u32, u32)> = core.edges().map(|(u, v, _)| (u, v)).collect();
             let identity: Vec<u32> = (0..n_core as u32).collect();
-            Cch::with_order(&identity, &edges)
+            let cch = Cch::with_order(&identity, &edges);
+            // The search asks the potential by row: a rank must be its row.
+            debug_assert!(cch.rank.iter().enumerate().all(|(r, &k)| k as usize == r));
+            cch
         });
         let hierarchy = (landmarks.is_some() && small && !use_cch).then(|| {
             let len = |src: u32| match src as usize {

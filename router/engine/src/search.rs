@@ -333,9 +333,9 @@ impl Searcher {
                         self.late_started = true;
                         start_cch(&mut self.cq[1], p, cch, m, p.lasts);
                     }
-                    // Core rows only, as for `Exact`.
+                    // Core rows only, as for `Exact`; a core row is its CCH rank.
                     let b = if i < cch.n_nodes() {
-                        BOUND_SHRINK * self.cq[1].distance(cch, m, cch.rank[i])
+                        BOUND_SHRINK * self.cq[1].distance(cch, m, v)
                     } else {
                         0.0
                     };
@@ -367,9 +367,9 @@ impl Searcher {
                 self.nodes[i].pot
             }
             Early::Cch(cch, m) => {
-                // Core rows only, as for `Exact`.
+                // Core rows only, as for `Exact`; a core row is its CCH rank.
                 let d = if i < cch.n_nodes() {
-                    CCH_EARLY * self.cq[0].distance(cch, m, cch.rank[i])
+                    CCH_EARLY * self.cq[0].distance(cch, m, v)
                 } else {
                     0.0
                 };
@@ -803,18 +803,19 @@ impl Searcher {
 
 /// Starts `q` towards `p`'s target under metric `m` of `cch`, whose input weights are the
 /// per-arc `w` (the minima or the last values): a core target from its own rank, an interior
-/// one from the starts of its chains, seeded with the sum of `w` along the chain to it.
+/// one from the starts of its chains, seeded with the sum of `w` along the chain to it. A core
+/// row is its rank (`RoutingNetwork::cch`).
 fn start_cch(q: &mut CchQuery, p: &Potential, cch: &Cch, m: &CchMetric, w: &[f32]) {
     let rn = p.rn;
     let dst = p.target as usize;
     if dst < cch.n_nodes() {
-        q.start(cch, m, [(cch.rank[dst], 0.0)]);
+        q.start(cch, m, [(dst as u32, 0.0)]);
     } else {
         let ch = &rn.chains;
         let seeds = ch.through(p.to).iter().filter_map(|&c| {
             let (_, acc) = ch.reach(rn.network(), c, p.to, |a| f64::from(w[a]))?;
             let start = rn.row[ch.start[c as usize] as usize];
-            Some((cch.rank[start as usize], acc))
+            Some((start, acc))
         });
         q.start(cch, m, seeds);
     }
