@@ -449,6 +449,14 @@ impl Searcher {
                 }
             }
             let tu = self.nodes[ui].time;
+            if !LITERAL {
+                // Each hop's far end and its arc's value at `tu` are read below, one after the
+                // other: start loading them all now, so their cache misses overlap.
+                for hop in rn.hops_of(u) {
+                    crate::prefetch::read(&self.nodes[hop.end as usize]);
+                    cost.prefetch(std::slice::from_ref(&hop.arc), tu);
+                }
+            }
             for hop in rn.hops_of(u) {
                 if chains && !LITERAL {
                     let c = hop.chain;
@@ -516,6 +524,10 @@ impl Searcher {
         // Infinite: v provably cannot reach the target. Above the ceiling: not through v by then.
         if k <= pot.ceiling && k.is_finite() {
             self.heap.push(k, v);
+            // Its out-arcs are read when it is popped, which is often soon.
+            if let Some(h) = pot.rn.hops.get(pot.rn.hop_first[v as usize] as usize) {
+                crate::prefetch::read(h);
+            }
         }
     }
 
