@@ -86,8 +86,6 @@ pub struct Searcher {
     /// indexed by the node's row (`RoutingNetwork::row`: core nodes first, packed).
     nodes: Vec<NodeState>,
     heap: MinHeap,
-    /// Per chain: `== generation` if it runs through this query's target (walk it node by node).
-    blocked: Vec<u32>,
     /// The distance queries of the hierarchy potential.
     hq: hierarchy::Query,
     /// The CCH potential's distance queries: under the snapshot's minima (early) and its
@@ -222,7 +220,6 @@ impl Searcher {
             generation: 0,
             nodes: Vec::new(),
             heap: MinHeap::default(),
-            blocked: Vec::new(),
             hq: hierarchy::Query::default(),
             cq: Default::default(),
             late_started: false,
@@ -291,10 +288,9 @@ impl Searcher {
     }
 
     fn ensure(&mut self, rn: &RoutingNetwork) {
-        let (n, c) = (rn.network().n_nodes(), rn.chains.len());
-        if self.nodes.len() != n || self.blocked.len() != c {
+        let n = rn.network().n_nodes();
+        if self.nodes.len() != n {
             self.nodes = vec![FRESH; n];
-            self.blocked = vec![0; c];
             self.generation = 0;
         }
     }
@@ -304,7 +300,6 @@ impl Searcher {
         if self.generation == 0 {
             // Wrapped after 4 billion queries: reset once so old stamps cannot alias.
             self.nodes.fill(FRESH);
-            self.blocked.fill(0);
             self.generation = 1;
         }
         self.heap.clear();
@@ -421,11 +416,9 @@ impl Searcher {
         if k0.is_finite() {
             self.heap.push(k0, from);
         }
-        if chains && !LITERAL {
-            for &c in rn.chains.through(rn.node_at[to as usize]) {
-                self.blocked[c as usize] = g;
-            }
-        }
+        // The chains through the target (at most two: one each way through an interior
+        // node) are walked node by node, so the target gets its label.
+        let blocked = rn.chains.through(rn.node_at[to as usize]);
         let mut last_key = f64::NEG_INFINITY;
         while let Some((key, u)) = self.heap.pop() {
             self.popped += 1;
@@ -460,7 +453,7 @@ impl Searcher {
             for hop in rn.hops_of(u) {
                 if chains && !LITERAL {
                     let c = hop.chain;
-                    if c != NONE && self.blocked[c as usize] != g {
+                    if c != NONE && !blocked.contains(&c) {
                         self.relax_chain(pass, c, hop.end, tu);
                         continue;
                     }
