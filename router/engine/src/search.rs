@@ -99,33 +99,43 @@ pub struct Searcher {
     popped: usize,
 }
 
-/// Per-node search state, valid by generation stamps.
+/// Per-node search state, valid by generation stamps: 32 bytes, aligned to 32, so a node
+/// is one cache line (a 48-byte record straddled two lines for half the nodes, and a search
+/// on a large network misses the cache on nearly every node it touches).
 #[derive(Debug, Clone, Copy)]
-#[repr(C)]
+#[repr(C, align(32))]
 struct NodeState {
-    /// Label (arrival time); with `pred` valid iff `reached == generation`.
+    /// Label (arrival time); with `pred` valid iff flagged [`REACHED`].
     time: f64,
-    /// Cached potential, valid iff `pot_at == generation`.
+    /// Cached potential, valid iff flagged [`POT`].
     pot: f64,
-    /// Cached potential past the horizon, valid iff `late_at == generation`.
+    /// Cached potential past the horizon, valid iff flagged [`LATE`].
     pot_late: f64,
-    reached: u32,
-    /// Settled iff `settled == generation` (label setting only).
-    settled: u32,
-    pot_at: u32,
-    late_at: u32,
     pred: u32,
+    /// The query's generation shifted by [`FLAG_BITS`], with the flags below in the low bits:
+    /// a record stamped by another generation has no flag set.
+    stamp: u32,
 }
+
+/// The low bits of [`NodeState::stamp`] that hold flags.
+const FLAG_BITS: u32 = 4;
+/// The node has a label this query.
+const REACHED: u32 = 1;
+/// The node is settled (label setting only).
+const SETTLED: u32 = 2;
+/// `pot` holds this query's potential.
+const POT: u32 = 4;
+/// `pot_late` holds this query's potential past the horizon.
+const LATE: u32 = 8;
+/// The largest generation: it must fit above the flags.
+const MAX_GENERATION: u32 = u32::MAX >> FLAG_BITS;
 
 const FRESH: NodeState = NodeState {
     time: f64::INFINITY,
     pot: 0.0,
     pot_late: 0.0,
-    reached: 0,
-    settled: 0,
-    pot_at: 0,
-    late_at: 0,
     pred: NO_PRED,
+    stamp: 0,
 };
 
 /// The free-flow lower bound a potential is scaled from.
@@ -296,9 +306,9 @@ impl Searcher {
     }
 
     fn next_generation(&mut self) {
-        self.generation = self.generation.wrapping_add(1);
+        self.generation = (self.generation + 1) & MAX_GENERATION;
         if self.generation == 0 {
-            // Wrapped after 4 billion queries: reset once so old stamps cannot alias.
+            // Wrapped after 268 million queries: reset once so old stamps cannot alias.
             self.nodes.fill(FRESH);
             self.generation = 1;
         }
@@ -306,9 +316,27 @@ impl Searcher {
         self.popped = 0;
     }
 
+    /// Whether row `v` has `flag` this query.
+    #[inline(always)]
+    fn has(&self, v: u32, flag: u32) -> bool {
+        let s = self.nodes[v as usize].stamp;
+        s >> FLAG_BITS == self.generation && s & flag != 0
+    }
+
+    /// Sets `flag` on row `v` for this query (a record of another query loses its flags).
+    #[inline(always)]
+    fn mark(&mut self, v: u32, flag: u32) {
+        let epoch = self.generation << FLAG_BITS;
+        let s = &mut self.nodes[v as usize].stamp;
+        if *s >> FLAG_BITS != self.generation {
+            *s = epoch;
+        }
+        *s |= flag;
+    }
+
     #[inline]
     fn time_of(&self, v: u32) -> f64 {
-        if self.nodes[v as usize].reached == self.generation {
+        if self.has(v, REACHED) {
             self.nodes[v as usize].time
         } else {
             f64::INFINITY
@@ -323,7 +351,7 @@ impl Searcher {
             if time >= p.late_from {
                 // The late CCH bound alone: it is at least the early one (see `CCH_EARLY`), so
                 // it is their maximum, and a label past the horizon needs one walk, not two.
-                if self.nodes[i].late_at != self.generation {
+                if !self.has(v, LATE) {
                     if !self.late_started {
                         self.late_started = true;
                         start_cch(&mut self.cq[1], p, cch, m, p.lasts);
@@ -334,7 +362,7 @@ impl Searcher {
                     } else {
                         0.0
                     };
-                    self.nodes[i].late_at = self.generation;
+                    self.mark(v, LATE);
                     self.nodes[i].pot_late = b;
                 }
                 return self.nodes[i].pot_late;
@@ -342,9 +370,9 @@ impl Searcher {
         }
         let early = match p.early {
             Early::Zero => 0.0,
-            _ if self.nodes[i].pot_at == self.generation => self.nodes[i].pot,
+            _ if self.has(v, POT) => self.nodes[i].pot,
             Early::Alt(lm) => {
-                self.nodes[i].pot_at = self.generation;
+                self.mark(v, POT);
                 self.nodes[i].pot = p.scale * lm.bound_rows(v, p.target);
                 self.nodes[i].pot
             }
@@ -357,7 +385,7 @@ impl Searcher {
                     Some(dist) => dist[i],
                     None => self.hq.distance(h, v),
                 };
-                self.nodes[i].pot_at = self.generation;
+                self.mark(v, POT);
                 self.nodes[i].pot = p.scale * d;
                 self.nodes[i].pot
             }
@@ -368,15 +396,15 @@ impl Searcher {
                 } else {
                     0.0
                 };
-                self.nodes[i].pot_at = self.generation;
+                self.mark(v, POT);
                 self.nodes[i].pot = d;
                 d
             }
         };
         match p.late {
             Late::Alt(late) if time >= p.late_from => {
-                if self.nodes[i].late_at != self.generation {
-                    self.nodes[i].late_at = self.generation;
+                if !self.has(v, LATE) {
+                    self.mark(v, LATE);
                     // Only core rows are stored; with chains, the only other nodes whose
                     // potential is asked are an interior source, where a smaller potential
                     // keeps every reduced cost non-negative, and an interior target, whose
@@ -408,8 +436,7 @@ impl Searcher {
         let (rn, cost, pot, chains) = (pass.rn, pass.cost, &pass.pot, pass.chains);
         self.next_generation();
         let pass_through = &rn.pass_through;
-        let g = self.generation;
-        self.nodes[from as usize].reached = g;
+        self.mark(from, REACHED);
         self.nodes[from as usize].time = t0;
         self.nodes[from as usize].pred = NO_PRED;
         let k0 = t0 + self.potential(pot, from, t0);
@@ -428,10 +455,10 @@ impl Searcher {
                     continue; // outdated entry: expanding it would change nothing
                 }
             } else {
-                if self.nodes[ui].settled == g {
+                if self.has(u, SETTLED) {
                     continue;
                 }
-                self.nodes[ui].settled = g;
+                self.mark(u, SETTLED);
                 debug_assert!(
                     key >= last_key - 1e-9 * key.abs().max(1.0),
                     "settled keys must not decrease: {key} after {last_key}"
@@ -460,14 +487,14 @@ impl Searcher {
                 }
                 let (v, arc) = (hop.head, hop.arc as usize);
                 let vi = v as usize;
-                if !LITERAL && self.nodes[vi].settled == g {
+                if !LITERAL && self.has(v, SETTLED) {
                     continue;
                 }
                 let alt = cost.arrival(arc, tu);
                 // `>=`, not `>`: a positive time added to a much later one can round away.
                 debug_assert!(alt >= tu, "travel times are not negative");
                 if alt < self.time_of(v) {
-                    self.nodes[vi].reached = g;
+                    self.mark(v, REACHED);
                     self.nodes[vi].time = alt;
                     self.nodes[vi].pred = arc as u32;
                     if LITERAL {
@@ -490,7 +517,7 @@ impl Searcher {
     fn relax_chain<C: ArcCost>(&mut self, pass: &Pass<C>, c: u32, end: u32, t: f64) {
         let (rn, pot) = (pass.rn, &pass.pot);
         let ei = end as usize;
-        if self.nodes[ei].settled == self.generation {
+        if self.has(end, SETTLED) {
             return;
         }
         if pot.ceiling < f64::INFINITY {
@@ -504,7 +531,7 @@ impl Searcher {
         let alt = rn.chains.arrival(pass.cost, c, t);
         debug_assert!(alt >= t, "travel times are not negative");
         if alt < self.time_of(end) {
-            self.nodes[ei].reached = self.generation;
+            self.mark(end, REACHED);
             self.nodes[ei].time = alt;
             self.nodes[ei].pred = rn.network().n_arcs() as u32 + c;
             self.push_settling(pot, end, alt);
@@ -528,7 +555,6 @@ impl Searcher {
     /// pass-through, the target, or a node already labelled at least as early; pushes the end.
     fn walk_chain<C: ArcCost>(&mut self, pass: &Pass<C>, mut arc: usize, mut t: f64, to: u32) {
         let (rn, cost, pot) = (pass.rn, pass.cost, &pass.pot);
-        let g = self.generation;
         let mut slot = 0; // carried from arc to arc (`ArcCost::arrival_seq`)
         loop {
             // Ways on, without the U-turn or loops (never faster under FIFO).
@@ -548,10 +574,10 @@ impl Searcher {
             };
             slot = best_slot;
             let hi = c.head as usize;
-            if self.nodes[hi].settled == g || best >= self.time_of(c.head) {
+            if self.has(c.head, SETTLED) || best >= self.time_of(c.head) {
                 return;
             }
-            self.nodes[hi].reached = g;
+            self.mark(c.head, REACHED);
             self.nodes[hi].time = best;
             self.nodes[hi].pred = c.arc;
             if c.pass && c.head != to {
@@ -729,7 +755,7 @@ impl Searcher {
         self.run(&leg, pot);
         // Bounded, the target can be labelled above the ceiling and never settled: only a
         // settled target is the answer.
-        if pot.ceiling < f64::INFINITY && self.nodes[dst as usize].settled != self.generation {
+        if pot.ceiling < f64::INFINITY && !self.has(dst, SETTLED) {
             (pot.ceiling, pot.chain_min) = (f64::INFINITY, &[]);
             self.run(&leg, pot);
         }
@@ -853,6 +879,52 @@ mod tests {
     /// [`Prepared::from_parts`]) answer exactly as a fresh preparation of the new one, with
     /// the landmarks and (every other case) with the CCH's metrics recycled. (Here rather than
     /// in `prepared.rs`, whose tests would otherwise import the search: a circle of files.)
+    /// A searcher whose generation wraps (past [`MAX_GENERATION`], where the stamps' flags
+    /// would alias) answers every query like a fresh one, with the CCH and without.
+    #[test]
+    fn generation_wrap_answers_as_a_fresh_searcher() {
+        let mut rng = ChaCha8Rng::seed_from_u64(19);
+        for case in 0..10 {
+            let net = Arc::new(roads(&mut rng));
+            let rn = if case % 2 == 1 {
+                RoutingNetwork::with_potential(net.clone(), crate::CorePotential::Cch)
+            } else {
+                RoutingNetwork::new(net.clone())
+            };
+            let mut s = Snapshot::filled(net.fingerprint(), net.n_arcs(), 4, 0.0, 30.0, 1.0);
+            for (a, x) in s.tt.iter_mut().enumerate() {
+                *x = net.free_flow_time_s(a / 4) * rng.gen_range(0.8..3.0f32);
+            }
+            s.seal();
+            let prep = PreparedSnapshot::new(&rn, s.view()).unwrap();
+            let mut old = Searcher::new(&rn);
+            let (mut a, mut b) = (Route::default(), Route::default());
+            let n = net.n_nodes() as u32;
+            for i in 0..12 {
+                // Generations 1 to 4 stamp records; then the counter is moved to just before
+                // the wrap, after which 1 to 4 come again (and must not see those stamps).
+                if i == 4 {
+                    old.generation = MAX_GENERATION - 3;
+                }
+                let q = TdQuery::new(rng.gen_range(0..n), rng.gen_range(0..n), 5.0, Mode::Fifo);
+                let ra = old
+                    .route(&prep, &q, &mut a)
+                    .map(|_| (a.arrival, a.path.clone()));
+                let mut fresh = Searcher::new(&rn);
+                let rb = fresh
+                    .route(&prep, &q, &mut b)
+                    .map(|_| (b.arrival, b.path.clone()));
+                assert_eq!(ra, rb, "case {case}, query {i}");
+                assert_eq!(
+                    old.last_popped(),
+                    fresh.last_popped(),
+                    "case {case}, query {i}"
+                );
+            }
+            assert!(old.generation < 8, "wrapped: {}", old.generation);
+        }
+    }
+
     #[test]
     fn recycled_tables_answer_as_fresh_ones() {
         use crate::prepared::Prepared;
