@@ -22,6 +22,8 @@
 //! Parts of a node with coincident coordinates (a network without geometry) still split in
 //! half by the sort's tie-break on the node index, so the recursion ends whatever the input.
 
+use crate::flow_cut::{FlowCut, Roads, Side, MIDDLE, OUTSIDE, SINK, SOURCE};
+
 /// Parts at most this large are ordered as they are (a separator would not pay off).
 const LEAF: usize = 2;
 
@@ -51,18 +53,20 @@ pub(crate) struct Graph<'a> {
     pub xy: &'a [(f64, f64)],
 }
 
+impl Graph<'_> {
+    fn roads(&self) -> Roads<'_> {
+        Roads {
+            first: self.first,
+            adj: self.adj,
+        }
+    }
+}
+
 /// The nested-dissection order of `g`: `order[i]` is the node contracted `i`-th (every node
 /// exactly once; separators after the parts they separate).
 pub(crate) fn order(g: &Graph) -> Vec<u32> {
     let n = g.xy.len();
-    let mut d = Dissect {
-        g,
-        mark: vec![0; n],
-        pos: vec![0; n],
-        stamp: 0,
-        order: Vec::with_capacity(n),
-        keys: Vec::new(),
-    };
+    let mut d = Dissect::new(g);
     // Explicit stack of parts still to split: each entry is a part, or (`None`) a separator
     // to append once the two parts pushed above it are done.
     let mut stack: Vec<Task> = vec![Task::Split((0..n as u32).collect())];
@@ -96,9 +100,61 @@ struct Dissect<'g, 'a> {
     stamp: u32,
     order: Vec<u32>,
     keys: Vec<(f64, u32)>,
+    /// Per node: its role in the flow cut of the part being split (`flow_cut::OUTSIDE` when
+    /// none is running).
+    role: Vec<u8>,
+    flow: FlowCut,
 }
 
-impl Dissect<'_, '_> {
+impl<'g, 'a> Dissect<'g, 'a> {
+    fn new(g: &'g Graph<'a>) -> Self {
+        let n = g.xy.len();
+        Dissect {
+            g,
+            mark: vec![0; n],
+            pos: vec![0; n],
+            stamp: 0,
+            order: Vec::with_capacity(n),
+            keys: Vec::new(),
+            role: vec![OUTSIDE; n],
+            flow: FlowCut::new(g.roads()),
+        }
+    }
+
+    /// The flow cut of `part` along its current sort (`keys`): the positions below `lo` are
+    /// sources, from `hi` on sinks. `(left, right, separator)` if its separator has fewer
+    /// than `limit` nodes.
+    fn flow_split(
+        &mut self,
+        part: &[u32],
+        (lo, hi): (usize, usize),
+        limit: usize,
+    ) -> Option<(Vec<u32>, Vec<u32>, Vec<u32>)> {
+        for &v in part {
+            let p = self.pos[v as usize] as usize;
+            self.role[v as usize] = match p {
+                p if p < lo => SOURCE,
+                p if p >= hi => SINK,
+                _ => MIDDLE,
+            };
+        }
+        let found = self.flow.cut(self.g.roads(), part, &self.role, limit).map(|sep| {
+            let (mut left, mut right) = (Vec::new(), Vec::new());
+            for &v in part {
+                match self.flow.side(v, self.role[v as usize]) {
+                    Side::Left => left.push(v),
+                    Side::Right => right.push(v),
+                    Side::Separator => {}
+                }
+            }
+            (left, right, sep)
+        });
+        for &v in part {
+            self.role[v as usize] = OUTSIDE;
+        }
+        found
+    }
+
     fn neighbours(&self, v: u32) -> &[u32] {
         let g = self.g;
         &g.adj[g.first[v as usize] as usize..g.first[v as usize + 1] as usize]
@@ -163,6 +219,12 @@ impl Dissect<'_, '_> {
         }
         let sep_left = bl.len() <= br.len();
         let sep = if sep_left { bl } else { br };
+        // The flow cut along the same direction, if its separator is smaller.
+        if !sep.is_empty() {
+            if let Some(cut) = self.flow_split(&part, (lo, hi), sep.len()) {
+                return cut;
+            }
+        }
         // Out of the part: the separator's nodes (mark them with a fresh stamp).
         self.stamp += 1;
         for &v in &sep {
@@ -281,14 +343,7 @@ mod tests {
             adj: &adj,
             xy: &xy,
         };
-        let mut d = Dissect {
-            g: &g,
-            mark: vec![0; n],
-            pos: vec![0; n],
-            stamp: 0,
-            order: Vec::new(),
-            keys: Vec::new(),
-        };
+        let mut d = Dissect::new(&g);
         let (left, right, sep) = d.split((0..n as u32).collect());
         assert_eq!(sep.len(), s as usize, "one grid line");
         assert!(left.len() >= 400 && right.len() >= 400, "balanced");

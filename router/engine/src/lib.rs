@@ -38,6 +38,7 @@ pub mod cost;
 mod departure;
 mod dissection;
 mod distances;
+mod flow_cut;
 pub mod heap;
 mod hierarchy;
 mod horizon;
