@@ -8,15 +8,19 @@
 //! separates, recursively, gives the small chordal supergraphs the CCH needs (Dibbelt, Strasser,
 //! Wagner, "Customizable Contraction Hierarchies", JEA 2016).
 //!
-//! **Which cut.** An inertial cut, as in the inertial-flow family, without the flow: the
-//! nodes of a part are sorted by their projection on four directions (0, 45, 90 and 135
-//! degrees) and, for each, every cut position between 30 % and 70 % of the part is tried in one
-//! sweep that keeps the number of edges crossing it; the position with the fewest crossing
-//! edges of all four directions wins. The separator is the side of the cut with the fewer
-//! endpoints of crossing edges (a vertex cover of the cut). Written here rather than taken from
-//! a crate: no maintained Rust crate computes nested-dissection orders for road graphs
-//! (InertialFlowCutter and KaHIP are C++ programs), and the sweep is 150 lines. The order is
-//! a few hundred milliseconds for Maine's core and is computed with the rest of
+//! **Which cut.** An inertial cut, as in the inertial-flow family: the nodes of a part are
+//! sorted by their projection on four directions (0, 45, 90 and 135 degrees) and, for each,
+//! every cut position between 30 % and 70 % of the part is tried in one sweep that keeps the
+//! number of edges crossing it; the position with the fewest crossing edges of all four
+//! directions wins, and the side of that cut with the fewer endpoints of crossing edges is a
+//! separator. Then, along the winning direction, the first 30 % of the part as sources and
+//! the last 30 % as sinks, a max flow gives the smallest vertex separator between the two
+//! (`flow_cut.rs`, inertial flow); it replaces the straight one when it is smaller, which on
+//! Maine's core is what took the hierarchy from 480,729 to 366,908 edges and its elimination
+//! tree from depth 378 to 154 (the flow along all four directions gave 1 % fewer edges for
+//! 0.7 s more). Written here rather than taken from a crate: no maintained Rust crate computes
+//! nested-dissection orders for road graphs (InertialFlowCutter and KaHIP are C++ programs).
+//! The order takes about a second for Maine's core and is computed with the rest of
 //! `RoutingNetwork::new`; a worse cut only makes the hierarchy larger, never a distance wrong.
 //!
 //! Parts of a node with coincident coordinates (a network without geometry) still split in
@@ -138,17 +142,20 @@ impl<'g, 'a> Dissect<'g, 'a> {
                 _ => MIDDLE,
             };
         }
-        let found = self.flow.cut(self.g.roads(), part, &self.role, limit).map(|sep| {
-            let (mut left, mut right) = (Vec::new(), Vec::new());
-            for &v in part {
-                match self.flow.side(v, self.role[v as usize]) {
-                    Side::Left => left.push(v),
-                    Side::Right => right.push(v),
-                    Side::Separator => {}
+        let found = self
+            .flow
+            .cut(self.g.roads(), part, &self.role, limit)
+            .map(|sep| {
+                let (mut left, mut right) = (Vec::new(), Vec::new());
+                for &v in part {
+                    match self.flow.side(v, self.role[v as usize]) {
+                        Side::Left => left.push(v),
+                        Side::Right => right.push(v),
+                        Side::Separator => {}
+                    }
                 }
-            }
-            (left, right, sep)
-        });
+                (left, right, sep)
+            });
         for &v in part {
             self.role[v as usize] = OUTSIDE;
         }

@@ -235,3 +235,119 @@ impl FlowCut {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Whether some sink is reachable from the sources without entering `removed` (nodes of
+    /// the part only).
+    fn connected(g: Roads, role: &[u8], removed: &[bool]) -> bool {
+        let n = role.len();
+        let mut seen = vec![false; n];
+        let mut stack: Vec<usize> = (0..n).filter(|&v| role[v] == SOURCE).collect();
+        for &v in &stack {
+            seen[v] = true;
+        }
+        while let Some(v) = stack.pop() {
+            if role[v] == SINK {
+                return true;
+            }
+            for &w in &g.adj[g.first[v] as usize..g.first[v + 1] as usize] {
+                let w = w as usize;
+                if role[w] != OUTSIDE && !removed[w] && !seen[w] {
+                    seen[w] = true;
+                    stack.push(w);
+                }
+            }
+        }
+        false
+    }
+
+    /// On random graphs (parallel roads, isolated nodes, sources next to sinks), the cut
+    /// separates the sources from the sinks, no road joins its two sides, and it is as small
+    /// as the smallest separator found by trying every set of middle nodes by size; with
+    /// `limit` at that size it gives up.
+    #[test]
+    fn the_cut_is_a_smallest_separator() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut cut_some = 0;
+        for case in 0..1000 {
+            let n = rng.gen_range(2..14);
+            let mut lists = vec![Vec::new(); n];
+            for _ in 0..rng.gen_range(0..4 * n) {
+                let (u, v) = (rng.gen_range(0..n), rng.gen_range(0..n));
+                if u != v {
+                    lists[u].push(v as u32);
+                    lists[v].push(u as u32);
+                }
+            }
+            let mut first = vec![0u32];
+            let mut adj = Vec::new();
+            for l in &lists {
+                adj.extend_from_slice(l);
+                first.push(adj.len() as u32);
+            }
+            let g = Roads {
+                first: &first,
+                adj: &adj,
+            };
+            let role: Vec<u8> = (0..n)
+                .map(|_| [OUTSIDE, SOURCE, MIDDLE, MIDDLE, SINK][rng.gen_range(0..5)])
+                .collect();
+            let part: Vec<u32> = (0..n as u32)
+                .filter(|&v| role[v as usize] != OUTSIDE)
+                .collect();
+            let middle: Vec<usize> = (0..n).filter(|&v| role[v] == MIDDLE).collect();
+            // The smallest separator by brute force (`None`: sources next to sinks).
+            let mut best = None;
+            for mask in 0u32..1 << middle.len() {
+                let k = mask.count_ones() as usize;
+                if best.is_some_and(|b| k >= b) {
+                    continue;
+                }
+                let mut removed = vec![false; n];
+                for (i, &v) in middle.iter().enumerate() {
+                    removed[v] = mask >> i & 1 == 1;
+                }
+                if !connected(g, &role, &removed) {
+                    best = Some(k);
+                }
+            }
+            let mut fc = FlowCut::new(g);
+            let got = fc.cut(g, &part, &role, n + 1);
+            match (best, got) {
+                (None, got) => assert!(got.is_none(), "case {case}: no separator exists"),
+                (Some(b), None) => panic!("case {case}: a separator of {b} exists"),
+                (Some(b), Some(sep)) => {
+                    assert_eq!(sep.len(), b, "case {case}: {sep:?}");
+                    cut_some += usize::from(b > 0);
+                    let mut removed = vec![false; n];
+                    for &v in &sep {
+                        assert_eq!(fc.side(v, role[v as usize]), Side::Separator);
+                        removed[v as usize] = true;
+                    }
+                    assert!(!connected(g, &role, &removed), "case {case}: not separated");
+                    for &v in &part {
+                        let sv = fc.side(v, role[v as usize]);
+                        for &w in &adj[first[v as usize] as usize..first[v as usize + 1] as usize] {
+                            if role[w as usize] != OUTSIDE {
+                                let sw = fc.side(w, role[w as usize]);
+                                assert!(
+                                    !matches!((sv, sw), (Side::Left, Side::Right)),
+                                    "case {case}: road {v}-{w} joins the sides"
+                                );
+                            }
+                        }
+                    }
+                    if b > 0 {
+                        assert!(fc.cut(g, &part, &role, b).is_none(), "case {case}: limit");
+                    }
+                }
+            }
+        }
+        assert!(cut_some > 50, "{cut_some}");
+    }
+}
