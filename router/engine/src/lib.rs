@@ -43,6 +43,7 @@ pub mod heap;
 mod hierarchy;
 mod horizon;
 pub mod landmarks;
+pub mod order_cache;
 mod parallel;
 mod prefetch;
 mod prepared;
@@ -57,6 +58,7 @@ pub mod traverse;
 
 pub use departure::{relative_departure, MAX_DEPARTURE_OFFSET_S};
 pub use distances::TargetDistances;
+pub use order_cache::OrderCacheUse;
 pub use parallel::{Parallel, Serial, MAX_WORKERS};
 pub use prepared::{Prepared, PreparedSnapshot, SpareTables};
 pub use query::TdQuery;

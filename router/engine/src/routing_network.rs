@@ -9,6 +9,7 @@ use crate::chains::{Chains, NONE};
 use crate::core_graph::CoreGraph;
 use crate::hierarchy::Hierarchy;
 use crate::landmarks::{Landmarks, ReverseGraph, DEFAULT_LANDMARKS};
+use crate::order_cache::{self, CacheDir, OrderCacheUse};
 
 /// Where the per-arc lower bound for TD-A* comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -124,13 +125,26 @@ impl RoutingNetwork {
 
     /// Like [`RoutingNetwork::new`] with the lower-bound source forced (tests, benches).
     pub fn with_source(net: Arc<RoadNetwork>, source: LowerBoundSource) -> Self {
-        Self::with_options(net, source, CorePotential::Auto)
+        Self::with_options(net, source, CorePotential::Auto, &CacheDir::Off).0
     }
 
     /// Like [`RoutingNetwork::new`] with the exact potential chosen (see [`CorePotential`]).
     pub fn with_potential(net: Arc<RoadNetwork>, potential: CorePotential) -> Self {
         let source = Self::new_source(&net);
-        Self::with_options(net, source, potential)
+        Self::with_options(net, source, potential, &CacheDir::Off).0
+    }
+
+    /// Like [`RoutingNetwork::with_potential`], with a large core's nested-dissection order
+    /// taken from the cache in `dir` if it holds a valid one for this core, else computed
+    /// and written there (`order_cache.rs`); says how the cache was used. What a router
+    /// does at start: the order is most of the per-network time on a large network.
+    pub fn with_order_cache(
+        net: Arc<RoadNetwork>,
+        potential: CorePotential,
+        dir: &CacheDir,
+    ) -> (Self, OrderCacheUse) {
+        let source = Self::new_source(&net);
+        Self::with_options(net, source, potential, dir)
     }
 
     fn new_source(net: &RoadNetwork) -> LowerBoundSource {
@@ -151,7 +165,8 @@ impl RoutingNetwork {
         net: Arc<RoadNetwork>,
         source: LowerBoundSource,
         potential: CorePotential,
-    ) -> Self {
+        cache: &CacheDir,
+    ) -> (Self, OrderCacheUse) {
         let rev = ReverseGraph::of(&net);
         let chains = Chains::build(&net, &rev);
         let mut node_at: Vec<u32> = (0..net.n_nodes() as u32)
@@ -164,11 +179,13 @@ impl RoutingNetwork {
                 CorePotential::Auto | CorePotential::Cch => true,
                 CorePotential::Landmarks => false,
             };
+        let mut cache_use = OrderCacheUse::NotNeeded;
         if use_cch {
             // The core's rows in nested-dissection order: the CCH's ranks are then its rows,
             // and nodes of one cell of the dissection (near each other in the plane) get
             // nearby rows, so a search's labels and the CCH's memo lie together.
-            let order = core_order(&net, &chains, &node_at);
+            let order;
+            (order, cache_use) = core_order(&net, &chains, &node_at, cache);
             node_at = order.iter().map(|&i| node_at[i as usize]).collect();
         }
         node_at.extend((0..net.n_nodes() as u32).filter(|&v| chains.interior[v as usize]));
@@ -258,7 +275,7 @@ impl RoutingNetwork {
                 core.edges().map(|(u, v, src)| (u, v, len(src))),
             )
         });
-        RoutingNetwork {
+        let rn = RoutingNetwork {
             chains,
             core,
             net,
@@ -275,7 +292,8 @@ impl RoutingNetwork {
             landmarks,
             hierarchy,
             cch,
-        }
+        };
+        (rn, cache_use)
     }
 
     /// Where a route to interior node `t` comes from: for each chain through it, the row of
@@ -336,7 +354,12 @@ impl RoutingNetwork {
 /// The nested-dissection order of the core graph whose nodes are `core` (ids): indices into
 /// `core`, contracted first to last. Its edges are the arcs between core nodes and the chains
 /// (as in `CoreGraph::build`), its positions the nodes' coordinates on a plane.
-fn core_order(net: &RoadNetwork, chains: &Chains, core: &[u32]) -> Vec<u32> {
+fn core_order(
+    net: &RoadNetwork,
+    chains: &Chains,
+    core: &[u32],
+    cache: &CacheDir,
+) -> (Vec<u32>, OrderCacheUse) {
     let mut index = vec![NONE; net.n_nodes()];
     for (i, &v) in core.iter().enumerate() {
         index[v as usize] = i as u32;
@@ -353,7 +376,11 @@ fn core_order(net: &RoadNetwork, chains: &Chains, core: &[u32]) -> Vec<u32> {
         edges.push((index[u as usize], index[v as usize]));
     }
     let xy: Vec<(f64, f64)> = core.iter().map(|&v| plane(net, v)).collect();
-    Cch::order(core.len(), &xy, &edges)
+    let compute = || Cch::order(core.len(), &xy, &edges);
+    if core.len() <= order_cache::MIN_CORE {
+        return (compute(), OrderCacheUse::NotNeeded);
+    }
+    order_cache::order_with(cache, &xy, &edges, compute)
 }
 
 /// Node `v`'s position on a plane, for the nested-dissection order: planar coordinates as they

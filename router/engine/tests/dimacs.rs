@@ -2,7 +2,9 @@
 //! cores are large enough that `RoutingNetwork::new` builds the CCH potential, and TD-A* with it
 //! returns exactly the answers of plain TD-Dijkstra (no potential, no chains) on sampled pairs,
 //! fifo and static, on a congested snapshot that also dips below free flow, with departures
-//! before and past the horizon; a replanning query (`TdQuery::replan`) answers the same.
+//! before and past the horizon; a replanning query (`TdQuery::replan`) answers the same. On
+//! Vermont the network is built twice with an order cache folder, and the test runs on the
+//! second, whose order came from the file the first wrote.
 
 mod common;
 
@@ -10,10 +12,34 @@ use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tdroute_common::{data, CategoryTable, NetworkSpec, Snapshot};
-use tdroute_engine::{Mode, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery};
+use tdroute_common::{data, CategoryTable, NetworkSpec, RoadNetwork, Snapshot};
+use tdroute_engine::order_cache::CacheDir;
+use tdroute_engine::{
+    CorePotential, Mode, OrderCacheUse, PreparedSnapshot, Route, RoutingNetwork, Searcher, TdQuery,
+};
 
-fn check(name: &str, seed: u64) {
+/// The network built twice with the order cache in a fresh folder: the first computes the
+/// order and writes it, the second reads it, and both are the same hierarchy.
+fn from_order_cache(net: &Arc<RoadNetwork>, name: &str) -> RoutingNetwork {
+    let dir = std::env::temp_dir().join(format!(
+        "tdroute-dimacs-order-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cache = CacheDir::Dir(dir.clone());
+    let (first, used) = RoutingNetwork::with_order_cache(net.clone(), CorePotential::Auto, &cache);
+    assert!(
+        matches!(used, OrderCacheUse::Written { why: "missing", .. }),
+        "{name}: {used:?}"
+    );
+    let (second, used) = RoutingNetwork::with_order_cache(net.clone(), CorePotential::Auto, &cache);
+    assert!(matches!(used, OrderCacheUse::Hit(_)), "{name}: {used:?}");
+    assert_eq!(first.cch_size(), second.cch_size(), "{name}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    second
+}
+
+fn check(name: &str, seed: u64, cached: bool) {
     let relative = format!("dimacs9-tiger-states/USA-road-d.{name}");
     let Some(prefix) = data::require(&relative, ".gr.gz") else {
         return;
@@ -23,7 +49,11 @@ fn check(name: &str, seed: u64) {
             .load(&CategoryTable::default())
             .unwrap(),
     );
-    let rn = RoutingNetwork::new(net.clone());
+    let rn = if cached {
+        from_order_cache(&net, name)
+    } else {
+        RoutingNetwork::new(net.clone())
+    };
     assert!(rn.has_cch(), "{name}: a core this large gets the CCH");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // 12 slots of 5 minutes: a one-hour horizon, so long routes run mostly past it.
@@ -81,10 +111,10 @@ fn check(name: &str, seed: u64) {
 
 #[test]
 fn cch_astar_equals_dijkstra_on_vermont() {
-    check("VT", 31);
+    check("VT", 31, true);
 }
 
 #[test]
 fn cch_astar_equals_dijkstra_on_maine() {
-    check("ME", 37);
+    check("ME", 37, false);
 }

@@ -14,7 +14,7 @@ use crate::service::log::Log;
 use crate::service::profile::RouterProfile;
 use crate::service::ServiceConfig;
 use tdroute_common::realtime_profile::{self as rtp, CpuList, RealtimeToml, ThreadPlan};
-use tdroute_engine::RoutingNetwork;
+use tdroute_engine::{order_cache, CorePotential, OrderCacheUse, RoutingNetwork};
 
 /// Arguments of `tdroute-router run`, the route service daemon; a config file can give the same
 /// settings (docs/CONFIG.md), flags win.
@@ -274,7 +274,20 @@ pub fn run(args: &RunArgs) -> i32 {
         return EXIT_BAD_INPUT;
     }
     set_log_level_warn();
-    let rn = std::sync::Arc::new(RoutingNetwork::new(std::sync::Arc::new(net)));
+    // A large core's nested-dissection order comes from the cache folder of the OSM import
+    // when it holds a valid one (docs/ROUTING.md, "The CCH potential of large cores").
+    let (rn, order) = RoutingNetwork::with_order_cache(
+        std::sync::Arc::new(net),
+        CorePotential::Auto,
+        &order_cache::default_dir(),
+    );
+    match order {
+        OrderCacheUse::NotWritten { .. } => eprintln!("warning: {order}"),
+        OrderCacheUse::NotNeeded => {}
+        _ if args.verbose => eprintln!("network: {order}"),
+        _ => {}
+    }
+    let rn = std::sync::Arc::new(rn);
     let log = Log {
         json: args.json_log,
         verbose: args.verbose,
