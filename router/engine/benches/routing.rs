@@ -22,6 +22,8 @@
 //! and little else. `TDROUTE_BENCH_CLOCK=cpu` times each query by the thread's CPU clock
 //! instead of the wall clock: on a machine shared with other work it leaves out the time the
 //! thread waited for a core (not the cache misses others cause), so A/B runs compare better.
+//! `TDROUTE_BENCH_ORDER_CACHE=DIR` also times `RoutingNetwork::with_order_cache` on `DIR` twice
+//! (a first start, which computes and writes the order unless `DIR` has it, and a second).
 
 #[path = "../../benches/support/mod.rs"]
 mod support;
@@ -130,6 +132,15 @@ fn main() {
     let t = Instant::now();
     let rn = Arc::new(RoutingNetwork::with_potential(net.clone(), potential));
     let rn_ms = t.elapsed().as_secs_f64() * 1e3;
+    if let Some(dir) = std::env::var_os("TDROUTE_BENCH_ORDER_CACHE").filter(|d| !d.is_empty()) {
+        let dir = tdroute_engine::order_cache::CacheDir::Dir(dir.into());
+        for start in ["first", "second"] {
+            let t = Instant::now();
+            let (_, used) = RoutingNetwork::with_order_cache(net.clone(), potential, &dir);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            println!("RoutingNetwork::with_order_cache, {start} start: {ms:.1} ms ({used})");
+        }
+    }
     let snap = match std::env::var("TDROUTE_BENCH_SNAPSHOT")
         .ok()
         .filter(|f| !f.is_empty())
