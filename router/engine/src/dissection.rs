@@ -20,8 +20,9 @@
 //! tree from depth 378 to 154 (the flow along all four directions gave 1 % fewer edges for
 //! 0.7 s more). Written here rather than taken from a crate: no maintained Rust crate computes
 //! nested-dissection orders for road graphs (InertialFlowCutter and KaHIP are C++ programs).
-//! The order takes about a second for Maine's core and is computed with the rest of
-//! `RoutingNetwork::new`; a worse cut only makes the hierarchy larger, never a distance wrong.
+//! The order takes about 0.7 s for Maine's core, computed with the rest of
+//! `RoutingNetwork::new` unless a router finds it in its cache (`order_cache.rs`); a worse
+//! cut only makes the hierarchy larger, never a distance wrong.
 //!
 //! Parts of a node with coincident coordinates (a network without geometry) still split in
 //! half by the sort's tie-break on the node index, so the recursion ends whatever the input.

@@ -1,6 +1,6 @@
 //! The on-disk cache of a large core's nested-dissection order, so that a router's second
-//! start on a network skips computing it (about half a second of `RoutingNetwork::new` on
-//! Maine's core; the contraction and the landmarks are recomputed, they depend on it).
+//! start on a network skips computing it (on Maine `RoutingNetwork::new` takes 0.5 s with it
+//! instead of 1.2 s; the contraction and the landmarks are recomputed, they are fast).
 //!
 //! **Where**: the folder of the OpenStreetMap cache (`$TDROUTE_CACHE_DIR`, `off` or empty: no
 //! cache; else `$XDG_CACHE_HOME/tdroute` or `$HOME/.cache/tdroute`), file

@@ -82,7 +82,7 @@ const CCH_EARLY: f64 = BOUND_SHRINK * BOUND_SHRINK;
 #[derive(Debug)]
 pub struct Searcher {
     generation: u32,
-    /// Everything the search keeps per node, in one 48-byte record (at most two cache lines),
+    /// Everything the search keeps per node, in one 32-byte record (one cache line),
     /// indexed by the node's row (`RoutingNetwork::row`: core nodes first, packed).
     nodes: Vec<NodeState>,
     heap: MinHeap,
