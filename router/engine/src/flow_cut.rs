@@ -111,17 +111,12 @@ impl FlowCut {
             self.flow[es].fill(0);
         }
         let mut paths = 0;
-        loop {
-            match self.search(g, part, role) {
-                Some(end) => {
-                    paths += 1;
-                    if paths >= limit {
-                        return None;
-                    }
-                    self.augment(end);
-                }
-                None => break,
+        while let Some(end) = self.search(g, part, role) {
+            paths += 1;
+            if paths >= limit {
+                return None;
             }
+            self.augment(end);
         }
         // The last search's reach: a middle node whose entry was reached and exit not is
         // cut (the unit through it is saturated).
@@ -224,7 +219,7 @@ impl FlowCut {
             if e == NONE {
                 // Through a node: forward (entry to exit) or back (exit to entry).
                 self.through[(s / 2) as usize] = s % 2 == 1;
-            } else if s % 2 == 0 {
+            } else if s.is_multiple_of(2) {
                 // Along road `e` (an exit to an entry).
                 self.flow[e as usize] += 1;
             } else {
