@@ -33,6 +33,11 @@ pub struct ViewArgs {
     /// How often the router's status is asked (ms, 10 to 60000).
     #[arg(long, value_name = "MS", default_value_t = 500, value_parser = status_period_ms)]
     pub status_period_ms: u64,
+    /// The view's niceness (0..=19). The default 19 and the normal class (`SCHED_OTHER`, set
+    /// even if started from a real-time parent) keep it out of the router's way: a busy view
+    /// gets what the router leaves over, and a real-time router never waits for it.
+    #[arg(long, value_name = "N", default_value_t = 19, value_parser = super::bounds::nice)]
+    pub nice: i32,
     /// How long one call to the router may take (ms).
     #[arg(long, value_name = "MS", default_value_t = 2000, value_parser = super::bounds::timeout_ms)]
     pub timeout_ms: u64,
@@ -60,6 +65,15 @@ pub fn run(args: &ViewArgs) -> i32 {
             return EXIT_BAD_INPUT;
         }
     };
+    // Before any thread starts: they inherit both.
+    if let Err(e) = tdroute_common::realtime::set_thread_fifo(0)
+        .and_then(|()| tdroute_common::process::set_niceness(args.nice))
+    {
+        eprintln!(
+            "view: warning: cannot run at niceness {} in SCHED_OTHER: {e}",
+            args.nice
+        );
+    }
     set_log_level_warn();
     let prefix = resolve_prefix(args.prefix.as_deref());
     let names = match ServiceNames::for_spec(&prefix, &args.network) {

@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 use tiny_http::{Header, Method, Request, Response, Server};
 
 use super::pipeline::{Inbox, RouteAsk};
-use super::state::{Shared, Unavailable};
+use super::state::{PageTiming, Shared, Unavailable};
 use super::{page, push};
 
 /// Largest request body accepted (bytes); a larger one is a 413 and is not read.
@@ -173,7 +173,9 @@ fn handle(mut req: Request, shared: &Arc<Shared>, inbox: &Inbox) {
                 .map(|t| {
                     json!({"sequence": t.sequence, "produced_ns": t.produced_ns,
                            "router_received_ns": t.router_received_ns,
-                           "view_received_ns": t.view_received_ns, "shown_ns": t.shown_ns})
+                           "view_received_ns": t.view_received_ns, "shown_ns": t.shown_ns,
+                           "draw_ms": t.page.map(|p| p.draw_ms),
+                           "page_ms": t.page.and_then(|p| p.page_ms)})
                 })
                 .collect();
             send_json(req, 200, &Value::Array(rows))
@@ -266,6 +268,32 @@ struct RouteBody {
 #[serde(deny_unknown_fields)]
 struct ShownBody {
     seq: u64,
+    #[serde(default)]
+    draw_ms: Option<f64>,
+    #[serde(default)]
+    page_ms: Option<f64>,
+}
+
+/// Page timings (ms) above this are refused: an hour is already no figure of a page drawing.
+const MAX_PAGE_MS: f64 = 3.6e6;
+
+impl ShownBody {
+    /// The page's own timing, each figure checked to be milliseconds in `0..=MAX_PAGE_MS`.
+    fn page(&self) -> Result<Option<PageTiming>, String> {
+        for (what, v) in [("draw_ms", self.draw_ms), ("page_ms", self.page_ms)] {
+            if let Some(v) = v {
+                if !(0.0..=MAX_PAGE_MS).contains(&v) {
+                    return Err(format!(
+                        "{what} = {v}: expected milliseconds in [0, {MAX_PAGE_MS:e}]"
+                    ));
+                }
+            }
+        }
+        Ok(self.draw_ms.map(|draw_ms| PageTiming {
+            draw_ms,
+            page_ms: self.page_ms,
+        }))
+    }
 }
 
 /// A JSON object of type `T` (serde would also take an array of the fields in order: refused,
@@ -311,14 +339,24 @@ fn post(path: &str, body: &[u8], shared: &Shared, inbox: &Inbox) -> (u16, Value)
                 ROUTE_WAIT,
             )
         }
-        "/api/shown" => match object::<ShownBody>(body) {
-            Ok(b) if shared.shown(b.seq) => (200, json!({ "seq": b.seq })),
-            Ok(b) => (
-                404,
-                json!({ "error": format!("snapshot {} was not seen", b.seq) }),
-            ),
-            Err(e) => bad(format!("/api/shown: {e} (expected {{\"seq\": N}})")),
-        },
+        "/api/shown" => {
+            let b = match object::<ShownBody>(body) {
+                Ok(b) => b,
+                Err(e) => {
+                    return bad(format!(
+                    "/api/shown: {e} (expected {{\"seq\": N, \"draw_ms\": ms, \"page_ms\": ms}})"
+                ))
+                }
+            };
+            match b.page() {
+                Err(e) => bad(format!("/api/shown: {e}")),
+                Ok(page) if shared.shown(b.seq, page) => (200, json!({ "seq": b.seq })),
+                Ok(_) => (
+                    404,
+                    json!({ "error": format!("snapshot {} was not seen", b.seq) }),
+                ),
+            }
+        }
         _ => (404, json!({ "error": format!("no such path: {path}") })),
     }
 }
@@ -383,5 +421,42 @@ mod tests {
             assert!(Params::parse(bad).unwrap().number("slot").is_err(), "{bad}");
         }
         assert_eq!(Params::parse("").unwrap().0.len(), 0);
+    }
+
+    #[test]
+    fn a_page_timing_is_milliseconds_within_an_hour() {
+        let page = |s: &str| object::<ShownBody>(s.as_bytes()).and_then(|b| b.page());
+        assert_eq!(page(r#"{"seq": 1}"#), Ok(None));
+        assert_eq!(
+            page(r#"{"seq": 1, "draw_ms": 12.5, "page_ms": null}"#),
+            Ok(Some(PageTiming {
+                draw_ms: 12.5,
+                page_ms: None
+            }))
+        );
+        assert_eq!(
+            page(r#"{"seq": 1, "draw_ms": 0, "page_ms": 3600000}"#),
+            Ok(Some(PageTiming {
+                draw_ms: 0.0,
+                page_ms: Some(3.6e6)
+            }))
+        );
+        for bad in [
+            r#"{"seq": 1, "draw_ms": -1}"#,
+            r#"{"seq": 1, "draw_ms": 1e300}"#,
+            r#"{"seq": 1, "draw_ms": 3600000.5}"#,
+            r#"{"seq": 1, "draw_ms": 1, "page_ms": -0.001}"#,
+        ] {
+            let e = page(bad).unwrap_err();
+            assert!(
+                e.contains("_ms = ") && e.contains("expected milliseconds"),
+                "{bad}: {e}"
+            );
+        }
+        assert!(page(r#"{"seq": 1, "draw_ms": "fast"}"#).is_err());
+        assert!(
+            page(r#"{"seq": 1, "drawn_ms": 1}"#).is_err(),
+            "unknown field"
+        );
     }
 }

@@ -25,6 +25,10 @@ use super::state::{Held, Shared, Tracked};
 /// Route requests waiting for the IPC thread at most; one more is refused (HTTP 503) at once.
 pub const QUEUE: usize = 8;
 
+/// Replan updates handed to the state at once at most (a batch keeps only its last
+/// [`super::state::MAX_ROUTES`] routes anyway, but holds every update's path meanwhile).
+const REPLAN_BATCH: usize = 256;
+
 /// A route the page asks for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RouteAsk {
@@ -157,9 +161,15 @@ fn run_inner(shared: &Shared, cfg: &PipelineConfig, out: Outbox) -> Result<(), S
                 }
             }
             replans.drain_events()?;
+            let mut batch = Vec::new();
+            let now = now_ns();
             while let Some(u) = replans.receive()? {
-                shared.replan(&u, own);
+                batch.push(Tracked::of_update(&u, own, now));
+                if batch.len() >= REPLAN_BATCH {
+                    shared.replans(std::mem::take(&mut batch));
+                }
             }
+            shared.replans(batch);
             Ok(())
         })();
         if let Err(err) = step {

@@ -1,8 +1,11 @@
 //! The push channel: server-sent events (`GET /api/events`, docs/VIEW.md). Each open stream
-//! has a thread of its own that sends the whole state (`event: state`) when it changes, at
-//! most every [`MIN_INTERVAL`], and at least every [`KEEPALIVE`]. It always sends the newest
-//! state, so a browser that reads slowly gets fewer frames; nothing queues up for it, and
-//! nothing the IPC thread does waits for it. At most [`MAX_STREAMS`] streams are open at once.
+//! has a thread of its own that sends the whole state (`event: state`) when it changes: at
+//! once when a new snapshot arrived (the page is waiting for it), at most every
+//! [`MIN_INTERVAL`] when only routes or the router's status changed (a snapshot's replan
+//! updates arrive as a burst, and every frame costs the browser a redraw), and at least every
+//! [`KEEPALIVE`]. It always sends the newest state, so a browser that reads slowly gets fewer
+//! frames; nothing queues up for it, and nothing the IPC thread does waits for it. At most
+//! [`MAX_STREAMS`] streams are open at once.
 
 use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -13,8 +16,9 @@ use super::state::Shared;
 
 /// Streams open at once at most; one more is refused with 503.
 pub const MAX_STREAMS: usize = 8;
-/// Frames of one stream are at least this far apart (a burst of replan updates is one frame).
-pub const MIN_INTERVAL: Duration = Duration::from_millis(40);
+/// Frames of one stream without a new snapshot are at least this far apart (a burst of replan
+/// updates is one frame).
+pub const MIN_INTERVAL: Duration = Duration::from_millis(250);
 /// A frame goes out at least this often, so the page's "age" keeps counting and a dead
 /// connection is noticed.
 pub const KEEPALIVE: Duration = Duration::from_secs(2);
@@ -62,6 +66,7 @@ fn stream(mut w: Box<dyn Write + Send>, shared: &Shared) {
     loop {
         let state = shared.state_json();
         let seen = state["version"].as_u64().unwrap_or(0);
+        let snapshot = state["snapshot"]["sequence"].as_u64();
         let frame = format!("event: state\ndata: {state}\n\n");
         if w.write_all(frame.as_bytes())
             .and_then(|_| w.flush())
@@ -70,12 +75,17 @@ fn stream(mut w: Box<dyn Write + Send>, shared: &Shared) {
             return; // the browser went away
         }
         let sent = Instant::now();
-        let v = shared.wait_change(seen, KEEPALIVE);
+        let mut v = shared.wait_change(seen, KEEPALIVE);
+        // Only routes or status changed: wait out the interval, unless a snapshot comes.
+        while v != seen && shared.current_sequence() == snapshot {
+            let left = MIN_INTERVAL.saturating_sub(sent.elapsed());
+            if left.is_zero() || shared.stopped() {
+                break;
+            }
+            v = shared.wait_change(v, left);
+        }
         if shared.stopped() {
             return;
-        }
-        if v != seen {
-            std::thread::sleep(MIN_INTERVAL.saturating_sub(sent.elapsed()));
         }
     }
 }

@@ -75,6 +75,23 @@ pub struct Tracked {
     pub updated_ns: u64,
 }
 
+impl Tracked {
+    /// The route as replan update `u` describes it, heard of at `now_ns`; `own` if the
+    /// update is for `own_client` (the view's own client id).
+    pub fn of_update(u: &ReplanUpdate, own_client: u64, now_ns: u64) -> Self {
+        Tracked {
+            client_id: u.client_id,
+            route_id: u.route_id,
+            own: u.client_id == own_client,
+            snapshot_sequence: u.snapshot_sequence,
+            arrival_s: u.new_arrival_s,
+            path: u.path.as_slice().to_vec(),
+            finished: u.flags & flags::FINISHED != 0,
+            updated_ns: now_ns,
+        }
+    }
+}
+
 /// The stages one snapshot went through on its way to the page, CLOCK_MONOTONIC ns (one
 /// clock for every process of the host).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -90,6 +107,18 @@ pub struct Timing {
     pub view_received_ns: u64,
     /// A page reported it drawn (`POST /api/shown`); 0 if none did.
     pub shown_ns: u64,
+    /// What that page measured itself (the first report's): its network layer's draw time.
+    pub page: Option<PageTiming>,
+}
+
+/// A page's own timing of one snapshot (`POST /api/shown`), ms of its `performance.now()`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PageTiming {
+    /// Drawing the network layer (rasterising the visible arcs).
+    pub draw_ms: f64,
+    /// From the push frame that announced the snapshot to its pixels (fetching the delay bytes
+    /// included); `None` if the page learned of it otherwise (e.g. it loaded meanwhile).
+    pub page_ms: Option<f64>,
 }
 
 /// Everything behind the lock.
@@ -254,17 +283,20 @@ impl Shared {
 
     /// A replan update of any client's route.
     pub fn replan(&self, u: &ReplanUpdate, own_client: u64) {
-        let t = Tracked {
-            client_id: u.client_id,
-            route_id: u.route_id,
-            own: u.client_id == own_client,
-            snapshot_sequence: u.snapshot_sequence,
-            arrival_s: u.new_arrival_s,
-            path: u.path.as_slice().to_vec(),
-            finished: u.flags & flags::FINISHED != 0,
-            updated_ns: now_ns(),
-        };
-        self.update(|s| upsert(&mut s.routes, t));
+        self.replans(vec![Tracked::of_update(u, own_client, now_ns())]);
+    }
+
+    /// A batch of replanned routes (every update that was waiting): one change, one wake-up
+    /// of the push channel, however many updates a snapshot's replanning pass sent.
+    pub fn replans(&self, batch: Vec<Tracked>) {
+        if batch.is_empty() {
+            return;
+        }
+        self.update(|s| {
+            for t in batch {
+                upsert(&mut s.routes, t);
+            }
+        });
     }
 
     /// A route the view asked the router to track, with the router's first plan.
@@ -282,19 +314,25 @@ impl Shared {
         self.lock().stopped
     }
 
-    /// A page drew snapshot `seq`: the first report counts.
-    pub fn shown(&self, seq: u64) -> bool {
+    /// A page drew snapshot `seq` (and timed its own part, `page`): the first report counts.
+    pub fn shown(&self, seq: u64, page: Option<PageTiming>) -> bool {
         let now = now_ns();
         let mut s = self.lock();
         match s.timing.iter_mut().find(|t| t.sequence == seq) {
             Some(t) => {
                 if t.shown_ns == 0 {
                     t.shown_ns = now;
+                    t.page = page;
                 }
                 true
             }
             None => false,
         }
+    }
+
+    /// The newest snapshot's sequence (`None` before the first).
+    pub fn current_sequence(&self) -> Option<u64> {
+        self.lock().current.as_ref().map(|h| h.sequence())
     }
 
     /// The timing of the snapshots seen (oldest first).
@@ -472,6 +510,29 @@ mod tests {
     }
 
     #[test]
+    fn a_batch_of_replans_is_one_change() {
+        let sh = shared();
+        let mut u: ReplanUpdate = *tdroute_common::wire::boxed_zeroed();
+        let batch: Vec<Tracked> = (0..200u64)
+            .map(|i| {
+                u.route_id = i % 150; // 50 of them update a route of the same batch again
+                u.new_arrival_s = i as f64;
+                Tracked::of_update(&u, 7, now_ns())
+            })
+            .collect();
+        let v0 = sh.lock().version;
+        sh.replans(batch);
+        sh.replans(Vec::new());
+        let s = sh.lock();
+        assert_eq!(s.version, v0 + 1, "one change; an empty batch is none");
+        assert_eq!(s.routes.len(), MAX_ROUTES);
+        let last = s.routes.back().unwrap();
+        assert_eq!((last.route_id, last.arrival_s), (199 % 150, 199.0));
+        // Route 49's second update (i = 199) is the newest; the first (i = 49) is gone.
+        assert_eq!(s.routes.iter().filter(|r| r.route_id == 49).count(), 1);
+    }
+
+    #[test]
     fn a_change_wakes_a_waiter_and_version_moves() {
         let sh = Arc::new(shared());
         let v0 = sh.lock().version;
@@ -483,6 +544,6 @@ mod tests {
         sh.refuse("test".into());
         assert!(t.join().unwrap() > v0);
         assert_eq!(sh.wait_change(v0 + 1, Duration::from_millis(1)), v0 + 1);
-        assert!(!sh.shown(5), "no timing for an unseen snapshot");
+        assert!(!sh.shown(5, None), "no timing for an unseen snapshot");
     }
 }

@@ -3,16 +3,24 @@
 // (/api/route). Formats: docs/VIEW.md.
 "use strict";
 
-const NO_FACTOR = 255, CODES_PER_UNIT = 32, FADE_MS = 4000;
+const NO_FACTOR = 255, CODES_PER_UNIT = 32, FADE_MS = 4000, FADE_FRAME_MS = 100, MAX_FADES = 16;
+// A replanned route's previous path stays this long: ?fade=SECONDS (0.5 to 600) holds it
+// longer, e.g. for a screenshot (launch_scripts/view_screenshot.py --wait-fade).
+const PARAMS = new URLSearchParams(location.search);
+const FADE_HOLD_MS = Math.min(600, Math.max(0.5, Number(PARAMS.get("fade")) || FADE_MS / 1000)) * 1000;
 // Delay factor buckets (upper bounds) and their colours: free flow green to standstill red.
 const BUCKETS = [1.1, 1.3, 1.6, 2.0, 3.0, 5.0, Infinity];
 const COLOURS = ["#3fb950", "#a3d14b", "#e3c53b", "#f0883e", "#f85149", "#c62c5a", "#8b1a4a"];
+const NONE_COLOUR = "#4a5160", BACKGROUND = "#14161a";
 const S = {
   geo: null, delays: null, delaySeq: -1, slot: 0, state: null, fetching: false,
-  scale: 1, cx: 0, cy: 0, counted: -1, raf: 0, layer: null, layerDirty: true, pick: [], route: null, fades: [], lastPaths: new Map(), drawn: 0,
+  scale: 1, cx: 0, cy: 0, counted: -1, raf: 0, proj: null, pick: [], route: null, fades: [],
+  lastPaths: new Map(), drawn: 0, fadeTimer: 0, drawMs: 0, frameAt: 0,
 };
 const canvas = document.getElementById("map");
+const overlay = document.getElementById("overlay");
 const ctx = canvas.getContext("2d");
+const octx = overlay.getContext("2d");
 const $ = (id) => document.getElementById(id);
 
 function parseGeometry(buf) {
@@ -44,104 +52,174 @@ const sy = (y) => canvas.clientHeight / 2 - (y - S.cy) * S.scale;
 
 function resize() {
   const r = window.devicePixelRatio || 1;
-  canvas.width = Math.round(canvas.clientWidth * r);
-  canvas.height = Math.round(canvas.clientHeight * r);
-  ctx.setTransform(r, 0, 0, r, 0, 0);
+  for (const c of [canvas, overlay]) {
+    c.width = Math.round(canvas.clientWidth * r);
+    c.height = Math.round(canvas.clientHeight * r);
+  }
+  octx.setTransform(r, 0, 0, r, 0, 0);
   requestDraw(true);
 }
 
-function bucketOf(code) {
+// Code -> bucket, once for all 256 codes (-1: no factor).
+const BUCKET_OF = new Int8Array(256).map((_, code) => {
   if (code === NO_FACTOR) return -1;
   const f = 1 + code / CODES_PER_UNIT;
   for (let b = 0; b < BUCKETS.length; b++) if (f <= BUCKETS[b]) return b;
   return BUCKETS.length - 1;
+});
+// Colours as canvas pixels (RGBA bytes in memory order, read as one little-endian u32).
+const pixel = (hex) => {
+  const v = parseInt(hex.slice(1), 16);
+  return (0xff000000 | ((v & 0xff) << 16) | (v & 0xff00) | ((v >> 16) & 0xff)) >>> 0;
+};
+const PIXELS = COLOURS.map(pixel), NONE_PIXEL = pixel(NONE_COLOUR), BG_PIXEL = pixel(BACKGROUND);
+
+// The network layer. Drawing 43k arcs with canvas strokes takes a few hundred ms in a software
+// renderer; instead every arc is rasterised here as a line of whole pixels into one image
+// (docs/VIEW.md, "The page"). What depends on the view (zoom, pan, size) is computed once per
+// view: each visible arc's end points in device pixels, offset to the right of its direction
+// so both directions of a road show. A new snapshot only sorts the visible arcs by colour and
+// writes their pixels: slower buckets last and wider, so a congested arc shows even among many
+// free ones.
+function project() {
+  const g = S.geo, r = window.devicePixelRatio || 1;
+  const W = canvas.width, H = canvas.height, xy = g.xy;
+  const off = Math.min(2, Math.max(0.6, S.scale * 4)) * r;
+  const base = Math.min(3, Math.max(1, S.scale * 6)) * r;
+  const seg = new Float32Array(4 * g.m), arcs = new Uint32Array(g.m);
+  const k = S.scale * r, cx = S.cx, cy = S.cy, hw = W / 2, hh = H / 2;
+  let n = 0;
+  for (let a = 0; a < g.m; a++) {
+    const t = g.tail[a], hd = g.head[a];
+    if (t >= g.n || hd >= g.n) continue;
+    const x0 = (xy[2 * t] - cx) * k + hw, y0 = hh - (xy[2 * t + 1] - cy) * k;
+    const x1 = (xy[2 * hd] - cx) * k + hw, y1 = hh - (xy[2 * hd + 1] - cy) * k;
+    if ((x0 < 0 && x1 < 0) || (x0 >= W && x1 >= W) || (y0 < 0 && y1 < 0) || (y0 >= H && y1 >= H)) continue;
+    const dx = x1 - x0, dy = y1 - y0, len = Math.hypot(dx, dy) || 1;
+    const ox = (-dy / len) * off, oy = (dx / len) * off;
+    seg[4 * n] = x0 - ox; seg[4 * n + 1] = y0 - oy; seg[4 * n + 2] = x1 - ox; seg[4 * n + 3] = y1 - oy;
+    arcs[n++] = a;
+  }
+  const widths = COLOURS.map((_, i) => Math.max(1, Math.round(base + (i >= 2 ? r : 0) + (i >= 4 ? r : 0))));
+  S.proj = { W, H, n, seg, arcs, order: new Uint32Array(n), widths, none: Math.max(1, Math.round(base)),
+    image: new ImageData(W, H) };
+}
+
+// One line of `wid` pixels across, clipped to the image (Liang-Barsky), stepped along its
+// major axis one pixel at a time and widened along the minor one.
+function line(buf, W, H, x0, y0, x1, y1, col, wid) {
+  let t0 = 0, t1 = 1;
+  const dx = x1 - x0, dy = y1 - y0;
+  const clip = (p, q) => {
+    if (p === 0) return q >= 0;
+    const t = q / p;
+    if (p < 0) { if (t > t1) return false; if (t > t0) t0 = t; } else { if (t < t0) return false; if (t < t1) t1 = t; }
+    return true;
+  };
+  if (!clip(-dx, x0) || !clip(dx, W - 1e-3 - x0) || !clip(-dy, y0) || !clip(dy, H - 1e-3 - y0)) return;
+  const ax = x0 + t0 * dx, ay = y0 + t0 * dy, bx = x0 + t1 * dx, by = y0 + t1 * dy;
+  const ex = bx - ax, ey = by - ay, steps = Math.max(1, Math.ceil(Math.max(Math.abs(ex), Math.abs(ey))));
+  const stx = ex / steps, sty = ey / steps, half = (wid - 1) / 2;
+  let x = ax, y = ay;
+  if (Math.abs(ex) >= Math.abs(ey)) {
+    for (let i = 0; i <= steps; i++, x += stx, y += sty) {
+      const X = x | 0, Y0 = Math.round(y - half);
+      for (let j = 0; j < wid; j++) { const Y = Y0 + j; if (Y >= 0 && Y < H) buf[Y * W + X] = col; }
+    }
+  } else {
+    for (let i = 0; i <= steps; i++, x += stx, y += sty) {
+      const Y = y | 0, X0 = Math.round(x - half), row = Y * W;
+      for (let j = 0; j < wid; j++) { const X = X0 + j; if (X >= 0 && X < W) buf[row + X] = col; }
+    }
+  }
+}
+
+function renderNetwork() {
+  const t = performance.now();
+  if (!S.proj || S.proj.W !== canvas.width || S.proj.H !== canvas.height) project();
+  const P = S.proj, d = S.delays, nb = COLOURS.length;
+  // Visible arcs sorted by bucket (a counting sort): no factor first, then free flow to jam.
+  const count = new Uint32Array(nb + 2);
+  const bucket = (a) => (d && a < d.length ? BUCKET_OF[d[a]] + 1 : 0);
+  for (let i = 0; i < P.n; i++) count[bucket(P.arcs[i]) + 1]++;
+  for (let b = 1; b < count.length; b++) count[b] += count[b - 1];
+  const start = count.slice();
+  for (let i = 0; i < P.n; i++) P.order[count[bucket(P.arcs[i])]++] = i;
+  const buf = new Uint32Array(P.image.data.buffer);
+  buf.fill(BG_PIXEL);
+  const seg = P.seg, W = P.W, H = P.H;
+  for (let b = 0; b <= nb; b++) {
+    const col = b ? PIXELS[b - 1] : NONE_PIXEL, wid = b ? P.widths[b - 1] : P.none;
+    for (let j = start[b]; j < start[b + 1]; j++) {
+      const i = P.order[j];
+      line(buf, W, H, seg[4 * i], seg[4 * i + 1], seg[4 * i + 2], seg[4 * i + 3], col, wid);
+    }
+  }
+  ctx.putImageData(P.image, 0, 0);
+  S.drawMs = performance.now() - t;
+  $("draw-ms").textContent = S.drawMs.toFixed(1) + " ms";
 }
 
 function drawPath(path, colour, width, alpha, dash) {
   if (!path || path.length < 2) return;
   const xy = S.geo.xy;
-  ctx.save();
-  ctx.globalAlpha = alpha; ctx.strokeStyle = colour; ctx.lineWidth = width;
-  ctx.lineJoin = "round"; ctx.lineCap = "round";
-  if (dash) ctx.setLineDash(dash);
-  ctx.beginPath();
+  octx.save();
+  octx.globalAlpha = alpha; octx.strokeStyle = colour; octx.lineWidth = width;
+  octx.lineJoin = "round"; octx.lineCap = "round";
+  if (dash) octx.setLineDash(dash);
+  octx.beginPath();
   for (let i = 0; i < path.length; i++) {
     const u = path[i];
     if (u >= S.geo.n) continue;
     const X = sx(xy[2 * u]), Y = sy(xy[2 * u + 1]);
-    if (i === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y);
+    if (i === 0) octx.moveTo(X, Y); else octx.lineTo(X, Y);
   }
-  ctx.stroke();
-  ctx.restore();
+  octx.stroke();
+  octx.restore();
 }
 
 function marker(u, colour, label) {
   const X = sx(S.geo.xy[2 * u]), Y = sy(S.geo.xy[2 * u + 1]);
-  ctx.fillStyle = colour; ctx.beginPath(); ctx.arc(X, Y, 6, 0, 2 * Math.PI); ctx.fill();
-  ctx.fillStyle = "#000"; ctx.font = "bold 10px sans-serif"; ctx.textAlign = "center";
-  ctx.fillText(label, X, Y + 3.5);
+  octx.fillStyle = colour; octx.beginPath(); octx.arc(X, Y, 6, 0, 2 * Math.PI); octx.fill();
+  octx.fillStyle = "#000"; octx.font = "bold 10px sans-serif"; octx.textAlign = "center";
+  octx.fillText(label, X, Y + 3.5);
 }
 
-// The network is rendered into an off-screen layer only when what it shows changes (delays,
-// slot, zoom, pan, size): on a big network that takes a few hundred ms in a software renderer.
-// A frame copies the layer and draws the routes and markers on top.
-function renderLayer(w, h) {
-  const r = window.devicePixelRatio || 1;
-  if (!S.layer) S.layer = document.createElement("canvas");
-  const L = S.layer;
-  if (L.width !== canvas.width || L.height !== canvas.height) { L.width = canvas.width; L.height = canvas.height; }
-  const lc = L.getContext("2d");
-  lc.setTransform(r, 0, 0, r, 0, 0);
-  lc.fillStyle = "#14161a"; lc.fillRect(0, 0, w, h);
-  const g = S.geo;
-  // Each directed arc is drawn offset to its right, so both directions of a road show.
-  const off = Math.min(2, Math.max(0.6, S.scale * 4));
-  const width = Math.min(3, Math.max(1, S.scale * 6));
-  const paths = COLOURS.map(() => new Path2D());
-  const none = new Path2D();
-  const d = S.delays, xy = g.xy;
-  for (let a = 0; a < g.m; a++) {
-    const t = g.tail[a], hd = g.head[a];
-    if (t >= g.n || hd >= g.n) continue;
-    const x0 = sx(xy[2 * t]), y0 = sy(xy[2 * t + 1]), x1 = sx(xy[2 * hd]), y1 = sy(xy[2 * hd + 1]);
-    if ((x0 < 0 && x1 < 0) || (x0 > w && x1 > w) || (y0 < 0 && y1 < 0) || (y0 > h && y1 > h)) continue;
-    const dx = x1 - x0, dy = y1 - y0, len = Math.hypot(dx, dy) || 1;
-    const ox = (-dy / len) * off, oy = (dx / len) * off;
-    const b = d ? bucketOf(d[a]) : -1;
-    const p = b < 0 ? none : paths[b];
-    p.moveTo(x0 - ox, y0 - oy); p.lineTo(x1 - ox, y1 - oy);
-  }
-  lc.lineCap = "butt";
-  lc.lineWidth = width; lc.strokeStyle = "#4a5160"; lc.stroke(none);
-  // Slower roads on top and wider, so a congested arc shows even among many free ones.
-  COLOURS.forEach((c, i) => {
-    lc.strokeStyle = c; lc.lineWidth = width + (i >= 2 ? 1 : 0) + (i >= 4 ? 1 : 0); lc.stroke(paths[i]);
-  });
-  S.layerDirty = false;
-}
-
-function draw() {
+// The overlay: routes, fading previous paths, the picked points. Cheap (a few paths), so it is
+// redrawn whole; while a path fades, at most every FADE_FRAME_MS (not every animation frame).
+function drawOverlay() {
   const w = canvas.clientWidth, h = canvas.clientHeight;
-  const g = S.geo;
-  if (!g) { ctx.fillStyle = "#14161a"; ctx.fillRect(0, 0, w, h); return; }
-  if (S.layerDirty || !S.layer) renderLayer(w, h);
-  ctx.drawImage(S.layer, 0, 0, w, h);
+  octx.clearRect(0, 0, w, h);
+  if (!S.geo) return;
   const now = performance.now();
   S.fades = S.fades.filter((f) => f.until > now);
-  for (const f of S.fades) drawPath(f.path, "#ffffff", 3, 0.8 * (f.until - now) / FADE_MS, [6, 5]);
+  for (const f of S.fades) drawPath(f.path, "#ffffff", 3, 0.15 + 0.7 * Math.min(1, (f.until - now) / FADE_MS), [6, 5]);
   for (const r of (S.state && S.state.routes) || []) {
     drawPath(r.path, r.own ? "#5fd7ff" : "#e39cff", 3.5, r.finished ? 0.35 : 0.95);
   }
   if (S.route && S.route.path) drawPath(S.route.path, "#ffe066", 5, 0.9);
   S.pick.forEach((u, i) => marker(u, i ? "#ff7b72" : "#7ee787", i ? "B" : "A"));
-  // Keep animating while paths fade.
-  if (S.fades.length) requestDraw();
+  $("fading").textContent = S.fades.length;
+  if (S.fades.length && !S.fadeTimer) {
+    S.fadeTimer = setTimeout(() => { S.fadeTimer = 0; requestDraw(); }, FADE_FRAME_MS);
+  }
 }
 
-// At most one draw per animation frame, however many changes arrive.
-function requestDraw(layer) {
-  if (layer) S.layerDirty = true;
-  if (!S.raf) S.raf = requestAnimationFrame(() => { S.raf = 0; draw(); });
+function draw(network) {
+  if (!S.geo) {
+    ctx.fillStyle = BACKGROUND; ctx.fillRect(0, 0, canvas.width, canvas.height);
+    return;
+  }
+  if (network) renderNetwork();
+  drawOverlay();
+}
+
+// At most one draw per animation frame, however many changes arrive. `view`: zoom, pan or
+// size changed (the arcs are projected again); `network`: the delays changed.
+function requestDraw(view, network) {
+  if (view) S.proj = null;
+  S.wantNetwork = S.wantNetwork || !!view || !!network;
+  if (!S.raf) S.raf = requestAnimationFrame(() => { S.raf = 0; const n = S.wantNetwork; S.wantNetwork = false; draw(n); });
 }
 
 async function fetchDelays() {
@@ -159,14 +237,16 @@ async function fetchDelays() {
       const fresh = gotSeq !== S.counted;
       S.delaySeq = gotSeq;
       S.counted = gotSeq;
-      S.layerDirty = true;
-      draw(); // now, so the counter below never runs ahead of the pixels
+      draw(true); // now, so the counter below never runs ahead of the pixels
       if (fresh) {
         S.drawn += 1;
         $("snapshot-count").textContent = S.drawn;
         $("snapshot-count").dataset.seq = gotSeq;
+        // For the latency bench: the network layer's own draw time, and the time from the
+        // push frame that announced the snapshot to its pixels (the delay fetch included).
+        const pageMs = S.frameSeq === gotSeq ? performance.now() - S.frameAt : null;
         fetch("/api/shown", { method: "POST", headers: { "Content-Type": "application/json" },
-          body: JSON.stringify({ seq: gotSeq }) }).catch(() => {});
+          body: JSON.stringify({ seq: gotSeq, draw_ms: S.drawMs, page_ms: pageMs }) }).catch(() => {});
       }
     }
   } catch (e) { console.warn("delays", e); }
@@ -185,6 +265,7 @@ function relArrival(arrival) {
 function onState(st) {
   const prevSeq = S.state && S.state.snapshot ? S.state.snapshot.sequence : -1;
   S.state = st;
+  if (st.snapshot && st.snapshot.sequence !== prevSeq) { S.frameSeq = st.snapshot.sequence; S.frameAt = performance.now(); }
   $("network").textContent = `${st.network} (${st.n_nodes} nodes, ${st.n_arcs} arcs)`;
   const snap = st.snapshot;
   if (snap) {
@@ -205,7 +286,10 @@ function onState(st) {
       // Replanned: the old remaining path fades out (unless the route only moved on along it).
       const rest = last.indexOf(r.path[0]);
       const prefixOnly = rest >= 0 && last.slice(rest).join(",") === r.path.join(",");
-      if (!prefixOnly) S.fades.push({ path: last, until: now + FADE_MS });
+      if (!prefixOnly) {
+        S.fades = S.fades.filter((f) => f.key !== r.key).slice(-(MAX_FADES - 1));
+        S.fades.push({ key: r.key, path: last, until: now + FADE_HOLD_MS });
+      }
     }
     S.lastPaths.set(r.key, r.path);
   }
@@ -325,8 +409,7 @@ async function main() {
   S.geo = parseGeometry(await r.arrayBuffer());
   resize();
   fit();
-  S.layerDirty = true;
-  draw();
+  draw(true);
   document.body.dataset.ready = "1";
   const es = new EventSource("/api/events");
   es.addEventListener("state", (e) => onState(JSON.parse(e.data)));
