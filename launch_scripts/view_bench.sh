@@ -2,6 +2,7 @@
 # The web view's two targets (docs/BENCHMARKS.md, "Web view"), in one set of runs:
 #
 #   launch_scripts/view_bench.sh [--network SPEC] [--duration S] [--rounds N] [--out DIR] [--no-browser]
+#                                [--browser-nice N]
 #
 # Runs `tdroute-router measure` (predictor + router under paced load) ROUNDS times without and
 # ROUNDS times with the view attached, interleaved (off, on, off, on, ...), so both see the same
@@ -12,7 +13,11 @@
 # snapshot to the page having drawn it (the view's /api/latency: router_received_ns ->
 # shown_ns, CLOCK_MONOTONIC of one host). With --no-browser the view's only client is a
 # `curl` reading the push channel (the view's own cost, without a browser's rendering on the
-# same cores). Default network: cal from the data folder.
+# same cores). The view runs at its default niceness (19); the browser at --browser-nice (19:
+# a browser beside a router should run niced, docs/VIEW.md; 0 for a browser at normal
+# priority). Each run's load average (1 min, at its start) is printed beside its figures, and
+# the page's own timing (its network draw, push frame -> pixels) from /api/latency.
+# Default network: cal from the data folder.
 # Needs chromium (launch_scripts/install_browser.sh), python3 and the release binaries.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,6 +27,7 @@ DURATION=40
 ROUNDS=3
 OUT=target/view-bench
 BROWSER=1
+BROWSER_NICE=19
 while [ $# -gt 0 ]; do
     case "$1" in
         --network) NETWORK="$2"; shift 2 ;;
@@ -29,7 +35,8 @@ while [ $# -gt 0 ]; do
         --rounds) ROUNDS="$2"; shift 2 ;;
         --out) OUT="$2"; shift 2 ;;
         --no-browser) BROWSER=0; shift ;;
-        -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+        --browser-nice) BROWSER_NICE="$2"; shift 2 ;;
+        -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
         *) echo "view_bench.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -37,11 +44,14 @@ command -v chromium >/dev/null || { echo "view_bench.sh: chromium missing (launc
 cargo build --release --quiet -p tdroute-router -p tdroute-predictor
 BIN=target/release
 mkdir -p "$OUT"
+case "$BROWSER_NICE" in [0-9]|1[0-9]) ;; *) echo "view_bench.sh: --browser-nice $BROWSER_NICE: expected 0..19" >&2; exit 2 ;; esac
 echo "== $NETWORK, $ROUNDS x (without, with the view), ${DURATION}s of load each; load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "== view at its default niceness; $([ "$BROWSER" = 1 ] && echo "headless chromium at nice $BROWSER_NICE" || echo "no browser: curl reads the push channel")"
 
 one_run() { # MODE ROUND
     local mode=$1 round=$2 dir="$OUT/$1-$2" prefix="tdviewbench/$$/$1$2"
     mkdir -p "$dir"
+    cut -d' ' -f1 /proc/loadavg > "$dir/loadavg"
     "$BIN/tdroute-router" measure --network "$NETWORK" --duration "$DURATION" --prefix "$prefix" \
         --out "$dir" > "$dir/measure.log" 2>&1 &
     local measure=$! view= browser=
@@ -52,12 +62,12 @@ one_run() { # MODE ROUND
             sleep 0.2
         done
         "$BIN/tdroute-router" view --network "$NETWORK" --prefix "$prefix" --listen 127.0.0.1:0 \
-            --status-period-ms 100 > "$dir/view.log" 2>&1 &
+            > "$dir/view.log" 2>&1 &
         view=$!
         local url=
         for _ in $(seq 300); do url=$(grep -o 'http://[^ ]*' "$dir/view.log" | head -1) && [ -n "$url" ] && break; sleep 0.1; done
         if [ "$BROWSER" = 1 ]; then
-            chromium --headless=new --no-sandbox --disable-gpu --disable-dev-shm-usage --window-size=1200,800 \
+            nice -n "$BROWSER_NICE" chromium --headless=new --no-sandbox --disable-gpu --disable-dev-shm-usage --window-size=1200,800 \
                 --user-data-dir="$dir/chromium-profile" "$url" > /dev/null 2>&1 &
         else
             curl -sN "${url}api/events" > /dev/null &
@@ -89,23 +99,35 @@ out, rounds = sys.argv[1], int(sys.argv[2])
 def p99(run, stage):
     j = json.load(open(os.path.join(out, run, "latency.json")))
     return next((s["p99_us"] for s in j["stages"] if s["stage"] == stage), float("nan"))
-print("| round | request_service p99 without / with (us) | c_round_trip p99 without / with (us) |")
-print("|---|---|---|")
+load = lambda run: open(os.path.join(out, run, "loadavg")).read().strip()
+print("| round | request_service p99 without / with (us) | c_round_trip p99 without / with (us) | load average at start without / with |")
+print("|---|---|---|---|")
 rs = {"off": [], "on": []}; rt = {"off": [], "on": []}
 for r in range(1, rounds + 1):
     for m in ("off", "on"):
         rs[m].append(p99(f"{m}-{r}", "request_service")); rt[m].append(p99(f"{m}-{r}", "c_round_trip"))
-    print(f"| {r} | {rs['off'][-1]:.1f} / {rs['on'][-1]:.1f} | {rt['off'][-1]:.1f} / {rt['on'][-1]:.1f} |")
+    print(f"| {r} | {rs['off'][-1]:.1f} / {rs['on'][-1]:.1f} ({100*(rs['on'][-1]/rs['off'][-1]-1):+.1f} %) | "
+          f"{rt['off'][-1]:.1f} / {rt['on'][-1]:.1f} | {load(f'off-{r}')} / {load(f'on-{r}')} |")
 med = statistics.median
 print(f"| median | {med(rs['off']):.1f} / {med(rs['on']):.1f} ({100*(med(rs['on'])/med(rs['off'])-1):+.1f} %) | "
-      f"{med(rt['off']):.1f} / {med(rt['on']):.1f} ({100*(med(rt['on'])/med(rt['off'])-1):+.1f} %) |")
-shown = []
+      f"{med(rt['off']):.1f} / {med(rt['on']):.1f} ({100*(med(rt['on'])/med(rt['off'])-1):+.1f} %) | |")
+ratios = sorted(100 * (b / a - 1) for a, b in zip(rs["off"], rs["on"]))
+print(f"request_service p99, with / without per round: median {med(ratios):+.1f} %, range {ratios[0]:+.1f} % .. {ratios[-1]:+.1f} %")
+shown, draw, page = [], [], []
 for r in range(1, rounds + 1):
     p = os.path.join(out, f"on-{r}", "view-latency.json")
     if os.path.exists(p):
         for t in json.load(open(p)):
             if t["router_received_ns"] and t["shown_ns"]:
                 shown.append((t["shown_ns"] - t["router_received_ns"]) / 1e6)
+            if t.get("draw_ms") is not None:
+                draw.append(t["draw_ms"])
+            if t.get("page_ms") is not None:
+                page.append(t["page_ms"])
+for name, v in (("page's network draw", draw), ("push frame -> page drawn", page)):
+    if v:
+        v.sort()
+        print(f"{name}: {len(v)} snapshots, p50 {v[len(v) // 2]:.1f} ms, p90 {v[min(len(v) - 1, int(0.9 * len(v)))]:.1f} ms, max {v[-1]:.1f} ms")
 if shown:
     shown.sort()
     q = lambda f: shown[min(len(shown) - 1, int(f * len(shown)))]
