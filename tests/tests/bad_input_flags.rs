@@ -33,6 +33,8 @@ const SAVINGS: &str = "plot savings --pairs-csv never.csv --out never";
 const MAP: &str = "plot map --network builtin:small --snapshot never.snap --out never";
 const SUBSET: &str = "subset --network builtin:small --out never";
 const MEASURE: &str = "measure --out never-dir --prefix tdbad/never";
+const VIEW: &str = "view --network builtin:small --prefix tdbad/never --listen 127.0.0.1:0";
+const VIEW_ANY: &str = "view --network builtin:small --prefix tdbad/never";
 const PREDICT: &str = "predict --network builtin:small --out never.snap";
 const PRUN: &str = "run --network builtin:small --prefix tdbad/never";
 const PROBE: &str = "probe --network builtin:small --pairs-csv never.csv";
@@ -90,6 +92,12 @@ const TABLE: &[Row] = &[
     (ROUTER, MEASURE, "--handoff-rounds", &["0", "1", "100001"]),
     (ROUTER, MEASURE, "--seed", &["-1"]),
     (ROUTER, MEASURE, "--startup-timeout", &["0", "-1", "3601"]),
+    (ROUTER, VIEW, "--status-period-ms", &["0", "-1", "9", "60001", "4294967295", "4294967296"]),
+    (ROUTER, VIEW, "--timeout-ms", &["-1", "3600001", "4294967296"]),
+    (ROUTER, VIEW, "--nice", &["-1", "20", "4294967295", "4294967296"]),
+    (ROUTER, VIEW_ANY, "--listen", &["0", "-1", "4294967295", "localhost:8080", "127.0.0.1",
+        "127.0.0.1:", "127.0.0.1:65536", "127.0.0.1:-1", "127.0.0.1:4294967296", "300.0.0.1:80",
+        ":8080", "", "::1:8080", "[::1]", "127.0.0.1:80x", "http://127.0.0.1:8080/"]),
     // tdroute-predictor
     (PREDICTOR, PREDICT, "--vehicles", &["-1", "100000001", "4294967296"]),
     (PREDICTOR, PREDICT, "--slots", &["0", "-1", "4294967296"]),
@@ -188,6 +196,32 @@ fn the_messages_name_the_range() {
             o.stderr
         );
     }
+}
+
+/// `view --listen` takes only loopback addresses unless `--allow-remote` is given: another
+/// one is refused before the network is loaded or anything listens, naming the address and
+/// the flag that would allow it.
+#[test]
+fn view_refuses_a_remote_listen_address_without_allow_remote() {
+    let dir = Scratch::new("bad-input-view-listen");
+    for addr in [
+        "0.0.0.0:0",
+        "[::]:0",
+        "192.0.2.1:8080",
+        "[2001:db8::1]:8080",
+    ] {
+        let arg = format!("--listen={addr}");
+        let o = run(ROUTER, VIEW_ANY, &[&arg], &dir);
+        o.clean(&[2]).unwrap();
+        assert!(
+            o.stderr
+                .contains(&format!("--listen {addr}: not a loopback address"))
+                && o.stderr.contains("--allow-remote")
+                && o.elapsed < Duration::from_secs(10),
+            "{addr}: {o:?}"
+        );
+    }
+    assert!(dir.names().is_empty(), "left behind: {:?}", dir.names());
 }
 
 /// `measure --vehicles` passes its value to the predictor: both bound it the same way.

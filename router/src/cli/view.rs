@@ -24,7 +24,7 @@ pub struct ViewArgs {
     #[arg(long, value_name = "P")]
     pub prefix: Option<String>,
     /// Address to serve the page on (port 0: any free port, printed).
-    #[arg(long, value_name = "ADDR:PORT", default_value = "127.0.0.1:8080")]
+    #[arg(long, value_name = "ADDR:PORT", default_value = "127.0.0.1:8080", value_parser = listen_addr)]
     pub listen: SocketAddr,
     /// Allow a --listen address other than loopback (the view has no authentication: anyone
     /// who reaches it can ask and track routes).
@@ -41,6 +41,16 @@ pub struct ViewArgs {
     /// How long one call to the router may take (ms).
     #[arg(long, value_name = "MS", default_value_t = 2000, value_parser = super::bounds::timeout_ms)]
     pub timeout_ms: u64,
+}
+
+/// `--listen`: an IP address (v4, or v6 in brackets) and a port; a host name is refused (the
+/// view binds exactly what it is given, and `localhost` may resolve to more than loopback).
+fn listen_addr(text: &str) -> Result<SocketAddr, String> {
+    text.parse::<SocketAddr>().map_err(|_| {
+        "expected an IP address and a port 0..=65535, e.g. 127.0.0.1:8080 or [::1]:8080 \
+         (no host name)"
+            .to_string()
+    })
 }
 
 /// `--status-period-ms`: 10 ms to a minute (faster would only load the router).
