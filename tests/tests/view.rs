@@ -98,6 +98,8 @@ fn bad_requests_get_4xx_and_change_nothing() {
         ("/api/delays?slot=0&seq=0", 404),
         ("/api/snapshot?seq=18446744073709551615", 404),
         ("/api/state?x=1", 400),
+        ("/?x=1", 400),
+        ("/?fade=30&fade=40", 400),
         ("/../../etc/passwd", 404),
     ] {
         let (c, b) = pipe.get(path);
@@ -130,6 +132,7 @@ fn bad_requests_get_4xx_and_change_nothing() {
     );
     // The view still serves after all that.
     assert_eq!(pipe.get("/api/geometry").0, 200);
+    assert_eq!(pipe.get("/?fade=30").0, 200, "the page's own option");
     pipe.stop();
 }
 

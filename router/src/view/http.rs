@@ -130,6 +130,8 @@ fn handle(mut req: Request, shared: &Arc<Shared>, inbox: &Inbox) {
     let allowed: &[&str] = match path {
         "/api/delays" => &["slot", "seq"],
         "/api/snapshot" => &["seq"],
+        // The page's own options (read by its script: docs/VIEW.md, "The page").
+        "/" | "/index.html" => &["fade"],
         _ => &[],
     };
     if let Some(k) = params.unknown(allowed) {

@@ -337,7 +337,9 @@ async function askRoute(track) {
       box.textContent = a.error || a.status;
       return;
     }
-    S.route = a;
+    // A tracked route is drawn from the push channel's state from now on (with its replans);
+    // the answer's path would hide them.
+    S.route = a.tracked ? null : a;
     Object.assign(box.dataset, { status: "ok", from: a.from, to: a.to, seq: a.snapshot_sequence,
       depart: a.departure_s, arrival: a.arrival_s, travelTime: a.travel_time_s, tracked: a.tracked });
     box.innerHTML = `${a.from} &rarr; ${a.to}: arrives <b>${relArrival(a.arrival_s)}</b> ` +
