@@ -48,6 +48,17 @@ case "$BROWSER_NICE" in [0-9]|1[0-9]) ;; *) echo "view_bench.sh: --browser-nice 
 echo "== $NETWORK, $ROUNDS x (without, with the view), ${DURATION}s of load each; load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "== view at its default niceness; $([ "$BROWSER" = 1 ] && echo "headless chromium at nice $BROWSER_NICE" || echo "no browser: curl reads the push channel")"
 
+# "VIEW_TICKS BROWSER_TICKS": utime + stime of the view, and of every process whose command
+# line names the run's browser profile folder (chromium's renderer, GPU and utility processes).
+cpu_ticks() { # VIEW_PID RUN_DIR
+    local v b=0 p
+    v=$(awk '{print $14 + $15}' "/proc/$1/stat" 2>/dev/null || echo 0)
+    for p in $(pgrep -f -- "$2/chromium-profile" || true); do
+        b=$((b + $(awk '{print $14 + $15}' "/proc/$p/stat" 2>/dev/null || echo 0)))
+    done
+    echo "$v $b"
+}
+
 one_run() { # MODE ROUND
     local mode=$1 round=$2 dir="$OUT/$1-$2" prefix="tdviewbench/$$/$1$2"
     mkdir -p "$dir"
@@ -77,10 +88,15 @@ one_run() { # MODE ROUND
         # first snapshot), then leaves before measure stops the pipeline and checks that no
         # service is left.
         local end=$((SECONDS + DURATION - 2))
+        local t0=$SECONDS c0
+        c0=$(cpu_ticks "$view" "$dir")
         while [ $SECONDS -lt $end ] && kill -0 "$measure" 2>/dev/null; do
             curl -s -m 2 "${url}api/latency" -o "$dir/view-latency.tmp" && mv "$dir/view-latency.tmp" "$dir/view-latency.json"
             sleep 2
         done
+        # CPU time of the view and of the browser's processes (or curl) over the run, as a
+        # share of one core.
+        echo "$c0 $(cpu_ticks "$view" "$dir") $((SECONDS - t0)) $(getconf CLK_TCK)" > "$dir/cpu"
         kill "$browser" 2>/dev/null; wait "$browser" 2>/dev/null || true
         kill "$view" 2>/dev/null; wait "$view" 2>/dev/null || true
     fi
@@ -124,6 +140,12 @@ for r in range(1, rounds + 1):
                 draw.append(t["draw_ms"])
             if t.get("page_ms") is not None:
                 page.append(t["page_ms"])
+for r in range(1, rounds + 1):
+    p = os.path.join(out, f"on-{r}", "cpu")
+    if os.path.exists(p):
+        v0, b0, v1, b1, secs, hz = (float(x) for x in open(p).read().split())
+        print(f"on-{r}: CPU over {secs:.0f} s: view {100 * (v1 - v0) / hz / max(secs, 1):.1f} % of a core, "
+              f"browser {100 * (b1 - b0) / hz / max(secs, 1):.1f} %")
 for name, v in (("page's network draw", draw), ("push frame -> page drawn", page)):
     if v:
         v.sort()
