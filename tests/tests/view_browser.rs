@@ -3,7 +3,8 @@
 //! page loads, the canvas is drawn (pixels read back from it), at least two snapshots are
 //! drawn (the page's counter), two clicks on the map draw a route whose arrival equals the
 //! offline router's (`route --snapshot`) on the snapshot it was answered on, tracking it puts
-//! it in the tracked list, and a screenshot is saved to target/view-browser.png.
+//! it in the tracked list, the horizon slider redraws another slot, and a screenshot is saved
+//! to target/view-browser.png.
 //!
 //! Without chromium and chromedriver it skips with a message, unless TDROUTE_REQUIRE_BROWSER=1
 //! (set by .ci/run, which installs both with launch_scripts/install_browser.sh): then it fails.
@@ -120,6 +121,18 @@ fn the_page_draws_the_network_follows_snapshots_and_routes_on_click() {
         Duration::from_secs(20),
     )
     .expect("the tracked route listed");
+
+    // The horizon slider: the map shows slot 5 of the newest snapshot (fetched after the
+    // move, whatever fetch was under way).
+    b.js(
+        "const e = document.getElementById('slot'); e.value = 5; e.dispatchEvent(new Event('input')); return null;",
+        json!([]),
+    );
+    b.wait_js(
+        "return S.drawnSlot === 5 || null;",
+        Duration::from_secs(20),
+    )
+    .expect("slot 5 drawn after the slider moved");
 
     let png = b.screenshot();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");

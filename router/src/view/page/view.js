@@ -3,7 +3,7 @@
 // (/api/route). Formats: docs/VIEW.md.
 "use strict";
 
-const NO_FACTOR = 255, CODES_PER_UNIT = 32, FADE_MS = 4000, FADE_FRAME_MS = 100, MAX_FADES = 16;
+const NO_FACTOR = 255, CODES_PER_UNIT = 32, FADE_MS = 4000, FADE_FRAME_MS = 250, MAX_FADES = 16;
 // A replanned route's previous path stays this long: ?fade=SECONDS (0.5 to 600) holds it
 // longer, e.g. for a screenshot (launch_scripts/view_screenshot.py --wait-fade).
 const PARAMS = new URLSearchParams(location.search);
@@ -13,14 +13,16 @@ const BUCKETS = [1.1, 1.3, 1.6, 2.0, 3.0, 5.0, Infinity];
 const COLOURS = ["#3fb950", "#a3d14b", "#e3c53b", "#f0883e", "#f85149", "#c62c5a", "#8b1a4a"];
 const NONE_COLOUR = "#4a5160", BACKGROUND = "#14161a";
 const S = {
-  geo: null, delays: null, delaySeq: -1, slot: 0, state: null, fetching: false,
+  geo: null, delays: null, slot: 0, drawnSlot: -1, state: null, fetching: false,
   scale: 1, cx: 0, cy: 0, counted: -1, raf: 0, proj: null, pick: [], route: null, fades: [],
   lastPaths: new Map(), drawn: 0, fadeTimer: 0, drawMs: 0, frameAt: 0,
 };
 const canvas = document.getElementById("map");
 const overlay = document.getElementById("overlay");
+const fcanvas = document.getElementById("fades");
 const ctx = canvas.getContext("2d");
 const octx = overlay.getContext("2d");
+const fctx = fcanvas.getContext("2d");
 const $ = (id) => document.getElementById(id);
 
 function parseGeometry(buf) {
@@ -47,16 +49,20 @@ function fit() {
   S.scale = 0.92 * Math.min(w / Math.max(x1 - x0, 1e-6), h / Math.max(y1 - y0, 1e-6));
   S.cx = (x0 + x1) / 2; S.cy = (y0 + y1) / 2;
 }
-const sx = (x) => (x - S.cx) * S.scale + canvas.clientWidth / 2;
-const sy = (y) => canvas.clientHeight / 2 - (y - S.cy) * S.scale;
+// World -> CSS pixels of the map. The map's size is read once per resize (S.cw, S.ch): reading
+// clientWidth per point (thousands per frame) cost more than drawing the routes.
+const sx = (x) => (x - S.cx) * S.scale + S.cw / 2;
+const sy = (y) => S.ch / 2 - (y - S.cy) * S.scale;
 
 function resize() {
   const r = window.devicePixelRatio || 1;
-  for (const c of [canvas, overlay]) {
+  S.cw = canvas.clientWidth; S.ch = canvas.clientHeight;
+  for (const c of [canvas, fcanvas, overlay]) {
     c.width = Math.round(canvas.clientWidth * r);
     c.height = Math.round(canvas.clientHeight * r);
   }
   octx.setTransform(r, 0, 0, r, 0, 0);
+  fctx.setTransform(r, 0, 0, r, 0, 0);
   requestDraw(true);
 }
 
@@ -160,22 +166,28 @@ function renderNetwork() {
   $("draw-ms").textContent = S.drawMs.toFixed(1) + " ms";
 }
 
-function drawPath(path, colour, width, alpha, dash) {
-  if (!path || path.length < 2) return;
+function tracePath(c, path) {
   const xy = S.geo.xy;
-  octx.save();
-  octx.globalAlpha = alpha; octx.strokeStyle = colour; octx.lineWidth = width;
-  octx.lineJoin = "round"; octx.lineCap = "round";
-  if (dash) octx.setLineDash(dash);
-  octx.beginPath();
+  let first = true;
   for (let i = 0; i < path.length; i++) {
     const u = path[i];
     if (u >= S.geo.n) continue;
     const X = sx(xy[2 * u]), Y = sy(xy[2 * u + 1]);
-    if (i === 0) octx.moveTo(X, Y); else octx.lineTo(X, Y);
+    if (first) c.moveTo(X, Y); else c.lineTo(X, Y);
+    first = false;
   }
-  octx.stroke();
-  octx.restore();
+}
+
+function drawPath(c, path, colour, width, alpha, dash) {
+  if (!path || path.length < 2) return;
+  c.save();
+  c.globalAlpha = alpha; c.strokeStyle = colour; c.lineWidth = width;
+  c.lineJoin = "round"; c.lineCap = "round";
+  if (dash) c.setLineDash(dash);
+  c.beginPath();
+  tracePath(c, path);
+  c.stroke();
+  c.restore();
 }
 
 function marker(u, colour, label) {
@@ -185,49 +197,91 @@ function marker(u, colour, label) {
   octx.fillText(label, X, Y + 3.5);
 }
 
-// The overlay: routes, fading previous paths, the picked points. Cheap (a few paths), so it is
-// redrawn whole; while a path fades, at most every FADE_FRAME_MS (not every animation frame).
-function drawOverlay() {
-  const w = canvas.clientWidth, h = canvas.clientHeight;
-  octx.clearRect(0, 0, w, h);
+// The routes layer: redrawn when a push frame, a route answer, a pick or the view changes it.
+// Other clients' routes (up to 64, thousands of segments in all: canvas strokes took 25 ms for
+// measure's) are rasterised like the network, into an image with a transparent background;
+// the view's own routes, the answer and the picked points are drawn on top with the canvas.
+const OTHER_PIXEL = pixel("#e39cff"), OTHER_DONE_PIXEL = (OTHER_PIXEL & 0x00ffffff | 0x59000000) >>> 0;
+function drawRoutes() {
+  if (!S.geo) return;
+  const r = window.devicePixelRatio || 1, W = overlay.width, H = overlay.height;
+  if (!S.routeImage || S.routeImage.width !== W || S.routeImage.height !== H) S.routeImage = new ImageData(W, H);
+  const buf = new Uint32Array(S.routeImage.data.buffer);
+  buf.fill(0);
+  const xy = S.geo.xy, wid = Math.max(1, Math.round(2 * r));
+  for (const rt of (S.state && S.state.routes) || []) {
+    if (rt.own) continue;
+    const col = rt.finished ? OTHER_DONE_PIXEL : OTHER_PIXEL;
+    let px = NaN, py = NaN;
+    for (const u of rt.path) {
+      if (u >= S.geo.n) continue;
+      const X = sx(xy[2 * u]) * r, Y = sy(xy[2 * u + 1]) * r;
+      if (px === px) line(buf, W, H, px, py, X, Y, col, wid);
+      px = X; py = Y;
+    }
+  }
+  octx.putImageData(S.routeImage, 0, 0);
+  for (const rt of (S.state && S.state.routes) || []) if (rt.own) drawPath(octx, rt.path, "#5fd7ff", 3.5, rt.finished ? 0.35 : 0.95);
+  if (S.route && S.route.path) drawPath(octx, S.route.path, "#ffe066", 5, 0.9);
+  S.pick.forEach((u, i) => marker(u, i ? "#ff7b72" : "#7ee787", i ? "B" : "A"));
+}
+
+// The fades layer (under the routes): replanned routes' previous paths, dashed, fading; redrawn
+// alone every FADE_FRAME_MS while something fades (not every animation frame).
+function drawFades() {
+  fctx.clearRect(0, 0, S.cw, S.ch);
   if (!S.geo) return;
   const now = performance.now();
   S.fades = S.fades.filter((f) => f.until > now);
-  for (const f of S.fades) drawPath(f.path, "#ffffff", 3, 0.15 + 0.7 * Math.min(1, (f.until - now) / FADE_MS), [6, 5]);
-  for (const r of (S.state && S.state.routes) || []) {
-    drawPath(r.path, r.own ? "#5fd7ff" : "#e39cff", 3.5, r.finished ? 0.35 : 0.95);
-  }
-  if (S.route && S.route.path) drawPath(S.route.path, "#ffe066", 5, 0.9);
-  S.pick.forEach((u, i) => marker(u, i ? "#ff7b72" : "#7ee787", i ? "B" : "A"));
+  for (const f of S.fades) drawPath(fctx, f.path, "#ffffff", 3, 0.15 + 0.7 * Math.min(1, (f.until - now) / FADE_MS), [6, 5]);
   $("fading").textContent = S.fades.length;
   if (S.fades.length && !S.fadeTimer) {
-    S.fadeTimer = setTimeout(() => { S.fadeTimer = 0; requestDraw(); }, FADE_FRAME_MS);
+    S.fadeTimer = setTimeout(() => { S.fadeTimer = 0; requestDraw(false, false, true); }, FADE_FRAME_MS);
   }
 }
 
-function draw(network) {
+function draw(network, routes = true) {
   if (!S.geo) {
     ctx.fillStyle = BACKGROUND; ctx.fillRect(0, 0, canvas.width, canvas.height);
     return;
   }
   if (network) renderNetwork();
-  drawOverlay();
+  if (routes) drawRoutes();
+  drawFades();
 }
 
 // At most one draw per animation frame, however many changes arrive. `view`: zoom, pan or
-// size changed (the arcs are projected again); `network`: the delays changed.
-function requestDraw(view, network) {
+// size changed (the arcs are projected again); `network`: the delays changed; `fadesOnly`:
+// only the fading paths moved on (the routes layer stays as it is).
+function requestDraw(view, network, fadesOnly) {
   if (view) S.proj = null;
   S.wantNetwork = S.wantNetwork || !!view || !!network;
-  if (!S.raf) S.raf = requestAnimationFrame(() => { S.raf = 0; const n = S.wantNetwork; S.wantNetwork = false; draw(n); });
+  S.wantRoutes = S.wantRoutes || !fadesOnly;
+  if (!S.raf) {
+    S.raf = requestAnimationFrame(() => {
+      S.raf = 0;
+      const n = S.wantNetwork, r = S.wantRoutes;
+      S.wantNetwork = false; S.wantRoutes = false;
+      draw(n, r);
+    });
+  }
 }
 
-async function fetchDelays() {
+// The (snapshot, slot) the map should show: the newest snapshot, the slider's slot.
+function wanted() {
   const st = S.state && S.state.snapshot;
-  if (!st || S.fetching) return;
+  return st ? [st.sequence, Math.min(S.slot, st.n_slots - 1)] : null;
+}
+
+// Fetches and draws the delays of wanted(), one fetch at a time; when it ends, fetches again
+// if what is wanted changed meanwhile (a newer snapshot, the slider moved), and only then (a
+// failed fetch is retried by the next push frame, not in a loop).
+async function fetchDelays() {
+  const want = wanted();
+  if (!want || S.fetching) return;
   S.fetching = true;
+  const [seq, slot] = want;
   try {
-    const seq = st.sequence, slot = Math.min(S.slot, st.n_slots - 1);
     const r = await fetch(`/api/delays?seq=${seq}&slot=${slot}`);
     if (r.ok) {
       const buf = await r.arrayBuffer();
@@ -235,8 +289,8 @@ async function fetchDelays() {
       const gotSeq = Number(dv.getBigUint64(0, true));
       S.delays = new Uint8Array(buf, 16, dv.getUint32(12, true));
       const fresh = gotSeq !== S.counted;
-      S.delaySeq = gotSeq;
       S.counted = gotSeq;
+      S.drawnSlot = slot;
       draw(true); // now, so the counter below never runs ahead of the pixels
       if (fresh) {
         S.drawn += 1;
@@ -251,8 +305,8 @@ async function fetchDelays() {
     }
   } catch (e) { console.warn("delays", e); }
   S.fetching = false;
-  const now = S.state && S.state.snapshot;
-  if (now && now.sequence !== S.delaySeq) fetchDelays();
+  const now = wanted();
+  if (now && (now[0] !== seq || now[1] !== slot)) fetchDelays();
 }
 
 const fmtMin = (s) => (s >= 0 ? "+" : "") + (s / 60).toFixed(1) + " min";
@@ -309,7 +363,8 @@ function onState(st) {
   } else {
     $("router-summary").textContent = "no router answering";
   }
-  if (snap && snap.sequence !== prevSeq) fetchDelays(); else requestDraw();
+  const want = wanted();
+  if (want && (want[0] !== S.counted || want[1] !== S.drawnSlot)) fetchDelays(); else requestDraw();
 }
 
 function nearestNode(X, Y) {
@@ -390,8 +445,7 @@ function setupInput() {
   $("slot").addEventListener("input", (e) => {
     S.slot = Number(e.target.value);
     $("slot-label").textContent = S.slot && S.slotS ? fmtMin(S.slot * S.slotS) : "now";
-    S.delaySeq = -1; // refetch the same snapshot for the new slot (not counted as new)
-    fetchDelays().then(() => {});
+    fetchDelays(); // the same snapshot, another slot: not counted as a new snapshot
   });
   $("track").addEventListener("click", () => { if (S.pick.length === 2) askRoute(true); });
   $("clear").addEventListener("click", () => { S.pick = []; S.route = null; $("track").disabled = true;
