@@ -128,11 +128,8 @@ fn the_page_draws_the_network_follows_snapshots_and_routes_on_click() {
         "const e = document.getElementById('slot'); e.value = 5; e.dispatchEvent(new Event('input')); return null;",
         json!([]),
     );
-    b.wait_js(
-        "return S.drawnSlot === 5 || null;",
-        Duration::from_secs(20),
-    )
-    .expect("slot 5 drawn after the slider moved");
+    b.wait_js("return S.drawnSlot === 5 || null;", Duration::from_secs(20))
+        .expect("slot 5 drawn after the slider moved");
 
     let png = b.screenshot();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
