@@ -129,8 +129,25 @@ fn format_line(
     line
 }
 
+/// Whether a message is one tdroute expects and leaves out: iceoryx2's warning that no config
+/// file was found. tdroute configures iceoryx2 with its defaults on purpose (`node.rs`), and
+/// iceoryx2 still looks for a file when it cleans up after a dead process, which every demo
+/// and test that stops a client does; the warning then says nothing the user can act on.
+fn expected(level: LogLevel, origin: &str, message: &std::fmt::Arguments) -> bool {
+    level == LogLevel::Warn
+        && origin == "Config::global_config"
+        && message
+            .as_str()
+            .is_some_and(|m| m.starts_with("No config file was loaded"))
+}
+
 impl Log for Concise {
     fn log(&self, level: LogLevel, origin: std::fmt::Arguments, message: std::fmt::Arguments) {
+        let mut origin_text = Line::new();
+        let _ = write!(origin_text, "{origin}");
+        if expected(level, origin_name(origin_text.as_str()), &message) {
+            return;
+        }
         let mut suppressed = 0;
         if level < LogLevel::Error {
             let now = crate::clock::now_ns();
@@ -189,6 +206,22 @@ mod tests {
             l.as_str(),
             "iceoryx2 info (N): a b (2 more left out since the last line)"
         );
+    }
+
+    #[test]
+    fn only_the_missing_config_file_warning_is_left_out() {
+        let o = "Config::global_config";
+        let no_file = || {
+            format_args!("No config file was loaded, a config with default values will be used.")
+        };
+        assert!(expected(LogLevel::Warn, o, &no_file()));
+        assert!(
+            !expected(LogLevel::Error, o, &no_file()),
+            "errors always print"
+        );
+        assert!(!expected(LogLevel::Warn, "Sender", &no_file()));
+        let other = format_args!("Config file found but a failure occurred while reading it.");
+        assert!(!expected(LogLevel::Warn, o, &other));
     }
 
     #[test]
