@@ -47,6 +47,31 @@ impl FromStr for Kind {
     }
 }
 
+/// The offline router's JSON answer on the built-in network (`td-router route --network
+/// builtin --snapshot FILE --from A --to B --depart T --json`), to compare a live answer with
+/// the route the same snapshot gives offline. Fails the test if the command fails.
+pub fn offline_route(
+    snapshot: &std::path::Path,
+    from: u64,
+    to: u64,
+    depart: f64,
+) -> serde_json::Value {
+    let out = checked(
+        std::process::Command::new(bin("td-router"))
+            .args(["route", "--network", "builtin", "--snapshot"])
+            .arg(snapshot)
+            .args(["--from", &from.to_string(), "--to", &to.to_string()])
+            .args(["--depart", &format!("{depart}"), "--json"]),
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("route --json prints JSON");
+    if v.is_array() {
+        v[0].clone()
+    } else {
+        v
+    }
+}
+
 /// Free-flow times scaled by a factor that changes with the sequence number and the arc, in
 /// [1, 3): every new snapshot changes arrivals, and often paths.
 pub fn fill_varying(net: &RoadNetwork, n_slots: usize, seq: u64, tt: &mut [f32]) {

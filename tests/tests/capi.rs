@@ -16,7 +16,8 @@ use tdroute::api::*;
 use tdroute::*;
 use tdroute_common::alloc_count::{self, CountingAllocator};
 use tdroute_tests::{
-    assert_no_services_left, bin, eventually, prefix, start_builtin_pipeline, Proc, Scratch,
+    assert_no_services_left, eventually, offline_route, prefix, start_builtin_pipeline, Proc,
+    Scratch,
 };
 
 #[global_allocator]
@@ -134,25 +135,8 @@ fn c_example_answers_equal_the_offline_router_on_the_snapshot_it_read() {
             Some(seq),
             "routed on the snapshot read"
         );
-        let (from, to) = (r["from"].to_string(), r["to"].to_string());
-        let depart = format!("{}", r["departure_s"].as_f64().unwrap());
-        let out = Command::new(bin("td-router"))
-            .args(["route", "--network", "builtin", "--snapshot"])
-            .arg(&snap)
-            .args(["--from", &from, "--to", &to, "--depart", &depart, "--json"])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let offline: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let offline = if offline.is_array() {
-            offline[0].clone()
-        } else {
-            offline
-        };
+        let (from, to) = (r["from"].as_u64().unwrap(), r["to"].as_u64().unwrap());
+        let offline = offline_route(&snap, from, to, r["departure_s"].as_f64().unwrap());
         assert_eq!(
             offline["path"], r["path"],
             "{from} -> {to}: {offline} vs {r}"

@@ -9,8 +9,9 @@ mod view_support;
 use std::time::Duration;
 
 use serde_json::Value;
+use tdroute_tests::offline_route;
 use tdroute_tests::{bin, code, eventually, run, stderr, Scratch};
-use view_support::{close, offline_route, save_snapshot, Pipeline};
+use view_support::{close, save_snapshot, Pipeline};
 
 /// What a bad request could change: the router's request count, the tracked routes.
 fn footprint(pipe: &Pipeline) -> (u64, usize) {

@@ -15,9 +15,10 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use serde_json::json;
+use tdroute_tests::offline_route;
 use tdroute_tests::Scratch;
 use view_support::webdriver::{find_browser, Browser};
-use view_support::{close, offline_route, save_snapshot, Pipeline};
+use view_support::{close, save_snapshot, Pipeline};
 
 fn browser_or_skip() -> Option<(PathBuf, PathBuf)> {
     let found = find_browser();

@@ -98,16 +98,9 @@ fn origin_name(debug: &str) -> &str {
     &debug[..end]
 }
 
-/// Formats one log line: `iceoryx2 warning (Sender): message`, cut at [`MAX_LINE`].
-fn format_line(
-    level: LogLevel,
-    origin: std::fmt::Arguments,
-    message: std::fmt::Arguments,
-    suppressed: u64,
-) -> Line {
-    let mut origin_text = Line::new();
-    let _ = write!(origin_text, "{origin}");
-    let name = origin_name(origin_text.as_str());
+/// Formats one log line: `iceoryx2 warning (Sender): message`, cut at [`MAX_LINE`]; `name` is
+/// the origin's type name ([`origin_name`]).
+fn format_line(level: LogLevel, name: &str, message: std::fmt::Arguments, suppressed: u64) -> Line {
     let mut line = Line::new();
     let level = match level {
         LogLevel::Trace => "trace",
@@ -145,7 +138,8 @@ impl Log for Concise {
     fn log(&self, level: LogLevel, origin: std::fmt::Arguments, message: std::fmt::Arguments) {
         let mut origin_text = Line::new();
         let _ = write!(origin_text, "{origin}");
-        if expected(level, origin_name(origin_text.as_str()), &message) {
+        let name = origin_name(origin_text.as_str());
+        if expected(level, name, &message) {
             return;
         }
         let mut suppressed = 0;
@@ -159,7 +153,7 @@ impl Log for Concise {
             self.last_ns.store(now, Ordering::Relaxed);
             suppressed = self.suppressed.swap(0, Ordering::Relaxed);
         }
-        let mut line = format_line(level, origin, message, suppressed);
+        let mut line = format_line(level, name, message, suppressed);
         line.push_end(if line.cut { "...\n" } else { "\n" });
         let _ = std::io::stderr().write_all(line.as_str().as_bytes());
     }
@@ -181,9 +175,13 @@ mod tests {
             "Sender {{ segment_states: [{}] }}",
             "AtomicU64(0), ".repeat(500)
         );
+        // As `log` does: the origin formatted into a line buffer (cut), its type name taken.
+        let mut origin = Line::new();
+        let _ = write!(origin, "{dump}");
+        assert!(origin.cut, "a 7 KB dump does not fit");
         let l = format_line(
             LogLevel::Warn,
-            format_args!("{dump}"),
+            origin_name(origin.as_str()),
             format_args!("Unable to establish connection to new receiver 4753."),
             0,
         );
@@ -193,15 +191,10 @@ mod tests {
         );
         assert!(!l.cut);
         let long = "x".repeat(2 * MAX_LINE);
-        let l = format_line(
-            LogLevel::Error,
-            format_args!(""),
-            format_args!("{long}\nnext"),
-            3,
-        );
+        let l = format_line(LogLevel::Error, "", format_args!("{long}\nnext"), 3);
         assert!(l.cut && l.len <= MAX_LINE - 4, "{}", l.len);
         assert!(l.as_str().starts_with("iceoryx2 error: xxx"));
-        let l = format_line(LogLevel::Info, format_args!("N"), format_args!("a\nb "), 2);
+        let l = format_line(LogLevel::Info, "N", format_args!("a\nb "), 2);
         assert_eq!(
             l.as_str(),
             "iceoryx2 info (N): a b (2 more left out since the last line)"

@@ -8,13 +8,10 @@ pub mod webdriver;
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::Path;
-use std::process::Command;
 use std::time::Duration;
 
 use serde_json::Value;
-use tdroute_tests::{
-    assert_no_services_left, bin, eventually, prefix, start_builtin_pipeline, Proc,
-};
+use tdroute_tests::{assert_no_services_left, eventually, prefix, start_builtin_pipeline, Proc};
 
 /// A predictor, a router and a view on `builtin` (network name `city`).
 pub struct Pipeline {
@@ -179,28 +176,6 @@ pub fn parse_response(out: &[u8]) -> Option<(u16, Vec<u8>)> {
         body.truncate(l.trim().parse().ok()?);
     }
     Some((code, body))
-}
-
-/// The offline router's JSON answer (`td-router route --snapshot FILE --json`).
-pub fn offline_route(snapshot: &Path, from: u64, to: u64, depart: f64) -> Value {
-    let out = Command::new(bin("td-router"))
-        .args(["route", "--network", "builtin", "--snapshot"])
-        .arg(snapshot)
-        .args(["--from", &from.to_string(), "--to", &to.to_string()])
-        .args(["--depart", &format!("{depart}"), "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    if v.is_array() {
-        v[0].clone()
-    } else {
-        v
-    }
 }
 
 /// Saves the view's copy of snapshot `seq` to `path` (`GET /api/snapshot?seq=`).
